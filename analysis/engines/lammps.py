@@ -1,0 +1,138 @@
+"""LAMMPS adapter: the data file and inputs the templates need, and how to run the
+Debian ``lmp`` binary so that its errors reach the caller."""
+
+import os
+import re
+import subprocess
+from dataclasses import asdict
+from pathlib import Path
+from types import SimpleNamespace
+
+import jinja2
+import numpy as np
+
+from analysis.protocol import RunSpec, chunk_bounds, window_outputs
+from analysis.scene import Scene
+
+ATOM_TYPES = 5
+BINARY = "lmp"
+
+
+class EngineError(RuntimeError):
+    """The engine stopped with an error; the message is the engine's own."""
+
+
+def write_data(scene: Scene, path) -> None:
+    """Write ``scene`` as a LAMMPS ``atom_style sphere`` data file.
+
+    The density column is a placeholder (1.0): LAMMPS would turn it into a *sphere*
+    mass; the template sets disk masses with ``set ... density/disc`` instead.
+    """
+    ids = np.arange(1, scene.n_atoms + 1)
+    rows = np.column_stack([ids, scene.type, 2 * scene.radius, np.ones(scene.n_atoms),
+                            scene.x, scene.y, np.zeros(scene.n_atoms)])
+    header = (
+        "LAMMPS data file: frictional disk shear cell\n\n"
+        f"{scene.n_atoms} atoms\n{ATOM_TYPES} atom types\n\n"
+        f"{scene.xlo:.10f} {scene.xhi:.10f} xlo xhi\n"
+        f"{scene.ylo:.10f} {scene.yhi:.10f} ylo yhi\n"
+        "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n"
+    )
+    with open(path, "w") as fh:
+        fh.write(header + "\n")
+        np.savetxt(fh, rows, fmt=["%d", "%d", "%.12g", "%.1f", "%.12g", "%.12g", "%.1f"])
+
+
+def _common(spec: RunSpec, scene_width: float) -> dict:
+    p = asdict(spec)
+    p.update(
+        steps=spec.steps, period=spec.period, width=scene_width, skin=0.3 * spec.d_small,
+        thermo_every=spec.steps.per_cycle // 4, ke_limit=f"{spec.ke_limit:.6g}",
+        bottom_y=0.0,
+    )
+    return p
+
+
+def prepare_params(spec: RunSpec, scene_width: float, files: dict) -> SimpleNamespace:
+    p = _common(spec, scene_width)
+    p.update(compaction_steps=spec.seconds_to_steps(spec.compaction_time),
+             settle_steps=spec.seconds_to_steps(spec.settle_time), files=files)
+    return SimpleNamespace(**p)
+
+
+def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
+                 files: dict) -> SimpleNamespace:
+    """Parameters of shear chunk ``chunk`` (0-based), with its window outputs and the
+    run segments after which finished window dumps are closed."""
+    c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
+    steps = spec.steps
+    samples, quarter = window_outputs((c0, c1), spec.window, steps)
+    end = c1 * steps.per_cycle
+    stops = {end: []}
+    for name, rng in (("samples", samples), ("quarter", quarter)):
+        if rng is not None and rng.last < end:
+            stops.setdefault(rng.last, []).append(name)
+    segments = [SimpleNamespace(until=s, undump=stops[s]) for s in sorted(stops)]
+    wall_every = max(d for d in range(1, 11) if steps.per_sample % d == 0)
+    p = _common(spec, scene_width)
+    p.update(chunk=chunk, first_cycle=c0, last_cycle=c1, start_step=c0 * steps.per_cycle,
+             end_step=end, samples=samples, quarter=quarter, segments=segments,
+             pivot=f"{geometry['pivot']:.12g}", wall_every=wall_every,
+             wall_repeat=steps.per_sample // wall_every, files=files)
+    return SimpleNamespace(**p)
+
+
+def render(template_dir, name: str, params: SimpleNamespace) -> str:
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template_dir)),
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+    return env.get_template(name).render(p=params)
+
+
+def command(input_file, log_file, ranks: int) -> list[str]:
+    """The command line; under MPI only when more than one rank is asked for."""
+    lmp = [BINARY, "-in", str(input_file), "-log", str(log_file), "-screen", "none",
+           "-nocite"]
+    if ranks <= 1:
+        return lmp
+    return ["mpirun", "-np", str(ranks), "--oversubscribe", "--allow-run-as-root",
+            "--bind-to", "none"] + lmp
+
+
+_ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)
+
+
+def run(input_file, log_file, ranks: int = 1, cwd=None) -> None:
+    """Run LAMMPS; raise EngineError with the engine's own error lines on failure."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    proc = subprocess.run(command(input_file, log_file, ranks), cwd=cwd, env=env,
+                          capture_output=True, text=True)
+    log = Path(cwd or ".", log_file)
+    text = log.read_text(errors="replace") if log.exists() else ""
+    errors = _ERROR.findall(text + proc.stdout + proc.stderr)
+    if proc.returncode != 0 or any(e.startswith("ERROR") for e in errors):
+        detail = "\n".join(dict.fromkeys(errors)) or (proc.stderr.strip()[-2000:] or
+                                                       f"exit code {proc.returncode}")
+        raise EngineError(f"LAMMPS failed on {input_file} (log {log}):\n{detail}")
+
+
+# What the templates dump, as {common name: LAMMPS column}. The store reads dumps
+# through these maps, so after it nothing knows which engine wrote them.
+STATIC_COLUMNS = {"id": "id", "type": "type", "radius": "radius", "mass": "mass",
+                  "x": "xu", "y": "yu", "ncontacts": "c_ncontact"}
+STROBE_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
+                  "omega_mean": "f_omega_cycle"}
+QUARTER_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
+                   "omega_mean": "f_omega_quarter"}
+# fn is the normal force with damping (signed: negative while a damped contact
+# opens); ft the magnitude of the tangential force.
+CONTACT_COLUMNS = {"id1": "c_pair_ids[1]", "id2": "c_pair_ids[2]",
+                   "fn": "c_pair_forces[1]", "ft": "c_pair_forces[2]"}
+
+
+def engine_version(log_text: str) -> str:
+    """The version banner on the first line of a LAMMPS log, e.g.
+    'LAMMPS (29 Sep 2021 - Update 2)'."""
+    for line in log_text.splitlines():
+        if line.startswith("LAMMPS ("):
+            return line.strip()
+    raise ValueError("no 'LAMMPS (...)' version line in the log")

@@ -1,0 +1,186 @@
+"""The shear protocol in numbers: everything the templates need that follows from a
+scene's physical parameters (periods in steps, sampling intervals, stability limits).
+
+All quantities in cgs. The functions are pure; config validation calls them to refuse
+a scene the engine cannot run faithfully, and the engine adapters to render inputs.
+"""
+
+import math
+from dataclasses import dataclass
+
+# The engines lose or blow up atoms above about t_c / 3 (engine-notes.md: stable to
+# 1.6e-4 s, median contact time 6e-4 s); refusing beyond t_c / 4 keeps a margin, and
+# above t_c / 10 a contact is resolved by fewer than ten steps, which we warn about.
+DT_REFUSE_FRACTION = 1 / 4
+DT_WARN_FRACTION = 1 / 10
+
+
+def disk_mass(diameter: float, density: float) -> float:
+    """Mass of a disk of areal density ``density`` (g cm^-2): rho * pi * r^2."""
+    return density * math.pi * diameter**2 / 4
+
+
+def hertz_contact_time(pressure, kn, density, d_small) -> float:
+    """Estimated duration of a Hertzian contact in the pack at ``pressure``.
+
+    The law is F = kn sqrt(R*) delta^{3/2}. A contact in a 2D pack at pressure P
+    carries a force of order P d; linearising the law about the overlap delta that
+    this force produces gives the stiffness k = 3/2 kn sqrt(R*) delta^{1/2}, and the
+    contact lasts half an oscillation of the reduced mass: t_c = pi sqrt(m_eff / k).
+    The smallest pair (two small disks) is the stiffest per mass and sets the limit.
+    At the paper's parameters this gives 5.0e-4 s; engine-notes.md measured a median
+    of 6e-4 s and a shortest of 4e-4 s.
+    """
+    r_eff = d_small / 4  # R* = R R / (R + R)
+    m_eff = disk_mass(d_small, density) / 2
+    force = pressure * d_small
+    stiffness_law = kn * math.sqrt(r_eff)
+    overlap = (force / stiffness_law) ** (2 / 3)
+    k_lin = 1.5 * stiffness_law * math.sqrt(overlap)
+    return math.pi * math.sqrt(m_eff / k_lin)
+
+
+def cycle_period(strain_amplitude: float, strain_rate: float) -> float:
+    """Period T of the sinusoidal drive whose *mean* absolute strain rate is
+    ``strain_rate``: a cycle sweeps four amplitudes, T = 4 gamma0 / rate (the
+    paper's 2 s at gamma0 = 0.05 and 0.1 s^-1)."""
+    return 4 * strain_amplitude / strain_rate
+
+
+def inertial_number(strain_rate, d_mean, pressure, density) -> float:
+    """I = rate * d_mean / sqrt(P / rho); quasi-static below about 1e-3."""
+    return strain_rate * d_mean / math.sqrt(pressure / density)
+
+
+@dataclass(frozen=True)
+class Steps:
+    """The protocol's clock in integer timesteps."""
+
+    per_cycle: int
+    per_sample: int
+    per_quarter: int
+
+
+def protocol_steps(period: float, timestep: float, samples_per_cycle: int) -> Steps:
+    """Steps per cycle, per contact sample and per quarter cycle.
+
+    Raises ValueError naming the offending numbers when the period is not an integer
+    number of steps divisible by 4 and by the number of samples per cycle: the
+    stroboscopic frames, the quarter-cycle frames and the samples must all fall on
+    exact timesteps, or the sampling drifts through the cycle.
+    """
+    exact = period / timestep
+    per_cycle = round(exact)
+    if abs(exact - per_cycle) > 1e-6 * exact:
+        raise ValueError(
+            f"the cycle period {period:g} s is {exact:.6g} timesteps of {timestep:g} s, "
+            "not an integer: choose timestep, strain_rate and strain_amplitude so that "
+            "4 * strain_amplitude / strain_rate / timestep is an integer")
+    for divisor, what in ((4, "4 (quarter-cycle frames)"),
+                          (samples_per_cycle, "samples_per_cycle")):
+        if per_cycle % divisor:
+            raise ValueError(
+                f"a cycle is {per_cycle} timesteps, not divisible by {what} = {divisor}")
+    return Steps(per_cycle, per_cycle // samples_per_cycle, per_cycle // 4)
+
+
+@dataclass(frozen=True)
+class StepRange:
+    """Inclusive range of timesteps on which one kind of output is written."""
+
+    first: int
+    last: int
+
+
+def chunk_bounds(cycles: int, chunk_cycles: int) -> list[tuple[int, int]]:
+    """Cycle ranges [c0, c1) of the chunks of a run of ``cycles`` cycles.
+
+    Chunk boundaries are multiples of ``chunk_cycles`` counted from the start, so a
+    run extended to more cycles keeps every chunk it had except the last one, which
+    may grow; a finished full chunk is never re-planned.
+    """
+    starts = range(0, cycles, chunk_cycles)
+    return [(c0, min(c0 + chunk_cycles, cycles)) for c0 in starts]
+
+
+def window_outputs(chunk: tuple[int, int], window: tuple[int, int], steps: Steps):
+    """Which window outputs a chunk writes: (samples, quarter_frames), each a
+    StepRange or None.
+
+    A chunk covers steps (c0 P, c1 P]; its setup step c0 P belongs to the previous
+    chunk (or the preparation), where it was the last step. Contact samples run from
+    the window's first step to its last, closing sample included; quarter frames sit
+    at k P + P/4 for every window cycle k.
+    """
+    (c0, c1), (w0, w1) = chunk, window
+    P = steps.per_cycle
+    first = max(c0 * P + steps.per_sample, w0 * P)
+    last = min(c1 * P, w1 * P)
+    samples = StepRange(first, last) if first <= last else None
+    k0, k1 = max(c0, w0), min(c1, w1)
+    quarter = (StepRange(k0 * P + steps.per_quarter, (k1 - 1) * P + steps.per_quarter)
+               if k0 < k1 else None)
+    return samples, quarter
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Every physical and protocol number of one run, in cgs (see config.yaml)."""
+
+    mu: float
+    seed: int
+    cycles: int
+    n_mobile: int
+    d_small: float
+    d_big: float
+    small_fraction: float
+    density: float
+    kn: float
+    gamma_n: float
+    pressure: float
+    strain_amplitude: float
+    strain_rate: float
+    timestep: float
+    compaction_time: float
+    settle_time: float
+    compaction_mu: float
+    spin: float
+    transient_cycles: int
+    window_cycles: int
+    samples_per_cycle: int
+    chunk_cycles: int
+    ranks: int = 1
+
+    @property
+    def period(self) -> float:
+        return cycle_period(self.strain_amplitude, self.strain_rate)
+
+    @property
+    def steps(self) -> Steps:
+        return protocol_steps(self.period, self.timestep, self.samples_per_cycle)
+
+    @property
+    def window(self) -> tuple[int, int]:
+        """Measurement window [w0, w1) in cycles: right after the discarded transient.
+
+        Placed at the start rather than the end of the kept cycles so that extending
+        a run never moves it (and never re-runs a finished chunk)."""
+        return self.transient_cycles, self.transient_cycles + self.window_cycles
+
+    @property
+    def d_mean(self) -> float:
+        return self.small_fraction * self.d_small + (1 - self.small_fraction) * self.d_big
+
+    @property
+    def inertial_number(self) -> float:
+        return inertial_number(self.strain_rate, self.d_mean, self.pressure, self.density)
+
+    @property
+    def ke_limit(self) -> float:
+        """Kinetic energy per mobile atom (erg) that no stable run reaches: a big disk
+        at ten times the pressure velocity scale sqrt(P / rho)."""
+        speed = 10 * math.sqrt(self.pressure / self.density)
+        return 0.5 * disk_mass(self.d_big, self.density) * speed**2
+
+    def seconds_to_steps(self, seconds: float) -> int:
+        return max(1, round(seconds / self.timestep))
