@@ -25,3 +25,8 @@ if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; th
   .venv/bin/pip install -q -r requirements.txt
   echo "$want" > "$stamp"
 fi
+
+# Make the project's own packages importable from every script, test and benchmark
+# (the analysis library and the workflow's config module), wherever the clone is.
+site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+printf '%s\n%s\n' "$PWD" "$PWD/workflow/lib" > "$site/shear_cell_workflow.pth"

@@ -1,0 +1,89 @@
+# Config validation, sweep expansion and every path the rules use: no path is
+# spelt anywhere else.
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(workflow.basedir)))
+sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
+
+import configuration
+from analysis.protocol import chunk_bounds
+
+
+def _validated(raw):
+    try:
+        cfg, warnings = configuration.validate(raw)
+    except configuration.ConfigError as err:
+        raise WorkflowError(str(err)) from None
+    for message in warnings:
+        logger.warning(f"config warning: {message}")
+    return cfg
+
+
+CFG = _validated(config)
+SCENE = CFG["scene"]
+RUNS = {(run.mu_label, str(run.seed)): run for run in configuration.expand_runs(CFG)}
+CONFIG_SHA256 = configuration.config_sha256(CFG)
+TEMPLATES = Path(workflow.basedir) / "templates" / CFG["engine"]
+RANKS = CFG["execution"]["ranks"]
+
+RESULTS = f"results/{SCENE}"
+RUN_DIR = RESULTS + "/runs/mu{mu}/seed{seed}"
+ENGINE_DIR = RUN_DIR + "/engine"
+CHUNK = ENGINE_DIR + "/chunk{chunk}"
+
+wildcard_constraints:
+    mu=r"[0-9.eE+-]+",
+    seed=r"\d+",
+    chunk=r"\d{4}",
+
+
+def run_of(wildcards):
+    return RUNS[(wildcards.mu, wildcards.seed)]
+
+
+def spec_of(wildcards):
+    return configuration.run_spec(CFG, run_of(wildcards))
+
+
+def chunk_ids(wildcards):
+    spec = spec_of(wildcards)
+    return [f"{k:04d}" for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))]
+
+
+def previous_restart(wildcards):
+    k = int(wildcards.chunk)
+    if k == 0:
+        return ENGINE_DIR.format(**wildcards) + "/prepared.restart"
+    return CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=f"{k - 1:04d}") + ".restart"
+
+
+def chunk_files(suffix):
+    """Input function: one file per chunk of the run, e.g. chunk_files('.strobe.dump')."""
+    def files(wildcards):
+        return [CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=k) + suffix
+                for k in chunk_ids(wildcards)]
+    return files
+
+
+def run_paths(pattern):
+    """``pattern`` (with {mu}, {seed}) for every run of the sweep."""
+    return [pattern.format(mu=mu, seed=seed) for mu, seed in RUNS]
+
+
+def benchmark_path(rule_name):
+    return f"{RESULTS}/benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}" + (
+        "_chunk{chunk}.tsv" if rule_name == "simulate_chunk" else ".tsv")
+
+
+def maybe_temp(path):
+    """Raw engine dumps are temporary unless the scene keeps them."""
+    return path if CFG["sampling"]["keep_dumps"] else temp(path)
+
+
+def last_restart(mu, seed):
+    """The restart file written by the last chunk of a run: the run is simulated."""
+    run = RUNS[(mu, seed)]
+    n = len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
+    return CHUNK.format(mu=mu, seed=seed, chunk=f"{n - 1:04d}") + ".restart"

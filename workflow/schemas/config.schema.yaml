@@ -1,0 +1,112 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  A scene (the model's numbers, the protocol, the sampling) and a sweep over
+  friction coefficients, seeds and cycle counts. Units are cgs. Defaults are the
+  paper's parameters wherever the paper gives one.
+type: object
+additionalProperties: false
+required: [scene, sweep]
+properties:
+  scene:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+    description: name of the scene; results go to results/{scene}/
+  engine:
+    enum: [lammps]
+    default: lammps
+    description: which engine runs the scene
+  sweep:
+    description: >
+      Either a grid (mu x seeds, every run `cycles` long) or an explicit table
+      `runs: {mu: [cycles of each independent run, ...]}` whose runs get seeds
+      first_seed, first_seed + 1, ... in table order.
+    type: object
+    additionalProperties: false
+    properties:
+      mu:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/mu"}
+      seeds:
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 1}
+        default: [1]
+      cycles:
+        type: integer
+        minimum: 1
+      runs:
+        type: object
+        minProperties: 1
+        propertyNames: {$ref: "#/$defs/mu_text"}
+        additionalProperties:
+          type: array
+          minItems: 1
+          items: {type: integer, minimum: 1}
+      first_seed: {type: integer, minimum: 1, default: 1}
+    oneOf:
+      - required: [mu, cycles]
+        not: {required: [runs]}
+      - required: [runs]
+        not: {anyOf: [{required: [mu]}, {required: [cycles]}, {required: [seeds]}]}
+  model:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      n_mobile: {type: integer, minimum: 1, default: 10000, description: mobile disks}
+      d_small: {type: number, exclusiveMinimum: 0, default: 1.0, description: "cm"}
+      d_big: {type: number, exclusiveMinimum: 0, default: 1.4, description: "cm"}
+      small_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.6666666666666666}
+      density: {type: number, exclusiveMinimum: 0, default: 1.0, description: "areal, g cm^-2"}
+      kn: {type: number, exclusiveMinimum: 0, default: 2.0e+8, description: "g cm^-1 s^-2; kt = 2/7 kn"}
+      gamma_n: {type: number, minimum: 0, default: 11900, description: "cm^-1 s^-1; gamma_t = gamma_n / 2"}
+  protocol:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      pressure: {type: number, exclusiveMinimum: 0, default: 98100, description: "g s^-2 (force per length)"}
+      strain_amplitude: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05}
+      strain_rate: {type: number, exclusiveMinimum: 0, default: 0.1, description: "mean |d gamma / dt|, s^-1"}
+      timestep: {type: number, exclusiveMinimum: 0, default: 4.0e-5, description: "s"}
+      compaction_time: {type: number, exclusiveMinimum: 0, default: 1.0, description: "s of frictionless compaction"}
+      settle_time: {type: number, exclusiveMinimum: 0, default: 0.2, description: "s at the run's mu before the shear"}
+      compaction_mu: {type: number, minimum: 0, default: 0.0}
+      spin: {type: number, minimum: 0, default: 0.0, description: "rms angular velocity (rad/s) given to the disks before the shear; 0 leaves them at rest, so at mu = 0 the RMSD is identically 0"}
+      allow_unstable_timestep: {type: boolean, default: false, description: "run even if the timestep guard refuses (for stability studies)"}
+  sampling:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      transient_cycles: {type: integer, minimum: 1, default: 1000, description: "cycles discarded as aging before the kept frames"}
+      window_cycles: {type: integer, minimum: 1, default: 700, description: "measurement window right after the transient"}
+      samples_per_cycle: {type: integer, minimum: 4, default: 100}
+      keep_contact_samples: {type: boolean, default: true}
+      keep_dumps: {type: boolean, default: false, description: "keep the raw engine dumps after conversion"}
+  execution:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable engine job"}
+      ranks: {type: integer, minimum: 1, default: 1, description: "MPI ranks per engine job"}
+  analysis:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      overlap_a: {type: number, exclusiveMinimum: 0, default: 0.3, description: "self-overlap threshold, in d_s"}
+      d2min_cutoff: {type: number, exclusiveMinimum: 0, default: 2.0, description: "D2min neighbour cutoff, in d_s"}
+      eps: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6, description: "Coulomb-edge tolerance"}
+$defs:
+  mu_text:
+    type: string
+    pattern: "^(0|[1-9][0-9]*)?(\\.[0-9]+)?([eE][-+]?[0-9]+)?$"
+    minLength: 1
+  mu:
+    description: friction coefficient (>= 0); a quoted string keeps its spelling in paths
+    anyOf:
+      - {type: number, minimum: 0}
+      - {$ref: "#/$defs/mu_text"}
