@@ -136,3 +136,20 @@ def engine_version(log_text: str) -> str:
         if line.startswith("LAMMPS ("):
             return line.strip()
     raise ValueError("no 'LAMMPS (...)' version line in the log")
+
+
+def probe_params(mode: str, mu: float, files: dict, *, d1=1.0, d2=1.0, density=1.0,
+                 kn=2e8, gamma_n=11900.0, timestep=4e-5, speed=10.0, overlap=0.01,
+                 steps=100) -> SimpleNamespace:
+    """Parameters of the two-disk probe (templates/lammps/probe.in.j2).
+
+    ``collision`` starts disk 2 just out of contact, on the x axis, moving at -speed;
+    ``slide`` and ``spin`` start it at overlap ``overlap`` and carry it round disk 1
+    at constant distance with tangential speed ``speed``.
+    """
+    contact = 0.5 * (d1 + d2)
+    start_x = contact + 1e-3 if mode == "collision" else contact - overlap
+    return SimpleNamespace(
+        mode=mode, mu=mu, files=files, d1=d1, d2=d2, density=density, kn=kn,
+        gamma_n=gamma_n, timestep=timestep, speed=speed, overlap=overlap, steps=steps,
+        start_x=start_x, start_y=0.0, orbit_period=2 * np.pi * start_x / speed)

@@ -1,0 +1,60 @@
+# The paper's sweep: Extended Data Table I, paper scene (N = 10^4, every Methods
+# parameter at its default, see workflow/schemas/config.schema.yaml). Each listed
+# cycle count is one run with its own random initial packing (seeds 1..71 in table
+# order). Cycles are the table's values x 10^4. Cluster work: see README,
+# "Running the paper's sweep".
+scene: paper
+sweep:
+  first_seed: 1
+  runs:
+    "0": [60000]
+    "1e-8": [60000]
+    "1e-7": [60000]
+    "1e-6": [60000]
+    "1e-5": [60000]
+    "0.0001": [60000]
+    "0.001": [60000, 60000]
+    "0.002": [180000, 300000]
+    "0.003": [60000, 120000]
+    "0.005": [160000, 240000]
+    "0.008": [60000]
+    "0.01": [140000, 480000]
+    "0.012": [300000]
+    "0.013": [360000, 840000]
+    "0.014": [240000, 600000]
+    "0.015": [660000, 720000]
+    "0.016": [240000, 300000]
+    "0.018": [180000]
+    "0.02": [20000, 120000, 180000, 540000]
+    "0.03": [20000]
+    "0.05": [20000]
+    "0.07": [20000, 60000]
+    "0.1": [60000, 60000]
+    "0.12": [60000]
+    "0.14": [60000]
+    "0.16": [240000, 240000]
+    "0.18": [180000, 240000]
+    "0.2": [230000, 240000, 240000]
+    "0.21": [240000, 600000]
+    "0.22": [240000, 720000]
+    "0.23": [480000, 900000]
+    "0.24": [300000, 600000, 660000]
+    "0.25": [540000]
+    "0.26": [480000, 720000]
+    "0.28": [120000, 480000]
+    "0.3": [120000, 720000, 840000]
+    "0.32": [60000]
+    "0.35": [60000]
+    "0.4": [60000]
+    "0.5": [60000]
+    "0.7": [60000]
+    "1": [60000]
+    "3": [60000]
+    "10": [60000]
+sampling:
+  transient_cycles: 10000   # aging discarded before the kept frames (the paper does not say how much)
+  window_cycles: 700        # the paper averages eta over 700 cycles
+  samples_per_cycle: 100    # "we divided the cycle into 100 equal intervals"
+  keep_contact_samples: false  # 700 x 100 samples x 2e4 contacts: reduce while streaming
+execution:
+  chunk_cycles: 100         # about 1.7 h of engine time per job on one core
