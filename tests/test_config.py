@@ -1,0 +1,169 @@
+"""Config validation at the door, and the sweeps the configs plan."""
+
+import copy
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+
+import configuration
+from configuration import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tiny():
+    return yaml.safe_load((ROOT / "configs" / "tiny.yaml").read_text())
+
+
+def with_value(path, value):
+    cfg = tiny()
+    node = cfg
+    for key in path[:-1]:
+        node = node.setdefault(key, {})
+    node[path[-1]] = value
+    return cfg
+
+
+@pytest.mark.parametrize("path, value, expected", [
+    (("sweep", "mu"), [0, -0.1], r"sweep\.mu\[1\]: mu = -0\.1 .*>= 0"),
+    (("sweep", "mu"), ["abc"], r"sweep\.mu\[0\]: 'abc' is not a number"),
+    (("model", "n_mobile"), 0, r"model\.n_mobile: 0 is less than the minimum of 1"),
+    (("model", "n_mobile"), -5, r"model\.n_mobile"),
+    (("sweep", "cycles"), 0, r"sweep\.cycles: 0 is less than the minimum of 1"),
+    (("sweep", "cycles"), 2.5, r"sweep\.cycles: 2\.5 is not of type 'integer'"),
+    (("protocol", "strain_amplitude"), 0.5, r"protocol\.strain_amplitude: 0\.5 is greater than or equal to the maximum of 0\.5"),
+    (("protocol", "strain_amplitude"), 0.0, r"protocol\.strain_amplitude: 0\.0 is less than or equal to the minimum of 0"),
+    (("model", "n_mobil"), 100, r"model: unknown key 'n_mobil' \(did you mean 'n_mobile'\?\)"),
+    (("sampling", "window"), 3, r"sampling: unknown key 'window' \(did you mean 'window_cycles'\?\)"),
+])
+def test_bad_values_are_rejected_naming_the_key(path, value, expected):
+    with pytest.raises(ConfigError, match=expected):
+        configuration.validate(with_value(path, value))
+
+
+def test_misspelt_top_level_key():
+    cfg = tiny()
+    cfg["protcol"] = cfg.pop("protocol")
+    with pytest.raises(ConfigError, match=r"unknown key 'protcol' \(did you mean 'protocol'\?\)"):
+        configuration.validate(cfg)
+
+
+def test_too_large_timestep_is_refused_with_both_numbers():
+    # By hand: delta = (P d_s / (kn sqrt(R*)))^(2/3) = (9.81e-4)^(2/3) = 9.873e-3 cm,
+    # k = 3/2 kn sqrt(R* delta) = 1.4905e7, m_eff = pi/8 g, t_c = pi sqrt(m_eff / k)
+    # = 5.10e-4 s at the paper's pressure and stiffness: the limit t_c/4 = 1.27e-4 s.
+    cfg = with_value(("protocol", "timestep"), 2.0e-4)
+    cfg["protocol"]["strain_rate"] = 0.1  # keeps the period a whole number of steps
+    with pytest.raises(ConfigError, match=r"protocol\.timestep: 0\.0002 s exceeds the stability "
+                                          r"limit t_c/4 = 0\.000127 s \(Hertz contact time "
+                                          r"t_c = 0\.00051 s"):
+        configuration.validate(cfg)
+
+
+def test_timestep_guard_can_be_overridden_for_stability_studies():
+    cfg = with_value(("protocol", "timestep"), 2.0e-4)
+    cfg["protocol"]["allow_unstable_timestep"] = True
+    _, warnings = configuration.validate(cfg)
+    assert "above t_c/10" in warnings[0]
+
+
+def test_timestep_above_a_tenth_of_contact_time_warns_with_both_numbers():
+    cfg = with_value(("protocol", "timestep"), 1.0e-4)
+    _, warnings = configuration.validate(cfg)
+    assert len(warnings) == 1
+    assert "t_c/10 = 5.1e-05 s" in warnings[0] and "t_c = 0.00051 s" in warnings[0]
+
+
+def test_period_must_be_whole_steps_divisible_by_samples():
+    cfg = with_value(("sampling", "samples_per_cycle"), 30)  # 4000 steps / 30
+    with pytest.raises(ConfigError, match=r"not divisible by samples_per_cycle = 30"):
+        configuration.validate(cfg)
+
+
+def test_run_shorter_than_transient_plus_window_is_refused():
+    with pytest.raises(ConfigError, match=r"fewer than sampling\.transient_cycles"):
+        configuration.validate(with_value(("sweep", "cycles"), 4))
+
+
+def test_grid_and_table_cannot_be_mixed():
+    cfg = tiny()
+    cfg["sweep"]["runs"] = {"0.1": [10]}
+    with pytest.raises(ConfigError, match=r"sweep: give either `mu` and `cycles`"):
+        configuration.validate(cfg)
+
+
+def test_valid_edit_passes_and_fills_defaults():
+    cfg = tiny()
+    cfg["sweep"]["mu"].append(0.3)
+    cfg["sweep"]["seeds"] = [1, 2]
+    validated, warnings = configuration.validate(cfg)
+    assert warnings == []
+    assert validated["model"]["kn"] == 2.0e8 and validated["protocol"]["pressure"] == 98100
+    runs = configuration.expand_runs(validated)
+    assert [(r.mu_label, r.seed) for r in runs][-2:] == [("0.3", 1), ("0.3", 2)]
+    assert len(runs) == 8
+
+
+def test_adding_a_mu_keeps_every_existing_run_unchanged():
+    base, _ = configuration.validate(tiny())
+    more = tiny()
+    more["sweep"]["mu"].append(0.05)
+    grown, _ = configuration.validate(more)
+    old = {(r.mu_label, r.seed): configuration.run_spec(base, r) for r in configuration.expand_runs(base)}
+    new = {(r.mu_label, r.seed): configuration.run_spec(grown, r) for r in configuration.expand_runs(grown)}
+    assert set(new) - set(old) == {("0.05", 1)}
+    assert all(new[key] == spec for key, spec in old.items())
+
+
+def test_mu_keeps_its_spelling():
+    cfg = with_value(("sweep", "mu"), ["1e-8", 0.01, 1.0, 0])
+    validated, _ = configuration.validate(cfg)
+    assert [r.mu_label for r in configuration.expand_runs(validated)] == ["1e-8", "0.01", "1.0", "0"]
+
+
+# Extended Data Table I of the paper, typed by hand: mu -> cycles (10^4) of each run.
+PAPER_TABLE = {
+    "0": [6], "1e-8": [6], "1e-7": [6], "1e-6": [6], "1e-5": [6], "0.0001": [6],
+    "0.001": [6, 6], "0.002": [18, 30], "0.003": [6, 12], "0.005": [16, 24], "0.008": [6],
+    "0.01": [14, 48], "0.012": [30], "0.013": [36, 84], "0.014": [24, 60], "0.015": [66, 72],
+    "0.016": [24, 30], "0.018": [18], "0.02": [2, 12, 18, 54], "0.03": [2], "0.05": [2],
+    "0.07": [2, 6], "0.1": [6, 6], "0.12": [6], "0.14": [6], "0.16": [24, 24],
+    "0.18": [18, 24], "0.2": [23, 24, 24], "0.21": [24, 60], "0.22": [24, 72],
+    "0.23": [48, 90], "0.24": [30, 60, 66], "0.25": [54], "0.26": [48, 72], "0.28": [12, 48],
+    "0.3": [12, 72, 84], "0.32": [6], "0.35": [6], "0.4": [6], "0.5": [6], "0.7": [6],
+    "1": [6], "3": [6], "10": [6],
+}
+
+
+def test_paper_config_plans_one_run_per_table_entry():
+    cfg, warnings = configuration.load(ROOT / "configs" / "paper.yaml")
+    assert warnings == []
+    runs = configuration.expand_runs(cfg)
+    assert len(runs) == 71
+    planned = {}
+    for run in runs:
+        planned.setdefault(run.mu_label, []).append(run.cycles)
+    assert planned == {mu: [c * 10_000 for c in cycles] for mu, cycles in PAPER_TABLE.items()}
+    assert len({run.seed for run in runs}) == 71, "every run its own initial packing"
+    assert Counter(len(v) for v in PAPER_TABLE.values()) == Counter({1: 22, 2: 18, 3: 3, 4: 1})
+    spec = configuration.run_spec(cfg, runs[0])
+    assert (spec.n_mobile, spec.kn, spec.gamma_n, spec.pressure, spec.timestep,
+            spec.strain_amplitude, spec.strain_rate) == (10000, 2e8, 11900, 98100, 4e-5, 0.05, 0.1)
+    assert spec.steps.per_cycle == 50_000
+    assert spec.inertial_number == pytest.approx(3.6e-4, rel=0.02)
+
+
+def test_every_shipped_config_is_valid():
+    for path in [ROOT / "config.yaml", *sorted((ROOT / "configs").glob("*.yaml"))]:
+        configuration.load(path)
+
+
+def test_load_names_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    cfg = copy.deepcopy(tiny())
+    cfg["model"]["n_mobile"] = 0
+    bad.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ConfigError, match=r"bad\.yaml: config error at model\.n_mobile"):
+        configuration.load(bad)
