@@ -2,7 +2,11 @@
 # store, dynamics and constraint analysis, figures and report, for a sweep over mu.
 # Config: config.yaml (the default scene) or --configfile configs/<scene>.yaml.
 
-configfile: "config.yaml"
+# config.yaml is the default scene; a --configfile replaces it rather than being
+# merged into it (a merge would mix two scenes' keys).
+if not config:
+
+    configfile: f"{workflow.basedir}/config.yaml"
 
 
 include: "workflow/rules/common.smk"
