@@ -61,16 +61,17 @@ def prepare_params(spec: RunSpec, scene_width: float, files: dict) -> SimpleName
 
 
 def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
-                 files: dict) -> SimpleNamespace:
+                 files: dict, bare: bool = False) -> SimpleNamespace:
     """Parameters of shear chunk ``chunk`` (0-based), with its window outputs and the
-    run segments after which finished window dumps are closed."""
+    run segments after which finished window dumps are closed. ``bare`` renders the
+    same physics without any output, the benchmark's reference for output cost."""
     c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
     steps = spec.steps
     samples, quarter = window_outputs((c0, c1), spec.window, steps)
     end = c1 * steps.per_cycle
     stops = {end: []}
     for name, rng in (("samples", samples), ("quarter", quarter)):
-        if rng is not None and rng.last < end:
+        if rng is not None and rng.last < end and not bare:
             stops.setdefault(rng.last, []).append(name)
     segments = [SimpleNamespace(until=s, undump=stops[s]) for s in sorted(stops)]
     wall_every = max(d for d in range(1, 11) if steps.per_sample % d == 0)
@@ -78,7 +79,7 @@ def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
     p.update(chunk=chunk, first_cycle=c0, last_cycle=c1, start_step=c0 * steps.per_cycle,
              end_step=end, samples=samples, quarter=quarter, segments=segments,
              pivot=f"{geometry['pivot']:.12g}", wall_every=wall_every,
-             wall_repeat=steps.per_sample // wall_every, files=files)
+             wall_repeat=steps.per_sample // wall_every, files=files, bare=bare)
     return SimpleNamespace(**p)
 
 
@@ -99,21 +100,46 @@ def command(input_file, log_file, ranks: int) -> list[str]:
 
 
 _ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)
+_THERMO_STEP = re.compile(rb"^\s*(\d+)\s+[-0-9.eE+]+\s", re.M)
 
 
-def run(input_file, log_file, ranks: int = 1, cwd=None) -> None:
-    """Run LAMMPS; raise EngineError with the engine's own error lines on failure."""
+def last_step(log_path) -> int | None:
+    """The latest timestep in the thermo output of a running log (reads its tail)."""
+    try:
+        with open(log_path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - 8192))
+            steps = _THERMO_STEP.findall(fh.read())
+    except FileNotFoundError:
+        return None
+    return int(steps[-1]) if steps else None
+
+
+def run(input_file, log_file, ranks: int = 1, cwd=None, on_step=None,
+        poll_seconds: float = 5.0) -> None:
+    """Run LAMMPS; raise EngineError with the engine's own error lines on failure.
+
+    ``on_step(step)`` is called every ``poll_seconds`` with the latest thermo step,
+    so a caller can report progress during a long chunk.
+    """
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    proc = subprocess.run(command(input_file, log_file, ranks), cwd=cwd, env=env,
-                          capture_output=True, text=True)
     log = Path(cwd or ".", log_file)
+    with subprocess.Popen(command(input_file, log_file, ranks), cwd=cwd, env=env,
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        while True:
+            try:
+                stdout, stderr = proc.communicate(timeout=poll_seconds)
+                break
+            except subprocess.TimeoutExpired:
+                step = last_step(log)
+                if on_step is not None and step is not None:
+                    on_step(step)
     text = log.read_text(errors="replace") if log.exists() else ""
-    errors = _ERROR.findall(text + proc.stdout + proc.stderr)
+    errors = _ERROR.findall(text + stdout + stderr)
     if proc.returncode != 0 or any(e.startswith("ERROR") for e in errors):
-        detail = "\n".join(dict.fromkeys(errors)) or (proc.stderr.strip()[-2000:] or
-                                                       f"exit code {proc.returncode}")
+        detail = "\n".join(dict.fromkeys(errors)) or (stderr.strip()[-2000:] or
+                                                      f"exit code {proc.returncode}")
         raise EngineError(f"LAMMPS failed on {input_file} (log {log}):\n{detail}")
-
 
 # What the templates dump, as {common name: LAMMPS column}. The store reads dumps
 # through these maps, so after it nothing knows which engine wrote them.

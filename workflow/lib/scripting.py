@@ -2,12 +2,16 @@
 so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
+import json
 import logging
+import os
 import sys
+import time
 import traceback
 from pathlib import Path
 
 import configuration
+from analysis.progress import progress_record
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE_ROOT = ROOT / "templates"
@@ -35,3 +39,30 @@ def script_log(path):
         logging.error("%s\n%s", err, traceback.format_exc())
         print(f"error: {err}", file=sys.stderr)
         raise
+
+
+def write_json_atomic(path, obj) -> None:
+    """Write JSON to a temporary name beside ``path`` and rename it into place, so a
+    reader (or a kill) never sees half a file."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=1, allow_nan=True) + "\n")
+    os.replace(tmp, path)
+
+
+class ChunkProgress:
+    """Keeps ``progress.json`` of a run up to date while one of its chunks runs."""
+
+    def __init__(self, path, spec, chunk: int, first_cycle: int):
+        self.path, self.spec, self.chunk = Path(path), spec, chunk
+        self.first_cycle = first_cycle
+        self.started = time.time()
+
+    def write(self, cycles_done: float, state: str, message: str = "") -> None:
+        write_json_atomic(self.path, progress_record(
+            cycles_done=cycles_done, cycles_planned=self.spec.cycles, chunk=self.chunk,
+            chunk_start_cycle=self.first_cycle, chunk_started_at=self.started,
+            now=time.time(), state=state, message=message))
+
+    def on_step(self, step: int) -> None:
+        self.write(step / self.spec.steps.per_cycle, "running")

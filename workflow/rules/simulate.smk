@@ -63,6 +63,7 @@ rule simulate_chunk:
         script=CHUNK + ".snakemake.log",
     params:
         trigger=_chunk_trigger,
+        progress=RUN_DIR + "/progress.json",
     threads: RANKS
     resources:
         tasks=RANKS,

@@ -1,0 +1,77 @@
+"""Where a long run is: the small progress record each running simulation keeps, and
+the table over a scene's runs.
+
+A record is written by the chunk that is running (from the engine's log, every few
+seconds) and when a chunk ends. A record whose heartbeat is older than ``STALE_SECONDS``
+while it still says "running" belongs to a job that was killed (SIGKILL, node lost,
+time limit): it is reported as failed, with the cycle it had reached.
+"""
+
+import math
+
+STALE_SECONDS = 120.0
+STATES = ("done", "running", "waiting", "failed")
+
+
+def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
+                    chunk_start_cycle: float, chunk_started_at: float, now: float,
+                    state: str, message: str = "") -> dict:
+    """The JSON-ready progress of one run.
+
+    The rate is measured over the running chunk only (cycles since it started over
+    the wall time since it started), so it reflects the current machine and ranks.
+    """
+    if state not in STATES:
+        raise ValueError(f"state must be one of {STATES}, got {state!r}")
+    elapsed = max(now - chunk_started_at, 1e-9)
+    rate = (cycles_done - chunk_start_cycle) / elapsed * 3600.0
+    remaining = cycles_planned - cycles_done
+    eta = remaining / rate * 3600.0 if rate > 0 else math.inf
+    return {
+        "state": state, "cycles_done": cycles_done, "cycles_planned": cycles_planned,
+        "chunk": chunk, "cycles_per_hour": rate,
+        "eta_seconds": eta if remaining > 0 else 0.0, "updated_at": now,
+        "message": message,
+    }
+
+
+def run_state(record: dict | None, finished: bool, now: float) -> str:
+    """done / running / waiting / failed for the table.
+
+    ``finished``: the run's last chunk has completed (its restart file exists).
+    """
+    if finished:
+        return "done"
+    if record is None:
+        return "waiting"
+    if record["state"] == "running" and now - record["updated_at"] > STALE_SECONDS:
+        return "failed"
+    if record["state"] == "done":  # a chunk finished and the next has not started
+        return "waiting"
+    return record["state"]
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "-"
+    hours, rest = divmod(int(seconds), 3600)
+    return f"{hours}:{rest // 60:02d}:{rest % 60:02d}"
+
+
+def progress_table(rows: list[dict]) -> str:
+    """Plain-text table; each row has mu, seed, state, cycles_done, cycles_planned,
+    cycles_per_hour, eta_seconds (missing values print as '-')."""
+    header = f"{'mu':>10} {'seed':>5} {'state':>8} {'cycles':>17} {'done':>6} {'cyc/h':>9} {'ETA':>10}"
+    lines = [header, "-" * len(header)]
+    for row in rows:
+        done, planned = row.get("cycles_done", 0.0), row["cycles_planned"]
+        rate = row.get("cycles_per_hour")
+        eta = row.get("eta_seconds", math.inf) if row["state"] == "running" else (
+            0.0 if row["state"] == "done" else math.inf)
+        lines.append(
+            f"{row['mu']:>10} {row['seed']:>5} {row['state']:>8} "
+            f"{done:>8.1f}/{planned:<8d} {done / planned:>6.1%} "
+            f"{(f'{rate:.0f}' if rate else '-'):>9} {_duration(eta):>10}")
+    counts = {s: sum(r["state"] == s for r in rows) for s in STATES}
+    lines.append("  ".join(f"{s}: {n}" for s, n in counts.items()))
+    return "\n".join(lines)
