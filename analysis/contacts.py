@@ -56,12 +56,18 @@ FORCE_MAX = 10.0
 CBAR_PARTICLE_MAX = 20.0
 # Records read per block when counting a contacts Dataset's samples.
 _SAMPLE_COUNT_BLOCK = 1 << 22
+# Records per block inside a chunk: the per-record temporaries stay in cache.
+_BLOCK = 1 << 16
+
+
+def _check_mu_eps(mu, eps):
+    if not mu >= 0 or not 0 <= eps < 1:
+        raise ValueError(f"need mu >= 0 and 0 <= eps < 1, got mu={mu}, eps={eps}")
 
 
 def _touching_locked(fn, ft, mu, eps):
     """Masks (touching, locked) of the records; see ``contact_states``."""
-    if not mu >= 0 or not 0 <= eps < 1:
-        raise ValueError(f"need mu >= 0 and 0 <= eps < 1, got mu={mu}, eps={eps}")
+    _check_mu_eps(mu, eps)
     fn = np.asarray(fn, dtype=float)
     ft = np.asarray(ft, dtype=float)
     if not (np.all(fn >= 0) and np.all(ft >= 0)):
@@ -85,11 +91,18 @@ def contact_states(fn, ft, mu, eps=EPS):
     division, no overflow or underflow of a product even at mu = 1e-8 or extreme
     forces) with t = mu (1 - eps) (two roundings), so the decision is exact for the
     given float64 values except for ratios within ~2 ulp (4e-16 relative) of t, a
-    band 1e9 times narrower than the eps band and 1e4 times narrower than the
-    engine's 12 printed digits. fn, ft in any force unit (magnitudes >= 0). O(n).
+    band 1e9 times narrower than the eps band and 1e3 times narrower than the
+    1e-12 resolution of the engine's 12 printed digits. fn, ft in any force unit (magnitudes >= 0). O(n).
     """
     touching, locked = _touching_locked(fn, ft, mu, eps)
     return touching.astype(np.int8) + locked
+
+
+def _segment_counts(mask, bounds):
+    """Number of True values of ``mask`` in each range bounds[k]:bounds[k+1]."""
+    csum = np.zeros(mask.size + 1, dtype=np.int64)
+    np.cumsum(mask, out=csum[1:])
+    return csum[bounds[1:]] - csum[bounds[:-1]]
 
 
 class ContactChunk(NamedTuple):
@@ -117,13 +130,13 @@ class ConstraintReducer:
     plus the closing sample: W S + 1 samples, at times ``sample_time`` (cycles)
     with phases k / S. S must be divisible by 4 (the gamma = gamma0 sample).
 
-    Algorithm: records of the current cycle are buffered (key = i N_atoms + j with
-    the locked bit); once the cycle's S samples and the next start are in, they are
-    packed into one int64 per record, (key, k, locked), sorted once, and every
-    per-contact quantity (samples touching, samples locked, presence at k = 0 and at
-    k = S) comes from run boundaries and cumulative sums: O(R log R) for the R
-    records of a cycle, no Python loop over contacts. Per-sample counts use one
-    bincount per chunk. Memory: one cycle of records (16 bytes each) plus the
+    Algorithm: each record kept (touching, mobile-mobile) becomes one int64,
+    (pair key i N_atoms + j, global sample, locked bit), computed in cache-sized
+    blocks of whole samples. Once a cycle's S samples and the next start are in,
+    its records are sorted once; every per-contact quantity (samples touching,
+    samples locked, presence at the start and at the next start) then follows from
+    run boundaries of the sorted keys: O(R log R) for the R records of a cycle, no
+    Python loop over contacts. Memory: one cycle of records (8 bytes each) plus the
     chunk, independent of W; the per-contact output grows by 10 bytes per contact
     and cycle. Integer counts are exact, so any chunking gives identical results.
     """
@@ -131,11 +144,12 @@ class ConstraintReducer:
     def __init__(self, wall, mu, samples_per_cycle, sample_time, sample_strain=None,
                  eps=EPS):
         self.wall = np.asarray(wall).astype(bool)
+        self._mobile_atom = ~self.wall
         self.n_atoms = self.wall.size
-        self.mobile = np.flatnonzero(~self.wall)
+        self.mobile = np.flatnonzero(self._mobile_atom)
         self.n_mobile = self.mobile.size
         self.mu, self.eps = float(mu), float(eps)
-        _touching_locked(np.zeros(0), np.zeros(0), self.mu, self.eps)  # validates
+        _check_mu_eps(self.mu, self.eps)
         S = self.S = int(samples_per_cycle)
         if S < 4 or S % 4:
             raise ValueError(f"samples_per_cycle = {S}: must be a multiple of 4 so that "
@@ -151,15 +165,15 @@ class ConstraintReducer:
         steps = (self.sample_time - self.sample_time[0]) * S
         if not np.allclose(steps, np.arange(n), rtol=0, atol=1e-6):
             raise ValueError(f"sample times are not spaced by 1/{S} cycle")
-        self._shift = S.bit_length() + 1  # bits for k in 0..S and the locked bit
-        if self.n_atoms ** 2 >= 2 ** (62 - self._shift):
-            raise ValueError(f"{self.n_atoms} atoms overflow the int64 record key")
-        self._kmask = (1 << (self._shift - 1)) - 1
+        self._shift = (n - 1).bit_length() + 1  # bits of the sample and the locked bit
+        if self.n_atoms ** 2 >= 2 ** (63 - self._shift):
+            raise ValueError(f"{self.n_atoms} atoms and {n} samples overflow the int64 "
+                             "record key")
         self._quarter = S // 4
 
         self._next = 0  # next sample to be fed
         self._cycle = 0  # next cycle to be reduced
-        self._buffer = []  # (packed key << shift | locked, sample) of unreduced records
+        self._buffer = []  # (first sample, last sample, packed records) not yet reduced
         self._n_contacts = np.zeros(n, dtype=np.int64)
         self._n_locked = np.zeros(n, dtype=np.int64)
         self._row_keys, self._row_counts = [], []
@@ -181,40 +195,60 @@ class ConstraintReducer:
         if start != self._next or not start < stop <= self.n_samples:
             raise ValueError(f"chunk [{start}, {stop}) does not continue at sample "
                              f"{self._next} of {self.n_samples}")
-        sample = np.asarray(chunk.sample, dtype=np.int64)
-        i = np.asarray(chunk.i, dtype=np.int64)
-        j = np.asarray(chunk.j, dtype=np.int64)
-        fn = np.asarray(chunk.fn, dtype=float)
-        ft = np.asarray(chunk.ft, dtype=float)
-        if sample.size:
-            if sample[0] < start or sample[-1] >= stop or np.any(sample[1:] < sample[:-1]):
-                raise ValueError(f"records of chunk [{start}, {stop}) are not grouped by "
-                                 "increasing sample inside the chunk")
-            if i.min() < 0 or j.max() >= self.n_atoms or np.any(i >= j):
-                raise ValueError("contact records need 0 <= i < j < n_atoms")
-        touching, locked = _touching_locked(fn, ft, self.mu, self.eps)
-        keep = touching & ~(self.wall[i] | self.wall[j])
-        self._phase_samples(start, stop, sample, i, j, fn, ft, touching, keep)
-
-        ks = sample[keep]
-        kl = locked[keep]
-        per_sample = np.bincount((ks - start) * 2 + kl, minlength=2 * (stop - start))
-        per_sample = per_sample.reshape(-1, 2)
-        self._n_contacts[start:stop] = per_sample.sum(axis=1)
-        self._n_locked[start:stop] = per_sample[:, 1]
-        key = i[keep] * self.n_atoms + j[keep]
-        self._buffer.append(((key << self._shift) | kl, ks))
+        sample = np.asarray(chunk.sample)
+        columns = [np.asarray(chunk.i), np.asarray(chunk.j),
+                   np.asarray(chunk.fn, dtype=float), np.asarray(chunk.ft, dtype=float)]
+        if any(c.shape != sample.shape for c in columns):
+            raise ValueError("chunk columns differ in length")
+        if sample.size and (sample[0] < start or sample[-1] >= stop
+                            or np.any(sample[1:] < sample[:-1])):
+            raise ValueError(f"records of chunk [{start}, {stop}) are not grouped by "
+                             "increasing sample inside the chunk")
+        for a, b in self._blocks(sample):
+            self._feed_block(sample[a:b], *(c[a:b] for c in columns))
         self._next = stop
         while self._cycle < self.W and self._next > (self._cycle + 1) * self.S:
             self._reduce_cycle()
 
-    def _phase_samples(self, start, stop, sample, i, j, fn, ft, touching, keep):
+    def _blocks(self, sample):
+        """Record ranges of whole samples, about _BLOCK records each, with every
+        cycle-start sample alone in its block (it closes one cycle and opens the
+        next, so it is kept for both)."""
+        if not sample.size:
+            return []
+        lo, hi = int(sample[0]), int(sample[-1])
+        first_start = lo + (-lo) % self.S
+        starts = np.arange(first_start, hi + 1, self.S)
+        cut_samples = np.concatenate((sample[_BLOCK::_BLOCK], starts, starts + 1))
+        cuts = np.unique(np.concatenate(
+            ([0, sample.size], np.searchsorted(sample, cut_samples))))
+        return [(a, b) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+
+    def _feed_block(self, sample, i, j, fn, ft):
+        if i.min() < 0 or j.max() >= self.n_atoms or np.any(i >= j):
+            raise ValueError("contact records need 0 <= i < j < n_atoms")
+        touching, locked = _touching_locked(fn, ft, self.mu, self.eps)
+        keep = touching & self._mobile_atom[i] & self._mobile_atom[j]
+        s_lo, s_hi = int(sample[0]), int(sample[-1])
+        bounds = np.searchsorted(sample, np.arange(s_lo, s_hi + 2))
+        self._n_contacts[s_lo:s_hi + 1] = _segment_counts(keep, bounds)
+        self._n_locked[s_lo:s_hi + 1] = _segment_counts(keep & locked, bounds)
+        self._phase_samples(s_lo, s_hi, bounds, i, j, fn, ft, touching, keep)
+        packed = i.astype(np.int64)
+        packed *= self.n_atoms
+        packed += j
+        packed <<= self._shift
+        packed |= sample.astype(np.int64) << 1
+        packed |= locked
+        self._buffer.append((s_lo, s_hi, packed[keep]))
+
+    def _phase_samples(self, s_lo, s_hi, bounds, i, j, fn, ft, touching, keep):
         """Force histograms at phases 0 and 1/4 and the rattler fraction at phase 0,
-        for the window cycles' samples in [start, stop)."""
+        for the window cycles' samples in [s_lo, s_hi] (``bounds``: their records)."""
         for p, k in enumerate((0, self._quarter)):
-            first = start + (k - start) % self.S
-            for s in range(first, min(stop, self.W * self.S), self.S):
-                a, b = np.searchsorted(sample, (s, s + 1))
+            first = s_lo + (k - s_lo) % self.S
+            for s in range(first, min(s_hi + 1, self.W * self.S), self.S):
+                a, b = bounds[s - s_lo], bounds[s - s_lo + 1]
                 if k == 0:
                     t = touching[a:b]
                     self._rattler[s // self.S] = structure.rattler_fraction(
@@ -233,37 +267,30 @@ class ConstraintReducer:
 
     def _reduce_cycle(self):
         """Reduce cycle c from its samples cS..cS+S-1 and the next start (c+1)S."""
-        c, S = self._cycle, self.S
+        c, S, shift = self._cycle, self.S, self._shift
         s0, s1 = c * S, (c + 1) * S
-        if len(self._buffer) == 1:
-            packed, smp = self._buffer[0]
-        else:
-            packed = np.concatenate([b[0] for b in self._buffer])
-            smp = np.concatenate([b[1] for b in self._buffer])
-        lo, hi = np.searchsorted(smp, s1, side="left"), np.searchsorted(smp, s1, side="right")
-        self._buffer = [(packed[lo:], smp[lo:])]  # the next start opens the next cycle
-        v = packed[:hi] | ((smp[:hi] - s0) << 1)
+        pieces = [v for lo, hi, v in self._buffer if hi <= s1]
+        self._buffer = [piece for piece in self._buffer if piece[0] >= s1]
+        v = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
+        del pieces
         v.sort()
-        pair_sample = v >> 1
-        if np.any(pair_sample[1:] == pair_sample[:-1]):
+        # consecutive records differ only in the locked bit: same pair and sample;
+        # in bits above the sample: a new pair
+        change = v[1:] ^ v[:-1]
+        if np.any(change < 2):
             raise ValueError(f"a pair is listed twice in one sample of cycle {c}")
-        key = v >> self._shift
-        k = pair_sample & self._kmask
-        first = np.flatnonzero(np.concatenate(([True], key[1:] != key[:-1])))
-        last = np.concatenate((first[1:], [key.size])) - 1
-
-        def per_contact(mask):
-            csum = np.cumsum(mask, dtype=np.int64)[last]
-            return np.diff(csum, prepend=0)
-
-        in_cycle = k < S
-        n_touch = per_contact(in_cycle)
-        n_lock = per_contact(in_cycle & (v & 1).astype(bool))  # locked samples, k < S
-        at_start = k[first] == 0
-        at_next = k[last] == S
+        first = np.flatnonzero(np.concatenate(([True], change >= (1 << shift))))
+        del change
+        last = np.concatenate((first[1:], [v.size])) - 1
+        sample_mask = (1 << (shift - 1)) - 1
+        at_start = ((v[first] >> 1) & sample_mask) == s0
+        at_next = ((v[last] >> 1) & sample_mask) == s1
+        n_lock = (np.add.reduceat(v & 1, first) if v.size else np.zeros(0, np.int64))
+        n_lock -= at_next & (v[last] & 1).astype(bool)  # samples k < S only
+        n_touch = last - first + 1 - at_next
 
         listed = n_touch > 0
-        row_key = key[first][listed]
+        row_key = (v[first] >> shift)[listed]
         row_count = (n_touch + n_lock)[listed]
         self._row_keys.append(row_key)
         self._row_counts.append(row_count.astype(np.int16 if S < 16384 else np.int32))

@@ -217,10 +217,14 @@ def random_contacts():
                                       cycles=4, seed=1, wall_atoms=10), 8)
 
 
+@pytest.mark.parametrize("block", [50, 500, contacts._BLOCK])
 @pytest.mark.parametrize("chunk", [1, 7, 33])
-def test_streaming_equals_in_memory(random_contacts, chunk):
+def test_streaming_equals_in_memory(random_contacts, chunk, block, monkeypatch):
+    # 33 samples = the whole history; ~240 records a sample, so blocks of 50 records
+    # give one block per sample, 500 about two samples (a sample is never split)
     wall = np.r_[np.zeros(70), np.ones(10)]
     whole = reduce_contacts(random_contacts, wall, 0.1, 8, chunk_samples=33)
+    monkeypatch.setattr(contacts, "_BLOCK", block)
     part = reduce_contacts(random_contacts, wall, 0.1, 8, chunk_samples=chunk)
     chunks = contacts.iter_contact_chunks(random_contacts, chunk)
     stream = reduce_contact_chunks(iter(list(chunks)), wall, 0.1, 8,
@@ -230,6 +234,15 @@ def test_streaming_equals_in_memory(random_contacts, chunk):
         assert set(ds.variables) == set(whole.variables)
         for name in whole.variables:
             assert_array_equal(ds[name].values, whole[name].values, err_msg=name)
+
+
+def test_lazily_opened_file_streams_to_the_same_numbers(random_contacts, tmp_path):
+    wall = np.r_[np.zeros(70), np.ones(10)]
+    random_contacts.to_netcdf(tmp_path / "contacts.nc")
+    with xr.open_dataset(tmp_path / "contacts.nc") as lazy:
+        from_file = reduce_contacts(lazy, wall, 0.1, 8, chunk_samples=5)
+    in_memory = reduce_contacts(random_contacts, wall, 0.1, 8)
+    xr.testing.assert_identical(from_file, in_memory)
 
 
 def test_random_history_invariants(random_contacts):
@@ -310,7 +323,7 @@ def traj_for(ds_contacts, positions, radius, wall):
                        "wall": ("atom", wall)})
 
 
-def test_constraints_dataset_and_scalars_on_the_hand_history():
+def test_constraints_dataset_and_scalars_on_the_hand_history(tmp_path):
     cds = contacts_ds(hand_history(), S)
     red = reduce_contacts(cds, HAND_WALL, MU, S)
     # mobile disks of radius 1/2 at x = 0..4 (the last one raised by 1), a wall disk
@@ -332,6 +345,9 @@ def test_constraints_dataset_and_scalars_on_the_hand_history():
     assert_array_equal(ds.cluster_fraction.sel(cycle_start=11.0), [2 / 5, 0, 3 / 5])
     assert_array_equal(ds.cluster_xextent.sel(cycle_start=11.0), [1.0, 0, 2 / 4])
     assert np.isnan(ds.cluster_dimension).all()  # too small for three box sizes
+    ds.to_netcdf(tmp_path / "constraints.nc")
+    with xr.open_dataset(tmp_path / "constraints.nc") as back:
+        xr.testing.assert_identical(back.load(), ds)
     sc = constraints_scalars(ds)
     assert list(sc) == list(contacts.SCALAR_NAMES)
     assert all(type(v) is float for v in sc.values())
