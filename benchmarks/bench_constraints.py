@@ -66,7 +66,7 @@ def run(cycles, chunk_samples, trace=False):
     wall = np.r_[np.zeros(N_MOBILE, bool), np.ones(N_WALL, bool)]
     times = np.arange(cycles * S + 1) / S
     reducer = ConstraintReducer(wall, MU, S, times)
-    records, seconds, peak = 0, 0.0, 0
+    records, seconds, peak, final_peak = 0, 0.0, 0, 0
     if trace:
         tracemalloc.start()
     for chunk in chunks(cycles, chunk_samples):
@@ -85,25 +85,27 @@ def run(cycles, chunk_samples, trace=False):
     ds = reducer.finalize()
     seconds += time.perf_counter() - t
     if trace:
-        peak = max(peak, tracemalloc.get_traced_memory()[1])
+        final_peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
-    return records, seconds, peak, ds
+    return records, seconds, (peak, final_peak), ds
 
 
 def main(cycle_counts):
     print(f"{N_MOBILE} mobile + {N_WALL} wall atoms, {N_CONTACTS} contacts "
           f"(+{WALL_SHARE:.0%} wall), S = {S}, mu = {MU}, numpy {np.__version__}")
     print(f"{'cycles':>6} {'chunk':>6} {'records':>11} {'seconds':>8} {'records/s':>10} "
-          f"{'peak MiB':>9} {'output MiB':>10}")
+          f"{'feed MiB':>9} {'final MiB':>9} {'output MiB':>10}")
     for chunk_samples in (S, 10):
         for cycles in cycle_counts:
             records, seconds, _, _ = run(cycles, chunk_samples)
-            _, _, peak, ds = run(cycles, chunk_samples, trace=True)
+            _, _, (peak, final_peak), ds = run(cycles, chunk_samples, trace=True)
             out = ds.nbytes / 2**20
             print(f"{cycles:>6} {chunk_samples:>6} {records:>11.3e} {seconds:>8.2f} "
-                  f"{records / seconds:>10.3e} {peak / 2**20:>9.1f} {out:>10.1f}")
-    print("peak includes the chunk being fed and the growing output (per contact and "
-          "cycle 10 bytes while streaming); 'output' is the finalised Dataset.")
+                  f"{records / seconds:>10.3e} {peak / 2**20:>9.1f} "
+                  f"{final_peak / 2**20:>9.1f} {out:>10.1f}")
+    print("feed MiB: peak while feeding (the chunk, one cycle of records, the rows kept "
+          "so far at 10 bytes per contact and cycle); final MiB: peak of finalize, which "
+          "builds the output Dataset ('output MiB', proportional to the cycles).")
 
 
 if __name__ == "__main__":
