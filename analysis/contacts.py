@@ -92,7 +92,8 @@ def contact_states(fn, ft, mu, eps=EPS):
     forces) with t = mu (1 - eps) (two roundings), so the decision is exact for the
     given float64 values except for ratios within ~2 ulp (4e-16 relative) of t, a
     band 1e9 times narrower than the eps band and 1e3 times narrower than the
-    1e-12 resolution of the engine's 12 printed digits. fn, ft in any force unit (magnitudes >= 0). O(n).
+    1e-12 resolution of the engine's 12 printed digits.
+    fn, ft: magnitudes >= 0 in any one force unit. O(n).
     """
     touching, locked = _touching_locked(fn, ft, mu, eps)
     return touching.astype(np.int8) + locked
@@ -385,8 +386,8 @@ class ConstraintReducer:
                              "fraction present at the next start and sliding at some sample"),
             "eta_lock": var("cycle_start", eta[:, 2],
                             "fraction present at the next start and never sliding"),
-            "eta_break_any": var("cycle_start", eta[:, 3],
-                                 "fraction absent at some sample of the cycle or at the next start"),
+            "eta_break_any": var("cycle_start", eta[:, 3], "fraction absent at some "
+                                 "sample of the cycle or at the next start"),
             "n_start": var("cycle_start", started, "contacts at the cycle's start"),
             "z": var("cycle_start", z, "Z-bar of the cycle, 2 contacts / N averaged over samples"),
             "cbar_system": var("cycle_start", cbar_system,

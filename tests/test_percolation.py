@@ -40,7 +40,8 @@ def test_box_counting_on_shapes_of_known_dimension(points, dimension):
 
 @pytest.mark.parametrize("points, dimension", [
     (rotate(CHAIN), 1.0), (rotate(GASKET), np.log(3) / np.log(2)),
-    (equilateral(GASKET), np.log(3) / np.log(2)), (rotate(equilateral(GASKET)), np.log(3) / np.log(2)),
+    (equilateral(GASKET), np.log(3) / np.log(2)),
+    (rotate(equilateral(GASKET)), np.log(3) / np.log(2)),
 ])
 def test_box_counting_does_not_need_aligned_shapes(points, dimension):
     assert box_counting_dimension(points, spacing=1.0) == pytest.approx(dimension, abs=0.05)
@@ -82,14 +83,12 @@ def test_hand_drawn_network():
     j = np.array([1, 2, 3, 9, 5, 9, 7])
     cbar = np.array([0.5, 1.0, 0.25, 0.75, 2.0, 1.995, 2.0])
     stats = percolation_statistics(i, j, cbar, xy, width=3.0)
-    assert stats["le1"] == {"fraction": 3 / 7, "xextent": 1.0, "dimension": stats["le1"]["dimension"],
-                            "n_contacts": 3}
-    assert stats["gt199"]["n_contacts"] == 2
-    assert stats["gt199"]["fraction"] == 2 / 7
-    assert stats["gt199"]["xextent"] == 0.0  # the vertical path 1-5-9 has no x-span
-    assert stats["mid"] == {"fraction": 0.0, "xextent": 0.0, "dimension": stats["mid"]["dimension"],
-                            "n_contacts": 0}
-    assert np.isnan(stats["mid"]["dimension"])
+    got = {cls: (s["n_contacts"], s["fraction"], s["xextent"]) for cls, s in stats.items()}
+    assert got == {"le1": (3, 3 / 7, 1.0),  # the bottom row, x-span 3 of 3
+                   "mid": (0, 0.0, 0.0),
+                   "gt199": (2, 2 / 7, 0.0)}  # the vertical path 1-5-9: no x-span
+    # too small for three box sizes (or empty)
+    assert all(np.isnan(s["dimension"]) for s in stats.values())
 
 
 def test_spanning_chain_network():

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from analysis.structure import (bulk_packing_fraction, bulk_region, disk_rectangle_overlap,
                                 rattler_fraction)
@@ -20,15 +21,23 @@ def test_disk_rectangle_overlap(x, y, expected):
     assert got == pytest.approx(expected, rel=1e-13, abs=1e-15)
 
 
-def test_overlap_matches_a_fine_grid():
-    # a disk cut by a corner of the rectangle at an odd position
-    x, y, r = 0.3, 9.6, 0.8
-    g = np.linspace(-r, r, 4001)
-    X, Y = np.meshgrid(x + g, y + g)
-    inside = ((X - x) ** 2 + (Y - y) ** 2 <= r * r) & (X >= 0) & (X <= 10) & (Y >= 0) & (Y <= 10)
-    grid = inside.sum() * (g[1] - g[0]) ** 2
-    # grid error ~ perimeter * cell = 5 * 4e-4
-    assert disk_rectangle_overlap([x], [y], [r], 0, 10, 0, 10)[0] == pytest.approx(grid, abs=2e-3)
+@pytest.mark.parametrize("x, y, r", [(0.3, 9.6, 0.8), (9.9, 0.2, 1.3), (5.0, -0.4, 0.7),
+                                     (0.1, 0.05, 12.0)])
+def test_overlap_matches_quadrature(x, y, r):
+    # area = integral over x of the chord of the disk inside 0 <= y <= 10 (corners,
+    # edges and a disk larger than the rectangle)
+    def chord(u):
+        h = np.sqrt(max(r * r - (u - x) ** 2, 0.0))
+        return max(0.0, min(10.0, y + h) - max(0.0, y - h))
+
+    lo, hi = max(0.0, x - r), min(10.0, x + r)
+    # kinks of the chord: the centre and where the circle crosses y = 0 and y = 10
+    kinks = [x] + [x + sign * np.sqrt(r * r - d * d)
+                   for d in (y, 10 - y) if abs(d) < r for sign in (-1, 1)]
+    points = [p for p in kinks if lo < p < hi]
+    expected = quad(chord, lo, hi, points=points, epsabs=1e-13, epsrel=1e-12, limit=200)[0]
+    got = disk_rectangle_overlap([x], [y], [r], 0, 10, 0, 10)[0]
+    assert got == pytest.approx(expected, rel=1e-9)
 
 
 def test_phi_of_a_square_lattice_is_pi_over_four():
