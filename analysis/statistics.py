@@ -1,0 +1,246 @@
+"""Statistics of the dynamics observables: long-time log-log slopes, threshold
+crossing times with censoring, the cluster bootstrap behind their 95% confidence
+intervals, and the average over the runs of one friction value.
+
+Uncertainty within one run
+--------------------------
+Consecutive lags of an MSD or a persistence curve are averages over almost the same
+time origins, so their errors are strongly correlated and the scatter of a curve about
+a fit says little about its uncertainty (a naive OLS interval on all lags is far too
+narrow). Long lags cannot be resampled over time either: the longest lag of a run has a
+single origin. The intervals here therefore come from a **cluster bootstrap over
+spatial blocks of particles**: the mobile particles are split into blocks by their
+position in the first frame (``analysis.dynamics.spatial_blocks``), each observable is
+kept per block, and a bootstrap replicate is the weighted mean over blocks drawn with
+replacement. Blocks (not single particles) are the resampled unit because displacements
+in a sheared pack are spatially correlated; a block is many particle diameters wide.
+The interval is the percentile interval of the replicates. It measures the sampling
+variability of the particles within the run; the run-to-run variability enters through
+``aggregate_by_mu``, which uses a t interval over runs.
+"""
+
+from collections.abc import Iterator
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+CONFIDENCE = 0.95
+N_BOOT = 1000
+BOOT_CHUNK = 128  # replicates evaluated at once, bounds memory to BOOT_CHUNK x n_lags
+
+
+def log_spaced_lags(t_max: int, decades: float = 3.0, per_decade: int = 10) -> tuple[np.ndarray, float]:
+    """Integer lags for a long-time fit and the number of decades they span.
+
+    The lags run from ``max(1, t_max / 10**decades)`` to ``t_max`` on a geometric grid of
+    ``per_decade`` points a decade, rounded to integers and deduplicated, so that every
+    decade weighs the same in the fit however many integer lags it holds. A run shorter
+    than ``decades`` decades uses all it has, from lag 1. Fewer than two distinct lags
+    (``t_max < 2``) give no lags and 0 decades.
+    """
+    if t_max < 2:
+        return np.array([], dtype=np.int64), 0.0
+    t_min = max(1.0, t_max / 10.0**decades)
+    n = int(np.ceil(np.log10(t_max / t_min) * per_decade)) + 1
+    lags = np.unique(np.rint(np.geomspace(t_min, t_max, n)).astype(np.int64))
+    return lags, float(np.log10(lags[-1] / lags[0]))
+
+
+def loglog_slope(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Least-squares slope of ``log y`` against ``log t`` along the last axis of ``y``.
+
+    Vectorised over leading axes (one slope per row). A row with a non-positive or
+    non-finite value gives NaN: its logarithm is undefined.
+    """
+    lx = np.log(np.asarray(t, dtype=np.float64))
+    y = np.asarray(y, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ly = np.where(y > 0, np.log(np.where(y > 0, y, 1.0)), np.nan)
+    dx = lx - lx.mean()
+    slope = ((ly - ly.mean(axis=-1, keepdims=True)) * dx).sum(axis=-1) / (dx * dx).sum()
+    return np.where(np.isfinite(ly).all(axis=-1), slope, np.nan)
+
+
+def resample_blocks(n_blocks: int, n_boot: int = N_BOOT, seed: int = 0) -> np.ndarray:
+    """Bootstrap multiplicities, shape (n_boot, n_blocks): how often each block is drawn
+    when ``n_blocks`` blocks are drawn with replacement. Deterministic for a seed."""
+    rng = np.random.default_rng(seed)
+    return rng.multinomial(n_blocks, np.full(n_blocks, 1.0 / n_blocks), size=n_boot)
+
+
+def block_means(multiplicity: np.ndarray, values: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Weighted means over blocks, one per row of ``multiplicity``.
+
+    ``values`` (n_blocks, n_lags) are the per-block curves, ``weights`` (n_blocks,) or
+    (n_blocks, n_lags) what each block's value averages over (particles, or contacts
+    times origins). Row r is sum_b m_rb w_b v_b / sum_b m_rb w_b; a block of zero weight
+    contributes nothing even where its own value is NaN.
+    """
+    values = np.asarray(values, dtype=np.float64)
+    weights = np.broadcast_to(np.asarray(weights, dtype=np.float64).reshape(len(values), -1),
+                              values.shape)
+    weighted = np.where(weights > 0, weights * values, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (multiplicity @ weighted) / (multiplicity @ weights)
+
+
+def _replicates(values, weights, n_boot, seed) -> Iterator[np.ndarray]:
+    """Bootstrap replicate curves in chunks of BOOT_CHUNK rows."""
+    multiplicity = resample_blocks(len(values), n_boot, seed)
+    for start in range(0, n_boot, BOOT_CHUNK):
+        yield block_means(multiplicity[start:start + BOOT_CHUNK], values, weights)
+
+
+def _interval(replicates: np.ndarray, confidence: float) -> tuple[float, float]:
+    """Percentile interval of the non-NaN replicates (empirical quantiles, so that
+    +inf replicates give an infinite bound rather than an interpolation artefact)."""
+    kept = replicates[~np.isnan(replicates)]
+    if kept.size == 0:
+        return float("nan"), float("nan")
+    tail = (1.0 - confidence) / 2.0
+    lo, hi = np.quantile(kept, [tail, 1.0 - tail], method="inverted_cdf")
+    return float(lo), float(hi)
+
+
+def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
+                  per_decade: int = 10, zero_floor: float = 0.0, n_boot: int = N_BOOT,
+                  seed: int = 0, confidence: float = CONFIDENCE) -> dict:
+    """Long-time slope of log y vs log t with its bootstrap confidence interval.
+
+    The fit is ordinary least squares of log y on log t at ``log_spaced_lags`` over the
+    last ``decades`` decades of lag (fewer if the run is shorter); the interval is the
+    percentile interval of the same fit on cluster-bootstrap replicates of the curve
+    (module docstring). ``t`` are the integer lags of ``y`` (0 .. T-1).
+
+    A curve that never exceeds ``zero_floor`` at lags >= 1 is identically zero (e.g. the
+    RMSD at mu = 0): its slope is undefined and is returned as NaN with ``zero`` True,
+    never a fit to round-off. Returns slope, lo, hi, decades (spanned by the fit), zero.
+    """
+    t = np.asarray(t)
+    y = np.asarray(y, dtype=np.float64)
+    lags, used = log_spaced_lags(int(t[-1]), decades, per_decade)
+    zero = bool(t[-1] >= 1 and np.nanmax(y[t >= 1]) <= zero_floor)
+    out = dict(slope=float("nan"), lo=float("nan"), hi=float("nan"), decades=used, zero=zero)
+    if zero or lags.size < 2:
+        return out
+    idx = np.searchsorted(t, lags)
+    out["slope"] = float(loglog_slope(lags, y[idx]))
+    values = np.asarray(block_values, dtype=np.float64)[:, idx]
+    weights = np.asarray(block_weights, dtype=np.float64)
+    weights = weights[:, idx] if weights.ndim == 2 else weights
+    slopes = np.concatenate([loglog_slope(lags, rep)
+                             for rep in _replicates(values, weights, n_boot, seed)])
+    out["lo"], out["hi"] = _interval(slopes, confidence)
+    return out
+
+
+def crossing_time(t, y, level: float, rising: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """First time a curve reaches ``level``, along the last axis of ``y``.
+
+    Falling curves (``rising`` False, persistence functions at 1/e) cross at the first
+    lag with y <= level, rising ones (the TMSD at 0.1 d_s^2) at the first with
+    y >= level. The time is interpolated linearly in t and y between that lag and the
+    one before (lags are one cycle apart, finer than any difference between linear and
+    logarithmic interpolation that matters for tau). A curve that never reaches the
+    level is **censored**: the time returned is the longest lag ``t[-1]``, a lower bound,
+    never an extrapolation. A curve that is NaN at lag 0 (no data) gives NaN, not
+    censored. Returns (tau, censored), arrays of the shape of ``y`` without its last axis.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    reached = y >= level if rising else y <= level
+    found = reached.any(axis=-1)
+    k = np.argmax(reached, axis=-1)
+    k0 = np.maximum(k - 1, 0)
+    y0 = np.take_along_axis(y, k0[..., None], -1)[..., 0]
+    y1 = np.take_along_axis(y, k[..., None], -1)[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = np.where(k > 0, (level - y0) / (y1 - y0), 0.0)
+    tau = np.where(found, t[k0] + frac * (t[k] - t[k0]), t[-1])
+    no_data = np.isnan(y[..., 0])
+    return np.where(no_data, np.nan, tau), ~found & ~no_data
+
+
+def crossing_time_with_ci(t, y, block_values, block_weights, level: float, *,
+                          rising: bool = False, n_boot: int = N_BOOT, seed: int = 0,
+                          confidence: float = CONFIDENCE) -> dict:
+    """``crossing_time`` of the curve with a cluster-bootstrap percentile interval.
+
+    Censored (the curve never reaches the level within the run): tau = lo = the longest
+    lag (a lower bound) and hi = NaN (no upper bound from this run). Otherwise lo/hi
+    are the percentile interval of the replicates' crossing times; a replicate that does
+    not cross counts as +inf, and an upper bound beyond the run is reported as NaN.
+    Returns tau, lo, hi, censored.
+    """
+    tau, censored = crossing_time(t, y, level, rising)
+    out = dict(tau=float(tau), lo=float("nan"), hi=float("nan"), censored=bool(censored))
+    if censored:
+        out["lo"] = out["tau"]
+        return out
+    if np.isnan(tau):
+        return out
+    reps = []
+    for rep in _replicates(block_values, block_weights, n_boot, seed):
+        rep_tau, rep_censored = crossing_time(t, rep, level, rising)
+        reps.append(np.where(rep_censored, np.inf, rep_tau))
+    lo, hi = _interval(np.concatenate(reps), confidence)
+    out["lo"], out["hi"] = lo, (hi if np.isfinite(hi) else float("nan"))
+    return out
+
+
+def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd.DataFrame:
+    """Average the per-run rows of each friction value: one row per ``mu``.
+
+    Generic over columns; the rules, in the order of the input columns:
+
+    - ``mu`` is the group key; ``seed`` is dropped; ``n_runs`` counts the rows.
+    - A column ``X`` that comes with ``X_lo`` and ``X_hi`` (slopes, relaxation times) is
+      averaged over the runs where it is finite, with a t interval over those runs,
+      mean -+ t_{(1+confidence)/2, n-1} s / sqrt(n) (s the sample standard deviation);
+      with a single run, that run's own ``X_lo``/``X_hi``. If ``X_censored`` is True in
+      any run the mean is a lower bound: ``X_censored`` True, ``X_lo`` = the mean,
+      ``X_hi`` NaN (the convention of ``crossing_time_with_ci``).
+    - Columns ending in ``_censored`` and boolean columns are flags: True if True in any
+      run.
+    - Every other numeric column ``Y`` (the scalars of outputs.md, ``cycles`` and any
+      column unknown here) gives ``Y`` = mean and ``Y_std`` = sample standard deviation
+      (NaN for a single run), skipping NaN.
+    - Non-numeric columns are dropped.
+    """
+    columns = [c for c in summary.columns if c not in ("mu", "seed")]
+    with_ci = [c for c in columns if f"{c}_lo" in columns and f"{c}_hi" in columns]
+    bounds = {f"{c}_{side}" for c in with_ci for side in ("lo", "hi")}
+    flags = [c for c in columns if c.endswith("_censored")
+             or pd.api.types.is_bool_dtype(summary[c])]
+    rows = []
+    for mu, runs in summary.groupby("mu", sort=True):
+        row = {"mu": mu, "n_runs": len(runs)}
+        for c in columns:
+            if c in with_ci:
+                row.update(_ci_over_runs(runs, c, confidence))
+            elif c in flags:
+                row[c] = bool(runs[c].fillna(False).astype(bool).any())
+            elif c not in bounds and pd.api.types.is_numeric_dtype(summary[c]):
+                row[c] = runs[c].mean()
+                row[f"{c}_std"] = runs[c].std(ddof=1)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _ci_over_runs(runs: pd.DataFrame, c: str, confidence: float) -> dict:
+    values = runs[c].astype(float)
+    finite = np.isfinite(values)
+    n = int(finite.sum())
+    mean = float(values[finite].mean()) if n else float("nan")
+    censored = f"{c}_censored" in runs and bool(runs[f"{c}_censored"].fillna(False).astype(bool).any())
+    if censored:
+        lo, hi = mean, float("nan")
+    elif n >= 2:
+        half = stats.t.ppf((1 + confidence) / 2, n - 1) * values[finite].std(ddof=1) / np.sqrt(n)
+        lo, hi = mean - half, mean + half
+    elif n == 1:
+        lo, hi = (float(runs.loc[finite, f"{c}_{side}"].iloc[0]) for side in ("lo", "hi"))
+    else:
+        lo = hi = float("nan")
+    return {c: mean, f"{c}_lo": lo, f"{c}_hi": hi}

@@ -1,0 +1,200 @@
+"""Slopes, crossing times, the cluster bootstrap and the average over runs, on
+hand-made curves and tables with known answers."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats as sps
+
+from analysis import statistics as st
+
+
+def test_log_spaced_lags_cover_last_three_decades():
+    lags, decades = st.log_spaced_lags(10_000)
+    assert lags[0] == 10 and lags[-1] == 10_000
+    assert decades == pytest.approx(3.0)
+    # about 10 points a decade, equal spacing in log t
+    assert 25 <= lags.size <= 31
+    assert np.ptp(np.diff(np.log10(lags[5:]))) < 0.02
+
+
+def test_log_spaced_lags_short_run_uses_what_it_has():
+    lags, decades = st.log_spaced_lags(200)
+    assert lags[0] == 1 and lags[-1] == 200
+    assert decades == pytest.approx(math.log10(200))
+    assert np.all(np.diff(lags) > 0)
+    lags, decades = st.log_spaced_lags(1)
+    assert lags.size == 0 and decades == 0.0
+
+
+def test_loglog_slope_of_power_laws_rowwise():
+    t = np.arange(1, 50)
+    y = np.stack([3.0 * t ** 1.0, 0.5 * t ** 2.0, t ** 0.0])
+    np.testing.assert_allclose(st.loglog_slope(t, y), [1.0, 2.0, 0.0], atol=1e-12)
+    y[0, 3] = 0.0                                   # log undefined -> NaN, not a number
+    assert np.isnan(st.loglog_slope(t, y)[0])
+
+
+def test_block_means_weights_and_empty_blocks():
+    values = np.array([[1.0, 2.0], [3.0, np.nan]])
+    weights = np.array([[1.0, 3.0], [3.0, 0.0]])    # block 1 has no data at lag 1
+    m = np.array([[1, 1], [2, 0], [0, 2]])
+    # row 0: (1*1 + 3*3) / 4 = 2.5 and (3*2) / 3 = 2; row 1: block 0 only; row 2: block 1
+    expected = [[2.5, 2.0], [1.0, 2.0], [3.0, np.nan]]
+    np.testing.assert_allclose(st.block_means(m, values, weights), expected)
+
+
+def test_resample_blocks_is_deterministic_multinomial():
+    m = st.resample_blocks(7, n_boot=50, seed=3)
+    assert m.shape == (50, 7) and np.all(m.sum(axis=1) == 7)
+    np.testing.assert_array_equal(m, st.resample_blocks(7, n_boot=50, seed=3))
+
+
+def _blocks_of(curve, n_blocks=8, noise=0.0, seed=0):
+    rng = np.random.default_rng(seed)
+    return curve[None, :] * (1 + noise * rng.standard_normal((n_blocks, curve.size)))
+
+
+def test_slope_with_ci_exact_power_law():
+    t = np.arange(400)
+    y = 0.02 * t ** 1.5
+    fit = st.slope_with_ci(t, y, _blocks_of(y), np.ones(8))
+    assert fit["slope"] == pytest.approx(1.5, abs=1e-12)
+    assert fit["lo"] == pytest.approx(1.5, abs=1e-9) and fit["hi"] == pytest.approx(1.5, abs=1e-9)
+    assert fit["decades"] == pytest.approx(math.log10(399)) and not fit["zero"]
+
+
+def test_slope_with_ci_noisy_blocks_bracket_the_slope():
+    t = np.arange(1000)
+    y = 0.02 * t ** 1.0
+    blocks = _blocks_of(y, n_blocks=16, noise=0.05)
+    fit = st.slope_with_ci(t, blocks.mean(axis=0), blocks, np.ones(16))
+    assert fit["lo"] < fit["slope"] < fit["hi"]
+    assert 0.001 < fit["hi"] - fit["lo"] < 0.2
+
+
+def test_zero_curve_has_undefined_flagged_slope():
+    t = np.arange(100)
+    y = np.zeros(100)
+    fit = st.slope_with_ci(t, y, np.zeros((4, 100)), np.ones(4))
+    assert fit["zero"] and math.isnan(fit["slope"]) and math.isnan(fit["lo"])
+    # round-off below the stated floor is still zero, not a power law
+    fit = st.slope_with_ci(t, y + 1e-40 * t, np.zeros((4, 100)), np.ones(4), zero_floor=1e-30)
+    assert fit["zero"] and math.isnan(fit["slope"])
+
+
+@pytest.mark.parametrize("n_frames", [1, 2])
+def test_slope_needs_two_lags(n_frames):
+    t = np.arange(n_frames)
+    fit = st.slope_with_ci(t, t * 1.0, np.ones((2, n_frames)), np.ones(2))
+    assert math.isnan(fit["slope"]) and fit["decades"] == 0.0
+
+
+def test_crossing_time_falling_interpolates_linearly():
+    tau = 5.3
+    t = np.arange(50)
+    y = np.exp(-t / tau)
+    # first lag at or below 1/e is 6; linear interpolation between lags 5 and 6
+    expected = 5 + (math.exp(-1) - y[5]) / (y[6] - y[5])
+    got, censored = st.crossing_time(t, y, math.exp(-1))
+    assert got == pytest.approx(expected, rel=1e-12) and not censored
+    assert abs(got - tau) < 0.05       # lin-lin error between integer lags is small
+
+
+def test_crossing_time_rising_and_rowwise():
+    t = np.arange(10)
+    y = np.stack([0.03 * t, 0.5 * t])
+    tau, censored = st.crossing_time(t, y, 0.1, rising=True)
+    np.testing.assert_allclose(tau, [0.1 / 0.03, 0.2])
+    assert not censored.any()
+
+
+def test_crossing_time_censored_is_the_longest_lag():
+    t = np.arange(30)
+    y = 0.9 + 0.1 * np.exp(-t)                       # never reaches 1/e
+    tau, censored = st.crossing_time(t, y, math.exp(-1))
+    assert tau == 29 and censored
+    tau, censored = st.crossing_time(t, np.full(30, np.nan), math.exp(-1))
+    assert math.isnan(tau) and not censored
+
+
+def test_crossing_time_with_ci_censored_gives_flagged_bound():
+    t = np.arange(30)
+    y = 0.9 + 0.1 * np.exp(-t)
+    res = st.crossing_time_with_ci(t, y, _blocks_of(y, noise=0.01), np.ones(8), math.exp(-1))
+    assert res == {"tau": 29.0, "lo": 29.0, "hi": res["hi"], "censored": True}
+    assert math.isnan(res["hi"])
+
+
+def test_crossing_time_with_ci_brackets_and_open_upper_bound():
+    t = np.arange(40)
+    blocks = np.stack([np.exp(-t / tau) for tau in np.linspace(4, 6, 8)])
+    res = st.crossing_time_with_ci(t, blocks.mean(axis=0), blocks, np.ones(8), math.exp(-1))
+    assert 4 < res["lo"] < res["tau"] < res["hi"] < 6 and not res["censored"]
+    # one block that never decays: replicates that draw it mostly do not cross in the run
+    blocks[:6] = 1.0
+    res = st.crossing_time_with_ci(t, blocks.mean(axis=0), blocks, np.ones(8), 0.9)
+    assert not res["censored"] and math.isnan(res["hi"])
+
+
+@pytest.fixture
+def summary():
+    """Two mu values: three runs at mu = 0.1 (one censored tau_vor), one at mu = 0.2."""
+    return pd.DataFrame({
+        "mu": [0.1, 0.1, 0.1, 0.2],
+        "seed": [1, 2, 3, 4],
+        "cycles": [100, 100, 200, 50],
+        "scene": ["s"] * 4,
+        "tmsd_slope": [1.0, 1.2, 1.1, 0.5],
+        "tmsd_slope_lo": [0.9, 1.1, 1.0, 0.4],
+        "tmsd_slope_hi": [1.1, 1.3, 1.2, 0.7],
+        "tmsd_zero": [False, False, False, False],
+        "tau_vor": [10.0, 20.0, 99.0, 7.0],
+        "tau_vor_lo": [9.0, 18.0, 99.0, 6.0],
+        "tau_vor_hi": [11.0, 22.0, np.nan, 8.5],
+        "tau_vor_censored": [False, False, True, False],
+        "zbar": [4.0, 4.2, 4.4, 3.5],
+        "mystery": [1.0, 2.0, np.nan, 3.0],
+    })
+
+
+def test_aggregate_by_mu_means_cis_and_flags(summary):
+    agg = st.aggregate_by_mu(summary).set_index("mu")
+    assert list(agg.index) == [0.1, 0.2]
+    assert "seed" not in agg and "scene" not in agg
+    r = agg.loc[0.1]
+    assert r["n_runs"] == 3
+    # slope: t interval over 3 runs, mean 1.1, s = 0.1
+    half = sps.t.ppf(0.975, 2) * 0.1 / math.sqrt(3)
+    assert r["tmsd_slope"] == pytest.approx(1.1)
+    assert r["tmsd_slope_lo"] == pytest.approx(1.1 - half)
+    assert r["tmsd_slope_hi"] == pytest.approx(1.1 + half)
+    # censored in one run -> the mean is a lower bound: flagged, lo = mean, hi = NaN
+    assert r["tau_vor_censored"] and r["tau_vor"] == pytest.approx(43.0)
+    assert r["tau_vor_lo"] == pytest.approx(43.0) and math.isnan(r["tau_vor_hi"])
+    # other numeric columns: mean and sample standard deviation, NaN skipped
+    assert r["zbar"] == pytest.approx(4.2) and r["zbar_std"] == pytest.approx(0.2)
+    assert r["mystery"] == pytest.approx(1.5) and r["mystery_std"] == pytest.approx(math.sqrt(0.5))
+    assert r["cycles"] == pytest.approx(400 / 3)
+    assert not r["tmsd_zero"]
+
+
+def test_aggregate_by_mu_single_run_keeps_its_own_ci(summary):
+    r = st.aggregate_by_mu(summary).set_index("mu").loc[0.2]
+    assert r["n_runs"] == 1
+    assert (r["tmsd_slope"], r["tmsd_slope_lo"], r["tmsd_slope_hi"]) == (0.5, 0.4, 0.7)
+    assert (r["tau_vor"], r["tau_vor_lo"], r["tau_vor_hi"]) == (7.0, 6.0, 8.5)
+    assert not r["tau_vor_censored"]
+    assert math.isnan(r["zbar_std"])
+
+
+def test_aggregate_by_mu_skips_undefined_values(summary):
+    summary.loc[1, "tmsd_slope"] = np.nan            # e.g. an identically zero curve
+    summary.loc[1, "tmsd_zero"] = True
+    r = st.aggregate_by_mu(summary).set_index("mu").loc[0.1]
+    half = sps.t.ppf(0.975, 1) * np.std([1.0, 1.1], ddof=1) / math.sqrt(2)
+    assert r["tmsd_slope"] == pytest.approx(1.05)
+    assert r["tmsd_slope_hi"] == pytest.approx(1.05 + half)
+    assert r["tmsd_zero"]
