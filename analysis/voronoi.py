@@ -1,0 +1,95 @@
+"""Radical (power, radius-weighted) Voronoi neighbours of disks in a non-periodic 2D box.
+
+The power distance of a point p to disk i is |p - x_i|^2 - r_i^2; the power (radical
+Voronoi) cell of i is where that is smallest, so the boundary between two touching
+disks is their common tangent line, whatever their radii. Two disks are neighbours when
+their cells share an edge. The dual of the power diagram is the regular (weighted
+Delaunay) triangulation, which is the projection of the *lower convex hull* of the
+points lifted to z = x^2 + y^2 - r^2 (Aurenhammer 1987): its edges are exactly the
+neighbour pairs. The hull is computed by qhull (``scipy.spatial.ConvexHull``), the
+library behind ``scipy.spatial.Delaunay``/``Voronoi``; with equal radii the lifted
+points lie on a paraboloid and the result is the ordinary Delaunay triangulation.
+
+Why this route: freud needs a periodic box and has no radii, and the engine's own
+``voronoi/atom`` would need extra engine dumps; the lifting is a few lines on a
+maintained library.
+
+Non-periodic box: every neighbour relation lies inside the convex hull of the
+generators. The pack is enclosed by wall particles, which take part as generators, so
+the outermost cells (with unbounded edges) belong to wall particles and every mobile
+particle's neighbour set is complete. A disk whose power cell is empty (it is covered
+by its neighbours' weights, which needs overlaps of the order of the radius) is not a
+vertex of the lower hull and has no neighbours.
+
+Cost: one qhull call per frame, O(n log n); about 40 ms for 1.1e4 disks.
+"""
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+HASH_SEED = 20240917  # fixed: set hashes must agree between frames and calls
+
+
+def radical_neighbour_pairs(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Neighbour pairs (i < j) of the radical Voronoi tessellation of disks.
+
+    ``points`` (n, 2) centres, ``radii`` (n,). Returns an (m, 2) int64 array of unique
+    pairs sorted by (i, j). Facets of the lifted hull whose outward normal points down
+    (normal z < 0) form the lower hull; vertical facets, from collinear points on the
+    hull of the generators, are not part of it.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    centred = points - points.mean(axis=0)  # smaller lifted z, better conditioned hull
+    lifted = np.column_stack([centred, (centred ** 2).sum(axis=1) - np.asarray(radii) ** 2])
+    hull = ConvexHull(lifted)
+    triangles = hull.simplices[hull.equations[:, 2] < 0]
+    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                    triangles[:, [0, 2]]]), axis=1).astype(np.int64)
+    n = len(points)
+    keys = np.unique(edges[:, 0] * n + edges[:, 1])
+    return np.column_stack([keys // n, keys % n])
+
+
+def neighbour_sets(pairs: np.ndarray, n: int) -> list[set]:
+    """The neighbour set of each of ``n`` points from a pair list (for inspection and
+    tests; the persistence analysis compares hashes instead)."""
+    sets = [set() for _ in range(n)]
+    for i, j in pairs:
+        sets[i].add(int(j))
+        sets[j].add(int(i))
+    return sets
+
+
+def set_hash_keys(n: int) -> np.ndarray:
+    """One random 64-bit key per point, from a fixed seed (the same for every call)."""
+    return np.random.default_rng(HASH_SEED).integers(
+        0, np.iinfo(np.uint64).max, size=n, dtype=np.uint64, endpoint=True)
+
+
+def neighbour_set_hash(pairs: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """Hash of each point's neighbour set: the XOR of its neighbours' keys.
+
+    Equal sets give equal hashes; two different sets collide with probability 2^-64
+    (for the ~1e6 distinct sets of a long run, a chance of ~1e-7 that any one pair of
+    them collides). An empty set hashes to 0. O(m) for m pairs.
+    """
+    h = np.zeros(len(keys), dtype=np.uint64)
+    np.bitwise_xor.at(h, pairs[:, 0], keys[pairs[:, 1]])
+    np.bitwise_xor.at(h, pairs[:, 1], keys[pairs[:, 0]])
+    return h
+
+
+def neighbour_set_hashes(positions: np.ndarray, radii: np.ndarray,
+                         select: np.ndarray) -> np.ndarray:
+    """Radical-Voronoi neighbour-set hash of the ``select``-ed disks in every frame.
+
+    ``positions`` (T, n, 2) of all generators (mobile and wall), ``radii`` (n,),
+    ``select`` indices of the disks to report. Returns uint64 (T, len(select)); two
+    frames give equal values for a disk exactly when its neighbour set is the same
+    (up to the collision odds of ``neighbour_set_hash``). One tessellation per frame.
+    """
+    keys = set_hash_keys(positions.shape[1])
+    out = np.empty((len(positions), len(select)), dtype=np.uint64)
+    for k, frame in enumerate(positions):
+        out[k] = neighbour_set_hash(radical_neighbour_pairs(frame, radii), keys)[select]
+    return out
