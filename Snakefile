@@ -11,8 +11,12 @@ if not config:
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/store.smk"
 
 
 rule all:
     input:
-        [last_restart(mu, seed) for mu, seed in RUNS],
+        run_paths(RUN_DIR + "/traj.nc"),
+        run_paths(RUN_DIR + "/traj_quarter.nc"),
+        run_paths(RUN_DIR + "/cycle_contacts.nc"),
+        run_paths(RUN_DIR + "/contacts.nc"),

@@ -179,3 +179,12 @@ def probe_params(mode: str, mu: float, files: dict, *, d1=1.0, d2=1.0, density=1
         mode=mode, mu=mu, files=files, d1=d1, d2=d2, density=density, kn=kn,
         gamma_n=gamma_n, timestep=timestep, speed=speed, overlap=overlap, steps=steps,
         start_x=start_x, start_y=0.0, orbit_period=2 * np.pi * start_x / speed)
+
+
+def atom_count(data_file) -> int:
+    """Number of atoms declared in a LAMMPS data file's header."""
+    with open(data_file) as fh:
+        for line in fh:
+            if line.strip().endswith(" atoms"):
+                return int(line.split()[0])
+    raise ValueError(f"{data_file}: no '<N> atoms' line in the header")

@@ -66,3 +66,10 @@ class ChunkProgress:
 
     def on_step(self, step: int) -> None:
         self.write(step / self.spec.steps.per_cycle, "running")
+
+
+def store_attrs(smk) -> dict:
+    """The rule's provenance attributes plus the engine's version from its own log."""
+    from analysis.engines import lammps
+    return dict(smk.params.attrs,
+                engine_version=lammps.engine_version(Path(smk.input.log).read_text()))

@@ -87,3 +87,40 @@ def last_restart(mu, seed):
     run = RUNS[(mu, seed)]
     n = len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
     return CHUNK.format(mu=mu, seed=seed, chunk=f"{n - 1:04d}") + ".restart"
+
+
+def _git_commit():
+    """The workflow's commit, '-dirty' when tracked files differ from it."""
+    import subprocess
+
+    def git(*args):
+        return subprocess.run(["git", "-C", workflow.basedir, *args], capture_output=True,
+                              text=True).stdout.strip()
+    commit = git("rev-parse", "HEAD") or "unknown"
+    return commit + ("-dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
+
+
+GIT_COMMIT = _git_commit()
+
+
+def provenance(wildcards):
+    """Global attributes of every netCDF file of a run (the engine version is added by
+    the store script, from the engine's own log)."""
+    spec = spec_of(wildcards)
+    return dict(mu=spec.mu, seed=spec.seed, scene=SCENE, engine=CFG["engine"],
+                config_sha256=CONFIG_SHA256, git_commit=GIT_COMMIT,
+                pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
+                strain_rate=spec.strain_rate, timestep=spec.timestep,
+                n_mobile=spec.n_mobile)
+
+
+def window_chunk_files(suffix):
+    """Input function: the files of the chunks that overlap the measurement window
+    (the only chunks that write contact samples and quarter-cycle frames)."""
+    def files(wildcards):
+        spec = spec_of(wildcards)
+        w0, w1 = spec.window
+        return [CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=f"{k:04d}") + suffix
+                for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
+                if c1 >= w0 and c0 < w1]
+    return files
