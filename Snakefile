@@ -12,11 +12,12 @@ if not config:
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/store.smk"
+include: "workflow/rules/constraints.smk"
+include: "workflow/rules/summary.smk"
 
 
 rule all:
     input:
-        run_paths(RUN_DIR + "/traj.nc"),
+        RESULTS + "/summary.csv",
         run_paths(RUN_DIR + "/traj_quarter.nc"),
         run_paths(RUN_DIR + "/cycle_contacts.nc"),
-        run_paths(RUN_DIR + "/contacts.nc"),

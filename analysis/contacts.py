@@ -594,3 +594,13 @@ def constraints_scalars(ds: xr.Dataset) -> dict:
         for cls in percolation.CONTACT_CLASSES:
             out[f"cluster_{m}_{cls}"] = _nanmean(ds[f"cluster_{m}"].sel(cluster_class=cls))
     return {name: float(out[name]) for name in SCALAR_NAMES}
+
+
+def chunks_from_blocks(blocks) -> Iterable[ContactChunk]:
+    """The store's streamed ``ContactBlock`` s (analysis.store.iter_contact_samples)
+    as ``ContactChunk`` s, so a scene that keeps no contacts.nc reduces its samples
+    straight from the engine dumps."""
+    for block in blocks:
+        sample = np.repeat(block.index, np.diff(block.offsets))
+        yield ContactChunk(int(block.index[0]), int(block.index[-1]) + 1, block.i,
+                           block.j, block.fn, block.ft, sample)

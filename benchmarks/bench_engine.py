@@ -18,7 +18,6 @@ taken within that pair, since the machine is shared and noisy. Times are LAMMPS'
 
 import argparse
 import json
-import re
 import tempfile
 import time
 from pathlib import Path
@@ -29,7 +28,6 @@ from analysis.scene import build_scene
 from scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
 
 
 def spec(n_mobile: int, ranks: int) -> RunSpec:
@@ -64,9 +62,7 @@ def chunk(workdir: Path, s: RunSpec, setup: dict, bare: bool) -> tuple[float, fl
     start = time.perf_counter()
     lammps.run(f"{tag}.in", f"log.{tag}", ranks=s.ranks, cwd=workdir)
     wall = time.perf_counter() - start
-    loops = LOOP.findall((workdir / f"log.{tag}").read_text())
-    loop = sum(float(t) for t, _, _ in loops)
-    atom_steps = sum(int(n) * int(a) for _, n, a in loops)
+    loop, atom_steps = lammps.loop_times((workdir / f"log.{tag}").read_text())
     return loop, wall, atom_steps
 
 

@@ -100,6 +100,7 @@ def command(input_file, log_file, ranks: int) -> list[str]:
 
 
 _ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
 _THERMO_STEP = re.compile(rb"^\s*(\d+)\s+[-0-9.eE+]+\s", re.M)
 
 
@@ -188,3 +189,11 @@ def atom_count(data_file) -> int:
             if line.strip().endswith(" atoms"):
                 return int(line.split()[0])
     raise ValueError(f"{data_file}: no '<N> atoms' line in the header")
+
+
+def loop_times(log_text: str) -> tuple[float, int]:
+    """(seconds, atom-steps) summed over every ``run`` of a log: the engine's own
+    timing of its time-stepping loops, without start-up and file set-up."""
+    loops = _LOOP.findall(log_text)
+    return (sum(float(t) for t, _, _ in loops),
+            sum(int(steps) * int(atoms) for _, steps, atoms in loops))

@@ -4,6 +4,7 @@ so the scripts themselves stay a few lines that call analysis/."""
 import contextlib
 import json
 import logging
+import math
 import os
 import sys
 import time
@@ -41,13 +42,45 @@ def script_log(path):
         raise
 
 
-def write_json_atomic(path, obj) -> None:
-    """Write JSON to a temporary name beside ``path`` and rename it into place, so a
-    reader (or a kill) never sees half a file."""
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary name beside ``path``, renamed onto it when the block completes and
+    removed if it raises: a reader (or a kill) never sees half a file."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(obj, indent=1, allow_nan=True) + "\n")
-    os.replace(tmp, path)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_json_atomic(path, obj) -> None:
+    """JSON, atomically. Non-finite floats are written as null."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(_strict(obj), indent=1, allow_nan=False) + "\n")
+
+
+def write_netcdf_atomic(dataset, path) -> None:
+    with atomic_path(path) as tmp:
+        dataset.to_netcdf(tmp)
+
+
+def write_csv_atomic(table, path) -> None:
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False)
+
+
+def _strict(obj):
+    """NaN and infinities become null: strict JSON, readable by any tool. A null
+    scalar means undefined; its companion flags (e.g. _censored) say why."""
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_strict(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 class ChunkProgress:
@@ -73,3 +106,5 @@ def store_attrs(smk) -> dict:
     from analysis.engines import lammps
     return dict(smk.params.attrs,
                 engine_version=lammps.engine_version(Path(smk.input.log).read_text()))
+
+

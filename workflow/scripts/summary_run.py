@@ -1,0 +1,21 @@
+"""The run's analysis scalars and engine figures -> summary.json."""
+
+import json
+from pathlib import Path
+
+from analysis import store
+from analysis.engines import lammps
+from analysis.summary import run_summary
+from scripting import run_from_wildcards, script_log, write_json_atomic
+
+with script_log(snakemake.log[0]):
+    _, spec = run_from_wildcards(snakemake)
+    parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]
+    seconds, atom_steps = map(sum, zip(*(lammps.loop_times(Path(p).read_text())
+                                         for p in snakemake.input.logs)))
+    pressure = store.wall_pressure(snakemake.input.wall, steps_per_cycle=spec.steps.per_cycle,
+                                   samples_per_cycle=spec.samples_per_cycle,
+                                   transient=spec.transient_cycles, cycles=spec.cycles)
+    record = run_summary(dict(mu=spec.mu, seed=spec.seed, cycles=spec.cycles), parts,
+                         wall_pressure=pressure, engine_seconds=seconds, atom_steps=atom_steps)
+    write_json_atomic(snakemake.output[0], record)
