@@ -1,0 +1,448 @@
+"""Long-time dynamics of the stroboscopic trajectory: mean squared displacements,
+self-overlap and chi4, Voronoi and contact persistence, and their scalars.
+
+Conventions shared by every function here:
+
+- Time is counted in shear cycles; trajectories are stroboscopic, frame k at cycle
+  t0 + k, and lags are the integers t = 0 .. T-1.
+- Every time-correlation function is averaged over **all** time origins t0 = 0 .. T-1-t
+  of the run, so lag t averages T - t origins.
+- Only mobile particles are observed (wall particles are neighbours in the Voronoi
+  tessellation, nothing else).
+- ``blocks`` (optional) labels each particle with a spatial block 0 .. n_blocks-1
+  (``spatial_blocks``). A function given blocks returns one curve per block, shape
+  (n_blocks, T), instead of the overall curve (T,); the overall curve is the mean of the
+  block curves weighted by what each block averages over. The per-block curves feed
+  the cluster bootstrap of ``analysis.statistics``.
+"""
+
+import numpy as np
+import scipy.fft
+import xarray as xr
+
+from analysis import statistics
+from analysis.voronoi import neighbour_set_hashes
+
+OVERLAP_A = 0.3    # cm, 0.3 d_s: self-overlap threshold (paper)
+TMSD_LEVEL = 0.1   # cm^2, 0.1 d_s^2: tau_TMSD threshold (paper)
+BLOCK_GRID = 4     # bootstrap blocks: a BLOCK_GRID x BLOCK_GRID grid over the pack
+
+
+def _blocks(blocks, n: int) -> tuple[np.ndarray, int]:
+    if blocks is None:
+        return np.zeros(n, dtype=np.int64), 1
+    blocks = np.asarray(blocks, dtype=np.int64)
+    return blocks, int(blocks.max()) + 1 if blocks.size else 1
+
+
+def _out(curves: np.ndarray, blocks):
+    return curves[0] if blocks is None else curves
+
+
+def spatial_blocks(xy: np.ndarray, grid: int = BLOCK_GRID) -> np.ndarray:
+    """Block label of each particle: the cell of a ``grid`` x ``grid`` grid over the
+    bounding box of ``xy`` (n, 2) that holds it, relabelled 0 .. n_blocks-1 over the
+    non-empty cells (row-major order).
+
+    Used with the positions of the first frame: a block is a fixed set of particles
+    that started close together, the unit of the cluster bootstrap. The default 4 x 4
+    grid makes blocks of 30 cm (~600 particles) in the paper's 120 cm box, wider than
+    the correlated regions of the displacement field, and 16 of them.
+    """
+    xy = np.asarray(xy, dtype=np.float64)
+    lo, span = xy.min(axis=0), np.ptp(xy, axis=0)
+    cell = np.floor((xy - lo) / np.where(span > 0, span, 1.0) * grid).astype(np.int64)
+    cell = np.clip(cell, 0, grid - 1)
+    return np.unique(cell[:, 1] * grid + cell[:, 0], return_inverse=True)[1]
+
+
+def msd(x: np.ndarray, blocks=None, chunk: int = 1024) -> np.ndarray:
+    """Mean squared displacement over all time origins, by FFT.
+
+    MSD(t) = < |x_i(t0 + t) - x_i(t0)|^2 >_{i, t0}, for ``x`` (T, N, d) positions
+    (unwrapped; the TMSD, cm^2) or (T, N) angles (integrated rotation; the RMSD, rad^2).
+    Per particle and component, with the trajectory shifted to start at 0 (exact for
+    any float input, and it keeps the terms small), the sum over origins is
+    S1(t) - 2 S2(t) (Calandrini et al. 2011, nMOLDYN): S1(t) = sum_{k<T-t} x_{k+t}^2 +
+    x_k^2 from cumulative sums, S2(t) = sum_k x_k x_{k+t} the autocorrelation, by a real
+    FFT zero-padded to >= 2T - 1 (no wrap-around). Power spectra are summed over the
+    particles of a block before the inverse transform, so the cost is one forward FFT
+    per particle and component: O(N d T log T) time, float64 throughout; memory
+    O(chunk d T) besides ``x``. Round-off can leave -1e-16-level values where the MSD
+    is zero; they are clipped to 0.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    x = x[:, :, None] if x.ndim == 2 else x
+    T, N, _ = x.shape
+    labels, n_blocks = _blocks(blocks, N)
+    nfft = scipy.fft.next_fast_len(2 * T - 1, real=True)
+    squares = np.zeros((T, n_blocks))
+    power = np.zeros((nfft // 2 + 1, n_blocks))
+    for start in range(0, N, chunk):
+        part = x[:, start:start + chunk] - x[:1, start:start + chunk]
+        members = np.eye(n_blocks)[labels[start:start + chunk]]        # (n, n_blocks)
+        squares += np.einsum("tnd,tnd->tn", part, part) @ members
+        spectrum = scipy.fft.rfft(part, n=nfft, axis=0)
+        power += (spectrum.real ** 2 + spectrum.imag ** 2).sum(axis=2) @ members
+    lag = np.arange(T)
+    cum = np.concatenate([np.zeros((1, n_blocks)), np.cumsum(squares, axis=0)])
+    s1 = cum[T] - cum[lag] + cum[T - lag]
+    s2 = scipy.fft.irfft(power, n=nfft, axis=0)[:T]
+    total = np.maximum(s1 - 2.0 * s2, 0.0)
+    total[0] = 0.0
+    counts = np.bincount(labels, minlength=n_blocks)[:, None] * (T - lag)[None, :]
+    return _out(total.T / counts, blocks)
+
+
+def zero_floor(x: np.ndarray) -> float:
+    """The MSD below which a curve is indistinguishable from no motion at the stored
+    precision of ``x``: d (eps |x|_max)^2, a displacement of one unit in the last place
+    in each of the d components. ``analysis.statistics.slope_with_ci`` calls a curve
+    that never exceeds it identically zero."""
+    x = np.asarray(x)
+    eps = np.finfo(x.dtype).eps if np.issubdtype(x.dtype, np.floating) else 0.0
+    dims = x.shape[2] if x.ndim == 3 else 1
+    return float(dims * (eps * np.abs(x).max()) ** 2) if x.size else 0.0
+
+
+def self_overlap(x: np.ndarray, a: float = OVERLAP_A, blocks=None, block: int = 16,
+                 chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """Self-overlap Q_s(t) and its dynamic susceptibility chi4(t).
+
+    Q(t0, t) = (1/N) sum_i Theta(a - |x_i(t0 + t) - x_i(t0)|) (strictly closer than a) is
+    the per-origin overlap of the N particles of ``x`` (T, N, d); Q_s(t) = <Q(t0, t)>_t0
+    and chi4(t) = N Var_t0 Q(t0, t), the population variance (ddof = 0) over the T - t
+    origins. chi4 is over all particles whatever ``blocks`` says.
+
+    Exact, with pruning: time is cut into tiles of ``block`` frames; for a particle and
+    a pair of tiles the bounding boxes of its positions in the two tiles bound every
+    pair distance from below and above. Tile pairs entirely beyond ``a`` contribute
+    nothing, those entirely within ``a`` contribute 1 to every frame pair, and only
+    the remaining "mixed" tiles are evaluated pair by pair (vectorised over chunks of
+    ``chunk`` particle-tiles, sized to stay in cache). The bounds are computed with the
+    same floating-point operations as the distances, so pruning never changes a result.
+    The only Python loops are over tile lags and chunks. Cost: O(N T^2 / block^2) for
+    the bounds plus block^2 per mixed tile. Caged particles prune completely; a
+    diffusing particle's tiles are mixed wherever it comes back to within ~a of an
+    earlier position, which a 2D walk does often (about a third of all frame pairs sit
+    in mixed tiles for a walk of 0.06 a cycle over 1000 cycles): the worst case is the
+    O(N T^2) of the direct sum, at a few ns per frame pair. Memory: a float64 copy of
+    ``x`` plus O(T block n_blocks) for the tiles of one lag.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    T, N, d = x.shape
+    labels, n_blocks = _blocks(blocks, N)
+    n_tiles = -(-T // block)
+    padded = np.empty((d, N, n_tiles * block))
+    padded[:, :, :T] = x.transpose(2, 1, 0)
+    padded[:, :, T:] = x[-1].T[:, :, None]      # padding frames are never read out
+    tiles_x = padded.reshape(d, N, n_tiles, block)
+    lo, hi = tiles_x.min(axis=3), tiles_x.max(axis=3)    # (d, N, n_tiles)
+    a2 = a * a
+    u, v = np.meshgrid(np.arange(block), np.arange(block), indexing="ij")
+    d2 = np.empty((chunk, block, block))
+    term = np.empty((chunk, block, block))
+    hit = np.empty((chunk, block, block), dtype=bool)
+    hits = np.zeros(n_blocks * T)           # sum over particles and origins, per lag
+    squares = np.zeros(T)                   # sum over origins of (N Q(t0, t))^2
+    for tile_lag in range(n_tiles):
+        n_pairs = n_tiles - tile_lag
+        near = np.zeros((N, n_pairs))
+        far = np.zeros((N, n_pairs))
+        for c in range(d):
+            lo0, hi0 = lo[c, :, :n_pairs], hi[c, :, :n_pairs]
+            lo1, hi1 = lo[c, :, tile_lag:], hi[c, :, tile_lag:]
+            gap = np.maximum(np.maximum(lo1 - hi0, lo0 - hi1), 0.0)
+            span = np.maximum(hi1 - lo0, hi0 - lo1)
+            near += gap * gap
+            far += span * span
+        counts = np.zeros((n_pairs * n_blocks, block, block), dtype=np.int64)
+        inside = far < a2
+        particle, tile = np.nonzero(inside)
+        counts += np.bincount(tile * n_blocks + labels[particle],
+                              minlength=n_pairs * n_blocks)[:, None, None]
+        particle, tile = np.nonzero((near < a2) & ~inside)
+        key = tile * n_blocks + labels[particle]
+        order = np.argsort(key, kind="stable")
+        particle, tile, key = particle[order], tile[order], key[order]
+        for s in range(0, key.size, chunk):
+            p, q, k = particle[s:s + chunk], tile[s:s + chunk], key[s:s + chunk]
+            m = k.size
+            for c in range(d):       # same operations, in the same order, as the bounds
+                out = d2[:m] if c == 0 else term[:m]
+                np.subtract(tiles_x[c, p, q + tile_lag][:, None, :],
+                            tiles_x[c, p, q][:, :, None], out=out)
+                np.multiply(out, out, out=out)
+                if c:
+                    np.add(d2[:m], out, out=d2[:m])
+            np.less(d2[:m], a2, out=hit[:m])
+            first = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
+            counts[k[first]] += np.add.reduceat(hit[:m], first, axis=0, dtype=np.int64)
+        # frame pairs (k0, k1) = (I block + u, (I + tile_lag) block + v) with k1 >= k0
+        frame1 = (np.arange(n_pairs) + tile_lag)[:, None, None] * block + v
+        lag = np.broadcast_to(tile_lag * block + v - u, frame1.shape)
+        valid = (frame1 < T) & (lag >= 0)
+        per_block = counts.reshape(n_pairs, n_blocks, block, block).transpose(1, 0, 2, 3)
+        per_block = per_block[:, valid]                                  # (n_blocks, n)
+        lag = lag[valid]
+        hits += np.bincount((np.arange(n_blocks)[:, None] * T + lag).ravel(),
+                            per_block.ravel(), minlength=n_blocks * T)
+        squares += np.bincount(lag, per_block.sum(axis=0).astype(np.float64) ** 2,
+                               minlength=T)
+    # The float64 sums hold integers below 2^53, so the variance below is exact up
+    # to its final division (int64 holds n S2 for T N < 3e9).
+    hits = np.rint(hits).astype(np.int64).reshape(n_blocks, T)
+    s1 = hits.sum(axis=0)
+    s2 = np.rint(squares).astype(np.int64)
+    origins = T - np.arange(T)
+    chi4 = (origins * s2 - s1 * s1) / (origins.astype(np.float64) ** 2 * N)
+    members = np.bincount(labels, minlength=n_blocks)[:, None]
+    return _out(hits / (members * origins), blocks), chi4
+
+
+def _run_pair_lag_counts(same_key: np.ndarray, start: np.ndarray, stop: np.ndarray,
+                         run_block: np.ndarray, n_blocks: int, n_frames: int,
+                         max_pairs: int = 1 << 22) -> np.ndarray:
+    """sum over keys of the autocorrelation of the key's presence, per block and lag.
+
+    Runs are maximal intervals [start, stop) of frames in which a key (a contact, or a
+    particle with a given neighbour set) is present, sorted by key then start;
+    ``same_key[r]`` says that run r has the key of run r - 1. For every ordered pair of
+    runs p <= q of one key, the number of frame pairs (k, k + t), k in run p and k + t in
+    run q, is a trapezoid in t, f(t) = R(t - b0 + a1) - R(t - b0 + a0) - R(t - b1 + a1) +
+    R(t - b1 + a0) with R(s) = max(s, 0), [a0, a1) and [b0, b1) the two runs: four point
+    masses in the second difference of the result, which two cumulative sums turn back
+    into counts. Exact integer counts in O(R + P) for R runs and P same-key run pairs
+    (P = R when no key comes back), pairs generated in chunks of ``max_pairs``.
+    Returns int64 (n_blocks, n_frames).
+    """
+    T, width = n_frames, 2 * n_frames + 2   # second-difference index s + T, s in [1-T, T+1]
+    n_runs = len(start)
+    key_start = np.flatnonzero(~same_key)
+    key_stop = np.r_[key_start[1:], n_runs]
+    partners = key_stop[np.cumsum(~same_key) - 1] - np.arange(n_runs)   # runs q >= p
+    ends = np.cumsum(partners)
+    cuts = np.unique(np.r_[0, np.searchsorted(ends, np.arange(max_pairs, ends[-1] if n_runs else 0,
+                                                               max_pairs)), n_runs])
+    plus = np.zeros(n_blocks * width, dtype=np.int64)
+    minus = np.zeros(n_blocks * width, dtype=np.int64)
+    for p0, p1 in zip(cuts[:-1], cuts[1:]):
+        c = partners[p0:p1]
+        p = np.repeat(np.arange(p0, p1), c)
+        q = p + np.arange(p.size) - np.repeat(np.cumsum(c) - c, c)
+        base = run_block[p] * width + T + 1
+        a0, a1, b0, b1 = start[p], stop[p], start[q], stop[q]
+        plus += np.bincount(base + b0 - a1, minlength=plus.size)
+        plus += np.bincount(base + b1 - a0, minlength=plus.size)
+        minus += np.bincount(base + b0 - a0, minlength=plus.size)
+        minus += np.bincount(base + b1 - a1, minlength=plus.size)
+    second = (plus - minus).reshape(n_blocks, width)
+    return np.cumsum(np.cumsum(second, axis=1), axis=1)[:, T:2 * T]
+
+
+def label_persistence(labels: np.ndarray, blocks=None) -> np.ndarray:
+    """Probability that a particle's label at t0 + t equals its label at t0.
+
+    P(t) = < 1[L_i(t0 + t) == L_i(t0)] >_{i, t0} for ``labels`` (T, N) of any integer
+    type; with neighbour-set hashes as labels this is the Voronoi persistence. A label
+    that comes back counts again (the definition compares two frames, not the whole
+    interval). Exact and fast whatever the length of the run: the labels are cut into
+    runs of constant value and the count of equal pairs per lag comes from the run
+    pairs (``_run_pair_lag_counts``); O(N T) plus the number of pairs of runs where a
+    particle returns to an earlier label.
+    """
+    labels = np.asarray(labels)
+    T, N = labels.shape
+    block_of, n_blocks = _blocks(blocks, N)
+    by_particle = labels.T
+    change = np.ones((N, T), dtype=bool)
+    change[:, 1:] = by_particle[:, 1:] != by_particle[:, :-1]
+    particle, start = np.nonzero(change)
+    last = np.r_[particle[1:] != particle[:-1], True]
+    stop = np.where(last, T, np.r_[start[1:], 0])
+    value = by_particle[particle, start]
+    order = np.lexsort((start, value, particle))
+    particle, value, start, stop = particle[order], value[order], start[order], stop[order]
+    same = np.r_[False, (particle[1:] == particle[:-1]) & (value[1:] == value[:-1])]
+    equal = _run_pair_lag_counts(same, start, stop, block_of[particle], n_blocks, T)
+    members = np.bincount(block_of, minlength=n_blocks)[:, None]
+    return _out(equal / (members * (T - np.arange(T))), blocks)
+
+
+def voronoi_persistence(positions: np.ndarray, radii: np.ndarray, mobile: np.ndarray,
+                        blocks=None) -> np.ndarray:
+    """Voronoi persistence P_vor(t): the fraction of mobile particles whose radical
+    Voronoi neighbour set at t0 + t equals that at t0, averaged over origins.
+
+    ``positions`` (T, n, 2) of all atoms, ``radii`` (n,), ``mobile`` (n,) bool. All atoms,
+    wall particles included, generate the tessellation (``analysis.voronoi``); only
+    mobile particles are observed, and ``blocks`` labels those. Sets are compared by
+    64-bit hashes. Cost: one tessellation per frame (O(T n log n), the dominant term)
+    plus ``label_persistence``.
+    """
+    hashes = neighbour_set_hashes(np.asarray(positions, dtype=np.float64), radii,
+                                  np.flatnonzero(mobile))
+    return label_persistence(hashes, blocks)
+
+
+def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frames: int,
+                        atom_blocks=None) -> tuple[np.ndarray, np.ndarray]:
+    """Contact persistence P_cont(t): of the contacts present at t0, the fraction still
+    present at t0 + t.
+
+    Contacts are the records (i, j, frame) given, a pair being the same contact when
+    its (i, j) is (the caller selects mobile-mobile pairs). Pooled over origins:
+    P_cont(t) = sum_t0 |C(t0) & C(t0 + t)| / sum_t0 |C(t0)| over t0 = 0 .. T-1-t, so every
+    contact present at an origin weighs the same (the number of contacts barely changes
+    between frames, and the ratio of sums stays defined when a frame has none). A
+    contact that breaks and re-forms counts as present again. ``atom_blocks`` assigns a
+    contact to the block of its particle i. Exact, in O(C log C) for C records via
+    runs of frames per contact (``_run_pair_lag_counts``). Returns (P_cont, origins):
+    the curves and their denominators sum_t0 |C(t0)|, NaN where that is 0; both
+    (n_blocks, T) when ``atom_blocks`` is given.
+    """
+    i, j, frame = (np.asarray(v, dtype=np.int64) for v in (i, j, frame))
+    block_of, n_blocks = _blocks(atom_blocks, int(max(i.max(), j.max())) + 1 if i.size else 1)
+    if i.size == 0:
+        empty = np.full((n_blocks, n_frames), np.nan)
+        return _out(empty, atom_blocks), _out(np.zeros((n_blocks, n_frames), np.int64), atom_blocks)
+    key = i * (int(j.max()) + 1) + j
+    order = np.lexsort((frame, key))
+    key, frame, first_atom = key[order], frame[order], i[order]
+    keep = np.r_[True, (key[1:] != key[:-1]) | (frame[1:] != frame[:-1])]
+    key, frame, first_atom = key[keep], frame[keep], first_atom[keep]
+    run_start = np.r_[True, (key[1:] != key[:-1]) | (frame[1:] != frame[:-1] + 1)]
+    first = np.flatnonzero(run_start)
+    last = np.r_[first[1:], key.size] - 1
+    run_key = key[first]
+    same = np.r_[False, run_key[1:] == run_key[:-1]]
+    block = block_of[first_atom[first]]
+    kept = _run_pair_lag_counts(same, frame[first], frame[last] + 1, block, n_blocks, n_frames)
+    present = np.bincount(block_of[first_atom] * n_frames + frame,
+                          minlength=n_blocks * n_frames).reshape(n_blocks, n_frames)
+    cum = np.concatenate([np.zeros((n_blocks, 1), np.int64), np.cumsum(present, axis=1)], axis=1)
+    origins = cum[:, n_frames - np.arange(n_frames)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        persistence = np.where(origins > 0, kept / origins, np.nan)
+    return _out(persistence, atom_blocks), _out(origins, atom_blocks)
+
+
+def _mean_over_blocks(block_curves: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    return statistics.block_means(np.ones((1, len(block_curves))), block_curves, weights)[0]
+
+
+def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
+                     overlap_a: float = OVERLAP_A, *, block_grid: int = BLOCK_GRID) -> xr.Dataset:
+    """All time-correlation functions of one run: the content of ``dynamics.nc``.
+
+    ``traj`` is a ``traj.nc`` Dataset (stroboscopic frames at consecutive integer
+    cycles), ``cycle_contacts`` the ``cycle_contacts.nc`` one. Dimension ``t``: integer
+    lags in cycles. Variables (outputs.md): ``tmsd`` (msd of the unwrapped x, y of the
+    mobile particles), ``rmsd`` (msd of their integrated rotation), ``overlap`` and
+    ``chi4`` (``self_overlap`` with threshold ``overlap_a`` cm), ``p_voronoi``
+    (``voronoi_persistence``, walls as generators), ``p_contact``
+    (``contact_persistence`` of the contacts between two mobile particles: wall
+    contacts are left out, a particle touching the moving wall is not a neighbour
+    relation that can rearrange). Beside them, on dimension ``block``, the per-block
+    curves ``<name>_block`` and their weights ``n_mobile_block`` (particles) and
+    ``p_contact_origins_block`` (contacts times origins), from which
+    ``dynamics_scalars`` bootstraps confidence intervals; blocks are ``spatial_blocks``
+    of the first frame on a ``block_grid`` square grid. ``tmsd`` and ``rmsd`` carry a
+    ``zero_floor`` attribute (``zero_floor``).
+    """
+    time = np.asarray(traj["time"].values, dtype=np.float64)
+    if time.size > 1 and not np.allclose(np.diff(time), 1.0):
+        raise ValueError("traj.nc frames must be one cycle apart (consecutive integer "
+                         f"times); got time steps {np.unique(np.diff(time))}")
+    mobile = np.asarray(traj["wall"].values) == 0
+    coords = traj["coordinates"].values
+    xy = np.asarray(coords[:, :, :2], dtype=np.float64)   # 2D: z = 0
+    x = xy[:, mobile]
+    rotation = traj["rotation"].values[:, mobile]
+    T, n_mobile = x.shape[:2]
+    blocks = spatial_blocks(x[0], block_grid)
+    n_blocks = int(blocks.max()) + 1
+    atom_blocks = np.zeros(mobile.size, dtype=np.int64)
+    atom_blocks[mobile] = blocks
+
+    curves = {"tmsd": msd(x, blocks), "rmsd": msd(rotation, blocks)}
+    curves["overlap"], chi4 = self_overlap(x, overlap_a, blocks)
+    curves["p_voronoi"] = voronoi_persistence(xy, traj["radius"].values, mobile, blocks)
+    ci, cj = (cycle_contacts[v].values.astype(np.int64) for v in ("i", "j"))
+    between_mobile = mobile[ci] & mobile[cj]
+    curves["p_contact"], contact_origins = contact_persistence(
+        ci[between_mobile], cj[between_mobile], cycle_contacts["frame"].values[between_mobile],
+        T, atom_blocks)
+    members = np.bincount(blocks, minlength=n_blocks)
+
+    units = {"tmsd": "centimeter^2", "rmsd": "radian^2", "overlap": "1",
+             "p_voronoi": "1", "p_contact": "1"}
+    names = {"tmsd": "translational mean squared displacement",
+             "rmsd": "rotational mean squared displacement",
+             "overlap": f"self-overlap Q_s, threshold {overlap_a} cm",
+             "p_voronoi": "radical Voronoi neighbour-set persistence",
+             "p_contact": "mobile-mobile contact persistence"}
+    data = {}
+    for name, block_curves in curves.items():
+        weights = contact_origins if name == "p_contact" else members
+        attrs = {"units": units[name], "long_name": names[name]}
+        data[name] = ("t", _mean_over_blocks(block_curves, weights), attrs)
+        data[f"{name}_block"] = (("block", "t"), block_curves, attrs)
+    data["tmsd"][2]["zero_floor"] = zero_floor(coords[:, mobile, :2])
+    data["rmsd"][2]["zero_floor"] = zero_floor(traj["rotation"].values[:, mobile])
+    data["chi4"] = ("t", chi4, {"units": "1", "long_name":
+                                "dynamic susceptibility N_mobile Var_t0 Q(t0, t)"})
+    data["n_mobile_block"] = ("block", members, {"units": "1"})
+    data["p_contact_origins_block"] = (("block", "t"), contact_origins,
+                                       {"units": "1", "long_name": "sum over origins of "
+                                        "the contacts present at the origin"})
+    attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}
+    attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
+                 first_cycle=float(time[0]) if time.size else float("nan"))
+    return xr.Dataset(data, coords={"t": ("t", np.arange(T), {"units": "cycle"}),
+                                    "block": np.arange(n_blocks)}, attrs=attrs)
+
+
+def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
+                     decades: float = 3.0, n_boot: int = statistics.N_BOOT,
+                     seed: int = 0) -> dict:
+    """The run's dynamics scalars (outputs.md) from a ``dynamics_dataset``.
+
+    - ``tmsd_slope``, ``rmsd_slope`` (+ ``_lo``, ``_hi``, 95% CI): long-time slope of
+      log MSD vs log t over the last ``decades`` decades of lag
+      (``statistics.slope_with_ci``); extras ``<name>_slope_decades`` (decades the fit
+      spans, fewer than ``decades`` for a short run) and ``<name>_zero`` (True for an
+      identically zero curve, whose slope is NaN).
+    - ``tmsd_1``, ``rmsd_1``: the MSDs at t = 1 (NaN for a run of one frame).
+    - ``tau_cont``, ``tau_vor``, ``tau_qs``: first fall of p_contact, p_voronoi, overlap
+      to 1/e; ``tau_tmsd``: first rise of the TMSD to ``tmsd_level`` cm^2
+      (``statistics.crossing_time_with_ci``), each with ``_lo``, ``_hi`` and
+      ``_censored``.
+    Confidence intervals: cluster bootstrap over the spatial blocks, ``n_boot``
+    replicates from ``seed``. Values are plain Python floats and bools.
+    """
+    t = dyn["t"].values
+    members = dyn["n_mobile_block"].values
+    out = {}
+    for name in ("tmsd", "rmsd"):
+        fit = statistics.slope_with_ci(t, dyn[name].values, dyn[f"{name}_block"].values,
+                                       members, decades=decades,
+                                       zero_floor=dyn[name].attrs["zero_floor"],
+                                       n_boot=n_boot, seed=seed)
+        out.update({f"{name}_slope": fit["slope"], f"{name}_slope_lo": fit["lo"],
+                    f"{name}_slope_hi": fit["hi"], f"{name}_slope_decades": fit["decades"],
+                    f"{name}_zero": fit["zero"]})
+    for name in ("tmsd", "rmsd"):
+        out[f"{name}_1"] = float(dyn[name].values[1]) if t.size > 1 else float("nan")
+    crossings = {"tau_cont": ("p_contact", np.exp(-1.0), False),
+                 "tau_vor": ("p_voronoi", np.exp(-1.0), False),
+                 "tau_qs": ("overlap", np.exp(-1.0), False),
+                 "tau_tmsd": ("tmsd", tmsd_level, True)}
+    for tau, (name, level, rising) in crossings.items():
+        weights = dyn["p_contact_origins_block"].values if name == "p_contact" else members
+        res = statistics.crossing_time_with_ci(t, dyn[name].values, dyn[f"{name}_block"].values,
+                                               weights, level, rising=rising,
+                                               n_boot=n_boot, seed=seed)
+        out.update({tau: res["tau"], f"{tau}_lo": res["lo"], f"{tau}_hi": res["hi"],
+                    f"{tau}_censored": res["censored"]})
+    return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v)) for k, v in out.items()}
