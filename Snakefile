@@ -12,6 +12,7 @@ if not config:
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/store.smk"
+include: "workflow/rules/dynamics.smk"
 include: "workflow/rules/constraints.smk"
 include: "workflow/rules/summary.smk"
 
@@ -19,5 +20,4 @@ include: "workflow/rules/summary.smk"
 rule all:
     input:
         RESULTS + "/summary.csv",
-        run_paths(RUN_DIR + "/traj_quarter.nc"),
-        run_paths(RUN_DIR + "/cycle_contacts.nc"),
+        run_paths(RUN_DIR + "/d2min.nc"),

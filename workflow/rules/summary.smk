@@ -1,6 +1,6 @@
 # Stage 4: every run's scalars in summary.json, every scene's runs in summary.csv.
 
-SCALAR_PARTS = ["constraints"]
+SCALAR_PARTS = ["constraints", "dynamics"]
 
 
 rule summary_run:
