@@ -74,6 +74,9 @@ class DumpError(ValueError):
         where = f"{self.path}, line {line}" if line is not None else self.path
         super().__init__(f"{where}: {message}")
 
+    def __reduce__(self):  # picklable, e.g. across a process pool
+        return type(self), (self.path, self.line, self.detail)
+
 
 @dataclass(frozen=True)
 class Frames:
@@ -122,14 +125,23 @@ def _text(raw: bytes) -> str:
 
 
 class _Buffer:
-    """A block of whole lines and where they start, with line numbers in the file."""
+    """A block of whole lines and where they start, with line numbers in the file.
 
-    def __init__(self, data: bytes, first_line: int):
+    ``known`` are the newline positions of the first ``known_bytes`` bytes, when
+    they were found already (the carried-over start of a frame): only the rest is
+    scanned."""
+
+    def __init__(self, data: bytes, first_line: int, known=None, known_bytes: int = 0):
         self.data = data
         self.first_line = first_line  # file line number of the buffer's line 0
-        ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10)
+        new = np.flatnonzero(np.frombuffer(data, np.uint8, offset=known_bytes) == 10)
+        ends = new + known_bytes if known is None else np.concatenate([known, new + known_bytes])
         self.ends = ends
         self.starts = np.concatenate([[0], ends[:-1] + 1]) if ends.size else ends
+
+    def rest(self, i: int):
+        """Newline positions of the lines from line ``i`` on, relative to its start."""
+        return self.ends[i:] - self.offset(i)
 
     @property
     def n_lines(self) -> int:
@@ -187,18 +199,21 @@ def _frame_header(path, buf: _Buffer, i: int, kind: str):
     return step, count, box, names
 
 
+def _is_number(token: bytes) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
 def _diagnose(path, buf: _Buffer, line_indices, names, where=None) -> DumpError | None:
     """The error for the first of these buffer lines that is not ``len(names)``
     numbers (None if they all are); ``where(i)`` may say where line i belongs."""
     for i in line_indices:
         raw = buf.line(i)
         tokens = raw.split()
-        try:
-            [float(t) for t in tokens]
-            numeric = True
-        except ValueError:
-            numeric = False
-        if len(tokens) != len(names) or not numeric:
+        if len(tokens) != len(names) or not all(map(_is_number, tokens)):
             context = where(i) if where else ""
             return DumpError(path, buf.number(i),
                              f"expected {len(names)} numbers ({' '.join(names)}){context}, "
@@ -276,7 +291,7 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
         raise ValueError(f"kind must be one of {sorted(_KIND_ITEMS)}, got {kind!r}")
     path = os.fspath(path)
     with open(path, "rb") as fh:
-        carry, first_line, size = b"", 1, block_bytes
+        carry, known, first_line, size = b"", None, 1, block_bytes
         while True:
             chunk = fh.read(size)
             eof = not chunk
@@ -285,7 +300,7 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
                 raise DumpError(path, first_line + data.count(b"\n"),
                                 "expected the line to end with a newline: the file is cut "
                                 "in the middle of a line (truncated dump)")
-            buf = _Buffer(data, first_line)
+            buf = _Buffer(data, first_line, known, len(carry))
             used, yielded = 0, False
             while True:  # one round per column layout met in the buffer
                 frames, used_next = _complete_frames(path, buf, used, kind, columns)
@@ -299,7 +314,8 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
                 return
             # A frame larger than the buffer: read as much again (no quadratic rescans).
             size = block_bytes if yielded else max(block_bytes, len(data))
-            carry, first_line = data[buf.offset(used):], first_line + used
+            carry, known = data[buf.offset(used):], buf.rest(used)
+            first_line += used
 
 
 def _complete_frames(path, buf: _Buffer, start: int, kind: str,

@@ -93,6 +93,7 @@ def _atomic_dataset(out, fmt: str):
     ds = None
     try:
         ds = netCDF4.Dataset(tmp, "w", format=fmt)
+        ds.set_fill_off()  # every value is written: no pre-filling with fill values
         yield ds
         ds.close()
         with open(tmp, "rb+") as fh:
@@ -147,7 +148,8 @@ def sample_steps(steps_per_cycle: int, samples_per_cycle: int,
 # ---------------------------------------------------------------- trajectories
 
 def _traj_layout(ds, n_atoms: int) -> None:
-    """The AMBER dims, label variables and per-frame variables (all float64)."""
+    """The AMBER dims and label variables, and the per-frame variables (float64 but
+    for the integer ``ncontacts``)."""
     ds.createDimension("frame", None)
     ds.createDimension("spatial", 3)
     ds.createDimension("atom", n_atoms)
@@ -387,16 +389,24 @@ def iter_contact_samples(samples: Sequence, *, columns: Mapping[str, str],
 
 
 def _record_layout(ds, index_name: str, index_doc: str) -> None:
+    """The flat record variables, chunked along the unlimited ``record`` dim.
+
+    Appends touch one chunk at a time, so each variable's HDF5 chunk cache holds two
+    chunks: the library's default (megabytes per variable) would make the memory
+    grow with the file up to that size."""
     ds.createDimension("record", None)
-    chunk = dict(chunksizes=(RECORD_CHUNK,))
-    _variable(ds, "i", "i4", ("record",), None, "atom index of the first disk (i < j)",
-              **chunk)
-    _variable(ds, "j", "i4", ("record",), None, "atom index of the second disk", **chunk)
-    _variable(ds, "fn", "f8", ("record",), "dyn",
-              "magnitude of the normal contact force, damping included", **chunk)
-    _variable(ds, "ft", "f8", ("record",), "dyn",
-              "magnitude of the tangential contact force", **chunk)
-    _variable(ds, index_name, "i4", ("record",), None, index_doc, **chunk)
+    variables = dict(
+        i=("i4", None, "atom index of the first disk (i < j)"),
+        j=("i4", None, "atom index of the second disk"),
+        fn=("f8", "dyn", "magnitude of the normal contact force, damping included"),
+        ft=("f8", "dyn", "magnitude of the tangential contact force"),
+    )
+    variables[index_name] = ("i4", None, index_doc)
+    for name, (dtype, units, doc) in variables.items():
+        var = _variable(ds, name, dtype, ("record",), units, doc,
+                        chunksizes=(RECORD_CHUNK,))
+        var.set_var_chunk_cache(size=2 * RECORD_CHUNK * np.dtype(dtype).itemsize,
+                                nelems=7, preemption=1.0)
 
 
 def _write_records(ds, blocks: Iterator[ContactBlock], index_name: str) -> None:
