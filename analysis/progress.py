@@ -2,9 +2,10 @@
 the table over a scene's runs.
 
 A record is written by the chunk that is running (from the engine's log, every few
-seconds) and when a chunk ends. A record whose heartbeat is older than ``STALE_SECONDS``
-while it still says "running" belongs to a job that was killed (SIGKILL, node lost,
-time limit): it is reported as failed, with the cycle it had reached.
+seconds) and when a chunk ends. A record that still says "running" belongs to a job
+that was killed (SIGKILL, node lost, time limit) when its process is gone (checked on
+the host that wrote it) or, seen from another host, when its heartbeat is older than
+``STALE_SECONDS``: it is reported as failed, with the cycle it had reached.
 """
 
 import math
@@ -15,7 +16,7 @@ STATES = ("done", "running", "waiting", "failed")
 
 def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
                     chunk_start_cycle: float, chunk_started_at: float, now: float,
-                    state: str, message: str = "") -> dict:
+                    state: str, host: str, pid: int, message: str = "") -> dict:
     """The JSON-ready progress of one run.
 
     The rate is measured over the running chunk only (cycles since it started over
@@ -31,28 +32,33 @@ def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
         "state": state, "cycles_done": cycles_done, "cycles_planned": cycles_planned,
         "chunk": chunk, "cycles_per_hour": rate,
         "eta_seconds": eta if remaining > 0 else 0.0, "updated_at": now,
-        "message": message,
+        "host": host, "pid": pid, "message": message,
     }
 
 
-def run_state(record: dict | None, finished: bool, now: float) -> str:
+def run_state(record: dict | None, finished: bool, now: float, alive=None,
+              stale_seconds: float = STALE_SECONDS) -> str:
     """done / running / waiting / failed for the table.
 
     ``finished``: the run's last chunk has completed (its restart file exists).
+    ``alive(record)``: True or False when the writing process can be checked (same
+    host), None when it cannot; then the heartbeat's age decides.
     """
     if finished:
         return "done"
     if record is None:
         return "waiting"
-    if record["state"] == "running" and now - record["updated_at"] > STALE_SECONDS:
-        return "failed"
+    if record["state"] == "running":
+        known = alive(record) if alive else None
+        if known is False or (known is None and now - record["updated_at"] > stale_seconds):
+            return "failed"
     if record["state"] == "done":  # a chunk finished and the next has not started
         return "waiting"
     return record["state"]
 
 
-def _duration(seconds: float) -> str:
-    if not math.isfinite(seconds):
+def _duration(seconds) -> str:
+    if seconds is None or not math.isfinite(seconds):
         return "-"
     hours, rest = divmod(int(seconds), 3600)
     return f"{hours}:{rest // 60:02d}:{rest % 60:02d}"
@@ -66,7 +72,7 @@ def progress_table(rows: list[dict]) -> str:
     for row in rows:
         done, planned = row.get("cycles_done", 0.0), row["cycles_planned"]
         rate = row.get("cycles_per_hour")
-        eta = row.get("eta_seconds", math.inf) if row["state"] == "running" else (
+        eta = row.get("eta_seconds") if row["state"] == "running" else (
             0.0 if row["state"] == "done" else math.inf)
         lines.append(
             f"{row['mu']:>10} {row['seed']:>5} {row['state']:>8} "

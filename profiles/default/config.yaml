@@ -3,3 +3,6 @@
 # script's text changes: a week-long run must not restart for a comment.
 rerun-triggers: [mtime, params, input]
 printshellcmds: true
+# A job killed mid-way (SIGKILL, node lost, time limit) left incomplete outputs:
+# re-running the same command redoes that job, from the last finished chunk.
+rerun-incomplete: true

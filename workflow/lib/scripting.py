@@ -6,6 +6,8 @@ import json
 import logging
 import math
 import os
+import socket
+import subprocess
 import sys
 import time
 import traceback
@@ -95,16 +97,33 @@ class ChunkProgress:
         write_json_atomic(self.path, progress_record(
             cycles_done=cycles_done, cycles_planned=self.spec.cycles, chunk=self.chunk,
             chunk_start_cycle=self.first_cycle, chunk_started_at=self.started,
-            now=time.time(), state=state, message=message))
+            now=time.time(), state=state, host=socket.gethostname(), pid=os.getpid(),
+            message=message))
 
     def on_step(self, step: int) -> None:
         self.write(step / self.spec.steps.per_cycle, "running")
 
 
+def git_commit() -> str:
+    """The workflow's commit, '-dirty' when tracked files differ from it."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True,
+                              text=True).stdout.strip()
+    commit = git("rev-parse", "HEAD") or "unknown"
+    return commit + ("-dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
+
+
 def store_attrs(smk) -> dict:
-    """The rule's provenance attributes plus the engine's version from its own log."""
+    """Provenance of a run's netCDF files: the config (hash) and workflow commit that
+    made them, the protocol, and the engine's version from its own log.
+
+    Computed here rather than passed as rule params, so that a new commit or a
+    config that only adds runs does not re-run the store of the existing ones."""
     from analysis.engines import lammps
-    return dict(smk.params.attrs,
+    cfg, spec = run_from_wildcards(smk)
+    return dict(mu=spec.mu, seed=spec.seed, scene=cfg["scene"], engine=cfg["engine"],
+                config_sha256=configuration.config_sha256(cfg), git_commit=git_commit(),
+                pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
+                strain_rate=spec.strain_rate, timestep=spec.timestep,
+                n_mobile=spec.n_mobile,
                 engine_version=lammps.engine_version(Path(smk.input.log).read_text()))
-
-

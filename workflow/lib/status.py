@@ -9,6 +9,8 @@ Snakemake runs (or after it was killed) and on a cluster's login node.
 
 import argparse
 import json
+import os
+import socket
 import sys
 import time
 from pathlib import Path
@@ -16,6 +18,21 @@ from pathlib import Path
 import configuration
 from analysis.progress import progress_table, run_state
 from analysis.protocol import chunk_bounds
+
+
+def process_alive(record: dict):
+    """Whether the process that wrote ``record`` still runs; None from another host."""
+    if record.get("host") != socket.gethostname() or "pid" not in record:
+        return None
+    try:
+        os.kill(record["pid"], 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    # A killed process stays a zombie until it is reaped: it is not running.
+    stat = Path(f"/proc/{record['pid']}/stat")
+    return not (stat.exists() and stat.read_text().rsplit(")", 1)[-1].split()[0] == "Z")
 
 
 def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
@@ -27,7 +44,7 @@ def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
         path = run_dir / "progress.json"
         record = json.loads(path.read_text()) if path.exists() else None
         row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=run.cycles)
-        row["state"] = run_state(record, finished, now)
+        row["state"] = run_state(record, finished, now, alive=process_alive)
         if finished:
             row["cycles_done"] = float(run.cycles)
         rows.append(row)

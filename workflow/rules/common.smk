@@ -9,6 +9,12 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 
 import configuration
 from analysis.protocol import chunk_bounds
+from locks import clear_stale_locks
+from scripting import git_commit
+
+# A killed run left its locks: re-running the same command must resume, not fail.
+if workflow.is_main_process and clear_stale_locks():
+    logger.warning("removed the stale locks of a killed Snakemake run in this directory")
 
 
 def _validated(raw):
@@ -25,6 +31,7 @@ CFG = _validated(config)
 SCENE = CFG["scene"]
 RUNS = {(run.mu_label, str(run.seed)): run for run in configuration.expand_runs(CFG)}
 CONFIG_SHA256 = configuration.config_sha256(CFG)
+GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
 TEMPLATES = Path(workflow.basedir) / "templates" / CFG["engine"]
 RANKS = CFG["execution"]["ranks"]
 
@@ -87,31 +94,6 @@ def last_restart(mu, seed):
     run = RUNS[(mu, seed)]
     n = len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
     return CHUNK.format(mu=mu, seed=seed, chunk=f"{n - 1:04d}") + ".restart"
-
-
-def _git_commit():
-    """The workflow's commit, '-dirty' when tracked files differ from it."""
-    import subprocess
-
-    def git(*args):
-        return subprocess.run(["git", "-C", workflow.basedir, *args], capture_output=True,
-                              text=True).stdout.strip()
-    commit = git("rev-parse", "HEAD") or "unknown"
-    return commit + ("-dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
-
-
-GIT_COMMIT = _git_commit()
-
-
-def provenance(wildcards):
-    """Global attributes of every netCDF file of a run (the engine version is added by
-    the store script, from the engine's own log)."""
-    spec = spec_of(wildcards)
-    return dict(mu=spec.mu, seed=spec.seed, scene=SCENE, engine=CFG["engine"],
-                config_sha256=CONFIG_SHA256, git_commit=GIT_COMMIT,
-                pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
-                strain_rate=spec.strain_rate, timestep=spec.timestep,
-                n_mobile=spec.n_mobile)
 
 
 def window_chunk_files(suffix):

@@ -10,8 +10,6 @@ rule store_traj:
         log=ENGINE_DIR + "/log.prepare.lammps",
     output:
         RUN_DIR + "/traj.nc",
-    params:
-        attrs=provenance,
     log:
         RUN_DIR + "/logs/store_traj.log",
     benchmark:
@@ -43,8 +41,6 @@ rule store_cycle_contacts:
         log=ENGINE_DIR + "/log.prepare.lammps",
     output:
         RUN_DIR + "/cycle_contacts.nc",
-    params:
-        attrs=provenance,
     log:
         RUN_DIR + "/logs/store_cycle_contacts.log",
     benchmark:
@@ -61,8 +57,6 @@ rule store_contacts:
         log=ENGINE_DIR + "/log.prepare.lammps",
     output:
         RUN_DIR + "/contacts.nc",
-    params:
-        attrs=provenance,
     log:
         RUN_DIR + "/logs/store_contacts.log",
     benchmark:
