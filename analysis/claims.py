@@ -1,0 +1,339 @@
+"""The paper's qualitative claims, each evaluated on the user's own sweep.
+
+``evaluate_claims(table)`` takes ``summary.csv`` (one row per run) or its
+``statistics.aggregate_by_mu`` (one row per mu) and returns one row per claim with a
+verdict computed from the data: ``holds``, ``does not hold`` or ``not enough data``.
+No verdict is fixed in advance; the thresholds below are the tolerances, stated in
+every row.
+
+Choices where the paper is qualitative:
+
+- **Enough data.** A claim about the mu-dependence needs at least ``MIN_MU`` = 3
+  friction values where its quantities are finite (two points cannot show a
+  trend, a minimum or a re-entrance). The mean-field relation is claimed to explain
+  the mu-dependence of C^pp, so it too needs three. Claims about the ends of the
+  paper's sweep ("Z-bar falls from about 4 to about 3") also need the sweep to reach
+  both sides of the paper's glass zone, a mu below ``PAPER_MU_MIN`` = 0.02 and one
+  above ``PAPER_MU_MAX`` = 0.2; otherwise the sweep cannot decide them.
+- **Error bars.** Per mu, the spread is the standard deviation over the runs
+  (``X_std``) or, for slopes and relaxation times, the 95% interval (``X_lo``,
+  ``X_hi``). A single run has no standard deviation; it is then taken as 0 and only
+  the absolute floor of each claim applies.
+- **Monotonic within error bars** (``monotonic``): for consecutive mu (sorted), no step
+  goes the wrong way by more than max(2 sqrt(s_k^2 + s_k+1^2), floor), and the net
+  change from the smallest to the largest mu goes the claimed way by more than the
+  floor. Floors: 0.02 for probabilities (eta), 0.005 for phi, 0.05 for Z-bar.
+- **Glass zone** (``glass_zone``): the mu whose long-time TMSD slope is near 0, i.e.
+  the upper end of its 95% interval is below ``GLASS_SLOPE`` = 0.2 (the slope
+  itself where the run gives no interval). mu_min and mu_max are the smallest and
+  largest such mu.
+- **Relaxation times**: a censored time is a lower bound. A time is re-entrant when
+  its largest value over the interior mu exceeds, by a factor ``REENTRANT_FACTOR`` =
+  2, an uncensored value on each side (a censored side value cannot be shown
+  smaller). The claim holds when every time that can be decided is re-entrant.
+"""
+
+from typing import Callable, NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from analysis.statistics import aggregate_by_mu
+
+HOLDS, FAILS, UNDECIDED = "holds", "does not hold", "not enough data"
+MIN_MU = 3
+PAPER_MU_MIN, PAPER_MU_MAX = 0.02, 0.2
+GLASS_SLOPE = 0.2
+Z_START, Z_END, Z_TOL = 4.0, 3.0, 0.5
+C_START, C_START_TOL, C_END_MIN = 1.0, 0.1, 1.5
+MEAN_FIELD_TOL = 0.05
+TMSD1_FACTOR = 2.0
+ETA_BREAK_LOW = 0.1
+REENTRANT_FACTOR = 2.0
+FLOOR_ETA, FLOOR_PHI, FLOOR_Z = 0.02, 0.005, 0.05
+TAUS = ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
+
+
+def per_mu(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per mu, sorted: ``table`` itself if it is already aggregated (has
+    ``n_runs``), else ``aggregate_by_mu(table)``."""
+    if table.empty:
+        return pd.DataFrame({"mu": []})
+    agg = table if "n_runs" in table.columns else aggregate_by_mu(table)
+    return agg.sort_values("mu", kind="stable").reset_index(drop=True)
+
+
+def column(agg: pd.DataFrame, name: str) -> np.ndarray:
+    """A column as floats, all NaN if the table lacks it."""
+    if name not in agg.columns:
+        return np.full(len(agg), np.nan)
+    return pd.to_numeric(agg[name], errors="coerce").to_numpy(dtype=float)
+
+
+def flag(agg: pd.DataFrame, name: str) -> np.ndarray:
+    """A boolean column, all False if the table lacks it."""
+    if name not in agg.columns:
+        return np.zeros(len(agg), dtype=bool)
+    return agg[name].fillna(False).astype(bool).to_numpy()
+
+
+def glass_zone(agg: pd.DataFrame, threshold: float = GLASS_SLOPE):
+    """(mu_min, mu_max) of the glass zone, or None if no mu has a long-time TMSD
+    slope near 0 (module docstring). ``agg`` is one row per mu."""
+    mu = column(agg, "mu")
+    slope, hi = column(agg, "tmsd_slope"), column(agg, "tmsd_slope_hi")
+    bound = np.where(np.isfinite(hi), hi, slope)
+    glassy = np.isfinite(bound) & (bound < threshold)
+    if not glassy.any():
+        return None
+    return float(mu[glassy].min()), float(mu[glassy].max())
+
+
+def _fmt(x) -> str:
+    return "nan" if x is None or not np.isfinite(x) else f"{x:.3g}"
+
+
+def _pairs(mu, values) -> str:
+    return ", ".join(f"{_fmt(m)}: {_fmt(v)}" for m, v in zip(mu, values))
+
+
+def _finite(agg, *names):
+    """mu and the named columns, restricted to the rows where all are finite."""
+    cols = [column(agg, n) for n in names]
+    mu = column(agg, "mu")
+    keep = np.isfinite(mu)
+    for c in cols:
+        keep &= np.isfinite(c)
+    return mu[keep], [c[keep] for c in cols], keep
+
+
+def _std(agg, name, keep):
+    s = column(agg, f"{name}_std")[keep]
+    return np.where(np.isfinite(s), s, 0.0)
+
+
+def _spans_paper_range(mu) -> bool:
+    return bool(mu.size and mu.min() < PAPER_MU_MIN and mu.max() > PAPER_MU_MAX)
+
+
+def monotonic(values, errors, direction: int, floor: float) -> tuple[bool, float, float]:
+    """Is ``values`` (in mu order) monotonic in ``direction`` (+1 rising, -1 falling)
+    within error bars (module docstring)? Returns (verdict, worst wrong-way step beyond
+    its allowance (<= 0 when none), net change in ``direction``)."""
+    v = np.asarray(values, dtype=float) * direction
+    e = np.asarray(errors, dtype=float)
+    steps = np.diff(v)
+    allowance = np.maximum(2.0 * np.hypot(e[:-1], e[1:]), floor)
+    worst = float((-steps - allowance).max()) if steps.size else 0.0
+    net = float(v[-1] - v[0])
+    return bool(worst <= 0 and net > floor), worst, net
+
+
+# ----------------------------------------------------------------------- claims
+def _zbar_falls(agg):
+    mu, (z,), _ = _finite(agg, "zbar")
+    if mu.size < MIN_MU or not _spans_paper_range(mu):
+        return UNDECIDED, f"Z-bar at mu {_pairs(mu, z)}; needs >= {MIN_MU} mu spanning " \
+                          f"mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}"
+    ok = abs(z[0] - Z_START) <= Z_TOL and abs(z[-1] - Z_END) <= Z_TOL and z[0] > z[-1]
+    return (HOLDS if ok else FAILS), \
+        f"Z-bar = {_fmt(z[0])} at mu = {_fmt(mu[0])}, {_fmt(z[-1])} at mu = {_fmt(mu[-1])}"
+
+
+def _zbar_monotonic(agg):
+    mu, (z,), keep = _finite(agg, "zbar")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"Z-bar at mu {_pairs(mu, z)}"
+    ok, worst, net = monotonic(z, _std(agg, "zbar", keep), -1, FLOOR_Z)
+    return (HOLDS if ok else FAILS), \
+        f"Z-bar at mu {_pairs(mu, z)}; net change {_fmt(-net)}, worst rise beyond " \
+        f"error {_fmt(max(worst, 0.0))}"
+
+
+def _cbar_rises(agg):
+    mu, (c,), _ = _finite(agg, "cbar")
+    if mu.size < MIN_MU or not _spans_paper_range(mu):
+        return UNDECIDED, f"C-bar at mu {_pairs(mu, c)}; needs >= {MIN_MU} mu spanning " \
+                          f"mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}"
+    ok = abs(c[0] - C_START) <= C_START_TOL and c[-1] >= C_END_MIN and c[-1] > c[0]
+    return (HOLDS if ok else FAILS), \
+        f"C-bar = {_fmt(c[0])} at mu = {_fmt(mu[0])}, {_fmt(c[-1])} at mu = {_fmt(mu[-1])}"
+
+
+def _eta_trend(name, direction):
+    def evaluate(agg):
+        mu, (eta,), keep = _finite(agg, name)
+        if mu.size < MIN_MU:
+            return UNDECIDED, f"{name} at mu {_pairs(mu, eta)}"
+        ok, worst, net = monotonic(eta, _std(agg, name, keep), direction, FLOOR_ETA)
+        return (HOLDS if ok else FAILS), \
+            f"{name} at mu {_pairs(mu, eta)}; net change {_fmt(net * direction)}, " \
+            f"worst wrong-way step beyond error {_fmt(max(worst, 0.0))}"
+    return evaluate
+
+
+def _mean_field(agg):
+    mu, (cpp, z, c), _ = _finite(agg, "cpp", "zbar", "cbar")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"{mu.size} mu with C^pp, Z-bar and C-bar"
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dev = np.abs(cpp - z * c / 2.0) / cpp
+    k = int(np.nanargmax(dev)) if np.isfinite(dev).any() else 0
+    ok = bool(np.all(dev <= MEAN_FIELD_TOL))
+    return (HOLDS if ok else FAILS), \
+        f"largest |C^pp - Z-bar C-bar / 2| / C^pp = {_fmt(100 * dev[k])}% at " \
+        f"mu = {_fmt(mu[k])} (C^pp = {_fmt(cpp[k])}, Z-bar C-bar / 2 = " \
+        f"{_fmt(z[k] * c[k] / 2)})"
+
+
+def _tmsd1_minimum(agg):
+    mu, (y,), keep = _finite(agg, "tmsd_1")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"TMSD(t=1) at mu {_pairs(mu, y)}"
+    zone = glass_zone(agg)
+    slopes_known = np.isfinite(column(agg, "tmsd_slope")).sum() >= MIN_MU
+    s = _std(agg, "tmsd_1", keep)
+    k = int(np.argmin(y))
+    evidence = f"TMSD(t=1) at mu {_pairs(mu, y)}; minimum at mu = {_fmt(mu[k])}"
+    if 0 < k < mu.size - 1:
+        sides = [(y[:k], s[:k]), (y[k + 1:], s[k + 1:])]
+        rises = all(np.any((v >= TMSD1_FACTOR * y[k]) & (v - y[k] > 2 * np.hypot(e, s[k])))
+                    for v, e in sides)
+    else:
+        rises = False
+    if zone is None:
+        if not slopes_known:
+            return UNDECIDED, evidence + "; glass zone undetermined (slopes missing)"
+        return FAILS, evidence + "; no glass zone"
+    inside = zone[0] <= mu[k] <= zone[1]
+    evidence += f"; glass zone {_fmt(zone[0])}..{_fmt(zone[1])}"
+    return (HOLDS if rises and inside else FAILS), evidence
+
+
+def _glass_zone_exists(agg):
+    mu, (slope,), keep = _finite(agg, "tmsd_slope")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"TMSD slope at mu {_pairs(mu, slope)}"
+    hi = column(agg, "tmsd_slope_hi")[keep]
+    bound = np.where(np.isfinite(hi), hi, slope)
+    zone = glass_zone(agg)
+    evidence = f"TMSD slope (upper 95% bound) at mu {_pairs(mu, bound)}"
+    if zone is not None:
+        return HOLDS, evidence + f"; glass zone mu = {_fmt(zone[0])}..{_fmt(zone[1])}"
+    if not np.any((mu >= PAPER_MU_MIN) & (mu <= PAPER_MU_MAX)):
+        return UNDECIDED, evidence + f"; no mu in the paper's zone " \
+                                     f"{PAPER_MU_MIN}..{PAPER_MU_MAX}"
+    return FAILS, evidence
+
+
+def _eta_break_low(agg):
+    mu, (eta,), keep = _finite(agg, "eta_break")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"eta_break at mu {_pairs(mu, eta)}"
+    s = _std(agg, "eta_break", keep)
+    rest, last = eta[:-1], eta[-1]
+    k = int(np.argsort(rest)[len(rest) // 2])  # the (upper) median of the others
+    low = bool(np.all(rest < ETA_BREAK_LOW))
+    rise = bool(last - rest[k] > 2 * np.hypot(s[-1], s[k]))
+    return (HOLDS if low and rise else FAILS), \
+        f"eta_break at mu {_pairs(mu, eta)}; max below the largest mu {_fmt(rest.max())}, " \
+        f"median of those {_fmt(rest[k])}, at the largest mu {_fmt(last)}"
+
+
+def _phi_falls(agg):
+    mu, (phi,), keep = _finite(agg, "phi")
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"phi at mu {_pairs(mu, phi)}"
+    ok, worst, net = monotonic(phi, _std(agg, "phi", keep), -1, FLOOR_PHI)
+    return (HOLDS if ok else FAILS), \
+        f"phi at mu {_pairs(mu, phi)}; net change {_fmt(-net)}, worst rise beyond " \
+        f"error {_fmt(max(worst, 0.0))}"
+
+
+def _reentrant(agg, tau):
+    """(verdict, evidence) for one relaxation time (module docstring)."""
+    mu, (value,), keep = _finite(agg, tau)
+    censored = flag(agg, f"{tau}_censored")[keep]
+    if mu.size < MIN_MU:
+        return UNDECIDED, f"{tau}: {mu.size} mu"
+    k = 1 + int(np.argmax(value[1:-1]))
+    peak = value[k]
+    verdicts = []
+    for side in (slice(0, k), slice(k + 1, None)):
+        v, c = value[side], censored[side]
+        if np.any(~c & (v * REENTRANT_FACTOR <= peak)):
+            verdicts.append(HOLDS)
+        elif censored[k] or np.any(c & (v * REENTRANT_FACTOR <= peak)):
+            # the peak is a lower bound (it may be higher), or a side value is one
+            # (it may be lower): neither can be shown to miss the factor
+            verdicts.append(UNDECIDED)
+        else:
+            verdicts.append(FAILS)
+    verdict = FAILS if FAILS in verdicts else UNDECIDED if UNDECIDED in verdicts else HOLDS
+    bound = ">=" if censored[k] else "="
+    return verdict, f"{tau} peak {bound} {_fmt(peak)} at mu = {_fmt(mu[k])}, " \
+                    f"{_fmt(value[0])} at mu = {_fmt(mu[0])}, {_fmt(value[-1])} at " \
+                    f"mu = {_fmt(mu[-1])} ({int(censored.sum())} of {mu.size} censored)"
+
+
+def _taus_reentrant(agg):
+    results = [_reentrant(agg, tau) for tau in TAUS]
+    decided = [v for v, _ in results if v != UNDECIDED]
+    verdict = (UNDECIDED if not decided else FAILS if FAILS in decided else HOLDS)
+    return verdict, "; ".join(f"{e} [{v}]" for v, e in results)
+
+
+class Claim(NamedTuple):
+    claim: str
+    tolerance: str
+    evaluate: Callable[[pd.DataFrame], tuple[str, str]]
+
+
+CLAIMS = (
+    Claim("Z-bar falls from about 4 to about 3 across the sweep",
+          f"|Z-bar - {Z_START}| <= {Z_TOL} at the smallest mu, |Z-bar - {Z_END}| <= "
+          f"{Z_TOL} at the largest; sweep from mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}",
+          _zbar_falls),
+    Claim("Z-bar decreases monotonically with mu",
+          f"no rise beyond 2 sigma (floor {FLOOR_Z}); net fall > {FLOOR_Z}",
+          _zbar_monotonic),
+    Claim("C-bar rises from 1 toward 2",
+          f"|C-bar - {C_START}| <= {C_START_TOL} at the smallest mu, C-bar >= {C_END_MIN} "
+          f"at the largest; sweep from mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}",
+          _cbar_rises),
+    Claim("eta_slide falls monotonically with mu",
+          f"no rise beyond 2 sigma (floor {FLOOR_ETA}); net fall > {FLOOR_ETA}",
+          _eta_trend("eta_slide", -1)),
+    Claim("eta_lock rises monotonically with mu",
+          f"no fall beyond 2 sigma (floor {FLOOR_ETA}); net rise > {FLOOR_ETA}",
+          _eta_trend("eta_lock", +1)),
+    Claim("C^pp ~ Z-bar C-bar / 2 (mean field)",
+          f"relative deviation <= {100 * MEAN_FIELD_TOL:g}% at every mu", _mean_field),
+    Claim("TMSD(t=1) is non-monotonic in mu with a minimum inside the glass zone",
+          f"interior minimum, exceeded by a factor >= {TMSD1_FACTOR:g} and by 2 sigma on "
+          f"both sides; glass zone: upper 95% bound of the TMSD slope < {GLASS_SLOPE}",
+          _tmsd1_minimum),
+    Claim("A glass zone exists where the long-time TMSD slope is near 0",
+          f"upper 95% bound of the slope < {GLASS_SLOPE} at some mu", _glass_zone_exists),
+    Claim("eta_break is low except for a rise at the largest mu",
+          f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
+          f"median of the others by more than 2 sigma", _eta_break_low),
+    Claim("phi decreases with mu",
+          f"no rise beyond 2 sigma (floor {FLOOR_PHI}); net fall > {FLOOR_PHI}", _phi_falls),
+    Claim("Relaxation times are non-monotonic in mu (re-entrant)",
+          f"interior maximum >= {REENTRANT_FACTOR:g} x an uncensored value on each side, "
+          f"for every decidable time of {', '.join(TAUS)}", _taus_reentrant),
+)
+
+
+def evaluate_claims(table: pd.DataFrame) -> pd.DataFrame:
+    """The claims table: columns claim, verdict, evidence, tolerance, one row per
+    ``CLAIMS`` entry, evaluated on ``table`` (summary.csv rows or their
+    ``aggregate_by_mu``)."""
+    agg = per_mu(table)
+    rows = []
+    for claim in CLAIMS:
+        verdict, evidence = claim.evaluate(agg)
+        rows.append(dict(claim=claim.claim, verdict=verdict, evidence=evidence,
+                         tolerance=claim.tolerance))
+    return pd.DataFrame(rows, columns=["claim", "verdict", "evidence", "tolerance"])
