@@ -222,8 +222,8 @@ def _run_pair_lag_counts(same_key: np.ndarray, start: np.ndarray, stop: np.ndarr
     key_stop = np.r_[key_start[1:], n_runs]
     partners = key_stop[np.cumsum(~same_key) - 1] - np.arange(n_runs)   # runs q >= p
     ends = np.cumsum(partners)
-    cuts = np.unique(np.r_[0, np.searchsorted(ends, np.arange(max_pairs, ends[-1] if n_runs else 0,
-                                                               max_pairs)), n_runs])
+    total = int(ends[-1]) if n_runs else 0
+    cuts = np.unique(np.r_[0, np.searchsorted(ends, np.arange(max_pairs, total, max_pairs)), n_runs])
     plus = np.zeros(n_blocks * width, dtype=np.int64)
     minus = np.zeros(n_blocks * width, dtype=np.int64)
     for p0, p1 in zip(cuts[:-1], cuts[1:]):
@@ -297,7 +297,8 @@ def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frame
     between frames, and the ratio of sums stays defined when a frame has none). A
     contact that breaks and re-forms counts as present again. ``atom_blocks`` assigns a
     contact to the block of its particle i. Exact, in O(C log C) for C records via
-    runs of frames per contact (``_run_pair_lag_counts``). Returns (P_cont, origins):
+    runs of frames per contact (``_run_pair_lag_counts``); the records are sorted as
+    one int64 each, so i j n_frames must stay below 9e18. Returns (P_cont, origins):
     the curves and their denominators sum_t0 |C(t0)|, NaN where that is 0; both
     (n_blocks, T) when ``atom_blocks`` is given.
     """
@@ -306,11 +307,13 @@ def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frame
     if i.size == 0:
         empty = np.full((n_blocks, n_frames), np.nan)
         return _out(empty, atom_blocks), _out(np.zeros((n_blocks, n_frames), np.int64), atom_blocks)
-    key = i * (int(j.max()) + 1) + j
-    order = np.lexsort((frame, key))
-    key, frame, first_atom = key[order], frame[order], i[order]
-    keep = np.r_[True, (key[1:] != key[:-1]) | (frame[1:] != frame[:-1])]
-    key, frame, first_atom = key[keep], frame[keep], first_atom[keep]
+    width = int(j.max()) + 1
+    # one int64 per record, (i, j, frame) in lexicographic order, sorted and deduplicated
+    # (np.sort: numpy 2's hash-based np.unique is ~15x slower on 1e7 records)
+    record = np.sort((i * width + j) * n_frames + frame)
+    record = record[np.r_[True, record[1:] != record[:-1]]]
+    key, frame = np.divmod(record, n_frames)
+    first_atom = key // width
     run_start = np.r_[True, (key[1:] != key[:-1]) | (frame[1:] != frame[:-1] + 1)]
     first = np.flatnonzero(run_start)
     last = np.r_[first[1:], key.size] - 1
@@ -341,9 +344,9 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
     mobile particles), ``rmsd`` (msd of their integrated rotation), ``overlap`` and
     ``chi4`` (``self_overlap`` with threshold ``overlap_a`` cm), ``p_voronoi``
     (``voronoi_persistence``, walls as generators), ``p_contact``
-    (``contact_persistence`` of the contacts between two mobile particles: wall
-    contacts are left out, a particle touching the moving wall is not a neighbour
-    relation that can rearrange). Beside them, on dimension ``block``, the per-block
+    (``contact_persistence`` of the contacts between two mobile particles: the walls
+    are a boundary driven by the protocol, not part of the pack's contact network,
+    the convention of the coordination number Z too). Beside them, on dimension ``block``, the per-block
     curves ``<name>_block`` and their weights ``n_mobile_block`` (particles) and
     ``p_contact_origins_block`` (contacts times origins), from which
     ``dynamics_scalars`` bootstraps confidence intervals; blocks are ``spatial_blocks``
@@ -355,9 +358,8 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         raise ValueError("traj.nc frames must be one cycle apart (consecutive integer "
                          f"times); got time steps {np.unique(np.diff(time))}")
     mobile = np.asarray(traj["wall"].values) == 0
-    coords = traj["coordinates"].values
-    xy = np.asarray(coords[:, :, :2], dtype=np.float64)   # 2D: z = 0
-    x = xy[:, mobile]
+    xy = traj["coordinates"].values[:, :, :2]      # 2D: z = 0; a view, all atoms
+    x = xy[:, mobile]                              # a copy, in the stored precision
     rotation = traj["rotation"].values[:, mobile]
     T, n_mobile = x.shape[:2]
     blocks = spatial_blocks(x[0], block_grid)
@@ -388,8 +390,8 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         attrs = {"units": units[name], "long_name": names[name]}
         data[name] = ("t", _mean_over_blocks(block_curves, weights), attrs)
         data[f"{name}_block"] = (("block", "t"), block_curves, attrs)
-    data["tmsd"][2]["zero_floor"] = zero_floor(coords[:, mobile, :2])
-    data["rmsd"][2]["zero_floor"] = zero_floor(traj["rotation"].values[:, mobile])
+    data["tmsd"][2]["zero_floor"] = zero_floor(x)
+    data["rmsd"][2]["zero_floor"] = zero_floor(rotation)
     data["chi4"] = ("t", chi4, {"units": "1", "long_name":
                                 "dynamic susceptibility N_mobile Var_t0 Q(t0, t)"})
     data["n_mobile_block"] = ("block", members, {"units": "1"})

@@ -301,6 +301,19 @@ def test_label_persistence_equals_direct_count():
     np.testing.assert_allclose(per_block[3], _naive_label_persistence(labels[:, 3::4]), atol=1e-15)
 
 
+def test_run_pair_counts_do_not_depend_on_chunking():
+    # runs of 3 keys, each key coming back several times; chunks of 5 pairs vs one chunk
+    start = np.array([0, 4, 9, 1, 6, 2, 5, 8, 11])
+    stop = np.array([2, 7, 12, 3, 10, 4, 6, 10, 12])
+    same = np.array([False, True, True, False, True, False, True, True, True])
+    block = np.array([0, 0, 0, 1, 1, 0, 0, 0, 0])
+    whole = dy._run_pair_lag_counts(same, start, stop, block, 2, 12)
+    np.testing.assert_array_equal(
+        dy._run_pair_lag_counts(same, start, stop, block, 2, 12, max_pairs=5), whole)
+    # key 1 (block 1): runs [1, 3) and [6, 10) -> lag 0: 6 frames, lag 5: (1,6) (2,7)
+    assert whole[1, 0] == 6 and whole[1, 5] == 2
+
+
 def test_voronoi_persistence_by_hand():
     # Four equal disks, A = (0, 0), B = (2, 0), C = (1, +-h), D = (1, -h): for h = 0.8
     # C-D are neighbours, for h = 1.2 A-B are instead (test_voronoi works both out);
