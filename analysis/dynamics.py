@@ -223,7 +223,8 @@ def _run_pair_lag_counts(same_key: np.ndarray, start: np.ndarray, stop: np.ndarr
     partners = key_stop[np.cumsum(~same_key) - 1] - np.arange(n_runs)   # runs q >= p
     ends = np.cumsum(partners)
     total = int(ends[-1]) if n_runs else 0
-    cuts = np.unique(np.r_[0, np.searchsorted(ends, np.arange(max_pairs, total, max_pairs)), n_runs])
+    cuts = np.searchsorted(ends, np.arange(max_pairs, total, max_pairs))
+    cuts = np.unique(np.r_[0, cuts, n_runs])
     plus = np.zeros(n_blocks * width, dtype=np.int64)
     minus = np.zeros(n_blocks * width, dtype=np.int64)
     for p0, p1 in zip(cuts[:-1], cuts[1:]):
@@ -346,12 +347,12 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
     (``voronoi_persistence``, walls as generators), ``p_contact``
     (``contact_persistence`` of the contacts between two mobile particles: the walls
     are a boundary driven by the protocol, not part of the pack's contact network,
-    the convention of the coordination number Z too). Beside them, on dimension ``block``, the per-block
-    curves ``<name>_block`` and their weights ``n_mobile_block`` (particles) and
-    ``p_contact_origins_block`` (contacts times origins), from which
-    ``dynamics_scalars`` bootstraps confidence intervals; blocks are ``spatial_blocks``
-    of the first frame on a ``block_grid`` square grid. ``tmsd`` and ``rmsd`` carry a
-    ``zero_floor`` attribute (``zero_floor``).
+    the convention of the coordination number Z too). Beside them, on dimension
+    ``block``, the per-block curves ``<name>_block`` and their weights
+    ``n_mobile_block`` (particles) and ``p_contact_origins_block`` (contacts times
+    origins), from which ``dynamics_scalars`` bootstraps confidence intervals; blocks
+    are ``spatial_blocks`` of the first frame on a ``block_grid`` square grid.
+    ``tmsd`` and ``rmsd`` carry a ``zero_floor`` attribute (``zero_floor``).
     """
     time = np.asarray(traj["time"].values, dtype=np.float64)
     if time.size > 1 and not np.allclose(np.diff(time), 1.0):

@@ -30,7 +30,8 @@ N_BOOT = 1000
 BOOT_CHUNK = 128  # replicates evaluated at once, bounds memory to BOOT_CHUNK x n_lags
 
 
-def log_spaced_lags(t_max: int, decades: float = 3.0, per_decade: int = 10) -> tuple[np.ndarray, float]:
+def log_spaced_lags(t_max: int, decades: float = 3.0,
+                    per_decade: int = 10) -> tuple[np.ndarray, float]:
     """Integer lags for a long-time fit and the number of decades they span.
 
     The lags run from ``max(1, t_max / 10**decades)`` to ``t_max`` on a geometric grid of
@@ -233,7 +234,8 @@ def _ci_over_runs(runs: pd.DataFrame, c: str, confidence: float) -> dict:
     finite = np.isfinite(values)
     n = int(finite.sum())
     mean = float(values[finite].mean()) if n else float("nan")
-    censored = f"{c}_censored" in runs and bool(runs[f"{c}_censored"].fillna(False).astype(bool).any())
+    flag = f"{c}_censored"
+    censored = flag in runs and bool(runs[flag].fillna(False).astype(bool).any())
     if censored:
         lo, hi = mean, float("nan")
     elif n >= 2:

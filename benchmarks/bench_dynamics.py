@@ -108,7 +108,8 @@ def main():
         _, w3, c3, p3 = measure(dy.self_overlap, x, dy.OVERLAP_A, blocks)
         report("Q_s + chi4 (all origins, exact)", w3, c3, p3)
         totals[kind] = (w1 + w2 + w3, c1 + c2 + c3)
-        print(f"  {'MSDs + Q_s/chi4 together':44s} wall {w1 + w2 + w3:7.2f} s  cpu {c1 + c2 + c3:7.2f} s")
+        print(f"  {'MSDs + Q_s/chi4 together':44s} wall {totals[kind][0]:7.2f} s  "
+              f"cpu {totals[kind][1]:7.2f} s")
 
     print("scaling in T (N fixed):")
     for kind in ("caged", "diffusive"):

@@ -94,7 +94,8 @@ def test_d2min_dataset_cycle_and_quarter():
     assert ds.attrs["reference_frame"] == 1 and ds.attrs["quarter_time"] == 11.25
     np.testing.assert_allclose(ds["d2min_cycle"].values, d2min(ref, moved))
     assert np.nanmax(ds["d2min_quarter"].values) < 1e-12          # affine shear
-    assert ds["d2min_cycle"].dims == ("atom",) and ds["d2min_cycle"].attrs["units"] == "centimeter^2"
+    assert ds["d2min_cycle"].dims == ("atom",)
+    assert ds["d2min_cycle"].attrs["units"] == "centimeter^2"
 
 
 def test_d2min_dataset_without_quarter_frame_is_nan_with_a_reason():

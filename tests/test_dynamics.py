@@ -43,7 +43,8 @@ def make_run(x, rotation, size, t0=10):
     traj = xr.Dataset(
         {"coordinates": (("frame", "atom", "spatial"), coords, {"units": "centimeter"}),
          "radius": ("atom", np.full(n_atoms, 0.5)), "wall": ("atom", wall),
-         "rotation": (("frame", "atom"), rot), "ncontacts": (("frame", "atom"), np.zeros((T, n_atoms), np.int32)),
+         "rotation": (("frame", "atom"), rot),
+         "ncontacts": (("frame", "atom"), np.zeros((T, n_atoms), np.int32)),
          "cell_lengths": (("frame", "cell_spatial"), np.full((T, 3), size + 2.0))},
         coords={"time": ("frame", t0 + np.arange(T, dtype=float))},
         attrs={"mu": 0.0, "seed": 1, "n_mobile": N, "strain_amplitude": 0.05})
@@ -54,7 +55,8 @@ def make_run(x, rotation, size, t0=10):
     rec = np.concatenate(records)
     contacts = xr.Dataset({"i": ("record", rec[:, 0].astype(np.int32)),
                            "j": ("record", rec[:, 1].astype(np.int32)),
-                           "fn": ("record", np.ones(len(rec))), "ft": ("record", np.zeros(len(rec))),
+                           "fn": ("record", np.ones(len(rec))),
+                           "ft": ("record", np.zeros(len(rec))),
                            "frame": ("record", rec[:, 2].astype(np.int32))})
     return traj, contacts
 

@@ -21,7 +21,8 @@ def test_equal_radii_give_the_ordinary_tessellation(points):
     got = _pairs(vor.radical_neighbour_pairs(points, np.full(len(points), 0.5)))
     ridges = _pairs(np.sort(Voronoi(points).ridge_points, axis=1))
     tri = Delaunay(points).simplices
-    delaunay = _pairs(np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]), axis=1))
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]])
+    delaunay = _pairs(np.sort(edges, axis=1))
     assert got == ridges == delaunay
 
 
@@ -50,7 +51,8 @@ QUAD = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.8], [1.0, -0.8]])
 def test_hand_checked_unequal_radii_change_a_neighbour():
     equal = vor.neighbour_sets(vor.radical_neighbour_pairs(QUAD, np.full(4, 0.5)), 4)
     assert equal == [{2, 3}, {2, 3}, {0, 1, 3}, {0, 1, 2}]
-    unequal = vor.neighbour_sets(vor.radical_neighbour_pairs(QUAD, np.array([0.7, 0.7, 0.1, 0.1])), 4)
+    big_ab = np.array([0.7, 0.7, 0.1, 0.1])
+    unequal = vor.neighbour_sets(vor.radical_neighbour_pairs(QUAD, big_ab), 4)
     assert unequal == [{1, 2, 3}, {0, 2, 3}, {0, 1}, {0, 1}]
     # just below the threshold (0.6^2 - 0.3^2 = 0.27 < 0.36) C, D stay neighbours
     near = vor.neighbour_sets(vor.radical_neighbour_pairs(QUAD, np.array([0.6, 0.6, 0.3, 0.3])), 4)
@@ -76,4 +78,5 @@ def test_neighbour_set_hashes_per_frame():
     assert np.all(h[0] != h[1])
     # selecting disks keeps their columns
     np.testing.assert_array_equal(
-        vor.neighbour_set_hashes(np.stack([QUAD, far]), np.full(4, 0.5), np.array([2]))[:, 0], h[:2, 2])
+        vor.neighbour_set_hashes(np.stack([QUAD, far]), np.full(4, 0.5), np.array([2]))[:, 0],
+        h[:2, 2])
