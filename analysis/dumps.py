@@ -43,6 +43,7 @@ order whatever order the engine wrote them in).
 from __future__ import annotations
 
 import bisect
+import gzip
 import io
 import itertools
 import os
@@ -117,6 +118,13 @@ class Frames:
         rows = np.repeat(keep, self.counts)
         return Frames(self.path, self.steps[keep], self.counts[keep], self.lines[keep],
                       self.boxes[keep], {k: v[rows] for k, v in self.columns.items()})
+
+
+def open_dump(path):
+    """A dump opened for binary reading; ``.gz`` files are decompressed on the fly
+    (the workflow keeps each chunk's per-cycle dumps gzipped, so that extending a run
+    can rebuild its trajectory without re-running the engine)."""
+    return gzip.open(path, "rb") if str(path).endswith(".gz") else open(path, "rb")
 
 
 def _text(raw: bytes) -> str:
@@ -290,7 +298,7 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
     if kind not in _KIND_ITEMS:
         raise ValueError(f"kind must be one of {sorted(_KIND_ITEMS)}, got {kind!r}")
     path = os.fspath(path)
-    with open(path, "rb") as fh:
+    with open_dump(path) as fh:
         carry, known, first_line, size = b"", None, 1, block_bytes
         while True:
             chunk = fh.read(size)
@@ -519,7 +527,7 @@ def read_ave_time(path, columns: Mapping[str, str]):
     rows per cycle, so a file is parsed whole.
     """
     path = os.fspath(path)
-    with open(path, "rb") as fh:
+    with open_dump(path) as fh:
         data = fh.read()
     if data and not data.endswith(b"\n"):
         raise DumpError(path, data.count(b"\n") + 1, "expected the line to end with a "

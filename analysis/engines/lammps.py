@@ -197,3 +197,15 @@ def loop_times(log_text: str) -> tuple[float, int]:
     loops = _LOOP.findall(log_text)
     return (sum(float(t) for t, _, _ in loops),
             sum(int(steps) * int(atoms) for _, steps, atoms in loops))
+
+
+def atom_types(data_file) -> np.ndarray:
+    """Atom types in id order, from a data file written by ``write_data``."""
+    with open(data_file) as fh:
+        for line in fh:
+            if line.startswith("Atoms"):
+                break
+        rows = np.loadtxt(fh, usecols=(0, 1), dtype=np.int64, ndmin=2)
+    types = np.empty(rows.shape[0], dtype=np.int64)
+    types[rows[:, 0] - 1] = rows[:, 1]
+    return types

@@ -85,7 +85,7 @@ def benchmark_path(rule_name):
 
 
 def maybe_temp(path):
-    """Raw engine dumps are temporary unless the scene keeps them."""
+    """The raw contact-sample dumps are temporary unless the scene keeps them."""
     return path if CFG["sampling"]["keep_dumps"] else temp(path)
 
 

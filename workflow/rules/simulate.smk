@@ -45,15 +45,20 @@ rule simulate_prepare:
 
 
 rule simulate_chunk:
-    """One restartable stretch of cyclic shear at constant pressure."""
+    """One restartable stretch of cyclic shear at constant pressure.
+
+    The per-cycle dumps are kept gzipped (a fifth of their size, smaller than the
+    netCDF they become): a run extended later rebuilds its trajectory from them
+    without re-running the engine. The contact samples, read only by window-only
+    rules, are temporary."""
     input:
         restart=previous_restart,
         geometry=ENGINE_DIR + "/geometry.json",
     output:
         restart=CHUNK + ".restart",
-        strobe=maybe_temp(CHUNK + ".strobe.dump"),
-        cycle_contacts=maybe_temp(CHUNK + ".cycle_contacts.dump"),
-        quarter=maybe_temp(CHUNK + ".quarter.dump"),
+        strobe=CHUNK + ".strobe.dump.gz",
+        cycle_contacts=CHUNK + ".cycle_contacts.dump.gz",
+        quarter=CHUNK + ".quarter.dump.gz",
         samples=maybe_temp(CHUNK + ".samples.dump"),
         wall=CHUNK + ".wall.dat",
         drive=CHUNK + ".drive.dat",

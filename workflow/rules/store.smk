@@ -6,7 +6,7 @@ rule store_traj:
     """Stroboscopic frames at gamma = 0 of the kept cycles (AMBER convention)."""
     input:
         initial=ENGINE_DIR + "/initial_atoms.dump",
-        strobe=chunk_files(".strobe.dump"),
+        strobe=chunk_files(".strobe.dump.gz"),
         log=ENGINE_DIR + "/log.prepare.lammps",
     output:
         RUN_DIR + "/traj.nc",
@@ -21,7 +21,7 @@ rule store_traj:
 rule store_quarter:
     """Frames at maximal strain, a quarter cycle after each window frame."""
     input:
-        quarter=window_chunk_files(".quarter.dump"),
+        quarter=window_chunk_files(".quarter.dump.gz"),
         traj=RUN_DIR + "/traj.nc",
     output:
         RUN_DIR + "/traj_quarter.nc",
@@ -36,7 +36,7 @@ rule store_quarter:
 rule store_cycle_contacts:
     """The contact list at every frame of traj.nc."""
     input:
-        contacts=chunk_files(".cycle_contacts.dump"),
+        contacts=chunk_files(".cycle_contacts.dump.gz"),
         data=ENGINE_DIR + "/scene.data",
         log=ENGINE_DIR + "/log.prepare.lammps",
     output:

@@ -84,7 +84,7 @@ properties:
       window_cycles: {type: integer, minimum: 1, default: 700, description: "measurement window right after the transient"}
       samples_per_cycle: {type: integer, minimum: 4, multipleOf: 4, default: 100, description: "a multiple of 4, so that maximal strain is a sample"}
       keep_contact_samples: {type: boolean, default: true}
-      keep_dumps: {type: boolean, default: false, description: "keep the raw engine dumps after conversion"}
+      keep_dumps: {type: boolean, default: false, description: "keep the raw contact-sample dumps after conversion (the per-cycle dumps are always kept, gzipped)"}
   execution:
     type: object
     additionalProperties: false

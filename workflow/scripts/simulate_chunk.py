@@ -1,7 +1,9 @@
 """Render and run one shear chunk, keeping the run's progress.json up to date
 (thin: the work is in analysis/)."""
 
+import gzip
 import json
+import shutil
 from pathlib import Path
 
 from analysis.engines import lammps
@@ -9,13 +11,28 @@ from analysis.protocol import chunk_bounds
 from analysis.scene import box_width
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
 
-WINDOW_DUMPS = ("quarter", "samples")  # written only by chunks in the window
+KEPT_GZIPPED = ("strobe", "cycle_contacts", "quarter")
+
+
+def engine_name(key):
+    """The file the engine writes for output ``key`` (gzipped ones are compressed after)."""
+    name = Path(snakemake.output[key]).name
+    return name.removesuffix(".gz")
+
+
+def gzip_into_place(key):
+    raw = Path(snakemake.output[key]).with_name(engine_name(key))
+    raw.touch()  # a chunk outside the window has no quarter frames: empty, not missing
+    with open(raw, "rb") as src, gzip.open(snakemake.output[key], "wb", compresslevel=1) as dst:
+        shutil.copyfileobj(src, dst, length=1 << 20)
+    raw.unlink()
+
 
 with script_log(snakemake.log.script):
     cfg, spec = run_from_wildcards(snakemake)
     out, chunk = snakemake.output, int(snakemake.wildcards.chunk)
     first_cycle, last_cycle = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
-    names = {key: Path(out[key]).name for key in
+    names = {key: engine_name(key) for key in
              ("restart", "strobe", "cycle_contacts", "quarter", "samples", "wall", "drive")}
     names["previous_restart"] = Path(snakemake.input.restart).name
     geometry = json.loads(Path(snakemake.input.geometry).read_text())
@@ -30,6 +47,7 @@ with script_log(snakemake.log.script):
     except lammps.EngineError as err:
         progress.write(first_cycle, "failed", str(err))
         raise
+    Path(out.samples).touch()  # a chunk outside the window has none: empty, not missing
+    for key in KEPT_GZIPPED:
+        gzip_into_place(key)
     progress.write(last_cycle, "done")
-    for key in WINDOW_DUMPS:
-        Path(out[key]).touch()  # a chunk outside the window has none: empty, not missing
