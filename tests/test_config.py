@@ -77,8 +77,8 @@ def test_timestep_above_a_tenth_of_contact_time_warns_with_both_numbers():
 
 
 def test_period_must_be_whole_steps_divisible_by_samples():
-    cfg = with_value(("sampling", "samples_per_cycle"), 30)  # 4000 steps / 30
-    with pytest.raises(ConfigError, match=r"not divisible by samples_per_cycle = 30"):
+    cfg = with_value(("sampling", "samples_per_cycle"), 24)  # 4000 steps / 24
+    with pytest.raises(ConfigError, match=r"not divisible by samples_per_cycle = 24"):
         configuration.validate(cfg)
 
 
@@ -167,3 +167,8 @@ def test_load_names_the_file(tmp_path):
     bad.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ConfigError, match=r"bad\.yaml: config error at model\.n_mobile"):
         configuration.load(bad)
+
+
+def test_samples_per_cycle_must_include_maximal_strain():
+    with pytest.raises(ConfigError, match=r"sampling\.samples_per_cycle: 30 is not a multiple of 4"):
+        configuration.validate(with_value(("sampling", "samples_per_cycle"), 30))

@@ -66,7 +66,7 @@ def _describe(error: jsonschema.ValidationError) -> str:
         return f"config error at {where}: {error.message}"
     schema = error.schema
     allowed = {k: schema[k] for k in ("type", "minimum", "exclusiveMinimum", "maximum",
-                                      "exclusiveMaximum", "enum", "pattern") if k in schema}
+                                      "exclusiveMaximum", "multipleOf", "enum", "pattern") if k in schema}
     return f"config error at {where}: {error.message} (allowed: {allowed})"
 
 
