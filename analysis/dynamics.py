@@ -29,6 +29,7 @@ BLOCK_GRID = 4     # bootstrap blocks: a BLOCK_GRID x BLOCK_GRID grid over the p
 
 
 def _blocks(blocks, n: int) -> tuple[np.ndarray, int]:
+    """Block labels of n particles (all 0 when none are given) and their number."""
     if blocks is None:
         return np.zeros(n, dtype=np.int64), 1
     blocks = np.asarray(blocks, dtype=np.int64)
@@ -36,6 +37,7 @@ def _blocks(blocks, n: int) -> tuple[np.ndarray, int]:
 
 
 def _out(curves: np.ndarray, blocks):
+    """Per-block curves if blocks were given, else the single overall curve."""
     return curves[0] if blocks is None else curves
 
 
@@ -46,8 +48,10 @@ def spatial_blocks(xy: np.ndarray, grid: int = BLOCK_GRID) -> np.ndarray:
 
     Used with the positions of the first frame: a block is a fixed set of particles
     that started close together, the unit of the cluster bootstrap. The default 4 x 4
-    grid makes blocks of 30 cm (~600 particles) in the paper's 120 cm box, wider than
-    the correlated regions of the displacement field, and 16 of them.
+    grid makes 16 blocks of 30 cm (~600 particles) in the paper's 120 cm box. The
+    bootstrap assumes blocks are nearly independent, i.e. that correlated regions of
+    the displacement field are smaller than a block; where they are not (a shear band
+    across the pack), the intervals come out too narrow.
     """
     xy = np.asarray(xy, dtype=np.float64)
     lo, span = xy.min(axis=0), np.ptp(xy, axis=0)
