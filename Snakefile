@@ -19,5 +19,5 @@ include: "workflow/rules/summary.smk"
 
 rule all:
     input:
-        RESULTS + "/summary.csv",
-        run_paths(RUN_DIR + "/d2min.nc"),
+        scene_path("summary.csv"),
+        run_paths(run_path("d2min.nc")),

@@ -36,9 +36,31 @@ TEMPLATES = Path(workflow.basedir) / "templates" / CFG["engine"]
 RANKS = CFG["execution"]["ranks"]
 
 RESULTS = f"results/{SCENE}"
-RUN_DIR = RESULTS + "/runs/mu{mu}/seed{seed}"
-ENGINE_DIR = RUN_DIR + "/engine"
-CHUNK = ENGINE_DIR + "/chunk{chunk}"
+
+
+def scene_path(name):
+    """A file of the scene: results/{scene}/<name>."""
+    return f"{RESULTS}/{name}"
+
+
+def run_path(name):
+    """A file of one run (wildcards mu, seed): results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
+    return scene_path(f"runs/mu{{mu}}/seed{{seed}}/{name}")
+
+
+def engine_path(name):
+    """A file of a run's engine directory: the rendered inputs, logs, restarts, dumps."""
+    return run_path(f"engine/{name}")
+
+
+def chunk_path(suffix):
+    """A file of one shear chunk (wildcard chunk, four digits): engine/chunk{chunk}<suffix>."""
+    return engine_path(f"chunk{{chunk}}{suffix}")
+
+
+def chunk_file(mu, seed, k, suffix):
+    return chunk_path(suffix).format(mu=mu, seed=seed, chunk=f"{k:04d}")
+
 
 wildcard_constraints:
     mu=r"[0-9.eE+-]+",
@@ -54,23 +76,22 @@ def spec_of(wildcards):
     return configuration.run_spec(CFG, run_of(wildcards))
 
 
-def chunk_ids(wildcards):
-    spec = spec_of(wildcards)
-    return [f"{k:04d}" for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))]
+def n_chunks(run):
+    return len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
 
 
 def previous_restart(wildcards):
     k = int(wildcards.chunk)
     if k == 0:
-        return ENGINE_DIR.format(**wildcards) + "/prepared.restart"
-    return CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=f"{k - 1:04d}") + ".restart"
+        return engine_path("prepared.restart").format(**wildcards)
+    return chunk_file(wildcards.mu, wildcards.seed, k - 1, ".restart")
 
 
 def chunk_files(suffix):
     """Input function: one file per chunk of the run, e.g. chunk_files('.strobe.dump')."""
     def files(wildcards):
-        return [CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=k) + suffix
-                for k in chunk_ids(wildcards)]
+        return [chunk_file(wildcards.mu, wildcards.seed, k, suffix)
+                for k in range(n_chunks(run_of(wildcards)))]
     return files
 
 
@@ -80,20 +101,13 @@ def run_paths(pattern):
 
 
 def benchmark_path(rule_name):
-    return f"{RESULTS}/benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}" + (
-        "_chunk{chunk}.tsv" if rule_name == "simulate_chunk" else ".tsv")
+    chunk = "_chunk{chunk}" if rule_name == "simulate_chunk" else ""
+    return scene_path(f"benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}{chunk}.tsv")
 
 
 def maybe_temp(path):
     """The raw contact-sample dumps are temporary unless the scene keeps them."""
     return path if CFG["sampling"]["keep_dumps"] else temp(path)
-
-
-def last_restart(mu, seed):
-    """The restart file written by the last chunk of a run: the run is simulated."""
-    run = RUNS[(mu, seed)]
-    n = len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
-    return CHUNK.format(mu=mu, seed=seed, chunk=f"{n - 1:04d}") + ".restart"
 
 
 def window_chunk_files(suffix):
@@ -102,7 +116,32 @@ def window_chunk_files(suffix):
     def files(wildcards):
         spec = spec_of(wildcards)
         w0, w1 = spec.window
-        return [CHUNK.format(mu=wildcards.mu, seed=wildcards.seed, chunk=f"{k:04d}") + suffix
+        return [chunk_file(wildcards.mu, wildcards.seed, k, suffix)
                 for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
                 if c1 >= w0 and c0 < w1]
     return files
+
+
+def prepare_trigger(wildcards):
+    """What the preparation depends on (a change re-runs it and everything after)."""
+    spec = spec_of(wildcards)
+    return {k: v for k, v in vars(spec).items()
+            if k not in ("cycles", "transient_cycles", "window_cycles",
+                         "samples_per_cycle", "chunk_cycles", "ranks")}
+
+
+def chunk_trigger(wildcards):
+    """What one chunk depends on: not the run's total length, so that extending a
+    run re-runs only its last, partial chunk."""
+    spec = spec_of(wildcards)
+    bounds = chunk_bounds(spec.cycles, spec.chunk_cycles)[int(wildcards.chunk)]
+    trigger = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks")}
+    return dict(trigger, bounds=list(bounds))
+
+
+def constraint_samples(wildcards):
+    """contacts.nc where the scene keeps it; otherwise the window's raw sample dumps,
+    reduced while streaming."""
+    if CFG["sampling"]["keep_contact_samples"]:
+        return {"contacts": run_path("contacts.nc").format(**wildcards)}
+    return {"samples": window_chunk_files(".samples.dump")(wildcards)}

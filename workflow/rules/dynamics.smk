@@ -3,15 +3,15 @@
 
 rule dynamics:
     input:
-        traj=RUN_DIR + "/traj.nc",
-        cycle_contacts=RUN_DIR + "/cycle_contacts.nc",
+        traj=run_path("traj.nc"),
+        cycle_contacts=run_path("cycle_contacts.nc"),
     output:
-        dataset=RUN_DIR + "/dynamics.nc",
-        scalars=RUN_DIR + "/scalars/dynamics.json",
+        dataset=run_path("dynamics.nc"),
+        scalars=run_path("scalars/dynamics.json"),
     params:
         overlap_a=CFG["analysis"]["overlap_a"] * CFG["model"]["d_small"],
     log:
-        RUN_DIR + "/logs/dynamics.log",
+        run_path("logs/dynamics.log"),
     benchmark:
         benchmark_path("dynamics")
     script:
@@ -22,15 +22,15 @@ rule d2min:
     """Non-affine displacement from the first window frame: after one cycle and at
     maximal strain a quarter cycle later."""
     input:
-        traj=RUN_DIR + "/traj.nc",
-        traj_quarter=RUN_DIR + "/traj_quarter.nc",
+        traj=run_path("traj.nc"),
+        traj_quarter=run_path("traj_quarter.nc"),
     output:
-        RUN_DIR + "/d2min.nc",
+        run_path("d2min.nc"),
     params:
         cutoff=CFG["analysis"]["d2min_cutoff"] * CFG["model"]["d_small"],
         reference_frame=0,  # traj.nc starts at the first window cycle
     log:
-        RUN_DIR + "/logs/d2min.log",
+        run_path("logs/d2min.log"),
     benchmark:
         benchmark_path("d2min")
     script:

@@ -2,38 +2,20 @@
 # chunks. A killed chunk loses only itself: every finished chunk is the output of its
 # own job, which Snakemake never deletes when a later job fails.
 
-
-def _prepare_trigger(wildcards):
-    """What the preparation depends on (a change re-runs it and everything after)."""
-    spec = spec_of(wildcards)
-    return {k: v for k, v in vars(spec).items()
-            if k not in ("cycles", "transient_cycles", "window_cycles",
-                         "samples_per_cycle", "chunk_cycles", "ranks")}
-
-
-def _chunk_trigger(wildcards):
-    """What one chunk depends on: not the run's total length, so that extending a
-    run re-runs only its last, partial chunk."""
-    spec = spec_of(wildcards)
-    bounds = chunk_bounds(spec.cycles, spec.chunk_cycles)[int(wildcards.chunk)]
-    trigger = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks")}
-    return dict(trigger, bounds=list(bounds))
-
-
 rule simulate_prepare:
     """Scene generation, frictionless compaction under P, settling at the run's mu."""
     output:
-        restart=ENGINE_DIR + "/prepared.restart",
-        geometry=ENGINE_DIR + "/geometry.json",
-        atoms=ENGINE_DIR + "/initial_atoms.dump",
-        contacts=ENGINE_DIR + "/initial_contacts.dump",
-        data=ENGINE_DIR + "/scene.data",
-        input=ENGINE_DIR + "/prepare.in",
+        restart=engine_path("prepared.restart"),
+        geometry=engine_path("geometry.json"),
+        atoms=engine_path("initial_atoms.dump"),
+        contacts=engine_path("initial_contacts.dump"),
+        data=engine_path("scene.data"),
+        input=engine_path("prepare.in"),
     log:
-        engine=ENGINE_DIR + "/log.prepare.lammps",
-        script=ENGINE_DIR + "/prepare.snakemake.log",
+        engine=engine_path("log.prepare.lammps"),
+        script=engine_path("prepare.snakemake.log"),
     params:
-        trigger=_prepare_trigger,
+        trigger=prepare_trigger,
     threads: RANKS
     resources:
         tasks=RANKS,
@@ -53,22 +35,22 @@ rule simulate_chunk:
     rules, are temporary."""
     input:
         restart=previous_restart,
-        geometry=ENGINE_DIR + "/geometry.json",
+        geometry=engine_path("geometry.json"),
     output:
-        restart=CHUNK + ".restart",
-        strobe=CHUNK + ".strobe.dump.gz",
-        cycle_contacts=CHUNK + ".cycle_contacts.dump.gz",
-        quarter=CHUNK + ".quarter.dump.gz",
-        samples=maybe_temp(CHUNK + ".samples.dump"),
-        wall=CHUNK + ".wall.dat",
-        drive=CHUNK + ".drive.dat",
-        input=CHUNK + ".in",
+        restart=chunk_path(".restart"),
+        strobe=chunk_path(".strobe.dump.gz"),
+        cycle_contacts=chunk_path(".cycle_contacts.dump.gz"),
+        quarter=chunk_path(".quarter.dump.gz"),
+        samples=maybe_temp(chunk_path(".samples.dump")),
+        wall=chunk_path(".wall.dat"),
+        drive=chunk_path(".drive.dat"),
+        input=chunk_path(".in"),
     log:
-        engine=CHUNK + ".log.lammps",
-        script=CHUNK + ".snakemake.log",
+        engine=chunk_path(".log.lammps"),
+        script=chunk_path(".snakemake.log"),
     params:
-        trigger=_chunk_trigger,
-        progress=RUN_DIR + "/progress.json",
+        trigger=chunk_trigger,
+        progress=run_path("progress.json"),
     threads: RANKS
     resources:
         tasks=RANKS,

@@ -5,13 +5,13 @@
 rule store_traj:
     """Stroboscopic frames at gamma = 0 of the kept cycles (AMBER convention)."""
     input:
-        initial=ENGINE_DIR + "/initial_atoms.dump",
+        initial=engine_path("initial_atoms.dump"),
         strobe=chunk_files(".strobe.dump.gz"),
-        log=ENGINE_DIR + "/log.prepare.lammps",
+        log=engine_path("log.prepare.lammps"),
     output:
-        RUN_DIR + "/traj.nc",
+        run_path("traj.nc"),
     log:
-        RUN_DIR + "/logs/store_traj.log",
+        run_path("logs/store_traj.log"),
     benchmark:
         benchmark_path("store_traj")
     script:
@@ -22,11 +22,11 @@ rule store_quarter:
     """Frames at maximal strain, a quarter cycle after each window frame."""
     input:
         quarter=window_chunk_files(".quarter.dump.gz"),
-        traj=RUN_DIR + "/traj.nc",
+        traj=run_path("traj.nc"),
     output:
-        RUN_DIR + "/traj_quarter.nc",
+        run_path("traj_quarter.nc"),
     log:
-        RUN_DIR + "/logs/store_quarter.log",
+        run_path("logs/store_quarter.log"),
     benchmark:
         benchmark_path("store_quarter")
     script:
@@ -37,12 +37,12 @@ rule store_cycle_contacts:
     """The contact list at every frame of traj.nc."""
     input:
         contacts=chunk_files(".cycle_contacts.dump.gz"),
-        data=ENGINE_DIR + "/scene.data",
-        log=ENGINE_DIR + "/log.prepare.lammps",
+        data=engine_path("scene.data"),
+        log=engine_path("log.prepare.lammps"),
     output:
-        RUN_DIR + "/cycle_contacts.nc",
+        run_path("cycle_contacts.nc"),
     log:
-        RUN_DIR + "/logs/store_cycle_contacts.log",
+        run_path("logs/store_cycle_contacts.log"),
     benchmark:
         benchmark_path("store_cycle_contacts")
     script:
@@ -53,12 +53,12 @@ rule store_contacts:
     """The intra-cycle contact samples of the measurement window (scenes that keep them)."""
     input:
         samples=window_chunk_files(".samples.dump"),
-        data=ENGINE_DIR + "/scene.data",
-        log=ENGINE_DIR + "/log.prepare.lammps",
+        data=engine_path("scene.data"),
+        log=engine_path("log.prepare.lammps"),
     output:
-        RUN_DIR + "/contacts.nc",
+        run_path("contacts.nc"),
     log:
-        RUN_DIR + "/logs/store_contacts.log",
+        run_path("logs/store_contacts.log"),
     benchmark:
         benchmark_path("store_contacts")
     script:

@@ -5,24 +5,24 @@ SCALAR_PARTS = ["constraints", "dynamics"]
 
 rule summary_run:
     input:
-        parts=expand(RUN_DIR + "/scalars/{part}.json", part=SCALAR_PARTS, allow_missing=True),
+        parts=expand(run_path("scalars/{part}.json"), part=SCALAR_PARTS, allow_missing=True),
         wall=chunk_files(".wall.dat"),
-        logs=lambda w: [ENGINE_DIR.format(**w) + "/log.prepare.lammps"]
-        + chunk_files(".log.lammps")(w),
+        prepare_log=engine_path("log.prepare.lammps"),
+        chunk_logs=chunk_files(".log.lammps"),
     output:
-        RUN_DIR + "/summary.json",
+        run_path("summary.json"),
     log:
-        RUN_DIR + "/logs/summary_run.log",
+        run_path("logs/summary_run.log"),
     script:
         "../scripts/summary_run.py"
 
 
 rule summary_scene:
     input:
-        run_paths(RUN_DIR + "/summary.json"),
+        run_paths(run_path("summary.json")),
     output:
-        RESULTS + "/summary.csv",
+        scene_path("summary.csv"),
     log:
-        RESULTS + "/logs/summary_scene.log",
+        scene_path("logs/summary_scene.log"),
     script:
         "../scripts/summary_scene.py"

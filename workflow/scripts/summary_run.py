@@ -12,7 +12,8 @@ with script_log(snakemake.log[0]):
     _, spec = run_from_wildcards(snakemake)
     parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]
     seconds, atom_steps = map(sum, zip(*(lammps.loop_times(Path(p).read_text())
-                                         for p in snakemake.input.logs)))
+                                         for p in [snakemake.input.prepare_log,
+                                                   *snakemake.input.chunk_logs])))
     pressure = store.wall_pressure(snakemake.input.wall, steps_per_cycle=spec.steps.per_cycle,
                                    samples_per_cycle=spec.samples_per_cycle,
                                    transient=spec.transient_cycles, cycles=spec.cycles)
