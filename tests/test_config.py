@@ -172,3 +172,12 @@ def test_load_names_the_file(tmp_path):
 def test_samples_per_cycle_must_include_maximal_strain():
     with pytest.raises(ConfigError, match=r"sampling\.samples_per_cycle: 30 is not a multiple of 4"):
         configuration.validate(with_value(("sampling", "samples_per_cycle"), 30))
+
+
+def test_readme_documents_every_config_key():
+    readme = (ROOT / "README.md").read_text()
+    schema = configuration.load_schema()
+    for section, sub in schema["properties"].items():
+        keys = [f"{section}.{k}" for k in sub.get("properties", {})] or [section]
+        for key in keys:
+            assert f"`{key}`" in readme, f"README's key table lacks {key}"
