@@ -7,6 +7,7 @@ import pytest
 
 import configuration
 from analysis.protocol import chunk_bounds
+from conftest import snakemake
 
 
 def run_dirs(tiny_run, cfg):
@@ -51,3 +52,23 @@ def test_bottom_wall_follows_the_sinusoidal_drive(tiny_run, tiny_config):
                                    rtol=0, atol=1e-9 * amplitude)
         assert np.abs(x - geometry["bottom_x"]).max() == pytest.approx(amplitude, rel=1e-3)
         assert t[-1] == pytest.approx(run.cycles * period)
+
+
+def test_unstable_run_fails_with_the_engines_message(tmp_path, tiny_config):
+    # dt = 4e-4 s is t_c / 1.3: refused by the guard, run anyway with the override.
+    # The pack blows up during compaction; the job must fail with LAMMPS's own words
+    # and leave no output that looks complete.
+    cfg = json.loads(json.dumps(tiny_config))
+    cfg["protocol"].update(timestep=4.0e-4, strain_rate=0.125, allow_unstable_timestep=True)
+    cfg["sweep"]["mu"] = [1.0]
+    path = tmp_path / "unstable.yaml"
+    path.write_text(json.dumps(cfg))
+    proc = snakemake(tmp_path, config=path, check=False)
+    assert proc.returncode != 0
+    assert "LAMMPS failed on prepare.in" in proc.stderr
+    engine = tmp_path / "results" / "tiny" / "runs" / "mu1.0" / "seed1" / "engine"
+    engine_errors = [line for line in (engine / "log.prepare.lammps").read_text().splitlines()
+                     if line.startswith("ERROR") or "Fix halt condition" in line]
+    assert engine_errors and all(line in proc.stderr for line in engine_errors)
+    assert any(word in " ".join(engine_errors) for word in ("Lost atoms", "halt"))
+    assert not (engine / "prepared.restart").exists()

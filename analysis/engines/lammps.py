@@ -48,6 +48,7 @@ def _common(spec: RunSpec, scene_width: float) -> dict:
     p.update(
         steps=spec.steps, period=spec.period, width=scene_width, skin=0.3 * spec.d_small,
         thermo_every=spec.steps.per_cycle // 4, ke_limit=f"{spec.ke_limit:.6g}",
+        halt_every=100,
         bottom_y=0.0,
     )
     return p
