@@ -130,8 +130,10 @@ def self_overlap(x: np.ndarray, a: float = OVERLAP_A, blocks=None, block: int = 
     diffusing particle's tiles are mixed wherever it comes back to within ~a of an
     earlier position, which a 2D walk does often (about a third of all frame pairs sit
     in mixed tiles for a walk of 0.06 a cycle over 1000 cycles): the worst case is the
-    O(N T^2) of the direct sum, at a few ns per frame pair. Memory: a float64 copy of
-    ``x`` plus O(T block n_blocks) for the tiles of one lag.
+    O(N T^2) of the direct sum, at a few ns per frame pair. On one core for N = 1e4,
+    T = 1e3 (benchmarks/bench_dynamics.py): 1.5 s caged, 8 s for fast and 12 s for slow
+    diffusion, growing as T^1.5 to T^2. Memory: a float64 copy of ``x`` plus
+    O(T block n_blocks) for the tiles of one lag.
     """
     x = np.asarray(x, dtype=np.float64)
     T, N, d = x.shape

@@ -4,8 +4,11 @@ particles x T = 1e3 stroboscopic frames, on one core; and the scaling in T.
     .venv/bin/python benchmarks/bench_dynamics.py [--quick]
 
 Prints figures, asserts nothing. Wall time and CPU time are both printed (on a shared
-machine CPU time is the steadier figure); peak memory is the tracemalloc peak of
-the call (numpy's buffers are traced), inputs excluded. BLAS is pinned to one thread.
+machine CPU time is the steadier figure). Peak memory is the tracemalloc peak of the
+call (numpy's buffers are traced; inputs excluded) from a second, traced run of the
+same call: tracemalloc's allocation hooks double the time of the self-overlap's many
+small allocations, and resident-set deltas miss memory the allocator reuses. BLAS is
+pinned to one thread.
 
 Synthetic trajectories, because the cost of the self-overlap depends on the motion:
 - caged: Ornstein-Uhlenbeck rattling in a cage, TMSD plateau 1e-3 cm^2 (glass zone);
@@ -35,12 +38,13 @@ BOX = 120.0  # cm, the paper's box
 
 
 def measure(fn, *args, **kwargs):
-    """(result, wall s, cpu s, peak MB) of one call."""
-    tracemalloc.start()
-    tracemalloc.reset_peak()
+    """(result, wall s, cpu s, peak MB) of a call: timed untraced, then run again
+    under tracemalloc for the peak."""
     wall, cpu = time.perf_counter(), time.process_time()
     out = fn(*args, **kwargs)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    tracemalloc.start()
+    fn(*args, **kwargs)
     peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
     tracemalloc.stop()
     return out, wall, cpu, peak
