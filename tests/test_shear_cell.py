@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import configuration
 from analysis.protocol import chunk_bounds
@@ -72,3 +73,18 @@ def test_unstable_run_fails_with_the_engines_message(tmp_path, tiny_config):
     assert engine_errors and all(line in proc.stderr for line in engine_errors)
     assert any(word in " ".join(engine_errors) for word in ("Lost atoms", "halt"))
     assert not (engine / "prepared.restart").exists()
+
+
+def test_engine_jobs_use_mpi_ranks_when_given_cores(tmp_path, tiny_config):
+    cfg = json.loads(json.dumps(tiny_config))
+    cfg["execution"]["ranks"] = 2
+    cfg["sweep"].update(mu=[0.1], cycles=6)
+    path = tmp_path / "mpi.yaml"
+    path.write_text(json.dumps(cfg))
+    snakemake(tmp_path, config=path)
+    engine = tmp_path / "results" / "tiny" / "runs" / "mu0.1" / "seed1" / "engine"
+    log = (engine / "chunk0001.log.lammps").read_text()
+    assert "with 2 MPI tasks" in log
+    assert "fix             rebalance all balance" in (engine / "chunk0001.in").read_text()
+    with xr.open_dataset(engine.parent / "traj.nc") as traj:
+        assert traj.sizes["frame"] == 6 - cfg["sampling"]["transient_cycles"] + 1
