@@ -21,7 +21,8 @@ rule summary_scene:
     input:
         run_paths(run_path("summary.json")),
     output:
-        scene_path("summary.csv"),
+        runs=scene_path("summary.csv"),
+        by_mu=scene_path("summary_by_mu.csv"),
     log:
         scene_path("logs/summary_scene.log"),
     script:

@@ -1,11 +1,15 @@
-"""Every run's summary.json -> the scene's summary.csv."""
+"""Every run's summary.json -> the scene's summary.csv, and its averages per mu
+(summary_by_mu.csv: 95% CI over runs for slopes and times, std otherwise)."""
 
 import json
 from pathlib import Path
 
+from analysis.statistics import aggregate_by_mu
 from analysis.summary import scene_table
 from scripting import script_log, write_csv_atomic
 
 with script_log(snakemake.log[0]):
     records = [json.loads(Path(p).read_text()) for p in snakemake.input]
-    write_csv_atomic(scene_table(records), snakemake.output[0])
+    table = scene_table(records)
+    write_csv_atomic(table, snakemake.output.runs)
+    write_csv_atomic(aggregate_by_mu(table), snakemake.output.by_mu)
