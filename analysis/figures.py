@@ -182,6 +182,9 @@ def mu_axis(ax, mus, label: str = r"friction coefficient $\mu$") -> None:
     mus = np.unique(np.asarray([m for m in np.ravel(mus) if np.isfinite(m)], dtype=float))
     positive = mus[mus > 0]
     ax.set_xlabel(label)
+    if mus.size == 0:
+        ax.set_xticks([])
+        return
     if positive.size == 0:
         ax.set_xscale("linear")
         ax.set_xlim(-1.0, 1.0)
@@ -446,13 +449,16 @@ def fig1(summary: pd.DataFrame) -> Figure:
     blue, orange = OKABE_ITO["blue"], OKABE_ITO["orange"]
 
     ax = axd["a"]
-    for level in (0, 1, 2):
-        ax.axhline(level, color="0.75", lw=0.5, ls=":", zorder=0)
     notes = []
     for name, c, m, label in (("tmsd", blue, "o", "TMSD"), ("rmsd", orange, "s", "RMSD")):
         miss = _series(ax, mu, column(agg, f"{name}_slope"), lo=column(agg, f"{name}_slope_lo"),
                        hi=column(agg, f"{name}_slope_hi"), color=c, marker=m, label=label)
         notes += _missing_note(f"{label} slope", miss)
+    if _has_data(ax):  # caged, diffusive, ballistic
+        for level in (0, 1, 2):
+            ax.axhline(level, color="0.75", lw=0.5, ls=":", zorder=0)
+    else:
+        _empty(ax)
     ax.set_ylabel("long-time slope of log MSD")
     _panel(ax, "a")
     _legend(ax, notes)
@@ -934,7 +940,7 @@ def fig3(snapshots: Mapping) -> Figure:
         _panel(ax, letter, rf"$\mu$ = {format_mu(m)}")
     _map_key(fig, axd["k1"], ScalarMappable(net_norm, net_cmap), r"$\overline{C^{ij}}$")
     _map_key(fig, axd["k2"], ScalarMappable(d2_norm, D2MIN_CMAP),
-             r"$D^2_{\min}$, one cycle (cm$^2$); vermillion: undefined")
+             r"$D^2_{\min}$, one cycle (cm$^2$)" "\nvermillion: undefined")
     return fig
 
 
@@ -1202,7 +1208,7 @@ def ed_force_network(snapshots: Mapping) -> Figure:
     row, contacts from contacts.nc and D2min at maximal strain; drawn when kept)."""
     snaps = _snapshots(snapshots)
     n = max(1, len(snaps))
-    width = DOUBLE_MM if n > 2 else 120
+    width = DOUBLE_MM if n > 2 else 120 if n == 2 else SINGLE_MM
     fig = _figure(width, 26 + 2 * 0.95 * width / n * _box_aspect(snaps.values()))
     if not snaps:
         ax = fig.add_subplot()
@@ -1232,5 +1238,5 @@ def ed_force_network(snapshots: Mapping) -> Figure:
     _map_key(fig, axd["k1"], ScalarMappable(f_norm, f_cmap),
              r"$|F_n| / \langle |F_n| \rangle$")
     _map_key(fig, axd["k2"], ScalarMappable(d2_norm, D2MIN_CMAP),
-             r"$D^2_{\min}$ (cm$^2$); vermillion: undefined")
+             r"$D^2_{\min}$ (cm$^2$)" "\ntop: one cycle, bottom: quarter\nvermillion: undefined")
     return fig
