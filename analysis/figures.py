@@ -513,8 +513,8 @@ def _power_guide(ax, mu, y, exponent=-2.0):
     x = np.geomspace(start, mu[k], 20)
     guide = 3 * y[k] * (x / mu[k]) ** exponent
     ax.plot(x, guide, color="0.55", lw=0.8, zorder=0.8)
-    ax.annotate(rf"$\propto\mu^{{{exponent:g}}}$", (x[0], guide[0]), xytext=(-2, 0),
-                textcoords="offset points", color="0.4", ha="right", va="center")
+    ax.annotate(rf"$\propto\mu^{{{exponent:g}}}$", (x[10], guide[10]), xytext=(3, 3),
+                textcoords="offset points", color="0.4", ha="left", va="bottom")
 
 
 def _tau_insets(left, right, agg, taus, zone):
@@ -1002,11 +1002,12 @@ def fig4(summary: pd.DataFrame, snapshot: xr.Dataset | None = None) -> Figure:
         bar = fig.colorbar(ScalarMappable(d2_norm, D2MIN_CMAP), ax=mb, location="right",
                            shrink=0.7, pad=0.02)
         bar.set_label(r"$D^2_{\min}$, quarter cycle (cm$^2$)")
+        _map_key(fig, axd["k"], ScalarMappable(net_norm, net_cmap), r"$\overline{C^{ij}}$")
     else:
         mb.set_axis_off()
+        axd["k"].set_axis_off()
         _note(mb, "no map: no run with a trajectory")
     _panel(mb, "b", title)
-    _map_key(fig, axd["k"], ScalarMappable(net_norm, net_cmap), r"$\overline{C^{ij}}$")
     return fig
 
 
