@@ -55,18 +55,23 @@ Choices where the paper is silent:
   upper-left triangle (contacts whose midpoint lies there) over light grey disks,
   the D2min of the disks whose centre lies in the lower right; wall particles pale
   blue (apart from every grey). Only contacts between two mobile disks are drawn,
-  as they are analysed. Colour scales are shared by the panels of a figure (D2min: log scale between the
-  2nd and 98th percentiles of the positive values shown). Line width follows the
-  disk size in the panel; in force networks it grows with |Fn| / <|Fn|>.
+  as they are analysed. The frame is the pack plus one wall layer. Colour scales
+  are shared by the panels of a figure (D2min: log scale between the 2nd and 98th
+  percentiles of the positive values shown). Line width follows the disk size in
+  the panel; in force networks it grows with |Fn| / <|Fn|>. Fig. 3 and the force
+  networks show the mu of ``map_mus``, Fig. 4b that of ``fig4_map_mu``.
+- **Legends** sit under their panel (or along the bottom of the figure for a key of
+  mu), never over the data.
 - Panels without data are drawn empty with a note, never an error.
 
 Sizes: the paper's columns (single ``SINGLE_MM`` = 89 mm, double ``DOUBLE_MM`` =
-183 mm), fonts 7 pt, constrained layout.
+183 mm), fonts 7 pt, constrained layout. ``save(fig, stem)`` writes stem.png and
+stem.pdf atomically.
 """
 
 import functools
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib as mpl
@@ -270,12 +275,12 @@ def _mu_key(fig, axes, colours: dict, notes=(), under=None) -> None:
                    ncols=min(len(handles), 6 if len(axes) > 1 else 3))
 
 
-def _legend_under(ax, handles, ncols=None) -> None:
+def _legend_under(ax, handles) -> None:
     """A legend below the x label of ``ax`` (outside the data, so nothing overlaps;
     constrained layout makes room for it)."""
     offset = mpl.transforms.ScaledTranslation(0, -LEGEND_DROP_PT / 72, ax.figure.dpi_scale_trans)
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0),
-              bbox_transform=ax.transAxes + offset, ncols=ncols or (2 if len(handles) > 3 else 1),
+              bbox_transform=ax.transAxes + offset, ncols=2 if len(handles) > 3 else 1,
               columnspacing=1.0, handlelength=1.6)
 
 
@@ -339,7 +344,7 @@ def _missing_note(name: str, missing) -> list[str]:
     return [rf"no {name}: $\mu$ = {shown}"]
 
 
-def _legend(ax, notes=(), censored=False, ncols=None) -> None:
+def _legend(ax, notes=(), censored=False) -> None:
     """The panel's legend under it: its labelled artists, an open-marker entry for
     censored values if any are drawn, then ``notes`` as text lines. Nothing for a
     panel without data (its note says so)."""
@@ -351,7 +356,7 @@ def _legend(ax, notes=(), censored=False, ncols=None) -> None:
                               label=r"open, $\uparrow$: lower bound"))
     handles += [Line2D([], [], ls="none", label=n) for n in notes]
     if handles:
-        _legend_under(ax, handles, ncols)
+        _legend_under(ax, handles)
 
 
 def _has_data(ax) -> bool:
@@ -868,7 +873,7 @@ def _map_key(fig, cax, mappable, label):
     return bar
 
 
-def _map_grid(fig, keys, n_cols, height_ratios=None):
+def _map_grid(fig, keys, n_cols):
     """Panels ``keys`` in rows of ``n_cols`` (each two mosaic columns wide, so any
     layout has a left and a right half) over a row of two colour keys, k1 and k2."""
     rows = []
@@ -876,8 +881,8 @@ def _map_grid(fig, keys, n_cols, height_ratios=None):
         row = [key for key in keys[k:k + n_cols] for _ in (0, 1)]
         rows.append(row + ["."] * (2 * n_cols - len(row)))
     mosaic = rows + [["k1"] * n_cols + ["k2"] * n_cols]
-    ratios = height_ratios or [1] * len(rows) + [0.05]
-    return fig.subplot_mosaic(mosaic, height_ratios=ratios, empty_sentinel=".")
+    return fig.subplot_mosaic(mosaic, height_ratios=[1] * len(rows) + [0.05],
+                              empty_sentinel=".")
 
 
 def _pack_box(x, y, r, wall):
