@@ -15,9 +15,12 @@ include: "workflow/rules/store.smk"
 include: "workflow/rules/dynamics.smk"
 include: "workflow/rules/constraints.smk"
 include: "workflow/rules/summary.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:
     input:
         scene_path("summary.csv"),
+        FIGURE_FILES,
+        REPORT_FILES,
         run_paths(run_path("d2min.nc")),
