@@ -110,9 +110,9 @@ def build_scene(
     """Loose mobile disks inside four amorphous particle walls.
 
     The bottom wall extends beyond the side walls by the shear amplitude gamma0 * H
-    plus a margin so that its ends never open a gap; the top wall spans the inner
-    width with a clearance smaller than d_s to the side walls, and the side walls
-    rise above the loose pack so that it is closed during compaction.
+    plus a margin so that its ends never open a gap; the top wall's end disks overlap
+    the side walls (wall-wall pairs do not interact), and the side walls rise above
+    the loose pack so that it is closed during compaction.
     """
     if n_mobile <= 0:
         raise ValueError(f"n_mobile must be positive, got {n_mobile}")
@@ -140,7 +140,9 @@ def build_scene(
     reach = strain_amplitude * dense + 2 * d_big  # bottom-wall excursion plus margin
 
     bx, bjit, br = _wall_row(rng, -reach, width + reach, d_small, d_big, small_fraction)
-    clearance = 1.6 * d_small
+    # The top wall's ends overlap the side walls (walls do not interact), so no gap
+    # opens at the top corners for a disk to be squeezed through.
+    clearance = 0.6 * d_small
     tx, tjit, tr = _wall_row(rng, clearance, width - clearance, d_small, d_big, small_fraction)
     side_top = loose_top + 3 * d_big
     ly, ljit, lr = _wall_row(rng, d_big, side_top, d_small, d_big, small_fraction)
@@ -155,10 +157,12 @@ def build_scene(
         np.full(tx.size, TOP),
         np.full(ly.size + ry.size, SIDE),
     ])
-    # The box must contain the walls at their largest excursion ("Lost atoms" otherwise).
-    margin = reach + 2 * d_big
+    # The box must contain the bottom wall at its largest excursion ("Lost atoms"
+    # otherwise): its ends at +-reach, moved by up to gamma0 H, where H is at most the
+    # loose height (the pivot is measured once the pack is compacted).
+    margin = reach + strain_amplitude * side_top + 2 * d_big
     return Scene(
         x=x, y=y, radius=radius, type=atom_type.astype(np.int32), width=width,
-        xlo=-margin - d_big, xhi=width + margin + d_big,
+        xlo=-margin, xhi=width + margin,
         ylo=-2 * d_big, yhi=side_top + 4 * d_big,
     )

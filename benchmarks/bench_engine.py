@@ -34,7 +34,7 @@ def spec(n_mobile: int, ranks: int) -> RunSpec:
     return RunSpec(mu=0.3, seed=1, cycles=2, n_mobile=n_mobile, d_small=1.0, d_big=1.4,
                    small_fraction=2 / 3, density=1.0, kn=2e8, gamma_n=11900.0,
                    pressure=98100.0, strain_amplitude=0.05, strain_rate=1.0,
-                   timestep=4e-5, compaction_time=0.6, settle_time=0.05, compaction_mu=0.0,
+                   timestep=4e-5, compaction_time=1.0, settle_time=0.1, compaction_mu=0.0,
                    spin=0.0, transient_cycles=0, window_cycles=2, samples_per_cycle=10,
                    chunk_cycles=2, ranks=ranks)
 

@@ -55,8 +55,12 @@ def _common(spec: RunSpec, scene_width: float) -> dict:
 
 
 def prepare_params(spec: RunSpec, scene_width: float, files: dict) -> SimpleNamespace:
+    """Parameters of the preparation. The top wall falls onto the loose pack at most
+    at 0.3 sqrt(P / rho), the pressure's own velocity scale (94 cm/s at the paper's
+    parameters), which keeps the impact's overlaps within the contact law's range."""
     p = _common(spec, scene_width)
-    p.update(compaction_steps=spec.seconds_to_steps(spec.compaction_time),
+    p.update(compaction_speed=f"{0.3 * np.sqrt(spec.pressure / spec.density):.4g}",
+             compaction_steps=spec.seconds_to_steps(spec.compaction_time),
              settle_steps=spec.seconds_to_steps(spec.settle_time), files=files)
     return SimpleNamespace(**p)
 
