@@ -88,12 +88,6 @@ def test_claims_page_colours_each_verdict():
     assert "class='undecided'" in one and "class='holds'" not in one
 
 
-def _figures_included() -> bool:
-    return 'include: "workflow/rules/figures.smk"' in (ROOT / "Snakefile").read_text()
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(not _figures_included(), reason="figures.smk is not in the Snakefile yet")
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     import configuration
     cfg, _ = configuration.load(TINY)
