@@ -182,5 +182,24 @@ class RunSpec:
         speed = 10 * math.sqrt(self.pressure / self.density)
         return 0.5 * disk_mass(self.d_big, self.density) * speed**2
 
+    @property
+    def settled_ke_limit(self) -> float:
+        """Kinetic energy per mobile disk (erg) below which the prepared pack is at
+        rest: a small disk at 2 % of sqrt(P / rho) (6 cm/s at the paper's pressure;
+        a settled pack is two orders of magnitude below, a pack still compacting
+        one above)."""
+        speed = 0.02 * math.sqrt(self.pressure / self.density)
+        return 0.5 * disk_mass(self.d_small, self.density) * speed**2
+
+    def check_settled(self, ke_per_atom: float) -> None:
+        """Raise ValueError, naming the config keys, if the pack still moves at the end
+        of the preparation (the shear would start from a pack not yet compacted)."""
+        if not ke_per_atom <= self.settled_ke_limit:
+            raise ValueError(
+                f"the pack is still moving at the end of the preparation (kinetic energy "
+                f"{ke_per_atom:.3g} erg per disk, at rest below {self.settled_ke_limit:.3g}):"
+                f" raise protocol.compaction_time (now {self.compaction_time:g} s) or "
+                f"protocol.settle_time (now {self.settle_time:g} s)")
+
     def seconds_to_steps(self, seconds: float) -> int:
         return max(1, round(seconds / self.timestep))

@@ -181,3 +181,13 @@ def test_readme_documents_every_config_key():
         keys = [f"{section}.{k}" for k in sub.get("properties", {})] or [section]
         for key in keys:
             assert f"`{key}`" in readme, f"README's key table lacks {key}"
+
+
+def test_a_pack_still_moving_after_preparation_is_refused():
+    cfg, _ = configuration.validate(tiny())
+    spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
+    # 0.5 m_s (0.02 sqrt(P / rho))^2 = 0.5 (pi / 4) (6.264 cm/s)^2 = 15.4 erg
+    assert spec.settled_ke_limit == pytest.approx(15.41, rel=1e-3)
+    spec.check_settled(0.15)  # the default scene's packs: 0.007-0.15 erg per disk
+    with pytest.raises(ValueError, match=r"still moving .* raise protocol\.compaction_time \(now 0\.4 s\)"):
+        spec.check_settled(2700.0)  # N = 10^4 after 0.6 s of compaction

@@ -2,6 +2,7 @@
 so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
+import dataclasses
 import json
 import logging
 import math
@@ -25,8 +26,8 @@ def run_from_wildcards(smk):
     cfg, _ = configuration.validate(smk.config)
     runs = {(r.mu_label, str(r.seed)): r for r in configuration.expand_runs(cfg)}
     run = runs[(smk.wildcards.mu, smk.wildcards.seed)]
-    spec = configuration.run_spec(cfg, run)
-    return cfg, spec.__class__(**{**vars(spec), "ranks": smk.threads})
+    # Snakemake may give the job fewer cores than execution.ranks asks for.
+    return cfg, dataclasses.replace(configuration.run_spec(cfg, run), ranks=smk.threads)
 
 
 @contextlib.contextmanager

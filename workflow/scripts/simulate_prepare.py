@@ -1,5 +1,7 @@
-"""Render and run the preparation of one run (thin: the work is in analysis/)."""
+"""Render and run the preparation of one run, and check that the pack came to rest
+(thin: the work is in analysis/)."""
 
+import json
 from pathlib import Path
 
 from analysis.engines import lammps
@@ -19,3 +21,4 @@ with script_log(snakemake.log.script):
         lammps.render(TEMPLATE_ROOT / cfg["engine"], "prepare.in.j2", params))
     lammps.run(Path(out.input).name, Path(snakemake.log.engine).name, ranks=spec.ranks,
                cwd=Path(out.input).parent)
+    spec.check_settled(json.loads(Path(out.geometry).read_text())["ke_per_atom"])
