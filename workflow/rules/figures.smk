@@ -90,7 +90,6 @@ rule provenance:
         config=CFG,
         config_sha256=CONFIG_SHA256,
         git_commit=GIT_COMMIT,
-        results=RESULTS,
     log:
         scene_path("logs/provenance.log"),
     script:

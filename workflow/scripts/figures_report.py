@@ -200,7 +200,7 @@ def main(smk) -> None:
             write_csv_atomic(claims, smk.output.table)
             text = claims_page(scene, claims)
         else:
-            results = Path(smk.params.results)
+            results = Path(smk.input.summary).parent  # results/{scene}
             figures = pd.DataFrame(
                 [(Path(p).stem, Path(p).name, os.path.getsize(p), file_digest(p))
                  for p in smk.input.figures], columns=["figure", "file", "bytes", "sha256"])
