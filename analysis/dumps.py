@@ -209,10 +209,10 @@ def _frame_header(path, buf: _Buffer, i: int, kind: str):
 
 def _is_number(token: bytes) -> bool:
     try:
-        float(token)
+        value = float(token)
     except ValueError:
         return False
-    return True
+    return value == value  # a "nan" is no value: the fast parse rejects it too
 
 
 def _diagnose(path, buf: _Buffer, line_indices, names, where=None) -> DumpError | None:
@@ -268,8 +268,11 @@ def _parse_lines(path, buf: _Buffer, spans, names, line_indices,
     trailing = buf.data[buf.ends[first] - 1:buf.ends[first]] == b" "
     n_fields = len(names) + trailing
     try:
+        # Without a trailing field no value may be missing: na_filter=False skips the
+        # NA-string matching of every field (~15% of the parse), and an empty or "nan"
+        # field then fails the float64 conversion instead of becoming NaN.
         frame = pd.read_csv(io.BytesIO(body), sep=" ", header=None, names=range(n_fields),
-                            dtype=np.float64, engine="c")
+                            dtype=np.float64, engine="c", na_filter=trailing)
         if len(frame) != n_rows:
             raise ValueError(f"{len(frame)} rows parsed, {n_rows} expected")
     except (ValueError, pd.errors.ParserError) as exc:

@@ -80,6 +80,7 @@ TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
 RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
 RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB float64)
 WRITE_RECORDS = 1 << 18  # records gathered before a write to the contact files
+WRITE_FRAME_BYTES = 1 << 22  # per-atom frame data gathered before a write to traj files
 
 
 # ---------------------------------------------------------------- plumbing
@@ -188,21 +189,60 @@ def _static_variables(ds, radius, mass, atom_type, wall) -> None:
     var[:] = wall
 
 
-def _write_frames(ds, start: int, steps, steps_per_cycle: int, boxes, x, y, ncontacts,
-                  rotation) -> int:
-    """Append frames [frame, atom] at index ``start``; return the next index."""
-    k, n = x.shape
-    stop = start + k
-    xyz = np.zeros((k, n, 3))
-    xyz[..., 0], xyz[..., 1] = x, y
-    ds["coordinates"][start:stop] = xyz
-    ds["time"][start:stop] = np.asarray(steps) / steps_per_cycle
-    ds["cell_lengths"][start:stop] = boxes[:, :, 1] - boxes[:, :, 0]
-    ds["cell_angles"][start:stop] = np.full((k, 3), 90.0)
-    ds["cell_origin"][start:stop] = boxes[:, :, 0]
-    ds["rotation"][start:stop] = rotation
-    ds["ncontacts"][start:stop] = np.rint(ncontacts).astype(np.int32)
-    return stop
+class _FrameWriter:
+    """Appends per-atom frames to a traj file in slabs of about WRITE_FRAME_BYTES.
+
+    The blocks the reader yields hold one or two frames; gathered into preallocated
+    slab buffers (``coordinates`` with its z column zeroed once), they reach the
+    netCDF library as a few large contiguous writes instead of many small ones, and
+    no per-block temporaries are made. ``flush`` writes the frames still pending."""
+
+    def __init__(self, ds, n_atoms: int, steps_per_cycle: int):
+        self.ds, self.P, self.index, self.fill = ds, steps_per_cycle, 0, 0
+        cap = max(1, WRITE_FRAME_BYTES // (36 * max(n_atoms, 1)))
+        self.xyz = np.zeros((cap, n_atoms, 3))
+        self.rotation = np.empty((cap, n_atoms))
+        self.ncontacts = np.empty((cap, n_atoms), np.int32)
+        self.time = np.empty(cap)
+        self.lo = np.empty((cap, 3))
+        self.hi = np.empty((cap, 3))
+        self.vars = {name: ds[name] for name in ("coordinates", "time", "cell_lengths",
+                                                 "cell_angles", "cell_origin", "rotation",
+                                                 "ncontacts")}
+        for var in self.vars.values():  # plain arrays: no mask or scale handling
+            var.set_auto_maskandscale(False)
+
+    def add(self, steps, boxes, x, y, ncontacts, rotation) -> None:
+        """Frames [frame, atom] (boxes [frame, xyz, lo/hi])."""
+        k, done, cap = x.shape[0], 0, self.time.size
+        while done < k:
+            a, take = self.fill, min(k - done, cap - self.fill)
+            src, dst = slice(done, done + take), slice(a, a + take)
+            self.xyz[dst, :, 0] = x[src]
+            self.xyz[dst, :, 1] = y[src]
+            self.rotation[dst] = rotation[src]
+            np.rint(ncontacts[src], out=self.ncontacts[dst], casting="unsafe")
+            self.time[dst] = np.asarray(steps[done:done + take]) / self.P
+            self.lo[dst] = boxes[src, :, 0]
+            self.hi[dst] = boxes[src, :, 1]
+            self.fill += take
+            done += take
+            if self.fill == cap:
+                self.flush()
+
+    def flush(self) -> None:
+        k = self.fill
+        if not k:
+            return
+        v, where = self.vars, slice(self.index, self.index + k)
+        v["coordinates"][where] = self.xyz[:k]
+        v["time"][where] = self.time[:k]
+        v["cell_lengths"][where] = self.hi[:k] - self.lo[:k]
+        v["cell_angles"][where] = np.full((k, 3), 90.0)
+        v["cell_origin"][where] = self.lo[:k]
+        v["rotation"][where] = self.rotation[:k]
+        v["ncontacts"][where] = self.ncontacts[:k]
+        self.index, self.fill = self.index + k, 0
 
 
 def _amber_attrs(attrs: Mapping) -> dict:
@@ -237,10 +277,11 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
         _traj_layout(ds, n)
         _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]),
                           np.isin(np.rint(col["type"]), wall_types))
-        index, theta = 0, np.zeros(n)
+        theta = np.zeros(n)
+        writer = _FrameWriter(ds, n, P)
         if transient == 0:
-            index = _write_frames(ds, 0, [0], P, static.boxes, col["x"][None], col["y"][None],
-                                  col["ncontacts"][None], theta[None])
+            writer.add([0], static.boxes, col["x"][None], col["y"][None],
+                       col["ncontacts"][None], theta[None])
         for frames in read_sequence(strobe, strobe_columns, "atom", range(P, cycles * P + 1, P),
                                     rows=n):
             frames = frames.take(frames.steps >= transient * P)
@@ -248,12 +289,14 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
                 continue
             k = len(frames)
             c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
-            increment = np.where((frames.steps > transient * P)[:, None],
-                                 c["omega_mean"] * period, 0.0)
-            rotation = theta + np.cumsum(increment, axis=0)
+            rotation = c["omega_mean"] * period  # the increments, summed up in place
+            rotation[frames.steps <= transient * P] = 0.0
+            for i in range(1, k):  # = np.cumsum(axis=0), which strides and is 10x slower
+                np.add(rotation[i - 1], rotation[i], out=rotation[i])
+            rotation += theta
             theta = rotation[-1]
-            index = _write_frames(ds, index, frames.steps, P, frames.boxes, c["x"], c["y"],
-                                  c["ncontacts"], rotation)
+            writer.add(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"], rotation)
+        writer.flush()
 
 
 def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, str],
@@ -285,13 +328,15 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
         _traj_layout(ds, n)
         _static_variables(ds, src["radius"][:], src["mass"][:], src["type"][:],
                           src["wall"][:])
-        index = 0
+        done, writer = 0, _FrameWriter(ds, n, P)
         for frames in read_sequence(quarter, columns, "atom", steps, rows=n):
             k = len(frames)
             c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
-            theta = src["rotation"][first + index:first + index + k]
-            index = _write_frames(ds, index, frames.steps, P, frames.boxes, c["x"], c["y"],
-                                  c["ncontacts"], theta + c["omega_mean"] * period / 4)
+            theta = src["rotation"][first + done:first + done + k]
+            done += k
+            writer.add(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"],
+                       theta + c["omega_mean"] * period / 4)
+        writer.flush()
 
 
 # ---------------------------------------------------------------- contacts
