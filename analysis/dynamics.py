@@ -16,6 +16,7 @@ Conventions shared by every function here:
   the cluster bootstrap of ``analysis.statistics``.
 """
 
+import numba
 import numpy as np
 import scipy.fft
 import xarray as xr
@@ -109,8 +110,118 @@ def zero_floor(x: np.ndarray) -> float:
     return float(dims * (eps * np.abs(x).max()) ** 2) if x.size else 0.0
 
 
-def self_overlap(x: np.ndarray, a: float = OVERLAP_A, blocks=None, block: int = 16,
-                 chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
+@numba.njit(cache=True, nogil=True)
+def _overlap_counts(x, order, block_start, a2, tile, chunk):
+    """Kernel of ``self_overlap``: (hits (n_blocks, T), squares (T,)), int64.
+
+    ``order`` lists the particles block by block, block b being
+    order[block_start[b]:block_start[b + 1]]. count[t0, t] (all particles) is kept as
+    a difference array over t, where a run of hits (a row or tile pair within a) costs
+    two updates, plus an array of the pairs evaluated one by one.
+    """
+    T, N, d = x.shape
+    n_blocks = block_start.size - 1
+    n_tiles = (T + tile - 1) // tile
+    diff = np.zeros((T, T + 1), np.int32)      # runs of hits: count[t0, t] =
+    single = np.zeros((T, T), np.int32)        # cumsum over t of diff[t0] + single[t0, t]
+    inside = np.zeros((n_tiles, n_tiles), np.int64)
+    column = np.zeros(T, np.int64)             # sum over t0 of count[t0, t], so far
+    hits = np.zeros((n_blocks, T), np.int64)
+    buf = np.empty((chunk, d, T))
+    lo = np.empty((n_tiles, d))
+    hi = np.empty((n_tiles, d))
+    for b in range(n_blocks):
+        inside[:] = 0
+        for c0 in range(block_start[b], block_start[b + 1], chunk):
+            m = min(chunk, block_start[b + 1] - c0)
+            for t in range(T):                 # gather a chunk of trajectories
+                for k in range(m):
+                    for c in range(d):
+                        buf[k, c, t] = x[t, order[c0 + k], c]
+            for k in range(m):
+                p = buf[k]
+                for I in range(n_tiles):
+                    s = I * tile
+                    for c in range(d):
+                        lo[I, c] = p[c, s]
+                        hi[I, c] = p[c, s]
+                    for t in range(s + 1, min(T, s + tile)):
+                        for c in range(d):
+                            lo[I, c] = min(lo[I, c], p[c, t])
+                            hi[I, c] = max(hi[I, c], p[c, t])
+                for I in range(n_tiles):
+                    s0, e0 = I * tile, min(T, I * tile + tile)
+                    for J in range(I, n_tiles):
+                        s1, e1 = J * tile, min(T, J * tile + tile)
+                        near = 0.0
+                        far = 0.0
+                        for c in range(d):
+                            gap = max(max(lo[J, c] - hi[I, c], lo[I, c] - hi[J, c]), 0.0)
+                            span = max(hi[J, c] - lo[I, c], hi[I, c] - lo[J, c])
+                            near += gap * gap
+                            far += span * span
+                        if near >= a2:
+                            continue
+                        if far < a2 and I != J:
+                            inside[I, J] += 1
+                            continue
+                        for t0 in range(s0, e0):   # mixed: bound each row, then pairs
+                            first = max(s1, t0)
+                            near = 0.0
+                            far = 0.0
+                            for c in range(d):
+                                gap = max(max(lo[J, c] - p[c, t0], p[c, t0] - hi[J, c]), 0.0)
+                                span = max(hi[J, c] - p[c, t0], p[c, t0] - lo[J, c])
+                                near += gap * gap
+                                far += span * span
+                            if near >= a2:
+                                continue
+                            if far < a2:
+                                diff[t0, first - t0] += 1
+                                diff[t0, e1 - t0] -= 1
+                                continue
+                            row = single[t0, first - t0:e1 - t0]
+                            if d == 2:             # branch-free, vectorisable
+                                x0, y0 = p[0, t0], p[1, t0]
+                                for u in range(e1 - first):
+                                    dx = p[0, first + u] - x0
+                                    dy = p[1, first + u] - y0
+                                    row[u] += dx * dx + dy * dy < a2
+                            else:
+                                for u in range(e1 - first):
+                                    d2 = 0.0
+                                    for c in range(d):
+                                        dx = p[c, first + u] - p[c, t0]
+                                        d2 += dx * dx
+                                    row[u] += d2 < a2
+        for I in range(n_tiles):               # this block's tile pairs entirely within a
+            for J in range(I + 1, n_tiles):
+                n = inside[I, J]
+                if n:
+                    s1, e1 = J * tile, min(T, J * tile + tile)
+                    for t0 in range(I * tile, min(T, I * tile + tile)):
+                        diff[t0, s1 - t0] += n
+                        diff[t0, e1 - t0] -= n
+        previous = column.copy()
+        column[:] = 0
+        for t0 in range(T):
+            run = 0
+            for t in range(T - t0):
+                run += diff[t0, t]
+                column[t] += run + single[t0, t]
+        hits[b] = column - previous
+    squares = np.zeros(T, np.int64)
+    for t0 in range(T):
+        run = 0
+        for t in range(T - t0):
+            run += diff[t0, t]
+            n = run + single[t0, t]
+            squares[t] += n * n
+    return hits, squares
+
+
+def self_overlap(x: np.ndarray, a: float = OVERLAP_A, blocks=None, block: int = 32,
+                 chunk: int = 64) -> tuple[np.ndarray, np.ndarray]:
     """Self-overlap Q_s(t) and its dynamic susceptibility chi4(t).
 
     Q(t0, t) = (1/N) sum_i Theta(a - |x_i(t0 + t) - x_i(t0)|) (strictly closer than a) is
@@ -118,88 +229,39 @@ def self_overlap(x: np.ndarray, a: float = OVERLAP_A, blocks=None, block: int = 
     and chi4(t) = N Var_t0 Q(t0, t), the population variance (ddof = 0) over the T - t
     origins. chi4 is over all particles whatever ``blocks`` says.
 
-    Exact, with pruning: time is cut into tiles of ``block`` frames; for a particle and
-    a pair of tiles the bounding boxes of its positions in the two tiles bound every
-    pair distance from below and above. Tile pairs entirely beyond ``a`` contribute
-    nothing, those entirely within ``a`` contribute 1 to every frame pair, and only
-    the remaining "mixed" tiles are evaluated pair by pair (vectorised over chunks of
-    ``chunk`` particle-tiles, sized to stay in cache). The bounds are computed with the
-    same floating-point operations as the distances, so pruning never changes a result.
-    The only Python loops are over tile lags and chunks. Cost: O(N T^2 / block^2) for
-    the bounds plus block^2 per mixed tile. Caged particles prune completely; a
-    diffusing particle's tiles are mixed wherever it comes back to within ~a of an
-    earlier position, which a 2D walk does often (about a third of all frame pairs sit
-    in mixed tiles for a walk of 0.06 a cycle over 1000 cycles): the worst case is the
-    O(N T^2) of the direct sum, at a few ns per frame pair. On one core for N = 1e4,
-    T = 1e3 (benchmarks/bench_dynamics.py): 1.5 s caged, 8 s for fast and 12 s for slow
-    diffusion, growing as T^1.5 to T^2. Memory: a float64 copy of ``x`` plus
-    O(T block n_blocks) for the tiles of one lag.
+    Exact, with pruning, in a compiled (numba) kernel, ``_overlap_counts``: time is cut
+    into tiles of ``block`` frames; for a particle and a pair of tiles the bounding
+    boxes of its positions in the two tiles bound every pair distance from below and
+    above. Tile pairs entirely beyond ``a`` contribute nothing, those entirely within
+    ``a`` are counted per tile pair and spread over their frame pairs once per spatial
+    block. In the remaining "mixed" tiles each origin frame is bounded against the
+    other tile's box the same way (a whole row beyond or within ``a``), and only the
+    rows still undecided are evaluated pair by pair. The bounds are computed with the
+    same floating-point operations as the distances, so pruning never changes a
+    result. The integer count N Q(t0, t) is accumulated in int32: runs of hits in a
+    (T, T + 1) difference array over t (two updates a run), single pairs in a (T, T)
+    array; per-block sums over origins are taken from them after each block
+    (particles are visited block by block, gathered ``chunk`` at a time). Cost: O(N T^2 / block^2) for the tile bounds,
+    O(block) per mixed tile pair for the row bounds, plus the undecided pairs, plus
+    O(n_blocks T^2) for the sums. The pair loop is branch-free for d = 2 (one int32
+    add per pair into a second (T, T) array), so LLVM vectorises it. On one core for
+    N = 1e4, T = 1e3 (benchmarks/bench_dynamics.py): 0.3 s caged, 1.2 s fast and 2.1 s
+    slow diffusion (the numpy version this replaced took 1.4, 7 and 13 s), growing as
+    T^1.1 (caged) to T^1.6 (diffusing). The first call on a new machine compiles the
+    kernel (~5 s, reported by the benchmark); numba caches it on disk (``cache=True``).
+    Memory: a float64 ``x`` (a copy only if it is not one), two (T, T) int32 arrays
+    (8 MB at T = 1e3) and ``chunk`` trajectories.
     """
-    x = np.asarray(x, dtype=np.float64)
+    x = np.ascontiguousarray(x, dtype=np.float64)
     T, N, d = x.shape
     labels, n_blocks = _blocks(blocks, N)
-    n_tiles = -(-T // block)
-    padded = np.empty((d, N, n_tiles * block))
-    padded[:, :, :T] = x.transpose(2, 1, 0)
-    padded[:, :, T:] = x[-1].T[:, :, None]      # padding frames are never read out
-    tiles_x = padded.reshape(d, N, n_tiles, block)
-    lo, hi = tiles_x.min(axis=3), tiles_x.max(axis=3)    # (d, N, n_tiles)
-    a2 = a * a
-    u, v = np.meshgrid(np.arange(block), np.arange(block), indexing="ij")
-    d2 = np.empty((chunk, block, block))
-    term = np.empty((chunk, block, block))
-    hit = np.empty((chunk, block, block), dtype=bool)
-    hits = np.zeros(n_blocks * T)           # sum over particles and origins, per lag
-    squares = np.zeros(T)                   # sum over origins of (N Q(t0, t))^2
-    for tile_lag in range(n_tiles):
-        n_pairs = n_tiles - tile_lag
-        near = np.zeros((N, n_pairs))
-        far = np.zeros((N, n_pairs))
-        for c in range(d):
-            lo0, hi0 = lo[c, :, :n_pairs], hi[c, :, :n_pairs]
-            lo1, hi1 = lo[c, :, tile_lag:], hi[c, :, tile_lag:]
-            gap = np.maximum(np.maximum(lo1 - hi0, lo0 - hi1), 0.0)
-            span = np.maximum(hi1 - lo0, hi0 - lo1)
-            near += gap * gap
-            far += span * span
-        counts = np.zeros((n_pairs * n_blocks, block, block), dtype=np.int64)
-        inside = far < a2
-        particle, tile = np.nonzero(inside)
-        counts += np.bincount(tile * n_blocks + labels[particle],
-                              minlength=n_pairs * n_blocks)[:, None, None]
-        particle, tile = np.nonzero((near < a2) & ~inside)
-        key = tile * n_blocks + labels[particle]
-        order = np.argsort(key, kind="stable")
-        particle, tile, key = particle[order], tile[order], key[order]
-        for s in range(0, key.size, chunk):
-            p, q, k = particle[s:s + chunk], tile[s:s + chunk], key[s:s + chunk]
-            m = k.size
-            for c in range(d):       # same operations, in the same order, as the bounds
-                out = d2[:m] if c == 0 else term[:m]
-                np.subtract(tiles_x[c, p, q + tile_lag][:, None, :],
-                            tiles_x[c, p, q][:, :, None], out=out)
-                np.multiply(out, out, out=out)
-                if c:
-                    np.add(d2[:m], out, out=d2[:m])
-            np.less(d2[:m], a2, out=hit[:m])
-            first = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
-            counts[k[first]] += np.add.reduceat(hit[:m], first, axis=0, dtype=np.int64)
-        # frame pairs (k0, k1) = (I block + u, (I + tile_lag) block + v) with k1 >= k0
-        frame1 = (np.arange(n_pairs) + tile_lag)[:, None, None] * block + v
-        lag = np.broadcast_to(tile_lag * block + v - u, frame1.shape)
-        valid = (frame1 < T) & (lag >= 0)
-        per_block = counts.reshape(n_pairs, n_blocks, block, block).transpose(1, 0, 2, 3)
-        per_block = per_block[:, valid]                                  # (n_blocks, n)
-        lag = lag[valid]
-        hits += np.bincount((np.arange(n_blocks)[:, None] * T + lag).ravel(),
-                            per_block.ravel(), minlength=n_blocks * T)
-        squares += np.bincount(lag, per_block.sum(axis=0).astype(np.float64) ** 2,
-                               minlength=T)
-    # The float64 sums hold integers below 2^53, so the variance below is exact up
-    # to its final division (int64 holds n S2 for T N < 3e9).
-    hits = np.rint(hits).astype(np.int64).reshape(n_blocks, T)
+    order = np.argsort(labels, kind="stable")
+    block_start = np.searchsorted(labels[order], np.arange(n_blocks + 1))
+    hits, s2 = _overlap_counts(x, order, block_start, float(a) * float(a), int(block),
+                               int(chunk))
+    # integer sums: the variance below is exact up to its final division (int64 holds
+    # n S2 for T N < 3e9)
     s1 = hits.sum(axis=0)
-    s2 = np.rint(squares).astype(np.int64)
     origins = T - np.arange(T)
     chi4 = (origins * s2 - s1 * s1) / (origins.astype(np.float64) ** 2 * N)
     members = np.bincount(labels, minlength=n_blocks)[:, None]

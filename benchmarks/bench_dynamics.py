@@ -3,7 +3,9 @@ particles x T = 1e3 stroboscopic frames, on one core; and the scaling in T.
 
     .venv/bin/python benchmarks/bench_dynamics.py [--quick]
 
-Prints figures, asserts nothing. Wall time and CPU time are both printed (on a shared
+Prints figures, asserts nothing. The self-overlap's numba kernel is compiled (or loaded
+from numba's on-disk cache) by a warm-up call before anything is timed; the time of a
+fresh compile, without the cache, is printed separately. Wall time and CPU time are both printed (on a shared
 machine CPU time is the steadier figure). Peak memory is the tracemalloc peak of the
 call (numpy's buffers are traced; inputs excluded) from a second, traced run of the
 same call: tracemalloc's allocation hooks double the time of the self-overlap's many
@@ -28,6 +30,7 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 import tracemalloc  # noqa: E402
 
+import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis import dynamics as dy  # noqa: E402
@@ -98,6 +101,16 @@ def main():
     N, T = (2000, 250) if opts.quick else (10_000, 1000)
     rng = np.random.default_rng(0)
     print(f"dynamics benchmark: N = {N} mobile particles, T = {T} frames, one core")
+    tiny = rng.normal(0, 0.1, (8, 4, 2))
+    wall = time.perf_counter()
+    dy.self_overlap(tiny)
+    print(f"  self-overlap kernel, first call (compile or cache load)   wall "
+          f"{time.perf_counter() - wall:6.2f} s")
+    fresh = numba.njit(cache=False, nogil=True)(dy._overlap_counts.py_func)
+    wall = time.perf_counter()
+    fresh(tiny, np.arange(4), np.array([0, 4]), 0.09, 32, 64)
+    print(f"  self-overlap kernel, fresh JIT compile (numba {numba.__version__})   wall "
+          f"{time.perf_counter() - wall:6.2f} s  (once per machine with the cache)")
 
     totals = {}
     for kind in ("caged", "diffusive", "fast"):

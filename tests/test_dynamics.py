@@ -230,6 +230,23 @@ def test_self_overlap_equals_direct_sum(block):
     np.testing.assert_allclose(q_blocks[2], _naive_overlap(x[:, 2::3], A)[0], atol=1e-14)
 
 
+def test_self_overlap_in_3d_and_unsorted_blocks_equal_direct_sum():
+    # the kernel's generic-d pair loop (d = 3) and blocks whose members interleave
+    rng = RNG(11)
+    steps = rng.normal(0, 1, (37, 24, 3)) * np.repeat([0.02, 0.1, 0.4], 8)[None, :, None]
+    x = 5.0 + np.cumsum(steps, axis=0)
+    blocks = rng.permutation(np.arange(24) % 4)
+    q_blocks, chi4 = dy.self_overlap(x, A, blocks, block=8)
+    q_ref, chi4_ref = [], []
+    for t in range(37):
+        d = x[t:] - x[:37 - t]
+        hit = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]) < A * A
+        q_ref.append([hit[:, blocks == b].mean() for b in range(4)])
+        chi4_ref.append(24 * hit.mean(axis=1).var())
+    np.testing.assert_allclose(q_blocks, np.array(q_ref).T, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(chi4, chi4_ref, rtol=0, atol=1e-12)
+
+
 def _expected_jump_chi4(p, t, T):
     """Exact E[chi4] for independent particles that each jump beyond a with
     probability p per cycle, for the estimator N Var_t0 over the n = T - t
