@@ -20,12 +20,16 @@ maps for LAMMPS) and gets the values back under the common names.
 
 Parser strategy. The file is read in blocks of ``block_bytes`` (a frame larger than
 a block grows the buffer to that one frame), so memory is bounded by the block and
-the largest frame, never by the file. In each block one vectorised pass finds the
-newlines; the nine header lines of every frame are then checked in Python (a few
-microseconds a frame), the data lines of all complete frames of the block are joined
-into one buffer and parsed by a single ``pandas.read_csv`` call (C engine, one space
-as separator, as LAMMPS writes them). That call is the bulk of the cost, so reading
-stays close to the time ``read_csv`` alone takes on the file. Values come back as
+the largest frame, never by the file. In each block a fast path finds the frames by
+their headers: the nine header lines of a frame are checked in Python (a few
+microseconds a frame), its data run to the next ``ITEM: TIMESTEP`` line and must hold
+exactly the announced number of lines (a vectorised count). The data lines of all
+such frames of the block are joined into one buffer and parsed by a single
+``pandas.read_csv`` call (C engine, one space as separator, as LAMMPS writes them).
+At the first doubt (a bad header, a miscount, a failed parse) the rest of the block
+goes to the general path, which indexes every newline of the block, accepts the same
+frames and words the errors below. The ``read_csv`` call is the bulk of the cost, so
+reading takes about the time ``read_csv`` alone takes on the file. Values come back as
 float64, which holds the dumps' ``%.12g`` numbers and integer ids exactly.
 
 Integrity. Whatever is wrong, a ``DumpError`` names the file, the line and what was
@@ -311,7 +315,17 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
                 raise DumpError(path, first_line + data.count(b"\n"),
                                 "expected the line to end with a newline: the file is cut "
                                 "in the middle of a line (truncated dump)")
-            buf = _Buffer(data, first_line, known, len(carry))
+            # A short read is the end of the file (buffered and gzip files read until
+            # the size or the end): the last frame then needs no following header.
+            fast = _quick_frames(path, data, first_line, kind, columns,
+                                 len(chunk) < size and data.endswith(b"\n"))
+            if fast is not None:  # at eof, the next round takes what is left
+                frames, used_bytes, used_lines = fast
+                yield frames
+                carry, known, size = data[used_bytes:], None, block_bytes
+                first_line += used_lines
+                continue
+            buf = _Buffer(data, first_line, known, 0 if known is None else len(carry))
             used, yielded = 0, False
             while True:  # one round per column layout met in the buffer
                 frames, used_next = _complete_frames(path, buf, used, kind, columns)
@@ -327,6 +341,83 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
             size = block_bytes if yielded else max(block_bytes, len(data))
             carry, known = data[buf.offset(used):], buf.rest(used)
             first_line += used
+
+
+_NEXT_FRAME = b"\nITEM: TIMESTEP\n"
+
+
+def _quick_frames(path, data: bytes, first_line: int, kind: str,
+                  columns: Mapping[str, str], at_end: bool):
+    """The fast path of read_blocks: the whole frames at the start of ``data`` that
+    are plainly sound, without indexing every newline (that index costs ~10% of the
+    parse). A frame is taken when its header passes the checks, its columns are
+    those of the first frame, and exactly the announced number of lines lies between
+    its header and the next ``ITEM: TIMESTEP`` line (or the end of the file, when
+    ``at_end`` says ``data`` reaches it and ends with a newline); the
+    rows of all frames taken must then parse. Return (Frames, bytes used, lines
+    used), or None when no frame is taken: at the first doubt the frames from there
+    on are left to the line-indexed path, which accepts the same frames and words
+    every error."""
+    pos, lines, size, heads, spans, names = 0, 0, len(data), [], [], None
+    while pos < size:
+        end = pos
+        for _ in range(HEADER_LINES):
+            end = data.find(b"\n", end) + 1
+            if not end:
+                break
+        if not end:
+            break
+        try:
+            step, count, box, frame_names = _frame_header(
+                path, _Buffer(data[pos:end], first_line + lines), 0, kind)
+        except DumpError:
+            break
+        if names is None:
+            if any(c not in frame_names for c in columns.values()):
+                break
+            names = frame_names
+        elif frame_names != names:
+            break
+        nxt = data.find(_NEXT_FRAME, end - 1)
+        stop = nxt + 1 if nxt >= 0 else size if at_end else -1
+        if stop < 0 or count != (np.count_nonzero(
+                np.frombuffer(data, np.uint8, stop - end, end) == 10) if stop > end else 0):
+            break
+        heads.append((first_line + lines, step, count, box))
+        spans.append((end, stop))
+        lines += HEADER_LINES + count
+        pos = stop
+    if not heads:
+        return None
+    n_rows = sum(h[2] for h in heads)
+    if n_rows:
+        first = next(a for a, b in spans if b > a)
+        eol = data.find(b"\n", first)
+        trailing = data[eol - 1:eol] == b" "
+        n_fields = len(names) + trailing
+        mv = memoryview(data)
+        body = b"".join(mv[a:b] for a, b in spans if b > a)
+        try:
+            frame = pd.read_csv(io.BytesIO(body), sep=" ", header=None,
+                                names=range(n_fields), dtype=np.float64, engine="c",
+                                na_filter=trailing)
+        except (ValueError, pd.errors.ParserError):
+            return None
+        values = [frame[k].to_numpy() for k in range(len(names))]
+        if len(frame) != n_rows or any(np.isnan(v).any() for v in values) or (
+                trailing and not np.isnan(frame[n_fields - 1].to_numpy()).all()):
+            return None
+    else:
+        values = [np.empty(0) for _ in names]
+    index = {c: names.index(c) for c in columns.values()}
+    return Frames(
+        path=path,
+        steps=np.array([h[1] for h in heads], dtype=np.int64),
+        counts=np.array([h[2] for h in heads], dtype=np.int64),
+        lines=np.array([h[0] for h in heads], dtype=np.int64),
+        boxes=np.array([h[3] for h in heads]),
+        columns={name: values[index[col]] for name, col in columns.items()},
+    ), pos, lines
 
 
 def _complete_frames(path, buf: _Buffer, start: int, kind: str,

@@ -85,6 +85,31 @@ def test_small_blocks_give_the_same_frames(write):
                                       whole[0].columns[name])
 
 
+@pytest.mark.parametrize("block_bytes", [64, 700, 1 << 20])
+def test_quick_path_gives_what_the_line_indexed_path_gives(write, monkeypatch, block_bytes):
+    """read_blocks' fast path (frames delimited by the next header) and its
+    line-indexed fallback read the same frames, rows and line numbers."""
+    import analysis.dumps as dumps
+    atom_text = "".join(atom_frame(10 * k, atoms(30 * (k % 3), k)) for k in range(6))
+    pairs = [(3, 1, -12.5), (2, 4, 1e5)]
+    local_text = "".join(local_frame(10 * k, pairs * (k % 2)) for k in range(6))
+    for name, text, columns, kind in [("a.dump", atom_text, ATOM_COLUMNS, "atom"),
+                                      ("c.dump", local_text, PAIR_COLUMNS, "local")]:
+        path = write(name, text)
+        quick = list(read_blocks(path, columns, kind, block_bytes=block_bytes))
+        with monkeypatch.context() as m:
+            m.setattr(dumps, "_quick_frames", lambda *args: None)
+            slow = list(read_blocks(path, columns, kind, block_bytes=block_bytes))
+        for field in ("steps", "counts", "lines"):
+            assert (np.concatenate([getattr(f, field) for f in quick]).tolist() ==
+                    np.concatenate([getattr(f, field) for f in slow]).tolist())
+        np.testing.assert_array_equal(np.concatenate([f.boxes for f in quick]),
+                                      np.concatenate([f.boxes for f in slow]))
+        for col in columns:
+            np.testing.assert_array_equal(np.concatenate([f.columns[col] for f in quick]),
+                                          np.concatenate([f.columns[col] for f in slow]))
+
+
 def test_column_layout_may_change_between_frames(write):
     extra = atom_frame(20, atoms(3, 1)).replace("c_ncontact\n", "c_ncontact v_extra\n")
     extra = "\n".join(line + (" 7" if line[:1].isdigit() and i > 8 else "")
