@@ -17,14 +17,12 @@ taken within that pair, since the machine is shared and noisy. Times are LAMMPS'
 """
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
 
 from analysis.engines import lammps
 from analysis.protocol import RunSpec
-from analysis.scene import build_scene
 from scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
@@ -39,41 +37,33 @@ def spec(n_mobile: int, ranks: int) -> RunSpec:
                    chunk_cycles=2, ranks=ranks)
 
 
-def prepare(workdir: Path, s: RunSpec) -> dict:
-    scene = build_scene(s.n_mobile, s.seed)
-    lammps.write_data(scene, workdir / "scene.data")
-    files = dict(atoms="atoms.dump", contacts="contacts.dump", geometry="geometry.json",
-                 restart="prepared.restart")
-    params = lammps.prepare_params(s, scene.width, files)
-    params.data_file = "scene.data"
-    (workdir / "prepare.in").write_text(lammps.render(TEMPLATES, "prepare.in.j2", params))
-    lammps.run("prepare.in", "log.prepare", ranks=s.ranks, cwd=workdir)
-    return dict(width=scene.width, geometry=json.loads((workdir / "geometry.json").read_text()))
+def names(tag: str) -> dict:
+    """File names of one preparation or chunk run in the benchmark's directory."""
+    files = {key: f"{tag}.{key}" for key in (*lammps.CHUNK_OUTPUTS, "data", "input", "log",
+                                             "atoms", "contacts", "geometry")}
+    files["previous_restart"] = "prepare.restart"
+    return files
 
 
-def chunk(workdir: Path, s: RunSpec, setup: dict, bare: bool) -> tuple[float, float, int]:
+def chunk(workdir: Path, s: RunSpec, geometry: dict, bare: bool) -> tuple[float, float, int]:
     """(loop seconds, wall seconds, atom-steps) of one window chunk."""
-    tag = "bare" if bare else "full"
-    files = {key: f"{tag}.{key}" for key in
-             ("restart", "strobe", "cycle_contacts", "quarter", "samples", "wall", "drive")}
-    files["previous_restart"] = "prepared.restart"
-    params = lammps.chunk_params(s, setup["width"], 0, setup["geometry"], files, bare=bare)
-    (workdir / f"{tag}.in").write_text(lammps.render(TEMPLATES, "chunk.in.j2", params))
+    files = names("bare" if bare else "full")
     start = time.perf_counter()
-    lammps.run(f"{tag}.in", f"log.{tag}", ranks=s.ranks, cwd=workdir)
+    lammps.run_chunk(workdir, s, TEMPLATES, 0, geometry, files, bare=bare)
     wall = time.perf_counter() - start
-    loop, atom_steps = lammps.loop_times((workdir / f"log.{tag}").read_text())
+    loop, atom_steps = lammps.loop_times((workdir / files["log"]).read_text())
     return loop, wall, atom_steps
 
 
 def measure(n_mobile: int, ranks_list: list[int]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
-        setup = prepare(workdir, spec(n_mobile, 1))
+        geometry = lammps.run_preparation(workdir, spec(n_mobile, 1), TEMPLATES,
+                                          names("prepare"))
         for ranks in ranks_list:
             s = spec(n_mobile, ranks)
-            bare = chunk(workdir, s, setup, bare=True)
-            full = chunk(workdir, s, setup, bare=False)
+            bare = chunk(workdir, s, geometry, bare=True)
+            full = chunk(workdir, s, geometry, bare=False)
             for name, (loop, wall, atom_steps) in (("bare", bare), ("scene", full)):
                 print(f"N={n_mobile:>6} ranks={ranks} {name:>5}: loop {loop:7.2f} s  "
                       f"wall {wall:7.2f} s  {atom_steps / loop:.3e} atom-steps/s")

@@ -11,14 +11,11 @@ timestep so that a cycle is a whole number of steps.
 """
 
 import argparse
-import json
 import tempfile
-from pathlib import Path
 
 from analysis.engines import lammps
 from analysis.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
                                hertz_contact_time)
-from analysis.scene import build_scene
 from scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
@@ -38,26 +35,17 @@ def spec(mu: float, dt: float, n: int, cycles: int) -> RunSpec:
 
 def survives(s: RunSpec) -> tuple[bool, str]:
     with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        scene = build_scene(s.n_mobile, s.seed)
-        lammps.write_data(scene, work / "scene.data")
-        files = dict(atoms="a.dump", contacts="c.dump", geometry="geometry.json",
-                     restart="prepared.restart")
-        prep = lammps.prepare_params(s, scene.width, files)
-        prep.data_file = "scene.data"
-        (work / "prepare.in").write_text(lammps.render(TEMPLATES, "prepare.in.j2", prep))
-        chunk_files = {k: f"chunk.{k}" for k in ("restart", "strobe", "cycle_contacts",
-                                                  "quarter", "samples", "wall", "drive")}
-        chunk_files["previous_restart"] = "prepared.restart"
+        files = {key: f"run.{key}" for key in (*lammps.CHUNK_OUTPUTS, "data", "input",
+                                                "log", "atoms", "contacts", "geometry")}
+        files["previous_restart"] = "run.restart"
         try:
-            lammps.run("prepare.in", "log.prepare", cwd=work)
-            geometry = json.loads((work / "geometry.json").read_text())
-            params = lammps.chunk_params(s, scene.width, 0, geometry, chunk_files)
-            (work / "chunk.in").write_text(lammps.render(TEMPLATES, "chunk.in.j2", params))
-            lammps.run("chunk.in", "log.chunk", cwd=work)
+            geometry = lammps.run_preparation(tmp, s, TEMPLATES, files)
+            lammps.run_chunk(tmp, s, TEMPLATES, 0, geometry,
+                             dict(files, input="chunk.in", log="chunk.log",
+                                  restart="chunk.restart"))
         except lammps.EngineError as err:
             lines = str(err).splitlines()
-            phase = "preparation" if "prepare.in" in lines[0] else "shear"
+            phase = "preparation" if "run.input" in lines[0] else "shear"
             return False, f"{phase}: {lines[-1]}"
     return True, ""
 

@@ -1,6 +1,7 @@
 """LAMMPS adapter: the data file and inputs the templates need, and how to run the
 Debian ``lmp`` binary so that its errors reach the caller."""
 
+import json
 import os
 import re
 import subprocess
@@ -12,7 +13,7 @@ import jinja2
 import numpy as np
 
 from analysis.protocol import RunSpec, chunk_bounds, window_outputs
-from analysis.scene import Scene
+from analysis.scene import Scene, box_width, build_scene
 
 ATOM_TYPES = 5
 BINARY = "lmp"
@@ -86,6 +87,37 @@ def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
              pivot=f"{geometry['pivot']:.12g}", wall_every=wall_every,
              wall_repeat=steps.per_sample // wall_every, files=files, bare=bare)
     return SimpleNamespace(**p)
+
+
+CHUNK_OUTPUTS = ("restart", "strobe", "cycle_contacts", "quarter", "samples", "wall", "drive")
+
+
+def run_preparation(workdir, spec: RunSpec, template_dir, names: dict) -> dict:
+    """Generate the run's scene, render and run the preparation in ``workdir``.
+
+    ``names`` gives the file names (in ``workdir``) of data, input, log, atoms,
+    contacts, geometry and restart. Returns the geometry the preparation measured
+    (pivot height, bottom-wall position, final kinetic energy per disk).
+    """
+    workdir = Path(workdir)
+    scene = build_scene(spec.n_mobile, spec.seed, spec.d_small, spec.d_big,
+                        spec.small_fraction, spec.strain_amplitude)
+    write_data(scene, workdir / names["data"])
+    params = prepare_params(spec, scene.width, names)
+    params.data_file = names["data"]
+    (workdir / names["input"]).write_text(render(template_dir, "prepare.in.j2", params))
+    run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir)
+    return json.loads((workdir / names["geometry"]).read_text())
+
+
+def run_chunk(workdir, spec: RunSpec, template_dir, chunk: int, geometry: dict, names: dict,
+              *, bare: bool = False, on_step=None) -> None:
+    """Render and run shear chunk ``chunk`` in ``workdir``; ``names`` gives input, log,
+    previous_restart and every one of CHUNK_OUTPUTS."""
+    workdir = Path(workdir)
+    params = chunk_params(spec, box_width(spec.n_mobile), chunk, geometry, names, bare=bare)
+    (workdir / names["input"]).write_text(render(template_dir, "chunk.in.j2", params))
+    run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir, on_step=on_step)
 
 
 def render(template_dir, name: str, params: SimpleNamespace) -> str:

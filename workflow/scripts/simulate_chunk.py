@@ -8,7 +8,6 @@ from pathlib import Path
 
 from analysis.engines import lammps
 from analysis.protocol import chunk_bounds
-from analysis.scene import box_width
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
 
 KEPT_GZIPPED = ("strobe", "cycle_contacts", "quarter")
@@ -32,18 +31,15 @@ with script_log(snakemake.log.script):
     cfg, spec = run_from_wildcards(snakemake)
     out, chunk = snakemake.output, int(snakemake.wildcards.chunk)
     first_cycle, last_cycle = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
-    names = {key: engine_name(key) for key in
-             ("restart", "strobe", "cycle_contacts", "quarter", "samples", "wall", "drive")}
-    names["previous_restart"] = Path(snakemake.input.restart).name
+    names = {key: engine_name(key) for key in lammps.CHUNK_OUTPUTS}
+    names.update(input=Path(out.input).name, log=Path(snakemake.log.engine).name,
+                 previous_restart=Path(snakemake.input.restart).name)
     geometry = json.loads(Path(snakemake.input.geometry).read_text())
-    params = lammps.chunk_params(spec, box_width(spec.n_mobile), chunk, geometry, names)
-    Path(out.input).write_text(
-        lammps.render(TEMPLATE_ROOT / cfg["engine"], "chunk.in.j2", params))
     progress = ChunkProgress(snakemake.params.progress, spec, chunk, first_cycle)
     progress.write(first_cycle, "running")
     try:
-        lammps.run(Path(out.input).name, Path(snakemake.log.engine).name, ranks=spec.ranks,
-                   cwd=Path(out.input).parent, on_step=progress.on_step)
+        lammps.run_chunk(Path(out.input).parent, spec, TEMPLATE_ROOT / cfg["engine"], chunk,
+                         geometry, names, on_step=progress.on_step)
     except lammps.EngineError as err:
         progress.write(first_cycle, "failed", str(err))
         raise
