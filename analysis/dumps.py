@@ -307,6 +307,7 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
     path = os.fspath(path)
     with open_dump(path) as fh:
         carry, known, first_line, size = b"", None, 1, block_bytes
+        line_bytes = [0.0]
         while True:
             chunk = fh.read(size)
             eof = not chunk
@@ -318,7 +319,7 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
             # A short read is the end of the file (buffered and gzip files read until
             # the size or the end): the last frame then needs no following header.
             fast = _quick_frames(path, data, first_line, kind, columns,
-                                 len(chunk) < size and data.endswith(b"\n"))
+                                 len(chunk) < size and data.endswith(b"\n"), line_bytes)
             if fast is not None:  # at eof, the next round takes what is left
                 frames, used_bytes, used_lines = fast
                 yield frames
@@ -346,8 +347,14 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
 _NEXT_FRAME = b"\nITEM: TIMESTEP\n"
 
 
+def _newlines(data: bytes, start: int, stop: int) -> int:
+    if stop <= start:
+        return 0
+    return int(np.count_nonzero(np.frombuffer(data, np.uint8, stop - start, start) == 10))
+
+
 def _quick_frames(path, data: bytes, first_line: int, kind: str,
-                  columns: Mapping[str, str], at_end: bool):
+                  columns: Mapping[str, str], at_end: bool, line_bytes: list):
     """The fast path of read_blocks: the whole frames at the start of ``data`` that
     are plainly sound, without indexing every newline (that index costs ~10% of the
     parse). A frame is taken when its header passes the checks, its columns are
@@ -357,7 +364,9 @@ def _quick_frames(path, data: bytes, first_line: int, kind: str,
     rows of all frames taken must then parse. Return (Frames, bytes used, lines
     used), or None when no frame is taken: at the first doubt the frames from there
     on are left to the line-indexed path, which accepts the same frames and words
-    every error."""
+    every error. ``line_bytes`` holds the mean length of a data line met so far
+    (updated): the next header is first looked for where it says, a short search
+    instead of one through the whole frame; what is found is checked all the same."""
     pos, lines, size, heads, spans, names = 0, 0, len(data), [], [], None
     while pos < size:
         end = pos
@@ -378,11 +387,20 @@ def _quick_frames(path, data: bytes, first_line: int, kind: str,
             names = frame_names
         elif frame_names != names:
             break
-        nxt = data.find(_NEXT_FRAME, end - 1)
+        nxt = -1
+        if count and line_bytes[0]:  # look where the mean line length says, first
+            guess = end + int(count * line_bytes[0])
+            slack = 1024 + (guess - end) // 64
+            nxt = data.find(_NEXT_FRAME, max(end - 1, guess - slack), guess + slack)
+            if nxt >= 0 and _newlines(data, end, nxt + 1) != count:
+                nxt = -1
+        if nxt < 0:
+            nxt = data.find(_NEXT_FRAME, end - 1)
         stop = nxt + 1 if nxt >= 0 else size if at_end else -1
-        if stop < 0 or count != (np.count_nonzero(
-                np.frombuffer(data, np.uint8, stop - end, end) == 10) if stop > end else 0):
+        if stop < 0 or _newlines(data, end, stop) != count:
             break
+        if count:
+            line_bytes[0] = (stop - end) / count
         heads.append((first_line + lines, step, count, box))
         spans.append((end, stop))
         lines += HEADER_LINES + count
