@@ -66,6 +66,7 @@ _KIND_ITEMS = {
     "local": (b"ITEM: NUMBER OF ENTRIES", b"ITEM: ENTRIES"),
 }
 _SHOW = 80  # characters of an offending line quoted in a message
+_ONE_PIECE = 8 << 20  # bodies up to this size are parsed by read_csv in one piece
 
 
 class DumpError(ValueError):
@@ -274,9 +275,12 @@ def _parse_lines(path, buf: _Buffer, spans, names, line_indices,
     try:
         # Without a trailing field no value may be missing: na_filter=False skips the
         # NA-string matching of every field (~15% of the parse), and an empty or "nan"
-        # field then fails the float64 conversion instead of becoming NaN.
+        # field then fails the float64 conversion instead of becoming NaN. A block is
+        # parsed in one piece (low_memory=False: no chunks to concatenate, ~4%) unless
+        # it is a huge frame, where chunks bound the tokenizer's memory.
         frame = pd.read_csv(io.BytesIO(body), sep=" ", header=None, names=range(n_fields),
-                            dtype=np.float64, engine="c", na_filter=trailing)
+                            dtype=np.float64, engine="c", na_filter=trailing,
+                            low_memory=len(body) > _ONE_PIECE)
         if len(frame) != n_rows:
             raise ValueError(f"{len(frame)} rows parsed, {n_rows} expected")
     except (ValueError, pd.errors.ParserError) as exc:
@@ -418,7 +422,8 @@ def _quick_frames(path, data: bytes, first_line: int, kind: str,
         try:
             frame = pd.read_csv(io.BytesIO(body), sep=" ", header=None,
                                 names=range(n_fields), dtype=np.float64, engine="c",
-                                na_filter=trailing)
+                                na_filter=trailing,
+                                low_memory=len(body) > _ONE_PIECE)
         except (ValueError, pd.errors.ParserError):
             return None
         values = [frame[k].to_numpy() for k in range(len(names))]
