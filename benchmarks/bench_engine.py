@@ -40,7 +40,7 @@ def spec(n_mobile: int, ranks: int) -> RunSpec:
 def names(tag: str) -> dict:
     """File names of one preparation or chunk run in the benchmark's directory."""
     files = {key: f"{tag}.{key}" for key in (*lammps.CHUNK_OUTPUTS, "data", "input", "log",
-                                             "atoms", "contacts", "geometry")}
+                                             "atoms", "geometry")}
     files["previous_restart"] = "prepare.restart"
     return files
 

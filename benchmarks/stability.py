@@ -36,7 +36,7 @@ def spec(mu: float, dt: float, n: int, cycles: int) -> RunSpec:
 def survives(s: RunSpec) -> tuple[bool, str]:
     with tempfile.TemporaryDirectory() as tmp:
         files = {key: f"run.{key}" for key in (*lammps.CHUNK_OUTPUTS, "data", "input",
-                                                "log", "atoms", "contacts", "geometry")}
+                                                "log", "atoms", "geometry")}
         files["previous_restart"] = "run.restart"
         try:
             geometry = lammps.run_preparation(tmp, s, TEMPLATES, files)

@@ -7,7 +7,6 @@ text reading of the same files; and synthetic dumps in the engine's exact text f
 with hand-made values (known rotation series, shuffled atom order, corrupt files).
 """
 
-import json
 import math
 import shutil
 from pathlib import Path
@@ -73,7 +72,6 @@ def engine_run(tmp_path_factory):
     if shutil.which(lammps.BINARY) is None:
         pytest.skip("the LAMMPS binary is not installed")
     from analysis.protocol import RunSpec, chunk_bounds
-    from analysis.scene import build_scene
     d = tmp_path_factory.mktemp("lammps")
     spec = RunSpec(mu=0.5, seed=3, cycles=4, n_mobile=40, d_small=1, d_big=1.4,
                    small_fraction=2 / 3, density=1, kn=2e8, gamma_n=11900, pressure=98100,
@@ -81,34 +79,30 @@ def engine_run(tmp_path_factory):
                    compaction_time=0.2, settle_time=0.02, compaction_mu=0.0, spin=1.0,
                    transient_cycles=1, window_cycles=2, samples_per_cycle=10,
                    chunk_cycles=2)
-    scene = build_scene(spec.n_mobile, spec.seed)
-    lammps.write_data(scene, d / "scene.data")
-    files = dict(atoms="initial_atoms.dump", contacts="initial_contacts.dump",
-                 geometry="geometry.json", restart="prepared.restart")
-    p = lammps.prepare_params(spec, scene.width, files)
-    p.data_file = "scene.data"
-    (d / "prepare.in").write_text(lammps.render(ROOT / "templates/lammps", "prepare.in.j2", p))
-    lammps.run("prepare.in", "log.prepare.lammps", 1, cwd=d)
-    geometry = json.loads((d / "geometry.json").read_text())
+    templates = ROOT / "templates/lammps"
+    geometry = lammps.run_preparation(d, spec, templates, dict(
+        data="scene.data", input="prepare.in", log="log.prepare.lammps",
+        atoms="initial_atoms.dump", geometry="geometry.json", restart="prepared.restart"))
     chunks = chunk_bounds(spec.cycles, spec.chunk_cycles)
     previous = "prepared.restart"
     for k in range(len(chunks)):
         f = {n: f"chunk{k:04d}.{n}.dump" for n in ("strobe", "cycle_contacts", "quarter",
                                                     "samples")}
         f.update(wall=f"chunk{k:04d}.wall.dat", drive=f"chunk{k:04d}.drive.dat",
-                 restart=f"chunk{k:04d}.restart", previous_restart=previous)
-        p = lammps.chunk_params(spec, scene.width, k, geometry, f)
-        (d / f"chunk{k:04d}.in").write_text(lammps.render(ROOT / "templates/lammps",
-                                                          "chunk.in.j2", p))
-        lammps.run(f"chunk{k:04d}.in", f"log.chunk{k:04d}.lammps", 1, cwd=d)
+                 restart=f"chunk{k:04d}.restart", previous_restart=previous,
+                 input=f"chunk{k:04d}.in", log=f"log.chunk{k:04d}.lammps")
+        lammps.run_chunk(d, spec, templates, k, geometry, f)
         previous = f["restart"]
-    return SimpleNamespace(dir=d, spec=spec, n_chunks=len(chunks), n_atoms=scene.n_atoms)
+    return SimpleNamespace(dir=d, spec=spec, n_chunks=len(chunks), n_atoms=lammps.atom_count(d / "scene.data"))
 
 
 def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks, n_atoms,
             attrs=ATTRS):
-    """All four files from the dumps in ``d`` (the workflow's file names)."""
+    """All four files from the dumps in ``d`` (the workflow's file names). The initial
+    contact dump is needed (and made by the synthetic cases) only when the transient
+    or the window starts at cycle 0."""
     chunk = lambda kind: [d / f"chunk{k:04d}.{kind}.dump" for k in range(n_chunks)]
+    initial = d / "initial_contacts.dump" if (d / "initial_contacts.dump").exists() else None
     store.write_traj(out / "traj.nc", d / "initial_atoms.dump", chunk("strobe"),
                      static_columns=lammps.STATIC_COLUMNS,
                      strobe_columns=lammps.STROBE_COLUMNS, steps_per_cycle=P,
@@ -119,10 +113,10 @@ def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks
     store.write_cycle_contacts(out / "cycle_contacts.nc", chunk("cycle_contacts"),
                                columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P,
                                transient=transient, cycles=cycles, n_atoms=n_atoms,
-                               attrs=attrs, initial=d / "initial_contacts.dump")
+                               attrs=attrs, initial=initial)
     store.write_contacts(out / "contacts.nc", chunk("samples"), columns=lammps.CONTACT_COLUMNS,
                          steps_per_cycle=P, samples_per_cycle=S, window=window, gamma0=gamma0,
-                         n_atoms=n_atoms, attrs=attrs, initial=d / "initial_contacts.dump")
+                         n_atoms=n_atoms, attrs=attrs, initial=initial)
 
 
 def check_against_text(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks):
@@ -162,11 +156,13 @@ def check_against_text(d, out, *, P, S, transient, cycles, window, period, gamma
                                    traj["rotation"][k - transient] + omega * period / 4,
                                    rtol=1e-12, atol=1e-15)
     contacts = {f[0]: f for f in frames("cycle_contacts")}
-    (contacts[0],) = text_frames(d / "initial_contacts.dump")
+    if (d / "initial_contacts.dump").exists():
+        (contacts[0],) = text_frames(d / "initial_contacts.dump")
     cyc = netCDF4.Dataset(out / "cycle_contacts.nc")
     check_records(cyc, "frame", [contacts[t * P] for t in kept])
     samples = {f[0]: f for f in frames("samples")}
-    samples[0] = contacts[0]
+    if 0 in contacts:
+        samples[0] = contacts[0]
     steps = range(window[0] * P, window[1] * P + 1, P // S)
     con = netCDF4.Dataset(out / "contacts.nc")
     assert con.dimensions["sample"].size == (window[1] - window[0]) * S + 1

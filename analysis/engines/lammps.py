@@ -96,7 +96,7 @@ def run_preparation(workdir, spec: RunSpec, template_dir, names: dict) -> dict:
     """Generate the run's scene, render and run the preparation in ``workdir``.
 
     ``names`` gives the file names (in ``workdir``) of data, input, log, atoms,
-    contacts, geometry and restart. Returns the geometry the preparation measured
+    geometry and restart. Returns the geometry the preparation measured
     (pivot height, bottom-wall position, final kinetic energy per disk).
     """
     workdir = Path(workdir)

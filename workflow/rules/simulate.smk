@@ -8,7 +8,6 @@ rule simulate_prepare:
         restart=engine_path("prepared.restart"),
         geometry=engine_path("geometry.json"),
         atoms=engine_path("initial_atoms.dump"),
-        contacts=engine_path("initial_contacts.dump"),
         data=engine_path("scene.data"),
         input=engine_path("prepare.in"),
     log:

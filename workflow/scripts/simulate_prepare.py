@@ -10,7 +10,7 @@ with script_log(snakemake.log.script):
     cfg, spec = run_from_wildcards(snakemake)
     out = snakemake.output
     names = {key: Path(out[key]).name for key in
-             ("data", "input", "atoms", "contacts", "geometry", "restart")}
+             ("data", "input", "atoms", "geometry", "restart")}
     names["log"] = Path(snakemake.log.engine).name
     geometry = lammps.run_preparation(Path(out.input).parent, spec,
                                       TEMPLATE_ROOT / cfg["engine"], names)
