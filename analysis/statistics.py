@@ -209,6 +209,7 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
       (NaN for a single run), skipping NaN.
     - Non-numeric columns are dropped.
     """
+    summary = summary.apply(_nullable_numbers)
     columns = [c for c in summary.columns if c not in ("mu", "seed")]
     with_ci = [c for c in columns if f"{c}_lo" in columns and f"{c}_hi" in columns]
     bounds = {f"{c}_{side}" for c in with_ci for side in ("lo", "hi")}
@@ -227,6 +228,20 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
                 row[f"{c}_std"] = runs[c].std(ddof=1)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _nullable_numbers(column: pd.Series) -> pd.Series:
+    """A column of numbers with None for undefined values (as read from summary.json,
+    which writes NaN as null) becomes float with NaN; other columns are unchanged."""
+    if column.dtype != object:
+        return column
+    values = column.dropna()
+    if len(values) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           for v in values):
+        return column.astype(float)
+    if len(values) and all(isinstance(v, bool) for v in values):
+        return column.fillna(False).astype(bool)
+    return column
 
 
 def _ci_over_runs(runs: pd.DataFrame, c: str, confidence: float) -> dict:

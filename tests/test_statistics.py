@@ -1,6 +1,7 @@
 """Slopes, crossing times, the cluster bootstrap and the average over runs, on
 hand-made curves and tables with known answers."""
 
+import io
 import math
 
 import numpy as np
@@ -233,3 +234,20 @@ def test_aggregate_by_mu_on_the_full_output_contract():
         is_bound = name.endswith(("_lo", "_hi")) and name.rsplit("_", 1)[0] in with_ci
         assert (f"{name}_std" in agg) == (not (is_flag or is_bound or name in with_ci))
     assert agg["tau_qs_censored"].dtype == bool
+
+
+def test_aggregate_by_mu_takes_summary_json_records_with_nulls():
+    # summary.json writes undefined values as null: a table built from the records
+    # has None where summary.csv has NaN; both must aggregate the same.
+    records = [dict(mu=0.0, seed=1, cycles=10, rmsd_slope=None, rmsd_slope_lo=None,
+                    rmsd_slope_hi=None, tau_qs=8.0, tau_qs_lo=8.0, tau_qs_hi=None,
+                    tau_qs_censored=True, zbar=4.0),
+               dict(mu=0.0, seed=2, cycles=10, rmsd_slope=None, rmsd_slope_lo=None,
+                    rmsd_slope_hi=None, tau_qs=6.0, tau_qs_lo=5.0, tau_qs_hi=7.0,
+                    tau_qs_censored=False, zbar=3.0)]
+    table = pd.DataFrame.from_records(records)
+    from_json = st.aggregate_by_mu(table)
+    from_csv = st.aggregate_by_mu(pd.read_csv(io.StringIO(table.to_csv(index=False))))
+    pd.testing.assert_frame_equal(from_json, from_csv)
+    assert from_json["zbar"].iloc[0] == 3.5 and bool(from_json["tau_qs_censored"].iloc[0])
+    assert np.isnan(from_json["rmsd_slope"].iloc[0])
