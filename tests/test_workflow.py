@@ -4,6 +4,8 @@ work re-running when a sweep grows."""
 import json
 import math
 
+import numpy as np
+
 import pandas as pd
 import xarray as xr
 
@@ -74,3 +76,19 @@ def test_adding_a_mu_runs_only_the_new_run(tiny_run, tiny_config, tmp_path):
     assert jobs["simulate_prepare"] == 1
     assert jobs["simulate_chunk"] == n_chunks
     assert jobs["summary_run"] == 1 and jobs["summary_scene"] == 1
+
+
+def test_friction_extremes_run_through_the_whole_chain(tiny_config, tmp_path):
+    # mu = 1e-8: the Coulomb cap is reached within a step or two, so nearly every
+    # contact slides; the eps test must keep float noise from locking any of them.
+    # mu = 10: compacted frictionless first, so the pack is as dense as at mu = 0.
+    cfg = dict(tiny_config, sweep=dict(tiny_config["sweep"], mu=["1e-8", 10.0]))
+    path = tmp_path / "extremes.yaml"
+    path.write_text(json.dumps(cfg))
+    snakemake(tmp_path, "--until", "summary_scene", config=path)
+    table = pd.read_csv(tmp_path / "results" / "tiny" / "summary.csv").set_index("mu")
+    scalars = ["zbar", "cbar", "cpp", "phi", "eta_lock", "tmsd_1", "tmsd_slope"]
+    assert np.isfinite(table[scalars].to_numpy()).all()
+    tiny_mu, big_mu = table.loc[1e-8], table.loc[10.0]
+    assert 1.0 <= tiny_mu["cbar"] < 1.05 and tiny_mu["eta_lock"] < 0.02
+    assert big_mu["cbar"] > 1.95 and big_mu["phi"] > 0.8
