@@ -140,16 +140,6 @@ def _zbar_falls(agg):
         f"Z-bar = {_fmt(z[0])} at mu = {_fmt(mu[0])}, {_fmt(z[-1])} at mu = {_fmt(mu[-1])}"
 
 
-def _zbar_monotonic(agg):
-    mu, (z,), keep = _finite(agg, "zbar")
-    if mu.size < MIN_MU:
-        return UNDECIDED, f"Z-bar at mu {_pairs(mu, z)}"
-    ok, worst, net = monotonic(z, _std(agg, "zbar", keep), -1, FLOOR_Z)
-    return (HOLDS if ok else FAILS), \
-        f"Z-bar at mu {_pairs(mu, z)}; net change {_fmt(-net)}, worst rise beyond " \
-        f"error {_fmt(max(worst, 0.0))}"
-
-
 def _cbar_rises(agg):
     mu, (c,), _ = _finite(agg, "cbar")
     if mu.size < MIN_MU or not _spans_paper_range(mu):
@@ -160,14 +150,18 @@ def _cbar_rises(agg):
         f"C-bar = {_fmt(c[0])} at mu = {_fmt(mu[0])}, {_fmt(c[-1])} at mu = {_fmt(mu[-1])}"
 
 
-def _eta_trend(name, direction):
+def _trend(name, direction, floor, label=None):
+    """Claim evaluator: ``name`` changes monotonically with mu in ``direction``
+    (+1 rises, -1 falls), within error bars and beyond ``floor`` (``monotonic``)."""
+    label = label or name
+
     def evaluate(agg):
-        mu, (eta,), keep = _finite(agg, name)
+        mu, (values,), keep = _finite(agg, name)
         if mu.size < MIN_MU:
-            return UNDECIDED, f"{name} at mu {_pairs(mu, eta)}"
-        ok, worst, net = monotonic(eta, _std(agg, name, keep), direction, FLOOR_ETA)
+            return UNDECIDED, f"{label} at mu {_pairs(mu, values)}"
+        ok, worst, net = monotonic(values, _std(agg, name, keep), direction, floor)
         return (HOLDS if ok else FAILS), \
-            f"{name} at mu {_pairs(mu, eta)}; net change {_fmt(net * direction)}, " \
+            f"{label} at mu {_pairs(mu, values)}; net change {_fmt(net * direction)}, " \
             f"worst wrong-way step beyond error {_fmt(max(worst, 0.0))}"
     return evaluate
 
@@ -240,16 +234,6 @@ def _eta_break_low(agg):
         f"median of those {_fmt(rest[k])}, at the largest mu {_fmt(last)}"
 
 
-def _phi_falls(agg):
-    mu, (phi,), keep = _finite(agg, "phi")
-    if mu.size < MIN_MU:
-        return UNDECIDED, f"phi at mu {_pairs(mu, phi)}"
-    ok, worst, net = monotonic(phi, _std(agg, "phi", keep), -1, FLOOR_PHI)
-    return (HOLDS if ok else FAILS), \
-        f"phi at mu {_pairs(mu, phi)}; net change {_fmt(-net)}, worst rise beyond " \
-        f"error {_fmt(max(worst, 0.0))}"
-
-
 def _reentrant(agg, tau):
     """(verdict, evidence) for one relaxation time (module docstring)."""
     mu, (value,), keep = _finite(agg, tau)
@@ -296,17 +280,17 @@ CLAIMS = (
           _zbar_falls),
     Claim("Z-bar decreases monotonically with mu",
           f"no rise beyond 2 sigma (floor {FLOOR_Z}); net fall > {FLOOR_Z}",
-          _zbar_monotonic),
+          _trend("zbar", -1, FLOOR_Z, "Z-bar")),
     Claim("C-bar rises from 1 toward 2",
           f"|C-bar - {C_START}| <= {C_START_TOL} at the smallest mu, C-bar >= {C_END_MIN} "
           f"at the largest; sweep from mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}",
           _cbar_rises),
     Claim("eta_slide falls monotonically with mu",
           f"no rise beyond 2 sigma (floor {FLOOR_ETA}); net fall > {FLOOR_ETA}",
-          _eta_trend("eta_slide", -1)),
+          _trend("eta_slide", -1, FLOOR_ETA)),
     Claim("eta_lock rises monotonically with mu",
           f"no fall beyond 2 sigma (floor {FLOOR_ETA}); net rise > {FLOOR_ETA}",
-          _eta_trend("eta_lock", +1)),
+          _trend("eta_lock", +1, FLOOR_ETA)),
     Claim("C^pp ~ Z-bar C-bar / 2 (mean field)",
           f"relative deviation <= {100 * MEAN_FIELD_TOL:g}% at every mu", _mean_field),
     Claim("TMSD(t=1) is non-monotonic in mu with a minimum inside the glass zone",
@@ -319,7 +303,8 @@ CLAIMS = (
           f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
           f"median of the others by more than 2 sigma", _eta_break_low),
     Claim("phi decreases with mu",
-          f"no rise beyond 2 sigma (floor {FLOOR_PHI}); net fall > {FLOOR_PHI}", _phi_falls),
+          f"no rise beyond 2 sigma (floor {FLOOR_PHI}); net fall > {FLOOR_PHI}",
+          _trend("phi", -1, FLOOR_PHI)),
     Claim("Relaxation times are non-monotonic in mu (re-entrant)",
           f"interior maximum >= {REENTRANT_FACTOR:g} x an uncensored value on each side, "
           f"for every decidable time of {', '.join(TAUS)}", _taus_reentrant),
