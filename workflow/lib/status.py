@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import configuration
+import layout
 from analysis.progress import progress_table, run_state
 from analysis.protocol import chunk_bounds
 
@@ -38,10 +39,11 @@ def process_alive(record: dict):
 def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     rows = []
     for run in configuration.expand_runs(cfg):
-        run_dir = results / cfg["scene"] / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
+        scene = results / cfg["scene"]
         last = len(chunk_bounds(run.cycles, cfg["execution"]["chunk_cycles"])) - 1
-        finished = (run_dir / "engine" / f"chunk{last:04d}.restart").exists()
-        path = run_dir / "progress.json"
+        where = dict(mu=run.mu_label, seed=run.seed, chunk=layout.chunk_name(last))
+        finished = (scene / (layout.CHUNK_STEM.format(**where) + ".restart")).exists()
+        path = scene / layout.RUN_DIR.format(**where) / "progress.json"
         record = json.loads(path.read_text()) if path.exists() else None
         row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=run.cycles)
         row["state"] = run_state(record, finished, now, alive=process_alive)

@@ -8,6 +8,7 @@ sys.path.insert(0, str(Path(workflow.basedir)))
 sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 
 import configuration
+import layout
 from analysis.protocol import chunk_bounds
 from locks import clear_stale_locks
 from scripting import git_commit
@@ -45,21 +46,21 @@ def scene_path(name):
 
 def run_path(name):
     """A file of one run (wildcards mu, seed): results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
-    return scene_path(f"runs/mu{{mu}}/seed{{seed}}/{name}")
+    return scene_path(f"{layout.RUN_DIR}/{name}")
 
 
 def engine_path(name):
     """A file of a run's engine directory: the rendered inputs, logs, restarts, dumps."""
-    return run_path(f"engine/{name}")
+    return scene_path(f"{layout.ENGINE_DIR}/{name}")
 
 
 def chunk_path(suffix):
     """A file of one shear chunk (wildcard chunk, four digits): engine/chunk{chunk}<suffix>."""
-    return engine_path(f"chunk{{chunk}}{suffix}")
+    return scene_path(f"{layout.CHUNK_STEM}{suffix}")
 
 
 def chunk_file(mu, seed, k, suffix):
-    return chunk_path(suffix).format(mu=mu, seed=seed, chunk=f"{k:04d}")
+    return chunk_path(suffix).format(mu=mu, seed=seed, chunk=layout.chunk_name(k))
 
 
 wildcard_constraints:
