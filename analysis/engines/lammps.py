@@ -12,15 +12,12 @@ from types import SimpleNamespace
 import jinja2
 import numpy as np
 
+from analysis.engines import EngineError
 from analysis.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.scene import Scene, box_width, build_scene
 
 ATOM_TYPES = 5
 BINARY = "lmp"
-
-
-class EngineError(RuntimeError):
-    """The engine stopped with an error; the message is the engine's own."""
 
 
 def write_data(scene: Scene, path) -> None:

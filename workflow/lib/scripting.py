@@ -120,11 +120,11 @@ def store_attrs(smk) -> dict:
 
     Computed here rather than passed as rule params, so that a new commit or a
     config that only adds runs does not re-run the store of the existing ones."""
-    from analysis.engines import lammps
+    from analysis.engines import adapter
     cfg, spec = run_from_wildcards(smk)
     return dict(mu=spec.mu, seed=spec.seed, scene=cfg["scene"], engine=cfg["engine"],
                 config_sha256=configuration.config_sha256(cfg), git_commit=git_commit(),
                 pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
                 strain_rate=spec.strain_rate, timestep=spec.timestep,
                 n_mobile=spec.n_mobile,
-                engine_version=lammps.engine_version(Path(smk.input.log).read_text()))
+                engine_version=adapter(cfg["engine"]).engine_version(Path(smk.input.log).read_text()))

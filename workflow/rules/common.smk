@@ -33,8 +33,10 @@ SCENE = CFG["scene"]
 RUNS = {(run.mu_label, str(run.seed)): run for run in configuration.expand_runs(CFG)}
 CONFIG_SHA256 = configuration.config_sha256(CFG)
 GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
-TEMPLATES = Path(workflow.basedir) / "templates" / CFG["engine"]
 RANKS = CFG["execution"]["ranks"]
+# The engine's logs carry its name (log.prepare.lammps, chunk0001.log.liggghts).
+LOG_SUFFIX = f".log.{CFG['engine']}"
+PREPARE_LOG = f"log.prepare.{CFG['engine']}"
 
 RESULTS = f"results/{SCENE}"
 

@@ -11,7 +11,7 @@ rule simulate_prepare:
         data=engine_path("scene.data"),
         input=engine_path("prepare.in"),
     log:
-        engine=engine_path("log.prepare.lammps"),
+        engine=engine_path(PREPARE_LOG),
         script=engine_path("prepare.snakemake.log"),
     params:
         trigger=prepare_trigger,
@@ -45,7 +45,7 @@ rule simulate_chunk:
         drive=chunk_path(".drive.dat"),
         input=chunk_path(".in"),
     log:
-        engine=chunk_path(".log.lammps"),
+        engine=chunk_path(LOG_SUFFIX),
         script=chunk_path(".snakemake.log"),
     params:
         trigger=chunk_trigger,

@@ -7,7 +7,7 @@ rule store_traj:
     input:
         initial=engine_path("initial_atoms.dump"),
         strobe=chunk_files(".strobe.dump.gz"),
-        log=engine_path("log.prepare.lammps"),
+        log=engine_path(PREPARE_LOG),
     output:
         run_path("traj.nc"),
     log:
@@ -38,7 +38,7 @@ rule store_cycle_contacts:
     input:
         contacts=chunk_files(".cycle_contacts.dump.gz"),
         data=engine_path("scene.data"),
-        log=engine_path("log.prepare.lammps"),
+        log=engine_path(PREPARE_LOG),
     output:
         run_path("cycle_contacts.nc"),
     log:
@@ -54,7 +54,7 @@ rule store_contacts:
     input:
         samples=window_chunk_files(".samples.dump"),
         data=engine_path("scene.data"),
-        log=engine_path("log.prepare.lammps"),
+        log=engine_path(PREPARE_LOG),
     output:
         run_path("contacts.nc"),
     log:

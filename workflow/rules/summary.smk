@@ -7,8 +7,8 @@ rule summary_run:
     input:
         parts=expand(run_path("scalars/{part}.json"), part=SCALAR_PARTS, allow_missing=True),
         wall=chunk_files(".wall.dat"),
-        prepare_log=engine_path("log.prepare.lammps"),
-        chunk_logs=chunk_files(".log.lammps"),
+        prepare_log=engine_path(PREPARE_LOG),
+        chunk_logs=chunk_files(LOG_SUFFIX),
     output:
         run_path("summary.json"),
     log:

@@ -6,7 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
-from analysis.engines import lammps
+from analysis.engines import adapter
 from analysis.protocol import chunk_bounds
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
 
@@ -29,18 +29,19 @@ def gzip_into_place(key):
 
 with script_log(snakemake.log.script):
     cfg, spec = run_from_wildcards(snakemake)
+    engine = adapter(cfg["engine"])
     out, chunk = snakemake.output, int(snakemake.wildcards.chunk)
     first_cycle, last_cycle = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
-    names = {key: engine_name(key) for key in lammps.CHUNK_OUTPUTS}
+    names = {key: engine_name(key) for key in engine.CHUNK_OUTPUTS}
     names.update(input=Path(out.input).name, log=Path(snakemake.log.engine).name,
                  previous_restart=Path(snakemake.input.restart).name)
     geometry = json.loads(Path(snakemake.input.geometry).read_text())
     progress = ChunkProgress(snakemake.params.progress, spec, chunk, first_cycle)
     progress.write(first_cycle, "running")
     try:
-        lammps.run_chunk(Path(out.input).parent, spec, TEMPLATE_ROOT / cfg["engine"], chunk,
+        engine.run_chunk(Path(out.input).parent, spec, TEMPLATE_ROOT / cfg["engine"], chunk,
                          geometry, names, on_step=progress.on_step)
-    except lammps.EngineError as err:
+    except engine.EngineError as err:
         progress.write(first_cycle, "failed", str(err))
         raise
     Path(out.samples).touch()  # a chunk outside the window has none: empty, not missing

@@ -3,15 +3,16 @@ to rest (thin: the work is in analysis/)."""
 
 from pathlib import Path
 
-from analysis.engines import lammps
+from analysis.engines import adapter
 from scripting import TEMPLATE_ROOT, run_from_wildcards, script_log
 
 with script_log(snakemake.log.script):
     cfg, spec = run_from_wildcards(snakemake)
+    engine = adapter(cfg["engine"])
     out = snakemake.output
     names = {key: Path(out[key]).name for key in
              ("data", "input", "atoms", "geometry", "restart")}
     names["log"] = Path(snakemake.log.engine).name
-    geometry = lammps.run_preparation(Path(out.input).parent, spec,
+    geometry = engine.run_preparation(Path(out.input).parent, spec,
                                       TEMPLATE_ROOT / cfg["engine"], names)
     spec.check_settled(geometry["ke_per_atom"])

@@ -1,14 +1,15 @@
 """Engine dumps -> cycle_contacts.nc (thin: analysis.store does the work)."""
 
 from analysis import store
-from analysis.engines import lammps
+from analysis.engines import adapter
 from scripting import run_from_wildcards, script_log, store_attrs
 
 with script_log(snakemake.log[0]):
-    _, spec = run_from_wildcards(snakemake)
+    cfg, spec = run_from_wildcards(snakemake)
+    engine = adapter(cfg["engine"])
     store.write_cycle_contacts(snakemake.output[0], snakemake.input.contacts,
-                               columns=lammps.CONTACT_COLUMNS,
+                               columns=engine.CONTACT_COLUMNS,
                                steps_per_cycle=spec.steps.per_cycle,
                                transient=spec.transient_cycles, cycles=spec.cycles,
-                               n_atoms=lammps.atom_count(snakemake.input.data),
+                               n_atoms=engine.atom_count(snakemake.input.data),
                                attrs=store_attrs(snakemake))

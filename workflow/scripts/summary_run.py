@@ -4,14 +4,15 @@ import json
 from pathlib import Path
 
 from analysis import store
-from analysis.engines import lammps
+from analysis.engines import adapter
 from analysis.summary import run_summary
 from scripting import run_from_wildcards, script_log, write_json_atomic
 
 with script_log(snakemake.log[0]):
-    _, spec = run_from_wildcards(snakemake)
+    cfg, spec = run_from_wildcards(snakemake)
+    engine = adapter(cfg["engine"])
     parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]
-    seconds, atom_steps = map(sum, zip(*(lammps.loop_times(Path(p).read_text())
+    seconds, atom_steps = map(sum, zip(*(engine.loop_times(Path(p).read_text())
                                          for p in [snakemake.input.prepare_log,
                                                    *snakemake.input.chunk_logs])))
     pressure = store.wall_pressure(snakemake.input.wall, steps_per_cycle=spec.steps.per_cycle,
