@@ -2,6 +2,18 @@
 # chunks. A killed chunk loses only itself: every finished chunk is the output of its
 # own job, which Snakemake never deletes when a later job fails.
 
+import job_resources
+
+TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
+# A one-rank job must not carry `mpi` at all: the SLURM executor rejects it with one task.
+MPI = {"mpi": "mpirun"} if RANKS > 1 else {}
+# A chunk asking for more than the scheduler's limit would be killed at every attempt.
+try:
+    job_resources.check_chunk_fits(configuration.run_spec(CFG, next(iter(RUNS.values()))),
+                                   TIME_LIMIT)
+except ValueError as err:
+    raise WorkflowError(str(err)) from None
+
 rule simulate_prepare:
     """Scene generation, frictionless compaction under P, settling at the run's mu."""
     output:
@@ -18,7 +30,9 @@ rule simulate_prepare:
     threads: RANKS
     resources:
         tasks=RANKS,
-        mpi=("mpirun" if RANKS > 1 else ""),
+        runtime=lambda wc: job_resources.prepare_minutes(spec_of(wc)),
+        mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
+        **MPI,
     benchmark:
         benchmark_path("simulate_prepare")
     script:
@@ -53,7 +67,10 @@ rule simulate_chunk:
     threads: RANKS
     resources:
         tasks=RANKS,
-        mpi=("mpirun" if RANKS > 1 else ""),
+        runtime=lambda wc, attempt: job_resources.chunk_minutes(
+            spec_of(wc), int(wc.chunk), attempt, TIME_LIMIT),
+        mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
+        **MPI,
     benchmark:
         benchmark_path("simulate_chunk")
     script:

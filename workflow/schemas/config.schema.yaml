@@ -92,6 +92,7 @@ properties:
     properties:
       chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable engine job"}
       ranks: {type: integer, minimum: 1, default: 1, description: "MPI ranks per engine job"}
+      time_limit_minutes: {type: integer, minimum: 10, default: 1440, description: "the scheduler's wall-time limit per job; a chunk asking for more stops the workflow before it runs"}
   analysis:
     type: object
     additionalProperties: false

@@ -1,0 +1,100 @@
+"""What an engine job asks a scheduler for: wall minutes and memory, from the run's
+scene and this project's measured engine throughput (README, "Cost and disk budget").
+
+The estimate is deliberately pessimistic (SAFETY): a job killed at its time limit
+loses its whole chunk, one asking too much only waits a little longer in the queue.
+"""
+
+import functools
+import math
+
+from analysis.protocol import RunSpec, chunk_bounds
+from analysis.scene import build_scene
+
+# One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
+# --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4.
+MEASURED_RATE = ((1208, 1.0e7), (10604, 8.1e6))
+# The rendered chunk's outputs and controls over the bare loop, measured +7 % to +35 %
+# depending on the machine's load (the benchmark's outputs are 10x denser than a scene's).
+OUTPUT_COST = 1.35
+# Parallel efficiency per rank: 2 ranks measured 1.85-1.97x (0.93-0.98); more ranks
+# are not measured here, so assume less.
+MPI_EFFICIENCY = 0.85
+SAFETY = 2.0
+STARTUP_MINUTES = 5  # Python, the restart file, the gzip of the dumps
+RANK_MB = 300  # one lmp process (measured ~100 MB resident with the job's Python)
+ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, generous
+
+
+@functools.lru_cache(maxsize=None)
+def atom_count(n_mobile: int, d_small: float, d_big: float, small_fraction: float,
+               strain_amplitude: float) -> int:
+    """Mobile disks plus wall disks of the scene (the walls do not depend on the seed's
+    packing enough to matter: seed 1 stands for all)."""
+    return build_scene(n_mobile, 1, d_small, d_big, small_fraction, strain_amplitude).n_atoms
+
+
+def spec_atoms(spec: RunSpec) -> int:
+    return atom_count(spec.n_mobile, spec.d_small, spec.d_big, spec.small_fraction,
+                      spec.strain_amplitude)
+
+
+def atom_steps_per_second(atoms: int, ranks: int) -> float:
+    """Engine throughput of a scene chunk: the measured one-rank rate, interpolated in
+    log(atoms) and held constant outside the measured range, times the MPI speed-up."""
+    (a0, r0), (a1, r1) = MEASURED_RATE
+    x = min(max((math.log(atoms) - math.log(a0)) / (math.log(a1) - math.log(a0)), 0.0), 1.0)
+    one_rank = math.exp(math.log(r0) + x * (math.log(r1) - math.log(r0))) / OUTPUT_COST
+    return one_rank * (1.0 if ranks == 1 else MPI_EFFICIENCY * ranks)
+
+
+def engine_hours(atoms: int, steps: int, ranks: int) -> float:
+    """Expected wall hours of ``steps`` timesteps (no safety factor): the cost figure."""
+    return atoms * steps / atom_steps_per_second(atoms, ranks) / 3600
+
+
+def runtime_minutes(atoms: int, steps: int, ranks: int) -> int:
+    """Wall minutes to ask for: the expected time times SAFETY, plus start-up."""
+    return math.ceil(STARTUP_MINUTES + SAFETY * 60 * engine_hours(atoms, steps, ranks))
+
+
+def mem_mb(atoms: int, ranks: int) -> int:
+    return math.ceil(SAFETY * (RANK_MB * ranks + atoms * ATOM_KB / 1024))
+
+
+def prepare_steps(spec: RunSpec) -> int:
+    return spec.seconds_to_steps(spec.compaction_time) + spec.seconds_to_steps(spec.settle_time)
+
+
+def chunk_steps(spec: RunSpec, chunk: int) -> int:
+    c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
+    return (c1 - c0) * spec.steps.per_cycle
+
+
+def prepare_minutes(spec: RunSpec) -> int:
+    return runtime_minutes(spec_atoms(spec), prepare_steps(spec), spec.ranks)
+
+
+def chunk_minutes(spec: RunSpec, chunk: int, attempt: int, limit_minutes: int) -> int:
+    """A chunk's time request; a retry (a node lost, a slow node) asks for more, never
+    over the limit."""
+    asked = runtime_minutes(spec_atoms(spec), chunk_steps(spec, chunk), spec.ranks)
+    return min(limit_minutes, attempt * asked)
+
+
+def spec_mem_mb(spec: RunSpec) -> int:
+    return mem_mb(spec_atoms(spec), spec.ranks)
+
+
+def check_chunk_fits(spec: RunSpec, limit_minutes: int) -> None:
+    """Raise ValueError, naming the keys to change, when a full chunk of ``spec`` would
+    ask for more than the scheduler's time limit (it would be killed every time)."""
+    full = spec.chunk_cycles * spec.steps.per_cycle
+    asked = runtime_minutes(spec_atoms(spec), full, spec.ranks)
+    if asked > limit_minutes:
+        per_cycle = (asked - STARTUP_MINUTES) / spec.chunk_cycles
+        fits = max(1, math.floor((limit_minutes - STARTUP_MINUTES) / per_cycle))
+        raise ValueError(
+            f"a chunk of {spec.chunk_cycles} cycles at {spec.ranks} rank(s) asks for "
+            f"{asked} min, over execution.time_limit_minutes = {limit_minutes}: set "
+            f"execution.chunk_cycles to {fits} or less, or raise execution.ranks")
