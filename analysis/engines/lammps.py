@@ -1,10 +1,7 @@
 """LAMMPS adapter: the data file and inputs the templates need, and how to run the
 Debian ``lmp`` binary so that its errors reach the caller."""
 
-import json
-import os
 import re
-import subprocess
 from dataclasses import asdict
 from pathlib import Path
 from types import SimpleNamespace
@@ -12,9 +9,9 @@ from types import SimpleNamespace
 import jinja2
 import numpy as np
 
-from analysis.engines import EngineError
+from analysis.engines import EngineError, shared  # noqa: F401 (EngineError: adapter API)
 from analysis.protocol import RunSpec, chunk_bounds, window_outputs
-from analysis.scene import Scene, box_width, build_scene
+from analysis.scene import Scene, box_width
 
 ATOM_TYPES = 5
 BINARY = "lmp"
@@ -96,15 +93,8 @@ def run_preparation(workdir, spec: RunSpec, template_dir, names: dict) -> dict:
     geometry and restart. Returns the geometry the preparation measured
     (pivot height, bottom-wall position, final kinetic energy per disk).
     """
-    workdir = Path(workdir)
-    scene = build_scene(spec.n_mobile, spec.seed, spec.d_small, spec.d_big,
-                        spec.small_fraction, spec.strain_amplitude)
-    write_data(scene, workdir / names["data"])
-    params = prepare_params(spec, scene.width, names)
-    params.data_file = names["data"]
-    (workdir / names["input"]).write_text(render(template_dir, "prepare.in.j2", params))
-    run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir)
-    return json.loads((workdir / names["geometry"]).read_text())
+    return shared.prepare(workdir, spec, template_dir, names, write_data=write_data,
+                          params=prepare_params, render=render, run=run)
 
 
 def run_chunk(workdir, spec: RunSpec, template_dir, chunk: int, geometry: dict, names: dict,
@@ -135,19 +125,7 @@ def command(input_file, log_file, ranks: int) -> list[str]:
 
 _ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
-_THERMO_STEP = re.compile(rb"^\s*(\d+)\s+[-0-9.eE+]+\s", re.M)
-
-
-def last_step(log_path) -> int | None:
-    """The latest timestep in the thermo output of a running log (reads its tail)."""
-    try:
-        with open(log_path, "rb") as fh:
-            fh.seek(0, os.SEEK_END)
-            fh.seek(max(0, fh.tell() - 8192))
-            steps = _THERMO_STEP.findall(fh.read())
-    except FileNotFoundError:
-        return None
-    return int(steps[-1]) if steps else None
+last_step = shared.last_step
 
 
 def run(input_file, log_file, ranks: int = 1, cwd=None, on_step=None,
@@ -157,24 +135,8 @@ def run(input_file, log_file, ranks: int = 1, cwd=None, on_step=None,
     ``on_step(step)`` is called every ``poll_seconds`` with the latest thermo step,
     so a caller can report progress during a long chunk.
     """
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    log = Path(cwd or ".", log_file)
-    with subprocess.Popen(command(input_file, log_file, ranks), cwd=cwd, env=env,
-                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
-        while True:
-            try:
-                stdout, stderr = proc.communicate(timeout=poll_seconds)
-                break
-            except subprocess.TimeoutExpired:
-                step = last_step(log)
-                if on_step is not None and step is not None:
-                    on_step(step)
-    text = log.read_text(errors="replace") if log.exists() else ""
-    errors = _ERROR.findall(text + stdout + stderr)
-    if proc.returncode != 0 or any(e.startswith("ERROR") for e in errors):
-        detail = "\n".join(dict.fromkeys(errors)) or (stderr.strip()[-2000:] or
-                                                      f"exit code {proc.returncode}")
-        raise EngineError(f"LAMMPS failed on {input_file} (log {log}):\n{detail}")
+    shared.run_process(command(input_file, log_file, ranks), "LAMMPS", _ERROR, input_file,
+                       log_file, cwd=cwd, on_step=on_step, poll_seconds=poll_seconds)
 
 # What the templates dump, as {common name: LAMMPS column}. The store reads dumps
 # through these maps, so after it nothing knows which engine wrote them.
