@@ -382,6 +382,14 @@ def _check_pair_ids(frames, n_atoms: int) -> None:
                         f"{id1[r]:g} and {id2[r]:g}")
 
 
+def _magnitude(columns, name: str) -> np.ndarray:
+    """|force| from a dump that gives it as a number (``name``) or, for an engine that
+    dumps vectors (LIGGGHTS), as its in-plane components ``name`` and ``name_y``."""
+    if f"{name}_y" in columns:
+        return np.hypot(columns[name], columns[f"{name}_y"])
+    return np.abs(columns[name])
+
+
 def _contact_block(frames, first_index: int, steps_per_cycle: int) -> ContactBlock:
     """The records of a (checked) Frames block of a local dump."""
     c = frames.columns
@@ -389,7 +397,8 @@ def _contact_block(frames, first_index: int, steps_per_cycle: int) -> ContactBlo
     return ContactBlock(
         index=first_index + np.arange(len(frames)), step=frames.steps,
         cycle=frames.steps / steps_per_cycle, offsets=frames.offsets,
-        i=np.minimum(a, b), j=np.maximum(a, b), fn=np.abs(c["fn"]), ft=np.abs(c["ft"]))
+        i=np.minimum(a, b), j=np.maximum(a, b), fn=_magnitude(c, "fn"),
+        ft=_magnitude(c, "ft"))
 
 
 def _iter_contacts(dumps: Sequence, steps: range, *, columns, steps_per_cycle, n_atoms,
