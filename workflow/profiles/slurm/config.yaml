@@ -1,0 +1,43 @@
+# SLURM profile (snakemake-executor-plugin-slurm). From the repository root:
+#   export SHEAR_SLURM_ACCOUNT=... SHEAR_SLURM_PARTITION=...   # the site's; "" = its default
+#   .venv/bin/snakemake --profile workflow/profiles/slurm --configfile configs/paper.yaml
+# profiles/default (rerun triggers, rerun-incomplete) applies as well. See the README,
+# "Running the paper's sweep".
+executor: slurm
+# Each run is a chain of chunks, so at most one job per run is queued at a time.
+jobs: 100
+# Outputs written on a compute node show up late on a shared filesystem.
+latency-wait: 120
+# A chunk lost with its node is redone from the previous restart, asking for more time
+# (workflow/lib/job_resources.py), never over execution.time_limit_minutes.
+retries: 1
+
+# The engine rules set their own runtime and mem_mb from the scene; these are for the
+# rest. The analyses load a run's netCDF files whole (dynamics, constraints), so
+# memory follows their size; times are generous, not measured at the paper's scale.
+# Account and partition come from the environment (expanded when each job's resources
+# are evaluated), so that no site value is written here and a command-line
+# --default-resources, which would replace this whole list, is never needed.
+default-resources:
+  slurm_account: "'$SHEAR_SLURM_ACCOUNT'"
+  slurm_partition: "'$SHEAR_SLURM_PARTITION'"
+  mem_mb: "max(4000, 3 * input.size_mb)"
+  runtime: "max(30, input.size_mb // 20)"
+
+# An engine job is `tasks` MPI ranks of one core each; the plugin's default would
+# give every rank `threads` cores.
+set-resources:
+  simulate_prepare: {cpus_per_task: 1}
+  simulate_chunk: {cpus_per_task: 1}
+
+# A run's analyses (about ten short jobs) as one SLURM job, once its last chunk is done.
+groups:
+  store_traj: run_analysis
+  store_quarter: run_analysis
+  store_cycle_contacts: run_analysis
+  store_contacts: run_analysis
+  dynamics: run_analysis
+  d2min: run_analysis
+  constraint_reduction: run_analysis
+  constraints: run_analysis
+  summary_run: run_analysis
