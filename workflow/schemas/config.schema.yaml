@@ -12,7 +12,7 @@ properties:
     pattern: "^[A-Za-z0-9_.-]+$"
     description: name of the scene; results go to results/{scene}/
   engine:
-    enum: [lammps]
+    enum: [lammps, liggghts]
     default: lammps
     description: which engine runs the scene
   sweep:
