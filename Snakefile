@@ -16,6 +16,7 @@ include: "workflow/rules/dynamics.smk"
 include: "workflow/rules/constraints.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/speed_vs_error.smk"
 
 
 rule all:
@@ -23,4 +24,5 @@ rule all:
         scene_path("summary.csv"),
         FIGURE_FILES,
         REPORT_FILES,
+        ERROR_FILES,
         run_paths(run_path("d2min.nc")),

@@ -21,3 +21,21 @@ sampling:
   samples_per_cycle: 40
 execution:
   chunk_cycles: 40
+
+# The speed-against-error study (`snakemake --cores 2 speed_vs_error`, about an hour
+# on two cores): a reference at the paper's drive, timestep and sampling (I = 3.6e-4,
+# dt = 4e-5 s, 100 samples a cycle) at an affordable N over four seeds, and one knob
+# at a time moved from it. Rows knob = scene put the shipped scenes against it.
+speed_vs_error:
+  reference:
+    sweep: {mu: [0.1], seeds: [1, 2, 3, 4]}
+    model: {n_mobile: 300}
+    protocol: {strain_rate: 0.1, timestep: 4.0e-5}
+    sampling: {transient_cycles: 10, window_cycles: 10, samples_per_cycle: 100}
+  knobs:
+    timestep: [8.0e-5, 1.0e-4, 1.25e-4]     # up to the guard, t_c / 4 = 1.27e-4 s
+    strain_rate: [0.5, 1.0, 2.5]            # I = 1.8e-3, 3.6e-3, 9.0e-3
+    n_mobile: [150, 600]
+    samples_per_cycle: [20, 40]
+    window_cycles: [5, 20]
+  scenes: [config.yaml, configs/tiny.yaml]

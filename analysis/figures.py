@@ -70,6 +70,7 @@ stem.pdf atomically.
 """
 
 import functools
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -85,6 +86,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.path import Path as MPath
 
+from analysis import speed_vs_error
 from analysis.claims import column, flag, glass_zone, per_mu
 
 FIGURES = ("fig1", "fig2", "fig3", "fig4", "ed_msd", "ed_persistence", "ed_structure",
@@ -1245,4 +1247,72 @@ def ed_force_network(snapshots: Mapping) -> Figure:
              r"$|F_n| / \langle |F_n| \rangle$")
     _map_key(fig, axd["k2"], ScalarMappable(d2_norm, D2MIN_CMAP),
              r"$D^2_{\min}$ (cm$^2$)" "\ntop: one cycle, bottom: quarter\nvermillion: undefined")
+    return fig
+
+
+# --------------------------------------------------------------- speed vs error
+OBSERVABLE_LABELS = {"zbar": r"$\bar Z$", "cbar": r"$\bar C$", "cpp": r"$C^{pp}$",
+                     "eta_lock": r"$\eta_{\rm lock}$", "phi": r"$\phi$",
+                     "tmsd_1": r"TMSD$(t=1)$"}
+KNOB_STYLE = {"timestep": ("blue", "o"), "strain_rate": ("vermillion", "s"),
+              "n_mobile": ("green", "^"), "samples_per_cycle": ("purple", "D"),
+              "window_cycles": ("orange", "v")}
+
+
+@_styled
+def pareto(table: pd.DataFrame, highlight: str | None = None) -> Figure:
+    """Error against cost (engine CPU seconds per run), one panel per observable, one curve per knob (its values
+    in order of cost), every scene as a star; the grey band is the reference's
+    noise (2 standard errors), the dotted line the reference's cost. |rel_error|
+    on a log axis: a variant with no error at all is drawn at the panel's floor.
+    ``highlight``: a scene (knob = scene row) whose star is drawn larger."""
+    names = [n for n in OBSERVABLE_LABELS if n in set(table["observable"])]
+    fig = _figure(DOUBLE_MM, 40 * math.ceil(len(names) / 3) + 14)
+    axes = fig.subplots(math.ceil(len(names) / 3), 3, squeeze=False).ravel()
+    mean = table.assign(seconds=speed_vs_error.cost(table)).groupby(
+        ["knob", "value", "observable"], sort=False).agg(
+        wall=("seconds", "mean"), error=("rel_error", lambda e: e.abs().mean()),
+        noise=("noise", "mean")).reset_index()
+    for ax, name in zip(axes, names):
+        rows = mean[mean["observable"] == name]
+        floor = _error_floor(rows["error"])
+        ref = rows[rows["knob"] == "reference"]
+        if len(ref) and np.isfinite(ref["noise"].iloc[0]):
+            ax.axhspan(floor, max(2 * ref["noise"].iloc[0], floor), color=GLASS_GREY, lw=0)
+        if len(ref):
+            ax.axvline(ref["wall"].iloc[0], color="0.5", ls=":", lw=0.8)
+        for knob, (colour, marker) in KNOB_STYLE.items():
+            pts = rows[rows["knob"] == knob].sort_values("wall")
+            if len(pts):
+                ax.plot(pts["wall"], np.maximum(pts["error"], floor), marker=marker,
+                        color=OKABE_ITO[colour], label=knob.replace("_", " "))
+        for scene in rows[rows["knob"] == "scene"].itertuples():
+            big = scene.value == highlight
+            ax.plot(scene.wall, max(scene.error, floor), marker="*", ls="none",
+                    color="black", ms=9 if big else 6)
+            ax.annotate(str(scene.value), (scene.wall, max(scene.error, floor)),
+                        xytext=(3, 2), textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("engine CPU s per run")
+        ax.set_ylabel(f"|rel. error| of {OBSERVABLE_LABELS[name]}")
+    for ax in axes[len(names):]:
+        ax.set_visible(False)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels))
+    return fig
+
+
+def _error_floor(errors: pd.Series) -> float:
+    """Where a zero error is drawn on a log axis: a decade below the smallest
+    nonzero one (1e-6 if there is none)."""
+    positive = errors[(errors > 0) & np.isfinite(errors)]
+    return float(positive.min()) / 10 if len(positive) else 1e-6
+
+
+@_styled
+def not_measured(text: str) -> Figure:
+    """A placeholder figure that says why there is nothing to draw."""
+    fig = _figure(SINGLE_MM, 30)
+    _empty(fig.subplots(), text)
     return fig

@@ -24,10 +24,12 @@ RUN_KEYS = ("mu", "seed", "cycles")
 
 
 def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
-                engine_seconds: float, atom_steps: int) -> dict:
+                engine_seconds: float, atom_steps: int, cpu_seconds: float = math.nan) -> dict:
     """summary.json of one run: ``run`` (mu, seed, cycles), the analyses' scalar
     dicts ``parts``, and the engine figures. ``wall_seconds`` is the engine's own
-    loop time summed over the preparation and every chunk (start-up excluded).
+    loop time summed over the preparation and every chunk (start-up excluded);
+    ``cpu_seconds`` (an extension) the CPU time of the same loops, the cost that
+    does not grow when a shared machine is loaded.
 
     Raises ValueError when two parts define the same scalar (a silent overwrite
     would hide a bug) or when a scalar of outputs.md is missing.
@@ -39,6 +41,7 @@ def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
             raise ValueError(f"scalars defined twice: {sorted(clash)}")
         record.update(part)
     record.update(wall_pressure=wall_pressure, wall_seconds=engine_seconds,
+                  cpu_seconds=cpu_seconds,
                   atom_steps_per_second=atom_steps / engine_seconds if engine_seconds else math.nan)
     missing = [name for name in SCALARS if name not in record]
     if missing:

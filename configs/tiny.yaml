@@ -19,3 +19,13 @@ sampling:
   samples_per_cycle: 20
 execution:
   chunk_cycles: 5
+# The study's two-point version (CI): the tiny scene as reference over two seeds,
+# and one variant with twice the contact samples (outputs only: the trajectory, so
+# phi and TMSD, must not move at all).
+speed_vs_error:
+  name: speed-vs-error-tiny
+  reference:
+    sweep: {mu: [0.1], seeds: [1, 2]}
+  knobs:
+    samples_per_cycle: [40]
+  scenes: [configs/tiny.yaml]

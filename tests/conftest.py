@@ -13,8 +13,9 @@ TINY = ROOT / "configs" / "tiny.yaml"
 
 def snakemake(workdir, *args, config=TINY, check=True, **kw):
     """Run the workflow in ``workdir`` (results/ lands there), as a user would."""
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "-s", str(ROOT / "Snakefile"),
-           "--directory", str(workdir), "--configfile", str(config), *args]
+    # options and targets first: --configfile would swallow a target after it
+    cmd = [sys.executable, "-m", "snakemake", *args, "--cores", "2", "-s",
+           str(ROOT / "Snakefile"), "--directory", str(workdir), "--configfile", str(config)]
     proc = subprocess.run(cmd, capture_output=True, text=True, **kw)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake failed ({proc.returncode}):\n{proc.stderr[-6000:]}")

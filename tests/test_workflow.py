@@ -10,6 +10,7 @@ import pandas as pd
 import xarray as xr
 
 import configuration
+import study
 from analysis.summary import RUN_KEYS, SCALARS
 from conftest import snakemake
 
@@ -41,7 +42,7 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
         assert list((run_dir / "engine").glob("*.log.lammps"))
         with xr.open_dataset(run_dir / "traj.nc") as traj:
             assert traj.attrs["Conventions"] == "AMBER"
-            assert traj.attrs["config_sha256"] == configuration.config_sha256(tiny_config)
+            assert traj.attrs["config_sha256"] == configuration.config_sha256(study.host_config(tiny_config))
             kept = run.cycles - tiny_config["sampling"]["transient_cycles"] + 1
             assert traj.sizes["frame"] == kept
         summary = json.loads((run_dir / "summary.json").read_text())

@@ -1,6 +1,7 @@
 """LAMMPS adapter: the data file and inputs the templates need, and how to run the
 Debian ``lmp`` binary so that its errors reach the caller."""
 
+import math
 import re
 from dataclasses import asdict
 from pathlib import Path
@@ -125,6 +126,7 @@ def command(input_file, log_file, ranks: int) -> list[str]:
 
 _ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
+_LOOP_CPU = re.compile(r"Loop time of ([0-9.eE+-]+) on .*\n(?:.*\n){0,3}?\s*([0-9.]+)% CPU use")
 last_step = shared.last_step
 
 
@@ -193,6 +195,15 @@ def loop_times(log_text: str) -> tuple[float, int]:
     loops = _LOOP.findall(log_text)
     return (sum(float(t) for t, _, _ in loops),
             sum(int(steps) * int(atoms) for _, steps, atoms in loops))
+
+
+def cpu_seconds(log_text: str) -> float:
+    """CPU seconds of the same loops: loop time times the engine's own "% CPU use".
+    On a shared machine this is the cost that does not depend on the load."""
+    loops = _LOOP_CPU.findall(log_text)
+    if len(loops) != len(_LOOP.findall(log_text)):
+        return math.nan  # a loop without its CPU line: no honest total
+    return sum(float(t) * float(cpu) / 100 for t, cpu in loops)
 
 
 def atom_types(data_file) -> np.ndarray:

@@ -19,7 +19,8 @@ from types import SimpleNamespace
 
 from analysis.engines import EngineError, shared
 from analysis.engines.lammps import (  # noqa: F401 (the adapter API: engine-neutral)
-    ATOM_TYPES, CHUNK_OUTPUTS, atom_count, atom_types, loop_times, render, write_data)
+    ATOM_TYPES, CHUNK_OUTPUTS, atom_count, atom_types, cpu_seconds, loop_times, render,
+    write_data)
 from analysis.engines import lammps
 from analysis.protocol import RunSpec
 from analysis.scene import box_width

@@ -15,6 +15,7 @@ import traceback
 from pathlib import Path
 
 import configuration
+import study
 from analysis.progress import progress_record
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,8 +23,10 @@ TEMPLATE_ROOT = ROOT / "templates"
 
 
 def run_from_wildcards(smk):
-    """(validated config, RunSpec) of the run named by the job's mu and seed wildcards."""
-    cfg, _ = configuration.validate(smk.config)
+    """(validated config of its scene, RunSpec) of the run named by the job's scene, mu
+    and seed wildcards."""
+    host, _ = configuration.validate(smk.config)
+    cfg = study.scene_configs(host, ROOT)[smk.wildcards.scene]
     runs = {(r.mu_label, str(r.seed)): r for r in configuration.expand_runs(cfg)}
     run = runs[(smk.wildcards.mu, smk.wildcards.seed)]
     # Snakemake may give the job fewer cores than execution.ranks asks for.

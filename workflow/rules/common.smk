@@ -1,6 +1,7 @@
 # Config validation, sweep expansion and every path the rules use: no path is
 # spelt anywhere else.
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -9,6 +10,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 
 import configuration
 import layout
+import study
 from analysis.protocol import chunk_bounds
 from locks import clear_stale_locks
 from scripting import git_commit
@@ -30,82 +32,103 @@ def _validated(raw):
 
 CFG = _validated(config)
 SCENE = CFG["scene"]
-RUNS = {(run.mu_label, str(run.seed)): run for run in configuration.expand_runs(CFG)}
-CONFIG_SHA256 = configuration.config_sha256(CFG)
+# Every scene this config defines: its own, then its speed-vs-error study's
+# variants (results/{study}/{variant}/). Run-level rules take the scene as a
+# wildcard; scene-level rules (tables, figures, report) are this config's scene's.
+SCENES = study.scene_configs(CFG, workflow.basedir)
+STUDY = study.plan(CFG, workflow.basedir)
+RUNS = {(scene, run.mu_label, str(run.seed)): run
+        for scene, scene_cfg in SCENES.items() for run in configuration.expand_runs(scene_cfg)}
+CONFIG_SHA256 = configuration.config_sha256(SCENES[SCENE])
 GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
 RANKS = CFG["execution"]["ranks"]
 # The engine's logs carry its name (log.prepare.lammps, chunk0001.log.liggghts).
 LOG_SUFFIX = f".log.{CFG['engine']}"
 PREPARE_LOG = f"log.prepare.{CFG['engine']}"
 
-RESULTS = f"results/{SCENE}"
 
-
-def scene_path(name):
-    """A file of the scene: results/{scene}/<name>."""
-    return f"{RESULTS}/{name}"
+def scene_path(name, scene=SCENE):
+    """A file of a scene (by default this config's): results/{scene}/<name>."""
+    return f"results/{scene}/{name}"
 
 
 def run_path(name):
-    """A file of one run (wildcards mu, seed): results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
-    return scene_path(f"{layout.RUN_DIR}/{name}")
+    """A file of one run (wildcards scene, mu, seed):
+    results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
+    return f"results/{{scene}}/{layout.RUN_DIR}/{name}"
 
 
 def engine_path(name):
     """A file of a run's engine directory: the rendered inputs, logs, restarts, dumps."""
-    return scene_path(f"{layout.ENGINE_DIR}/{name}")
+    return f"results/{{scene}}/{layout.ENGINE_DIR}/{name}"
 
 
 def chunk_path(suffix):
     """A file of one shear chunk (wildcard chunk, four digits): engine/chunk{chunk}<suffix>."""
-    return scene_path(f"{layout.CHUNK_STEM}{suffix}")
+    return f"results/{{scene}}/{layout.CHUNK_STEM}{suffix}"
 
 
-def chunk_file(mu, seed, k, suffix):
-    return chunk_path(suffix).format(mu=mu, seed=seed, chunk=layout.chunk_name(k))
+def chunk_file(wildcards, k, suffix):
+    return chunk_path(suffix).format(scene=wildcards.scene, mu=wildcards.mu,
+                                     seed=wildcards.seed, chunk=layout.chunk_name(k))
 
 
 wildcard_constraints:
+    scene=r"[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)?",
     mu=r"[0-9.eE+-]+",
     seed=r"\d+",
     chunk=r"\d{4}",
 
 
 def run_of(wildcards):
-    return RUNS[(wildcards.mu, wildcards.seed)]
+    return RUNS[(wildcards.scene, wildcards.mu, wildcards.seed)]
+
+
+def scene_config(wildcards):
+    return SCENES[wildcards.scene]
 
 
 def spec_of(wildcards):
-    return configuration.run_spec(CFG, run_of(wildcards))
+    return configuration.run_spec(scene_config(wildcards), run_of(wildcards))
 
 
-def n_chunks(run):
-    return len(chunk_bounds(run.cycles, CFG["execution"]["chunk_cycles"]))
+def scene_setting(section, key, scale=None):
+    """Param function: a setting of the job's scene, times another one (section, key)."""
+    def value(wildcards):
+        cfg = scene_config(wildcards)
+        return cfg[section][key] * (cfg[scale[0]][scale[1]] if scale else 1)
+    return value
 
 
 def previous_restart(wildcards):
     k = int(wildcards.chunk)
     if k == 0:
         return engine_path("prepared.restart").format(**wildcards)
-    return chunk_file(wildcards.mu, wildcards.seed, k - 1, ".restart")
+    return chunk_file(wildcards, k - 1, ".restart")
 
 
 def chunk_files(suffix):
     """Input function: one file per chunk of the run, e.g. chunk_files('.strobe.dump')."""
     def files(wildcards):
-        return [chunk_file(wildcards.mu, wildcards.seed, k, suffix)
-                for k in range(n_chunks(run_of(wildcards)))]
+        spec = spec_of(wildcards)
+        return [chunk_file(wildcards, k, suffix)
+                for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))]
     return files
 
 
-def run_paths(pattern):
-    """``pattern`` (with {mu}, {seed}) for every run of the sweep."""
-    return [pattern.format(mu=mu, seed=seed) for mu, seed in RUNS]
+def scene_runs(scene=SCENE):
+    """[(mu label, seed), ...] of a scene's runs, in config order."""
+    return [(mu, seed) for s, mu, seed in RUNS if s == scene]
+
+
+def run_paths(pattern, scene=SCENE):
+    """``pattern`` (with {scene}, {mu}, {seed}) for every run of a scene."""
+    return [pattern.format(scene=scene, mu=mu, seed=seed) for mu, seed in scene_runs(scene)]
 
 
 def benchmark_path(rule_name):
     chunk = "_chunk{chunk}" if rule_name == "simulate_chunk" else ""
-    return scene_path(f"benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}{chunk}.tsv")
+    return f"results/{{scene}}/benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}{chunk}.tsv"
 
 
 def maybe_temp(path):
@@ -119,7 +142,7 @@ def window_chunk_files(suffix):
     def files(wildcards):
         spec = spec_of(wildcards)
         w0, w1 = spec.window
-        return [chunk_file(wildcards.mu, wildcards.seed, k, suffix)
+        return [chunk_file(wildcards, k, suffix)
                 for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
                 if c1 >= w0 and c0 < w1]
     return files
@@ -145,6 +168,6 @@ def chunk_trigger(wildcards):
 def constraint_samples(wildcards):
     """contacts.nc where the scene keeps it; otherwise the window's raw sample dumps,
     reduced while streaming."""
-    if CFG["sampling"]["keep_contact_samples"]:
+    if scene_config(wildcards)["sampling"]["keep_contact_samples"]:
         return {"contacts": run_path("contacts.nc").format(**wildcards)}
     return {"samples": window_chunk_files(".samples.dump")(wildcards)}

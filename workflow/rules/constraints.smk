@@ -9,7 +9,7 @@ rule constraint_reduction:
     output:
         run_path("constraints_reduced.nc"),
     params:
-        eps=CFG["analysis"]["eps"],
+        eps=scene_setting("analysis", "eps"),
     log:
         run_path("logs/constraint_reduction.log"),
     benchmark:

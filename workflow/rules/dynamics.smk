@@ -9,7 +9,7 @@ rule dynamics:
         dataset=run_path("dynamics.nc"),
         scalars=run_path("scalars/dynamics.json"),
     params:
-        overlap_a=CFG["analysis"]["overlap_a"] * CFG["model"]["d_small"],
+        overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
     log:
         run_path("logs/dynamics.log"),
     benchmark:
@@ -27,7 +27,7 @@ rule d2min:
     output:
         run_path("d2min.nc"),
     params:
-        cutoff=CFG["analysis"]["d2min_cutoff"] * CFG["model"]["d_small"],
+        cutoff=scene_setting("analysis", "d2min_cutoff", scale=("model", "d_small")),
         reference_frame=0,  # traj.nc starts at the first window cycle
     log:
         run_path("logs/d2min.log"),

@@ -5,7 +5,7 @@
 report: "../report/workflow.rst"
 
 SUMMARY = scene_path("summary.csv")
-RUN_MUS = [run.mu for run in RUNS.values()]  # aligned with run_paths()
+RUN_MUS = [float(mu) for mu, _ in scene_runs()]  # aligned with run_paths()
 # every run's file of each kind, e.g. RUN_FILES["dynamics"]
 RUN_FILES = {name: run_paths(run_path(f"{name}.nc")) for name in (
     "traj", "traj_quarter", "cycle_contacts", "contacts", "constraints", "dynamics",
@@ -87,7 +87,7 @@ rule provenance:
         report(scene_path("report/provenance.html"), caption="../report/provenance.rst",
                category="Provenance"),
     params:
-        config=CFG,
+        config=SCENES[SCENE],
         config_sha256=CONFIG_SHA256,
         git_commit=GIT_COMMIT,
     log:

@@ -101,6 +101,47 @@ properties:
       overlap_a: {type: number, exclusiveMinimum: 0, default: 0.3, description: "self-overlap threshold, in d_s"}
       d2min_cutoff: {type: number, exclusiveMinimum: 0, default: 2.0, description: "D2min neighbour cutoff, in d_s"}
       eps: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6, description: "Coulomb-edge tolerance"}
+  speed_vs_error:
+    description: >
+      The speed-against-error study (target `speed_vs_error`): a reference scene and
+      variants of it that each move one knob, all at the reference's mu and seeds.
+    type: object
+    additionalProperties: false
+    required: [reference, knobs]
+    properties:
+      name: {type: string, pattern: "^[A-Za-z0-9_.-]+$", default: speed-vs-error, description: "results go to results/{name}/"}
+      reference:
+        description: this config's keys that the reference changes (sweep.mu and sweep.seeds required)
+        type: object
+        additionalProperties: false
+        required: [sweep]
+        properties:
+          sweep:
+            type: object
+            additionalProperties: false
+            required: [mu, seeds]
+            properties:
+              mu: {type: array, minItems: 1, items: {$ref: "#/$defs/mu"}}
+              seeds: {type: array, minItems: 2, items: {type: integer, minimum: 1}, description: "at least two: the seed-to-seed spread is the noise"}
+          model: {type: object}
+          protocol: {type: object}
+          sampling: {type: object}
+          analysis: {type: object}
+      knobs:
+        description: values to try, one knob at a time
+        type: object
+        additionalProperties: false
+        properties:
+          timestep: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          strain_rate: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          n_mobile: {type: array, items: {type: integer, minimum: 1}}
+          samples_per_cycle: {type: array, items: {type: integer, minimum: 4, multipleOf: 4}}
+          window_cycles: {type: array, items: {type: integer, minimum: 1}}
+      scenes:
+        description: config files (relative to the workflow) whose knob combination gets a row knob = scene
+        type: array
+        items: {type: string}
+        default: []
 $defs:
   mu_text:
     type: string

@@ -1,0 +1,82 @@
+# Stage 6, on demand: the speed-against-error study of the config's speed_vs_error
+# section (`snakemake --cores 2 speed_vs_error`). Its variants are scenes of their
+# own, results/{study}/{variant}/, run by the same rules as every other run; this
+# file only gathers their summaries into the table and the Pareto figure.
+#
+# Every scene's report states its own error (report/error.html and
+# figures/speed_vs_error.png) from the freshest table there is: this config's
+# study's if it has been run, else the committed one of the default study
+# (docs/speed-vs-error/table.csv). Which one is read is part of the page.
+
+STUDY_DIR = f"results/{STUDY.name if STUDY else 'speed-vs-error'}"
+COMMITTED_TABLE = "docs/speed-vs-error/table.csv"
+
+if STUDY:
+
+    rule speed_vs_error:
+        """The whole study: every variant's runs, the table and the Pareto figure."""
+        input:
+            f"{STUDY_DIR}/table.csv",
+            f"{STUDY_DIR}/pareto.png",
+
+    rule speed_vs_error_table:
+        input:
+            [path for scene in STUDY.scenes for path in
+             run_paths(run_path("summary.json"), scene=scene)],
+        output:
+            f"{STUDY_DIR}/table.csv",
+        params:
+            variants=[dict(knob=v.knob, value=v.value, scene=v.scene,
+                           inertial_number=configuration.run_spec(
+                               STUDY.scenes[v.scene],
+                               configuration.expand_runs(STUDY.scenes[v.scene])[0]
+                           ).inertial_number)
+                      for v in STUDY.variants],
+        log:
+            f"{STUDY_DIR}/logs/speed_vs_error_table.log",
+        script:
+            "../scripts/speed_vs_error_table.py"
+
+    rule speed_vs_error_pareto:
+        input:
+            table=f"{STUDY_DIR}/table.csv",
+        output:
+            png=report(f"{STUDY_DIR}/pareto.png", caption="../report/pareto.rst",
+                       category="Speed against error"),
+            pdf=f"{STUDY_DIR}/pareto.pdf",
+        params:
+            highlight=None,
+        log:
+            f"{STUDY_DIR}/logs/speed_vs_error_pareto.log",
+        script:
+            "../scripts/speed_vs_error_figure.py"
+
+
+def measured_table(wildcards):
+    """The study table this scene's error is read from: a run one, else the
+    committed one, else none (the page then says how to measure it)."""
+    for path in (f"{STUDY_DIR}/table.csv", f"{workflow.basedir}/{COMMITTED_TABLE}"):
+        if os.path.exists(path):
+            return {"table": path}
+    return {}
+
+
+ERROR_FILES = [scene_path("report/error.html"), scene_path("figures/speed_vs_error.png")]
+
+
+rule scene_error:
+    """This scene's knob combination against the reference (the rows knob = scene)."""
+    input:
+        unpack(measured_table),
+    output:
+        html=report(scene_path("report/error.html"), caption="../report/error.rst",
+                    category="Speed against error"),
+        png=report(scene_path("figures/speed_vs_error.png"),
+                   caption="../report/pareto.rst", category="Speed against error"),
+        pdf=scene_path("figures/speed_vs_error.pdf"),
+    params:
+        highlight=SCENE,
+    log:
+        scene_path("logs/scene_error.log"),
+    script:
+        "../scripts/speed_vs_error_figure.py"

@@ -1,0 +1,20 @@
+"""Every study run's summary.json -> results/{study}/table.csv."""
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from analysis.speed_vs_error import error_table
+from scripting import script_log, write_csv_atomic
+
+
+def scene_of(path) -> str:
+    """results/{scene}/runs/mu../seed../summary.json -> {scene}."""
+    return str(Path(path)).split("/runs/")[0].split("results/", 1)[1]
+
+
+with script_log(snakemake.log[0]):
+    records = pd.DataFrame([dict(json.loads(Path(p).read_text()), scene=scene_of(p))
+                            for p in snakemake.input])
+    write_csv_atomic(error_table(records, snakemake.params.variants), snakemake.output[0])
