@@ -40,15 +40,54 @@ def radical_neighbour_pairs(points: np.ndarray, radii: np.ndarray) -> np.ndarray
     """
     points = np.asarray(points, dtype=np.float64)
     centred = points - points.mean(axis=0)  # smaller lifted z, better conditioned hull
-    lifted = np.column_stack([centred, (centred ** 2).sum(axis=1) - np.asarray(radii) ** 2])
-    hull = ConvexHull(lifted)
+    power = (centred ** 2).sum(axis=1) - np.asarray(radii, dtype=np.float64) ** 2
+    n = len(points)
+    if n < 4 or np.linalg.matrix_rank(centred, tol=1e-9 * max(np.abs(centred).max(), 1)) < 2:
+        return _degenerate_pairs(centred, power)  # qhull needs a full 3D simplex
+    hull = ConvexHull(np.column_stack([centred, power]))
     triangles = hull.simplices[hull.equations[:, 2] < 0]
     edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
                                     triangles[:, [0, 2]]]), axis=1).astype(np.int64)
-    n = len(points)
     keys = np.sort(edges[:, 0] * n + edges[:, 1])     # np.sort: np.unique is 15x slower
     keys = keys[np.r_[True, keys[1:] != keys[:-1]]]
     return np.column_stack([keys // n, keys % n])
+
+
+def _degenerate_pairs(centred: np.ndarray, power: np.ndarray) -> np.ndarray:
+    """Neighbour pairs when the lifted points span no 3D simplex: fewer than four
+    disks, or all centres on one line.
+
+    Three disks off a line: the lifted triangle is the whole lower hull, so every
+    pair is a neighbour. Disks on a line (through the origin, as the centres are
+    centred): the cells are slabs across it, and a disk owns one exactly when its
+    lifted point (t, t^2 - r^2) is a vertex of the lower hull of those points in
+    the plane; consecutive vertices are the neighbours."""
+    n = len(centred)
+    if n == 3 and np.linalg.matrix_rank(centred) == 2:
+        return np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
+    if n < 2:
+        return np.empty((0, 2), dtype=np.int64)
+    far = centred[np.argmax((centred ** 2).sum(axis=1))]
+    t = centred @ (far / np.linalg.norm(far)) if far.any() else np.zeros(n)
+    chain = _lower_chain(t, power)
+    pairs = np.sort(np.column_stack([chain[:-1], chain[1:]]), axis=1).astype(np.int64)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _lower_chain(t: np.ndarray, z: np.ndarray) -> list[int]:
+    """Indices of the vertices of the lower convex hull of points (t, z), by t
+    (Andrew's monotone chain; at equal t only the lowest point can be a vertex)."""
+    chain: list[int] = []
+    for k in np.lexsort((z, t)):
+        if chain and t[chain[-1]] == t[k]:
+            continue  # same t, higher z: its cell is empty
+        while len(chain) >= 2:
+            a, b = chain[-2], chain[-1]
+            if (t[b] - t[a]) * (z[k] - z[a]) - (z[b] - z[a]) * (t[k] - t[a]) > 0:
+                break   # a left turn: b stays a vertex
+            chain.pop()
+        chain.append(int(k))
+    return chain
 
 
 def neighbour_sets(pairs: np.ndarray, n: int) -> list[set]:

@@ -363,3 +363,18 @@ def test_constraints_dataset_and_scalars_on_the_hand_history(tmp_path):
     assert sc["phi"] == pytest.approx(np.pi / 8, rel=1e-14)
     with pytest.raises(ValueError, match="bulk"):  # margin 1 leaves [1, 3] x [1, 0]
         constraints_dataset(red, traj, bulk_margin=1.0)
+
+
+@pytest.mark.parametrize("mu", [1e-8, 0.3, 10.0])
+def test_contacts_at_and_just_inside_the_coulomb_edge_as_the_dump_prints_them(mu):
+    # The dump writes 12 significant digits (%.12g): an engine contact at the edge,
+    # |Ft| = mu |Fn| to the last bit, comes back within ~1e-12 of it, 1e6 times
+    # inside the eps = 1e-6 band, and must still slide; one 10 eps inside locks.
+    fn = np.array([1e-3, 0.7, 1.0, 98.1, 1e5, 12345.678901234])
+    printed = lambda v: np.array([float(f"{x:.12g}") for x in v])  # noqa: E731
+    at_edge = contact_states(printed(fn), printed(mu * fn), mu)
+    inside_band = contact_states(printed(fn), printed(mu * fn * (1 - EPS / 10)), mu)
+    inside = contact_states(printed(fn), printed(mu * fn * (1 - 10 * EPS)), mu)
+    assert_array_equal(at_edge, SLIDING)
+    assert_array_equal(inside_band, SLIDING)
+    assert_array_equal(inside, LOCKED)

@@ -445,6 +445,35 @@ def test_censored_persistence_in_a_frozen_run():
     assert s["tmsd_zero"] and math.isnan(s["tmsd_slope"])
 
 
+def _triangular(n_side, spacing, offset):
+    """A triangular lattice (no four sites on a circle, so its Voronoi neighbours are
+    unambiguous, unlike a square grid's)."""
+    i, j = np.meshgrid(np.arange(n_side), np.arange(n_side))
+    x = offset + spacing * (i + 0.5 * (j % 2))
+    y = offset + spacing * math.sqrt(3) / 2 * j
+    return np.c_[x.ravel(), y.ravel()]
+
+
+def test_a_caged_run_that_never_relaxes_is_censored_with_finite_slopes():
+    # disks rattling in cages (AR(1), rms 0.01 cm) on a jammed triangular lattice
+    # whose contacts (0.9 apart, radius sum 1) and neighbours never change: no
+    # persistence decays, so every tau is censored at the longest lag, while the
+    # motion is real and the slopes are finite and near 0
+    T, side = 40, 8
+    n = side * side
+    x = _ornstein_uhlenbeck(T, n, 0.3, 0.01, seed=8)
+    x += _triangular(side, 0.9, 1.5) - x.mean(axis=0)
+    rot = _ornstein_uhlenbeck(T, n, 0.3, 0.05, seed=9)[..., 0]
+    dyn = dy.dynamics_dataset(*make_run(x, rot - rot.mean(axis=0), size=10.0))
+    s = dy.dynamics_scalars(dyn, n_boot=50)
+    for tau in ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd"):
+        assert s[f"{tau}_censored"] and s[tau] == T - 1, tau
+    for slope in ("tmsd_slope", "rmsd_slope"):
+        assert np.isfinite([s[slope], s[f"{slope}_lo"], s[f"{slope}_hi"]]).all(), slope
+        assert abs(s[slope]) < 0.2, slope
+    assert not s["tmsd_zero"] and not s["rmsd_zero"]
+
+
 @pytest.mark.parametrize("T", [1, 2, 3])
 def test_runs_with_very_few_frames(T):
     x = brownian(T, 36, 0.05, seed=T, start=_grid(6, 1.2, 1.0))

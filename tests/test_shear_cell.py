@@ -5,8 +5,10 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+import yaml
 
 import configuration
+import study
 from analysis.protocol import chunk_bounds
 from conftest import snakemake
 
@@ -88,3 +90,30 @@ def test_engine_jobs_use_mpi_ranks_when_given_cores(tmp_path, tiny_config):
     assert "fix             rebalance all balance" in (engine / "chunk0001.in").read_text()
     with xr.open_dataset(engine.parent / "traj.nc") as traj:
         assert traj.sizes["frame"] == 6 - cfg["sampling"]["transient_cycles"] + 1
+
+
+def test_the_largest_timestep_the_guard_allows_is_stable_at_the_friction_extremes(
+        tmp_path, tiny_config):
+    # The guard lets through dt <= t_c / 4; benchmarks/stability.py measured the
+    # cell stable up to t_c / 4.2 and losing atoms at t_c / 3.6, at mu = 0 and 10
+    # alike, in the compaction where the overlaps are largest. Here: the largest dt
+    # the guard accepts that still divides the tiny scene's cycle (t_c / 4.02), at
+    # both extremes, through compaction, settling and a chunk of shear.
+    from analysis.protocol import DT_REFUSE_FRACTION, hertz_contact_time
+    cfg = json.loads(json.dumps(study.host_config(tiny_config)))
+    protocol, model = cfg["protocol"], cfg["model"]
+    limit = DT_REFUSE_FRACTION * hertz_contact_time(protocol["pressure"], model["kn"],
+                                                   model["density"], model["d_small"])
+    period = 4 * protocol["strain_amplitude"] / protocol["strain_rate"]
+    steps = 20 * int(np.ceil(period / limit / 20))  # divisible by 4 and by 20 samples
+    protocol["timestep"] = period / steps
+    cfg["sweep"].update(mu=[0, 10.0], cycles=5)
+    path = tmp_path / "limit.yaml"
+    path.write_text(yaml.safe_dump(cfg))  # PyYAML reads JSON's 1e-06 as a string
+    configuration.load(path)  # accepted by the guard (it warns: above t_c / 10)
+    targets = [f"results/tiny/runs/mu{mu}/seed1/traj.nc" for mu in ("0", "10.0")]
+    snakemake(tmp_path, *targets, config=path)
+    for target in targets:
+        with xr.open_dataset(tmp_path / target) as traj:
+            assert traj.sizes["frame"] == 5 - cfg["sampling"]["transient_cycles"] + 1
+            assert np.isfinite(traj["coordinates"].values).all()

@@ -80,3 +80,35 @@ def test_neighbour_set_hashes_per_frame():
     np.testing.assert_array_equal(
         vor.neighbour_set_hashes(np.stack([QUAD, far]), np.full(4, 0.5), np.array([2]))[:, 0],
         h[:2, 2])
+
+
+# Fewer than four disks, or all on one line: qhull cannot build the lifted hull,
+# and the neighbours follow from the 1D power diagram (slabs across the line).
+@pytest.mark.parametrize("centres, radii, expected", [
+    ([[0.0, 0.0]], [0.5], []),
+    ([[0.0, 0.0], [3.0, 1.0]], [0.5, 0.2], [(0, 1)]),
+    ([[0.0, 0.0], [1.0, 0.0], [0.5, 0.9]], [0.5, 0.5, 0.5], [(0, 1), (0, 2), (1, 2)]),
+    # a chain given out of order: neighbours are the consecutive disks along it
+    ([[3.0, 3.0], [2.0, 2.0], [0.0, 0.0], [1.0, 1.0]], [0.5] * 4, [(0, 1), (1, 3), (2, 3)]),
+    # a big disk between two small ones owns its slab ...
+    ([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], [0.1, 1.5, 0.1], [(0, 1), (1, 2)]),
+    # ... a tiny one between two big ones owns none (its lifted point lies above the
+    # chord: power -0.01 at t = 0 against -1.25 at t = +-1), so they are neighbours
+    ([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], [1.5, 0.1, 1.5], [(0, 2)]),
+])
+def test_degenerate_generator_sets(centres, radii, expected):
+    pairs = vor.radical_neighbour_pairs(np.array(centres), np.array(radii))
+    assert [tuple(p) for p in pairs.tolist()] == expected
+
+
+def test_a_rattler_in_its_cage_keeps_its_neighbour_set():
+    # a small disk rattling inside a ring of eight big ones: its cell changes shape
+    # but not its neighbours, so its Voronoi persistence never decays
+    ring = 2.0 * np.c_[np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)]
+    radii = np.r_[np.full(8, 0.9), 0.3]
+    frames = np.stack([np.vstack([ring, [[dx, dy]]]) for dx, dy in
+                       [(0.0, 0.0), (0.4, 0.1), (-0.3, -0.35), (0.1, 0.5)]])
+    hashes = vor.neighbour_set_hashes(frames, radii, np.array([8]))
+    assert (hashes == hashes[0]).all()
+    pairs = vor.radical_neighbour_pairs(frames[1], radii)
+    assert vor.neighbour_sets(pairs, 9)[8] == set(range(8))
