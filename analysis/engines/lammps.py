@@ -118,10 +118,7 @@ def command(input_file, log_file, ranks: int) -> list[str]:
     """The command line; under MPI only when more than one rank is asked for."""
     lmp = [BINARY, "-in", str(input_file), "-log", str(log_file), "-screen", "none",
            "-nocite"]
-    if ranks <= 1:
-        return lmp
-    return ["mpirun", "-np", str(ranks), "--oversubscribe", "--allow-run-as-root",
-            "--bind-to", "none"] + lmp
+    return shared.mpi_launcher(ranks) + lmp
 
 
 _ERROR = re.compile(r"^(ERROR.*|.*Fix halt condition.*)$", re.M)

@@ -83,10 +83,7 @@ def command(input_file, log_file, ranks: int) -> list[str]:
     templates then ask for a 2 x 1 grid: the default one was 6.5x slower)."""
     engine = ["stdbuf", "-o0", "-e0", BINARY, "-in", str(input_file), "-log",
               str(log_file), "-screen", "none", "-nocite"]
-    if ranks <= 1:
-        return engine
-    return ["mpirun", "-np", str(ranks), "--oversubscribe", "--allow-run-as-root",
-            "--bind-to", "none"] + engine
+    return shared.mpi_launcher(ranks) + engine
 
 
 _ERROR = re.compile(r"^(ERROR.*)$", re.M)

@@ -26,6 +26,19 @@ def last_step(log_path) -> int | None:
     return int(steps[-1]) if steps else None
 
 
+def mpi_launcher(ranks: int) -> list[str]:
+    """The command prefix that starts ``ranks`` MPI ranks: none for one rank; inside a
+    SLURM allocation ``srun`` (PMIx, which Debian's Open MPI speaks), since the SLURM
+    executor hands a job only its allocation's id, not the node list ``mpirun`` needs,
+    and srun places the ranks on the job's own cores; ``mpirun`` elsewhere."""
+    if ranks <= 1:
+        return []
+    if "SLURM_JOB_ID" in os.environ:
+        return ["srun", "--mpi=pmix", "--ntasks", str(ranks)]
+    return ["mpirun", "-np", str(ranks), "--oversubscribe", "--allow-run-as-root",
+            "--bind-to", "none"]
+
+
 def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log_file,
                 cwd=None, on_step=None, poll_seconds: float = 5.0) -> str:
     """Run the engine command ``cmd``; return its log text, or raise EngineError with
