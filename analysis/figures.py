@@ -1261,46 +1261,64 @@ KNOB_STYLE = {"timestep": ("blue", "o"), "strain_rate": ("vermillion", "s"),
 
 @_styled
 def pareto(table: pd.DataFrame, highlight: str | None = None) -> Figure:
-    """Error against cost (engine CPU seconds per run), one panel per observable, one curve per knob (its values
-    in order of cost), every scene as a star; the grey band is the reference's
-    noise (2 standard errors), the dotted line the reference's cost. |rel_error|
-    on a log axis: a variant with no error at all is drawn at the panel's floor.
-    ``highlight``: a scene (knob = scene row) whose star is drawn larger."""
+    """Error against cost (engine CPU seconds per run), one panel per observable,
+    one curve per knob (its values in order of cost), every scene as a star; the
+    grey band is the reference's noise (2 standard errors), the dotted line the
+    reference's cost. |rel_error| on a log axis: a variant with no error at all is
+    drawn hollow at the panel's floor. ``highlight``: a scene (knob = scene row)
+    whose star is drawn larger. Several mu: errors averaged over them."""
     names = [n for n in OBSERVABLE_LABELS if n in set(table["observable"])]
-    fig = _figure(DOUBLE_MM, 40 * math.ceil(len(names) / 3) + 14)
-    axes = fig.subplots(math.ceil(len(names) / 3), 3, squeeze=False).ravel()
+    rows_n = math.ceil(len(names) / 3)
+    fig = _figure(DOUBLE_MM, 42 * rows_n + 12)
+    axes = fig.subplots(rows_n, 3, squeeze=False).ravel()
     mean = table.assign(seconds=speed_vs_error.cost(table)).groupby(
         ["knob", "value", "observable"], sort=False).agg(
         wall=("seconds", "mean"), error=("rel_error", lambda e: e.abs().mean()),
         noise=("noise", "mean")).reset_index()
     for ax, name in zip(axes, names):
-        rows = mean[mean["observable"] == name]
-        floor = _error_floor(rows["error"])
-        ref = rows[rows["knob"] == "reference"]
-        if len(ref) and np.isfinite(ref["noise"].iloc[0]):
-            ax.axhspan(floor, max(2 * ref["noise"].iloc[0], floor), color=GLASS_GREY, lw=0)
-        if len(ref):
-            ax.axvline(ref["wall"].iloc[0], color="0.5", ls=":", lw=0.8)
-        for knob, (colour, marker) in KNOB_STYLE.items():
-            pts = rows[rows["knob"] == knob].sort_values("wall")
-            if len(pts):
-                ax.plot(pts["wall"], np.maximum(pts["error"], floor), marker=marker,
-                        color=OKABE_ITO[colour], label=knob.replace("_", " "))
-        for scene in rows[rows["knob"] == "scene"].itertuples():
-            big = scene.value == highlight
-            ax.plot(scene.wall, max(scene.error, floor), marker="*", ls="none",
-                    color="black", ms=9 if big else 6)
-            ax.annotate(str(scene.value), (scene.wall, max(scene.error, floor)),
-                        xytext=(3, 2), textcoords="offset points")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("engine CPU s per run")
+        _pareto_panel(ax, mean[mean["observable"] == name], highlight)
         ax.set_ylabel(f"|rel. error| of {OBSERVABLE_LABELS[name]}")
     for ax in axes[len(names):]:
         ax.set_visible(False)
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels))
+    handles = [Line2D([], [], color=OKABE_ITO[c], marker=m, label=k.replace("_", " "))
+               for k, (c, m) in KNOB_STYLE.items() if k in set(table["knob"])]
+    handles += [Line2D([], [], color="black", marker="*", ls="none", ms=6, label="scene"),
+                Line2D([], [], color=GLASS_GREY, lw=6, label="reference noise (2 s.e.)"),
+                Line2D([], [], color="0.5", ls=":", label="reference cost")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 5))
     return fig
+
+
+def _pareto_panel(ax, rows: pd.DataFrame, highlight) -> None:
+    floor = _error_floor(rows["error"])
+    ref = rows[rows["knob"] == "reference"]
+    if len(ref):
+        noise = ref["noise"].iloc[0]
+        if np.isfinite(noise):
+            ax.axhspan(floor, max(2 * noise, floor), color=GLASS_GREY, lw=0)
+        ax.axvline(ref["wall"].iloc[0], color="0.5", ls=":", lw=0.8)
+    for knob, (colour, marker) in KNOB_STYLE.items():
+        pts = rows[rows["knob"] == knob].sort_values("wall")
+        if len(pts):
+            ax.plot(pts["wall"], np.maximum(pts["error"], floor), marker=marker,
+                    color=OKABE_ITO[colour], mfc="none" if (pts["error"] == 0).all() else None)
+    for scene in rows[rows["knob"] == "scene"].itertuples():
+        y = max(scene.error, floor)
+        ax.plot(scene.wall, y, marker="*", ls="none", color="black",
+                ms=9 if scene.value == highlight else 6,
+                mfc="none" if scene.error == 0 else "black")
+        ax.annotate(str(scene.value), (scene.wall, y), xytext=(3, 2),
+                    textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(ticker.FuncFormatter(_one_two_five))
+    ax.set_xlabel("engine CPU s per run")
+
+
+def _one_two_five(value, _pos=None) -> str:
+    """Minor log-axis labels at 2 and 5 times a power of ten only (no clutter)."""
+    return f"{value:g}" if f"{value:.0e}"[0] in "25" else ""
 
 
 def _error_floor(errors: pd.Series) -> float:

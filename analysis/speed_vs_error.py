@@ -62,6 +62,8 @@ def _cost(runs: pd.DataFrame) -> tuple[float, float, float]:
 
 def cost(table: pd.DataFrame) -> pd.Series:
     """Seconds per run to rank by: CPU time, wall time where there is none."""
+    if "cpu_seconds" not in table:
+        return table["wall_seconds"]
     return table["cpu_seconds"].fillna(table["wall_seconds"])
 
 
