@@ -2,6 +2,7 @@
 through both engines' templates, and the tiny scene on both engines."""
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -107,6 +108,18 @@ def test_liggghts_error_fails_the_run_with_its_message(tmp_path):
     for ranks in (1, 2):
         with pytest.raises(EngineError, match="ERROR: Unknown command"):
             liggghts.run("bad.in", f"log{ranks}", ranks=ranks, cwd=tmp_path)
+
+
+def test_liggghts_blow_up_is_refused_from_the_thermo_output(tmp_path):
+    # LIGGGHTS has no fix halt: the adapter reads the ke_per_atom column instead.
+    log = tmp_path / "log"
+    log.write_text("    Step Time ke_mobil y_top wall_pre ke_per_a \n"
+                   "       0    0    0 27.04 1.3e-11 0 \n"
+                   "    1000 0.05 5.9e5 23.71 92373.1 2987.5 \n")
+    with pytest.raises(EngineError, match="unstable: kinetic energy 2.99e\\+03 erg per disk "
+                                          "at step 1000"):
+        liggghts.check_kinetic_energy(log, SimpleNamespace(ke_limit=1000.0))
+    liggghts.check_kinetic_energy(log, SimpleNamespace(ke_limit=3000.0))
 
 
 @pytest.fixture(scope="session")
