@@ -11,17 +11,18 @@ the LAMMPS adapter; what differs is here and in templates/liggghts/:
   output, after the run;
 - errors raised through MPI_Abort never reach a redirected stdout unless the binary
   runs unbuffered (``stdbuf -o0 -e0``).
+Two differences of the physics stay (README, LAMMPS and LIGGGHTS): the Coulomb cap acts
+on the spring part only, and the torque arm of a contact force is R - delta/2, not R.
 """
 
 import re
 from pathlib import Path
 from types import SimpleNamespace
 
-from analysis.engines import EngineError, shared
+from analysis.engines import EngineError, lammps, shared
 from analysis.engines.lammps import (  # noqa: F401 (the adapter API: engine-neutral)
     ATOM_TYPES, CHUNK_OUTPUTS, atom_count, atom_types, cpu_seconds, loop_times, render,
     write_data)
-from analysis.engines import lammps
 from analysis.protocol import RunSpec
 from analysis.scene import box_width
 
@@ -80,7 +81,7 @@ def run_chunk(workdir, spec: RunSpec, template_dir, chunk: int, geometry: dict, 
 def command(input_file, log_file, ranks: int) -> list[str]:
     """The command line, unbuffered so that errors raised through MPI_Abort reach the
     log and the caller; under MPI only when more than one rank is asked for (the
-    templates then ask for a 2 x 1 grid: the default one was 6.5x slower)."""
+    templates then split the box along x only: the default grid was 6.5x slower)."""
     engine = ["stdbuf", "-o0", "-e0", BINARY, "-in", str(input_file), "-log",
               str(log_file), "-screen", "none", "-nocite"]
     return shared.mpi_launcher(ranks) + engine
