@@ -14,9 +14,10 @@ from analysis.scene import build_scene
 # One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
 # --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4.
 MEASURED_RATE = ((1208, 1.0e7), (10604, 8.1e6))
-# The rendered chunk's outputs and controls over the bare loop, measured +7 % to +35 %
-# depending on the machine's load (the benchmark's outputs are 10x denser than a scene's).
-OUTPUT_COST = 1.35
+# The rendered chunk's outputs and controls over the bare loop: +7 % and +14 % at
+# N = 10^4 (+11 % to +35 % at N = 1000, with the machine's load); the benchmark's
+# outputs are 10x denser than a scene's.
+OUTPUT_COST = 1.15
 # Parallel efficiency per rank: 2 ranks measured 1.85-1.97x (0.93-0.98); more ranks
 # are not measured here, so assume less.
 MPI_EFFICIENCY = 0.85

@@ -13,8 +13,8 @@ latency-wait: 120
 retries: 1
 
 # The engine rules set their own runtime and mem_mb from the scene; these are for the
-# rest. The analyses load a run's netCDF files whole (dynamics, constraints), so
-# memory follows their size; times are generous, not measured at the paper's scale.
+# rest. The analyses load a run's netCDF files whole (dynamics, d2min, constraints),
+# so memory follows their size; times are generous, not measured at the paper's scale.
 # Account and partition come from the environment (expanded when each job's resources
 # are evaluated), so that no site value is written here and a command-line
 # --default-resources, which would replace this whole list, is never needed.
@@ -29,6 +29,12 @@ default-resources:
 set-resources:
   simulate_prepare: {cpus_per_task: 1}
   simulate_chunk: {cpus_per_task: 1}
+  # These stream their dumps in slabs: memory does not follow the input's size.
+  store_traj: &streaming {mem_mb: 4000}
+  store_quarter: *streaming
+  store_cycle_contacts: *streaming
+  store_contacts: *streaming
+  constraint_reduction: *streaming
 
 # A run's analyses (about ten short jobs) as one SLURM job, once its last chunk is done.
 groups:

@@ -1,0 +1,89 @@
+"""What configs/paper.yaml costs: engine core-hours per mu and in total, the longest
+run's wall time, and disk per run, from the measured throughput and MPI speed-up
+(workflow/lib/job_resources.py) and the measured bytes per output (README, "Cost and
+disk budget"). Prints the README's tables.
+
+Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
+      [--speedup2 1.85]
+"""
+
+import argparse
+from collections import defaultdict
+
+import configuration
+import job_resources as jr
+from analysis.protocol import chunk_bounds
+
+CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
+# Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured.
+STROBE_GZ, CYCLE_CONTACTS_GZ, QUARTER_GZ, RESTART = 24, 18, 12, 310
+TRAJ_NC, CONTACTS_NC = 36, 28
+SAMPLE_DUMP = 50  # contact-sample dumps, temporary: per contact and sample
+
+
+def run_disk(spec, atoms: int, keep_contacts: bool) -> dict:
+    """Bytes a run leaves on disk, by kind, and the temporary sample dumps."""
+    contacts = CONTACTS_PER_MOBILE * spec.n_mobile
+    kept = spec.cycles - spec.transient_cycles
+    window = min(spec.window_cycles, max(kept, 0))
+    samples = contacts * spec.samples_per_cycle * window
+    return {
+        "dumps": (STROBE_GZ * atoms + CYCLE_CONTACTS_GZ * contacts) * spec.cycles
+        + QUARTER_GZ * atoms * window
+        + RESTART * atoms * len(chunk_bounds(spec.cycles, spec.chunk_cycles)),
+        "netcdf": TRAJ_NC * atoms * (kept + window) + CONTACTS_NC * contacts * kept,
+        "contacts_nc": CONTACTS_NC * samples if keep_contacts else 0,
+        "temporary": SAMPLE_DUMP * samples,
+    }
+
+
+def sweep(cfg) -> dict:
+    """Per mu: runs, cycles, one-rank engine hours, disk bytes kept, largest run's bytes."""
+    rows = defaultdict(lambda: defaultdict(float))
+    for run in configuration.expand_runs(cfg):
+        spec = configuration.run_spec(cfg, run)
+        atoms = jr.spec_atoms(spec)
+        steps = jr.prepare_steps(spec) + spec.cycles * spec.steps.per_cycle
+        disk = run_disk(spec, atoms, cfg["sampling"]["keep_contact_samples"])
+        row = rows[run.mu_label]
+        row["runs"] += 1
+        row["cycles"] += run.cycles
+        row["hours"] += jr.engine_hours(atoms, steps, 1)
+        row["longest"] = max(row["longest"], jr.engine_hours(atoms, steps, 1))
+        row["disk"] += disk["dumps"] + disk["netcdf"] + disk["contacts_nc"]
+        row["temporary"] = max(row["temporary"], disk["temporary"])
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default="configs/paper.yaml")
+    parser.add_argument("--speedup2", type=float, default=1.85,
+                        help="measured two-rank speed-up (core-hours at 2 ranks)")
+    args = parser.parse_args()
+    cfg, _ = configuration.load(args.config)
+    rows = sweep(cfg)
+    factor = 2 / args.speedup2
+    print("| mu | runs | cycles | core-h, 1 rank | core-h, 2 ranks | disk, TB |")
+    print("|---|---|---|---|---|---|")
+    for mu, r in rows.items():
+        print(f"| {mu} | {r['runs']:.0f} | {r['cycles']:.3g} | {r['hours']:,.0f} | "
+              f"{r['hours'] * factor:,.0f} | {r['disk'] / 1e12:.2f} |")
+    total = {k: sum(r[k] for r in rows.values()) for k in ("runs", "cycles", "hours", "disk")}
+    print(f"| **all** | {total['runs']:.0f} | {total['cycles']:.3g} | "
+          f"{total['hours']:,.0f} | {total['hours'] * factor:,.0f} | "
+          f"{total['disk'] / 1e12:.1f} |")
+    longest = max(r["longest"] for r in rows.values())
+    print(f"\nlongest run: {longest / 24:,.0f} days on one rank, "
+          f"{longest / 24 / args.speedup2:,.0f} days on two (its chunks run one after another)")
+    print(f"temporary contact-sample dumps: up to "
+          f"{max(r['temporary'] for r in rows.values()) / 1e9:.0f} GB per run until its analyses")
+    one = next(iter(configuration.expand_runs(cfg)))
+    spec = configuration.run_spec(cfg, one)
+    disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"]["keep_contact_samples"])
+    print(f"a run of {one.cycles} cycles: "
+          + ", ".join(f"{k} {v / 1e9:.0f} GB" for k, v in disk.items()))
+
+
+if __name__ == "__main__":
+    main()
