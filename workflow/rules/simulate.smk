@@ -5,7 +5,9 @@
 import job_resources
 
 TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
-# A one-rank job must not carry `mpi` at all: the SLURM executor rejects it with one task.
+# `mpi` marks an MPI job for the SLURM executor (the engine adapter picks the launcher).
+# A one-rank job must not carry it at all: the executor refuses mpi with one task, and
+# even an empty value would make it run the job as an MPI job.
 MPI = {"mpi": "mpirun"} if RANKS > 1 else {}
 # A chunk asking for more than the scheduler's limit would be killed at every attempt.
 try:
