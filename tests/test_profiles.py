@@ -108,3 +108,25 @@ def test_mpi_launcher(monkeypatch):
     monkeypatch.setenv("SLURM_JOB_ID", "7")
     assert shared.mpi_launcher(1) == []
     assert shared.mpi_launcher(2) == ["srun", "--mpi=pmix", "--ntasks", "2"]
+
+
+class _Resources(dict):
+    __getattr__ = dict.__getitem__
+
+
+def submit_command(threads, **resources):
+    """The plugin's own sbatch line for a job with these resources."""
+    from snakemake_executor_plugin_slurm.submit_string import get_submit_command
+    job = type("Job", (), {"resources": _Resources(resources), "threads": threads})()
+    params = dict(run_uuid="run", slurm_logfile="log", comment_str="rule", account="",
+                  partition="", workdir="")
+    return get_submit_command(job, params)
+
+
+def test_the_executor_refuses_mpi_with_one_task_and_places_one_core_per_rank():
+    from snakemake_interface_common.exceptions import WorkflowError
+    with pytest.raises(WorkflowError, match="'tasks' must be greater than 1"):
+        submit_command(1, tasks=1, mpi="mpirun")
+    mpi_job = submit_command(4, tasks=4, mpi="mpirun", cpus_per_task=1, runtime=60)
+    assert "--ntasks=4" in mpi_job and "--cpus-per-task=1" in mpi_job
+    assert "--ntasks=1" in submit_command(1, tasks=1, runtime=60)
