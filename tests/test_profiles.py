@@ -80,7 +80,7 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     assert chunk["runtime"] == str(job_resources.chunk_minutes(spec, 0, 1, 1440))
     assert 60 < int(chunk["runtime"]) < 1440
     assert chunk["mem_mb"] == str(job_resources.spec_mem_mb(spec))
-    assert chunk["tasks"] == "1" and chunk["cpus_per_task"] == "1"
+    assert chunk["tasks"] == "1"
     assert "mpi" not in chunk  # the executor rejects mpi with one task
     assert chunk["slurm_account"] == "dummy_account"
     assert chunk["slurm_partition"] == "dummy_partition"

@@ -7,8 +7,9 @@ import job_resources
 TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
 # `mpi` marks an MPI job for the SLURM executor (the engine adapter picks the launcher).
 # A one-rank job must not carry it at all: the executor refuses mpi with one task, and
-# even an empty value would make it run the job as an MPI job.
-MPI = {"mpi": "mpirun"} if RANKS > 1 else {}
+# even an empty value would make it run the job as an MPI job. Each rank is one core
+# (cpus_per_task; the executor's default would give every rank `threads` cores).
+MPI = {"mpi": "mpirun", "cpus_per_task": 1} if RANKS > 1 else {}
 # A chunk asking for more than the scheduler's limit would be killed at every attempt.
 try:
     job_resources.check_chunk_fits(configuration.run_spec(CFG, next(iter(RUNS.values()))),

@@ -24,12 +24,8 @@ default-resources:
   mem_mb: "max(4000, 3 * input.size_mb)"
   runtime: "max(30, input.size_mb // 20)"
 
-# An engine job is `tasks` MPI ranks of one core each; the plugin's default would
-# give every rank `threads` cores.
+# These stream their dumps in slabs: memory does not follow the input's size.
 set-resources:
-  simulate_prepare: {cpus_per_task: 1}
-  simulate_chunk: {cpus_per_task: 1}
-  # These stream their dumps in slabs: memory does not follow the input's size.
   store_traj: &streaming {mem_mb: 4000}
   store_quarter: *streaming
   store_cycle_contacts: *streaming
