@@ -144,6 +144,8 @@ def test_tiny_scene_on_liggghts_writes_the_same_contract(tiny_liggghts_run, tiny
     cfg, _ = configuration.load(TINY_LIGGGHTS)
     ours, theirs = summary(tiny_liggghts_run, TINY_LIGGGHTS), summary(tiny_run, TINY)
     assert list(ours.columns) == list(theirs.columns)
+    # The pressure control works the same: the pack's reaction balances P.
+    np.testing.assert_allclose(ours["wall_pressure"], cfg["protocol"]["pressure"], rtol=0.02)
     for run in configuration.expand_runs(cfg):
         run_dir = (tiny_liggghts_run / "results" / cfg["scene"] / "runs" / f"mu{run.mu_label}"
                    / f"seed{run.seed}")
