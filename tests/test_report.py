@@ -90,8 +90,9 @@ def test_claims_page_colours_each_verdict():
 
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     import configuration
+    import study
     cfg, _ = configuration.load(TINY)
-    sha = configuration.config_sha256(cfg)
+    sha = configuration.config_sha256(study.host_config(cfg))
     target = tiny_run / "results" / "tiny" / "report.html"
     cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "-s", str(ROOT / "Snakefile"),
            "--directory", str(tiny_run), "--configfile", str(TINY), "--report", str(target)]
