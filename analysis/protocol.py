@@ -9,10 +9,13 @@ import math
 from dataclasses import dataclass
 
 # The engines lose or blow up atoms above about t_c / 3 (engine-notes.md: stable to
-# 1.6e-4 s, median contact time 6e-4 s); refusing beyond t_c / 4 keeps a margin, and
-# above t_c / 10 a contact is resolved by fewer than ten steps, which we warn about.
+# 1.6e-4 s; benchmarks/stability.py: lost atoms at t_c / 3.6 at mu = 0 and 10);
+# refusing beyond t_c / 4 keeps a margin. The speed-against-error study (README)
+# found no observable moved beyond its noise up to t_c / 6.4 and the first
+# significant shifts (phi +0.9%, C-bar +0.35%) at t_c / 5.1 and t_c / 4.1: we warn
+# above t_c / 6.
 DT_REFUSE_FRACTION = 1 / 4
-DT_WARN_FRACTION = 1 / 10
+DT_WARN_FRACTION = 1 / 6
 
 
 def disk_mass(diameter: float, density: float) -> float:

@@ -66,14 +66,15 @@ def test_timestep_guard_can_be_overridden_for_stability_studies():
     cfg = with_value(("protocol", "timestep"), 2.0e-4)
     cfg["protocol"]["allow_unstable_timestep"] = True
     _, warnings = configuration.validate(cfg)
-    assert "above t_c/10" in warnings[0]
+    assert "above t_c/6" in warnings[0]
 
 
-def test_timestep_above_a_tenth_of_contact_time_warns_with_both_numbers():
+def test_timestep_above_a_sixth_of_contact_time_warns_with_both_numbers():
     cfg = with_value(("protocol", "timestep"), 1.0e-4)
     _, warnings = configuration.validate(cfg)
     assert len(warnings) == 1
-    assert "t_c/10 = 5.1e-05 s" in warnings[0] and "t_c = 0.00051 s" in warnings[0]
+    assert "t_c/6 = 8.5e-05 s" in warnings[0] and "t_c = 0.00051 s" in warnings[0]
+    assert configuration.validate(with_value(("protocol", "timestep"), 8.0e-5))[1] == []
 
 
 def test_period_must_be_whole_steps_divisible_by_samples():

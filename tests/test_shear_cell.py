@@ -110,7 +110,7 @@ def test_the_largest_timestep_the_guard_allows_is_stable_at_the_friction_extreme
     cfg["sweep"].update(mu=[0, 10.0], cycles=5)
     path = tmp_path / "limit.yaml"
     path.write_text(yaml.safe_dump(cfg))  # PyYAML reads JSON's 1e-06 as a string
-    configuration.load(path)  # accepted by the guard (it warns: above t_c / 10)
+    configuration.load(path)  # accepted by the guard (it warns: above t_c / 6)
     targets = [f"results/tiny/runs/mu{mu}/seed1/traj.nc" for mu in ("0", "10.0")]
     snakemake(tmp_path, *targets, config=path)
     for target in targets:

@@ -140,9 +140,11 @@ def _check_timestep(cfg: dict) -> list[str]:
             f"use <= {limit:.3g} s (<= {advised:.3g} s advised), or set "
             "protocol.allow_unstable_timestep: true to study the instability")
     if dt > advised:
-        return [f"protocol.timestep {dt:g} s is above t_c/10 = {advised:.3g} s "
-                f"(t_c = {t_c:.3g} s): contacts are resolved by fewer than 10 steps; "
-                f"the stability limit is t_c/4 = {limit:.3g} s"]
+        steps = round(1 / DT_WARN_FRACTION)
+        return [f"protocol.timestep {dt:g} s is above t_c/{steps} = {advised:.3g} s "
+                f"(t_c = {t_c:.3g} s): contacts are resolved by fewer than {steps} steps, "
+                "where the speed-against-error study saw observables shift; the "
+                f"stability limit is t_c/4 = {limit:.3g} s"]
     return []
 
 
