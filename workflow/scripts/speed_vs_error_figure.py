@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import figures, speed_vs_error
-from scripting import atomic_path, script_log
+from scripting import ROOT, atomic_path, script_log
 
 HOW = ("Run <code>snakemake --cores 2 speed_vs_error</code> to measure it (the study "
        "of config.yaml's <code>speed_vs_error</code> section).")
@@ -33,6 +33,12 @@ def error_page(scene: str, table: pd.DataFrame | None, source: str) -> str:
             f"{html.escape(scene)}</h1>\n{body}\n</body></html>\n")
 
 
+def shown(path) -> str:
+    """A table path as the page shows it: relative to the workflow when inside it."""
+    path = Path(path).resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+
 with script_log(snakemake.log[0]) as log:
     inp, out = snakemake.input, snakemake.output
     table = pd.read_csv(inp.table) if "table" in inp.keys() else None
@@ -41,6 +47,7 @@ with script_log(snakemake.log[0]) as log:
            else figures.not_measured("no speed-against-error table yet"))
     figures.save(fig, Path(out.png).with_suffix(""))
     if "html" in out.keys():
+        source = shown(inp.table) if table is not None else ""
         with atomic_path(out.html) as tmp:
-            tmp.write_text(error_page(highlight, table, inp.table if table is not None else ""))
+            tmp.write_text(error_page(highlight, table, source))
     log.info("written: %s", ", ".join(map(str, out)))
