@@ -33,8 +33,9 @@ speed_vs_error:
   reference:
     sweep: {mu: [0.1], seeds: [1, 2, 3, 4]}
     model: {n_mobile: 300}
-    protocol: {strain_rate: 0.1, timestep: 4.0e-5}
+    protocol: {strain_rate: 0.1, timestep: 4.0e-5, compaction_time: 0.6, settle_time: 0.1}
     sampling: {transient_cycles: 10, window_cycles: 10, samples_per_cycle: 100}
+    execution: {chunk_cycles: 40}   # pinned: the default scene's own may change freely
   knobs:
     timestep: [8.0e-5, 1.0e-4, 1.25e-4]     # up to the guard, t_c / 4 = 1.27e-4 s
     strain_rate: [0.5, 1.0, 2.5]            # I = 1.8e-3, 3.6e-3, 9.0e-3

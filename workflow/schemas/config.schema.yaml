@@ -126,6 +126,7 @@ properties:
           model: {type: object}
           protocol: {type: object}
           sampling: {type: object}
+          execution: {type: object}
           analysis: {type: object}
       knobs:
         description: values to try, one knob at a time
