@@ -7,30 +7,28 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import figures, speed_vs_error
+from html_pages import page, table
 from scripting import ROOT, atomic_path, script_log
 
 HOW = ("Run <code>snakemake --cores 2 speed_vs_error</code> to measure it (the study "
        "of config.yaml's <code>speed_vs_error</code> section).")
 
 
-def error_page(scene: str, table: pd.DataFrame | None, source: str) -> str:
-    if table is None:
-        body = f"<p>No speed-against-error table yet. {HOW}</p>"
-    else:
-        rows = speed_vs_error.scene_rows(table, scene)
-        ranked = speed_vs_error.speedups(table)
-        body = (f"<p>From <code>{html.escape(source)}</code>. rel_error is this scene's "
-                "knob combination against the reference, at the reference's mu, seeds "
-                "and transient; noise is the reference's seed-to-seed standard error; "
-                "significant: |rel_error| above twice the combined noise.</p>")
-        body += (rows.to_html(index=False, float_format=lambda x: f"{x:.4g}") if len(rows)
-                 else f"<p>Scene {html.escape(scene)} is not in the study: add its config "
-                      f"to <code>speed_vs_error.scenes</code>. {HOW}</p>")
-        body += "<h2>Every variant, fewest significant shifts first</h2>"
-        body += ranked.to_html(index=False, float_format=lambda x: f"{x:.4g}")
-    return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>Error of scene "
-            f"{html.escape(scene)}</title></head><body><h1>Error of scene "
-            f"{html.escape(scene)}</h1>\n{body}\n</body></html>\n")
+def error_page(scene: str, study: pd.DataFrame | None, source: str) -> str:
+    title = f"Error of scene {scene}"
+    if study is None:
+        return page(title, [("Not measured", f"<p>No speed-against-error table yet. {HOW}</p>")])
+    rows = speed_vs_error.scene_rows(study, scene)
+    intro = (f"<p>From <code>{html.escape(source)}</code>. rel_error is this scene's knob "
+             "combination against the reference, at the reference's mu, seeds and "
+             "transient; noise is the reference's seed-to-seed standard error; "
+             "significant: |rel_error| above twice the combined noise.</p>")
+    own = (table(rows) if len(rows) else
+           f"<p>Scene {html.escape(scene)} is not in the study: add its config to "
+           f"<code>speed_vs_error.scenes</code>. {HOW}</p>")
+    return page(title, [("This scene against the reference", intro + own),
+                        ("Every variant, fewest significant shifts first",
+                         table(speed_vs_error.speedups(study)))])
 
 
 def shown(path) -> str:
@@ -41,13 +39,13 @@ def shown(path) -> str:
 
 with script_log(snakemake.log[0]) as log:
     inp, out = snakemake.input, snakemake.output
-    table = pd.read_csv(inp.table) if "table" in inp.keys() else None
+    study = pd.read_csv(inp.table) if "table" in inp.keys() else None
     highlight = snakemake.params.highlight
-    fig = (figures.pareto(table, highlight) if table is not None
+    fig = (figures.pareto(study, highlight) if study is not None
            else figures.not_measured("no speed-against-error table yet"))
     figures.save(fig, Path(out.png).with_suffix(""))
     if "html" in out.keys():
-        source = shown(inp.table) if table is not None else ""
+        source = shown(inp.table) if study is not None else ""
         with atomic_path(out.html) as tmp:
-            tmp.write_text(error_page(highlight, table, source))
+            tmp.write_text(error_page(highlight, study, source))
     log.info("written: %s", ", ".join(map(str, out)))
