@@ -93,3 +93,12 @@ def test_the_shipped_study_plans_and_every_variant_validates():
     assert (ref["protocol"]["strain_rate"], ref["protocol"]["timestep"],
             ref["sampling"]["samples_per_cycle"]) == (0.1, 4e-5, 100)  # the paper's
     assert len(ref["sweep"]["seeds"]) >= 4
+
+
+def test_table_variants_carry_the_inertial_number_of_their_drive():
+    plan = study.plan(tiny_with_study(knobs=dict(strain_rate=[0.5])), ROOT)
+    rows = study.table_variants(plan)
+    assert [(r["knob"], r["value"]) for r in rows] == [("reference", "reference"),
+                                                       ("strain_rate", 0.5)]
+    # I = rate d_mean / sqrt(P / rho): halving the tiny scene's rate halves it
+    assert rows[1]["inertial_number"] == pytest.approx(rows[0]["inertial_number"] / 2)

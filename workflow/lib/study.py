@@ -136,3 +136,13 @@ def scene_configs(cfg: dict, root) -> dict:
     study = plan(cfg, root)
     own = {cfg["scene"]: host_config(cfg)}
     return own | (study.scenes if study else {})
+
+
+def table_variants(plan: Study) -> list[dict]:
+    """The variants as ``analysis.speed_vs_error.error_table`` takes them: knob,
+    value, scene and the inertial number of the scene's drive."""
+    def inertial_number(cfg):
+        return configuration.run_spec(cfg, configuration.expand_runs(cfg)[0]).inertial_number
+    return [dict(knob=v.knob, value=v.value, scene=v.scene,
+                 inertial_number=inertial_number(plan.scenes[v.scene]))
+            for v in plan.variants]

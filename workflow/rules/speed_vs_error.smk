@@ -26,12 +26,7 @@ if STUDY:
         output:
             f"{STUDY_DIR}/table.csv",
         params:
-            variants=[dict(knob=v.knob, value=v.value, scene=v.scene,
-                           inertial_number=configuration.run_spec(
-                               STUDY.scenes[v.scene],
-                               configuration.expand_runs(STUDY.scenes[v.scene])[0]
-                           ).inertial_number)
-                      for v in STUDY.variants],
+            variants=study.table_variants(STUDY),
         log:
             f"{STUDY_DIR}/logs/speed_vs_error_table.log",
         script:
