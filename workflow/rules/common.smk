@@ -171,3 +171,17 @@ def constraint_samples(wildcards):
     if scene_config(wildcards)["sampling"]["keep_contact_samples"]:
         return {"contacts": run_path("contacts.nc").format(**wildcards)}
     return {"samples": window_chunk_files(".samples.dump")(wildcards)}
+
+
+# The speed-against-error study's results, and the table a scene's error page reads.
+STUDY_DIR = f"results/{STUDY.name if STUDY else 'speed-vs-error'}"
+COMMITTED_TABLE = "docs/speed-vs-error/table.csv"
+
+
+def measured_table(wildcards):
+    """The study table this scene's error is read from: a run one, else the
+    committed one, else none (the page then says how to measure it)."""
+    for path in (f"{STUDY_DIR}/table.csv", f"{workflow.basedir}/{COMMITTED_TABLE}"):
+        if os.path.exists(path):
+            return {"table": path}
+    return {}

@@ -8,9 +8,6 @@
 # study's if it has been run, else the committed one of the default study
 # (docs/speed-vs-error/table.csv). Which one is read is part of the page.
 
-STUDY_DIR = f"results/{STUDY.name if STUDY else 'speed-vs-error'}"
-COMMITTED_TABLE = "docs/speed-vs-error/table.csv"
-
 if STUDY:
 
     rule speed_vs_error:
@@ -45,15 +42,6 @@ if STUDY:
             f"{STUDY_DIR}/logs/speed_vs_error_pareto.log",
         script:
             "../scripts/speed_vs_error_figure.py"
-
-
-def measured_table(wildcards):
-    """The study table this scene's error is read from: a run one, else the
-    committed one, else none (the page then says how to measure it)."""
-    for path in (f"{STUDY_DIR}/table.csv", f"{workflow.basedir}/{COMMITTED_TABLE}"):
-        if os.path.exists(path):
-            return {"table": path}
-    return {}
 
 
 ERROR_FILES = [scene_path("report/error.html"), scene_path("figures/speed_vs_error.png")]
