@@ -97,18 +97,25 @@ def test_frictionless_contact_has_no_tangential_force(tmp_path):
     assert np.all(forces[:, 0, 1] == 0.0)
 
 
-def test_engine_uses_disk_mass_and_disk_inertia(tmp_path):
-    d1 = 1.4
-    _, atoms, _ = run_probe(tmp_path, "spin", 0.5, d1=d1, overlap=0.002, speed=5.0,
-                            steps=400)
+# the spin probe: a 1.4 cm disk spun against a 1 cm one
+SPIN_PROBE = dict(d1=1.4, overlap=0.002, speed=5.0, steps=400)
+
+
+def assert_disk_mass_and_inertia(atoms, d1=SPIN_PROBE["d1"]):
+    """Masses rho pi r^2 (to 1e-12) and, from the spin probe's torque and angular
+    velocity, inertia m r^2 / 2 (to 1e-6) of the first disk."""
     r = d1 / 2
     mass = atoms["mass"][0, 0]
     assert mass == pytest.approx(RHO * np.pi * r**2, rel=1e-12)
     assert atoms["mass"][0, 1] == pytest.approx(RHO * np.pi * 0.5**2, rel=1e-12)
     # Velocity Verlet: omega(n+1) - omega(n) = dt (tq(n) + tq(n+1)) / (2 I).
     omega, torque = atoms["omegaz"][:, 0], atoms["tqz"][:, 0]
-    d_omega = np.diff(omega)
     impulse = DT * 0.5 * (torque[1:] + torque[:-1])
     used = np.abs(impulse) > 1e-3 * np.abs(impulse).max()
-    inertia = impulse[used] / d_omega[used]
-    np.testing.assert_allclose(inertia, mass * r**2 / 2, rtol=1e-6)
+    np.testing.assert_allclose(impulse[used] / np.diff(omega)[used], mass * r**2 / 2,
+                               rtol=1e-6)
+
+
+def test_engine_uses_disk_mass_and_disk_inertia(tmp_path):
+    _, atoms, _ = run_probe(tmp_path, "spin", 0.5, **SPIN_PROBE)
+    assert_disk_mass_and_inertia(atoms)

@@ -13,7 +13,8 @@ import configuration
 from analysis.engines import EngineError, lammps, liggghts
 from conftest import ROOT, TINY, snakemake
 from scripting import TEMPLATE_ROOT
-from test_engine_contact import DT, RHO, hertz_collision, read_dump
+from test_engine_contact import (DT, SPIN_PROBE, assert_disk_mass_and_inertia,
+                                 hertz_collision, read_dump)
 
 TINY_LIGGGHTS = ROOT / "configs" / "tiny-liggghts.yaml"
 
@@ -66,19 +67,8 @@ def test_head_on_collision_is_the_same_on_both_engines(tmp_path):
 
 
 def test_liggghts_2d_disks_have_disk_mass_and_disk_inertia(tmp_path):
-    d1 = 1.4
-    atoms, _ = probe(liggghts, tmp_path, "spin", 0.5, d1=d1, overlap=0.002, speed=5.0,
-                     steps=400)
-    r = d1 / 2
-    mass = atoms["mass"][0, 0]
-    assert mass == pytest.approx(RHO * np.pi * r**2, rel=1e-12)
-    assert atoms["mass"][0, 1] == pytest.approx(RHO * np.pi * 0.5**2, rel=1e-12)
-    # Velocity Verlet: omega(n+1) - omega(n) = dt (tq(n) + tq(n+1)) / (2 I).
-    omega, torque = atoms["omegaz"][:, 0], atoms["tqz"][:, 0]
-    impulse = DT * 0.5 * (torque[1:] + torque[:-1])
-    used = np.abs(impulse) > 1e-3 * np.abs(impulse).max()
-    np.testing.assert_allclose(impulse[used] / np.diff(omega)[used], mass * r**2 / 2,
-                               rtol=1e-6)
+    atoms, _ = probe(liggghts, tmp_path, "spin", 0.5, **SPIN_PROBE)
+    assert_disk_mass_and_inertia(atoms)
 
 
 def test_liggghts_frictionless_contact_has_no_tangential_force(tmp_path):
