@@ -18,6 +18,14 @@ LIGGGHTS writes the same format, so the reader knows no engine: the caller passe
 columns it wants as ``{common name: dump column}`` (analysis.engines.lammps has the
 maps for LAMMPS) and gets the values back under the common names.
 
+Contact record files. Where a text dump cannot carry what was measured (the LAMMPS
+contact forces are taken at force time by a callback, not by a dump: see
+templates/lammps/contact_sampler.py.j2), contacts come in a binary file of the same
+frames: ``RECORD_MAGIC``, then per frame an int64 step and an int64 count followed by
+that many ``RECORD_DTYPE`` rows (atom ids, normal and tangential force, exact
+float64). A reader asked for a ``local`` dump takes either form, by the file's first
+bytes, and returns the same ``Frames`` (its ``lines`` then count frames, not lines).
+
 Parser strategy. The file is read in blocks of ``block_bytes`` (a frame larger than
 a block grows the buffer to that one frame), so memory is bounded by the block and
 the largest frame, never by the file. In each block a fast path finds the frames by
@@ -59,6 +67,9 @@ import pandas as pd
 
 DEFAULT_BLOCK_BYTES = 1 << 20
 HEADER_LINES = 9
+RECORD_MAGIC = b"CONTACT-RECORDS-1\n"
+RECORD_DTYPE = np.dtype([("id1", "<i4"), ("id2", "<i4"), ("fn", "<f8"), ("ft", "<f8")])
+RECORD_HEADER = np.dtype([("step", "<i8"), ("count", "<i8")])
 
 # Per-dump-kind header lines: the count line and the prefix of the column line.
 _KIND_ITEMS = {
@@ -71,17 +82,19 @@ _ONE_PIECE = 8 << 20  # bodies up to this size are parsed by read_csv in one pie
 
 class DumpError(ValueError):
     """A dump does not hold what it should. ``path`` and ``line`` (1-based) locate the
-    problem; the message says what was expected there."""
+    problem (in a record file ``line`` is the frame's number: ``unit`` says which);
+    the message says what was expected there."""
 
-    def __init__(self, path, line: int | None, message: str):
+    def __init__(self, path, line: int | None, message: str, unit: str = "line"):
         self.path = os.fspath(path)
         self.line = line
         self.detail = message
-        where = f"{self.path}, line {line}" if line is not None else self.path
+        self.unit = unit
+        where = f"{self.path}, {unit} {line}" if line is not None else self.path
         super().__init__(f"{where}: {message}")
 
     def __reduce__(self):  # picklable, e.g. across a process pool
-        return type(self), (self.path, self.line, self.detail)
+        return type(self), (self.path, self.line, self.detail, self.unit)
 
 
 @dataclass(frozen=True)
@@ -101,6 +114,7 @@ class Frames:
     lines: np.ndarray
     boxes: np.ndarray
     columns: dict[str, np.ndarray]
+    unit: str = "line"  # what ``lines`` count: "frame" in a record file
 
     def __len__(self) -> int:
         return self.steps.size
@@ -110,10 +124,20 @@ class Frames:
         return np.concatenate([[0], np.cumsum(self.counts)])
 
     def line_of(self, row: int) -> int:
-        """The file line that holds data row ``row`` (an index into ``columns``)."""
+        """The file line that holds data row ``row`` (an index into ``columns``); in a
+        record file, the number of the frame that holds it."""
         offsets = self.offsets
         k = int(np.searchsorted(offsets, row, side="right")) - 1
+        if self.unit != "line":
+            return int(self.lines[k])
         return int(self.lines[k]) + HEADER_LINES + int(row - offsets[k])
+
+    def step_line(self, k: int) -> int:
+        """Where frame ``k``'s step is written: the line after its ``ITEM: TIMESTEP``."""
+        return int(self.lines[k]) + (self.unit == "line")
+
+    def error(self, line: int | None, message: str) -> DumpError:
+        return DumpError(self.path, line, message, self.unit)
 
     def take(self, keep) -> Frames:
         """The frames selected by the boolean mask ``keep``, with their rows."""
@@ -122,7 +146,8 @@ class Frames:
             return self
         rows = np.repeat(keep, self.counts)
         return Frames(self.path, self.steps[keep], self.counts[keep], self.lines[keep],
-                      self.boxes[keep], {k: v[rows] for k, v in self.columns.items()})
+                      self.boxes[keep], {k: v[rows] for k, v in self.columns.items()},
+                      self.unit)
 
 
 def open_dump(path):
@@ -309,6 +334,9 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
     if kind not in _KIND_ITEMS:
         raise ValueError(f"kind must be one of {sorted(_KIND_ITEMS)}, got {kind!r}")
     path = os.fspath(path)
+    if kind == "local" and is_record_file(path):
+        yield from _record_blocks(path, columns, block_bytes)
+        return
     with open_dump(path) as fh:
         carry, known, first_line, size = b"", None, 1, block_bytes
         line_bytes = [0.0]
@@ -346,6 +374,54 @@ def read_blocks(path, columns: Mapping[str, str], kind: str = "atom", *,
             size = block_bytes if yielded else max(block_bytes, len(data))
             carry, known = data[buf.offset(used):], buf.rest(used)
             first_line += used
+
+
+def is_record_file(path) -> bool:
+    """Whether ``path`` is a contact record file (else a text dump)."""
+    with open_dump(path) as fh:
+        return fh.read(len(RECORD_MAGIC)) == RECORD_MAGIC
+
+
+def iter_record_frames(path) -> Iterator[tuple[int, np.ndarray]]:
+    """(step, RECORD_DTYPE rows) of each frame of a contact record file, in file order.
+    Raises DumpError naming the frame where the file is not one."""
+    size = os.path.getsize(path)
+    with open(path, "rb") as fh:
+        if fh.read(len(RECORD_MAGIC)) != RECORD_MAGIC:
+            raise DumpError(path, None, f"not a contact record file (it does not start "
+                            f"with {RECORD_MAGIC!r})")
+        number = 0
+        while raw := fh.read(RECORD_HEADER.itemsize):
+            number += 1
+            if len(raw) < RECORD_HEADER.itemsize:
+                raise DumpError(path, number, "the file ends inside the frame's header "
+                                "(truncated record file)", "frame")
+            step, count = (int(v) for v in np.frombuffer(raw, RECORD_HEADER)[0])
+            want = count * RECORD_DTYPE.itemsize
+            if count < 0 or fh.tell() + want > size:
+                raise DumpError(path, number, f"the frame of step {step} announces {count} "
+                                "records, more than the file holds after it (truncated "
+                                "record file)", "frame")
+            yield step, np.frombuffer(fh.read(want), RECORD_DTYPE)
+
+
+def _record_blocks(path, columns: Mapping[str, str], block_bytes: int) -> Iterator[Frames]:
+    """The frames of a contact record file as Frames of about ``block_bytes`` each;
+    ``columns`` maps common names to RECORD_DTYPE fields."""
+    missing = [c for c in columns.values() if c not in RECORD_DTYPE.names]
+    if missing:
+        raise DumpError(path, None, f"a contact record file has the columns "
+                        f"{RECORD_DTYPE.names}, not {missing}")
+    frames = iter_record_frames(path)
+    number = 0
+    while batch := list(itertools.islice(frames, max(1, block_bytes // (1 << 14)))):
+        rows = np.concatenate([r for _, r in batch])
+        yield Frames(path, np.array([s for s, _ in batch], np.int64),
+                     np.array([r.size for _, r in batch], np.int64),
+                     number + 1 + np.arange(len(batch)), np.full((len(batch), 3, 2), np.nan),
+                     {name: rows[field].astype(np.float64) for name, field in columns.items()},
+                     "frame")
+        number += len(batch)
 
 
 _NEXT_FRAME = b"\nITEM: TIMESTEP\n"
@@ -561,9 +637,9 @@ def read_sequence(paths: Sequence, columns: Mapping[str, str], kind: str,
             if good < k:
                 previous = int(frames.steps[good - 1]) if good else (last[2] if last else None)
                 expected = steps[pos + good] if pos + good < expected_total else None
-                raise DumpError(path, int(frames.lines[good]) + 1,
-                                _step_message(int(frames.steps[good]), expected, previous,
-                                              [] if good else silent))
+                raise frames.error(frames.step_line(good),
+                                   _step_message(int(frames.steps[good]), expected, previous,
+                                                 [] if good else silent))
             if rows is not None and not np.all(frames.counts == rows):
                 bad = int(np.flatnonzero(frames.counts != rows)[0])
                 raise DumpError(path, int(frames.lines[bad]) + 3,
@@ -573,8 +649,9 @@ def read_sequence(paths: Sequence, columns: Mapping[str, str], kind: str,
             if kind == "atom" and rows is not None and "id" in frames.columns:
                 frames = _sorted_by_id(frames, rows)
             pos += k
-            end_line = int(frames.lines[-1]) + HEADER_LINES + int(frames.counts[-1]) - 1
-            last, silent = (path, end_line, int(frames.steps[-1])), []
+            end_line = int(frames.lines[-1]) + (HEADER_LINES + int(frames.counts[-1]) - 1
+                                                 if frames.unit == "line" else 0)
+            last, silent = (path, end_line, int(frames.steps[-1]), frames.unit), []
             yield frames
         if not had_frames:
             silent.append(f"{os.fspath(path)} (no frames)")
@@ -583,10 +660,9 @@ def read_sequence(paths: Sequence, columns: Mapping[str, str], kind: str,
                                                        None)
         after = f"after step {last[2]}" if last else "without any frame"
         note = f"; no frames came from {', '.join(silent)}" if silent else ""
-        raise DumpError(where, line,
-                        f"expected a frame at step {steps[pos]} next, the dumps end "
-                        f"{after} ({expected_total - pos} of {expected_total} frames "
-                        f"missing){note}")
+        message = (f"expected a frame at step {steps[pos]} next, the dumps end {after} "
+                   f"({expected_total - pos} of {expected_total} frames missing){note}")
+        raise DumpError(where, line, message, last[3] if last else "line")
 
 
 def _step_message(found: int, expected: int | None, previous: int | None, silent) -> str:

@@ -2,12 +2,16 @@
 the caller, and the steps of a preparation (generate the scene, render the template, run).
 Each adapter passes its own data writer, parameter builder, renderer and runner."""
 
+import itertools
 import json
 import os
 import re
 import subprocess
 from pathlib import Path
 
+import numpy as np
+
+from analysis.dumps import RECORD_HEADER, RECORD_MAGIC, iter_record_frames
 from analysis.engines import EngineError
 from analysis.scene import build_scene
 
@@ -48,7 +52,10 @@ def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log
     ``on_step(step)`` is called every ``poll_seconds`` with the latest thermo step,
     so a caller can report progress during a long chunk.
     """
-    env = dict(os.environ, OMP_NUM_THREADS="1")
+    # The engine's embedded Python (the LAMMPS contact sampler) must find Debian's
+    # numpy and lammps modules, not whatever the caller's environment points at.
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env["OMP_NUM_THREADS"] = "1"
     log = Path(cwd or ".", log_file)
     with subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True) as proc:
@@ -85,3 +92,65 @@ def prepare(workdir, spec, template_dir, names: dict, *, write_data, params, ren
     run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir)
     return json.loads((workdir / names["geometry"]).read_text())
 
+
+
+def rank_record_path(path, rank: int) -> Path:
+    """Where MPI rank ``rank`` writes its share of the record file ``path``."""
+    path = Path(path)
+    return path.with_name(f"{path.name}.rank{rank}")
+
+
+def merge_rank_records(path, ranks: int) -> None:
+    """Join the record files that ``ranks`` MPI ranks wrote for ``path`` (each its own
+    pairs, frame by frame at the same steps) into the record file ``path``.
+
+    Each frame's records come out with id1 < id2, sorted by (id1, id2), so the file
+    is the same whatever the number of ranks. Raises EngineError when the ranks'
+    frames disagree or a pair comes from two ranks. No rank file at all (nothing was
+    due in the chunk) gives a file without frames. The rank files are removed once
+    the joined file is in place."""
+    path = Path(path)
+    parts = [rank_record_path(path, r) for r in range(ranks)]
+    present = [p.exists() for p in parts]
+    if any(present) and not all(present):
+        raise EngineError(f"{path}: rank file(s) missing: "
+                          f"{[str(p) for p, ok in zip(parts, present) if not ok]}")
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        with open(tmp, "wb") as out:
+            out.write(RECORD_MAGIC)
+            streams = [iter_record_frames(p) for p in parts] if all(present) else []
+            for frames in itertools.zip_longest(*streams):
+                out.write(_joined_frame(path, frames))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    for part in parts:
+        part.unlink(missing_ok=True)
+
+
+def _joined_frame(path, frames) -> bytes:
+    """One frame of the joined file from the ranks' frames [(step, records)]."""
+    if any(f is None for f in frames):
+        raise EngineError(f"{path}: the ranks wrote different numbers of frames")
+    steps = {step for step, _ in frames}
+    if len(steps) != 1:
+        raise EngineError(f"{path}: the ranks wrote frames of different steps "
+                          f"{sorted(steps)}")
+    records = _sorted_pairs(path, np.concatenate([r for _, r in frames]))
+    return np.array([(steps.pop(), records.size)], RECORD_HEADER).tobytes() + records.tobytes()
+
+
+def _sorted_pairs(path, records: np.ndarray) -> np.ndarray:
+    """``records`` with id1 < id2, sorted by (id1, id2); each pair at most once."""
+    records = records.copy()
+    low = np.minimum(records["id1"], records["id2"])
+    records["id2"] = np.maximum(records["id1"], records["id2"])
+    records["id1"] = low
+    records = records[np.lexsort((records["id2"], records["id1"]))]
+    same = (np.diff(records["id1"]) == 0) & (np.diff(records["id2"]) == 0)
+    if same.any():
+        k = int(np.flatnonzero(same)[0])
+        raise EngineError(f"{path}: the pair ({records['id1'][k]}, {records['id2'][k]}) "
+                          "was sampled twice in one frame (by two MPI ranks)")
+    return records
