@@ -377,9 +377,8 @@ def _check_pair_ids(frames, n_atoms: int) -> None:
            | (id1 != np.rint(id1)) | (id2 != np.rint(id2)))
     if bad.any():
         r = int(np.flatnonzero(bad)[0])
-        raise DumpError(frames.path, frames.line_of(r),
-                        f"expected two different atom ids in 1..{n_atoms}, found "
-                        f"{id1[r]:g} and {id2[r]:g}")
+        raise frames.error(frames.line_of(r), f"expected two different atom ids in "
+                           f"1..{n_atoms}, found {id1[r]:g} and {id2[r]:g}")
 
 
 def _magnitude(columns, name: str) -> np.ndarray:

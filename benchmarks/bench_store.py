@@ -56,6 +56,9 @@ ATTRS = dict(mu=0.3, seed=1, scene="bench", engine="lammps", engine_version="LAM
              strain_amplitude=0.05, strain_rate=0.1, timestep=4e-5, n_mobile=ATOMS)
 VARIANTS = 8  # distinct frame bodies, cycled through (keeps generation fast)
 
+# The text dump local of contacts (LIGGGHTS's form; LAMMPS now writes record files).
+TEXT_CONTACTS = {"id1": "c_pair_ids[1]", "id2": "c_pair_ids[2]",
+                 "fn": "c_pair_forces[1]", "ft": "c_pair_forces[2]"}
 
 def contact_bodies(rng):
     bodies = []
@@ -108,7 +111,7 @@ def convert(kind, dump, scale, out):
     """The conversion under test; returns the number of rows converted."""
     if kind == "contacts":
         cycles = CYCLES_1X * scale
-        store.write_contacts(out, [dump], columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P,
+        store.write_contacts(out, [dump], columns=TEXT_CONTACTS, steps_per_cycle=P,
                              samples_per_cycle=S, window=(1, 1 + cycles), gamma0=0.05,
                              n_atoms=ATOMS, attrs=ATTRS)
         return CONTACTS * (cycles * S + 1)
@@ -130,7 +133,7 @@ def read_only(kind, dump, scale):
     """The checked read alone (what the conversion does before writing)."""
     if kind == "contacts":
         blocks = store.iter_contact_samples(
-            [dump], columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P, samples_per_cycle=S,
+            [dump], columns=TEXT_CONTACTS, steps_per_cycle=P, samples_per_cycle=S,
             window=(1, 1 + CYCLES_1X * scale), n_atoms=ATOMS)
     else:
         blocks = dumps.read_sequence([dump], lammps.STROBE_COLUMNS, "atom",

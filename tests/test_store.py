@@ -18,7 +18,7 @@ import pytest
 import xarray as xr
 
 from analysis import store
-from analysis.dumps import DumpError
+from analysis.dumps import DumpError, is_record_file, iter_record_frames
 from analysis.engines import lammps
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,13 +26,22 @@ ATTRS = dict(mu=0.5, seed=3, scene="test", engine="lammps",
              engine_version="LAMMPS (29 Sep 2021 - Update 2)", config_sha256="0" * 64,
              git_commit="0123abcd", pressure=98100.0, strain_amplitude=0.05,
              strain_rate=5.0, timestep=8e-5, n_mobile=8)
+# The columns of a text dump local of contacts, as LIGGGHTS (and LAMMPS before its
+# force-time sampler) writes them; the engine run below writes record files instead.
+TEXT_CONTACTS = {"id1": "c_pair_ids[1]", "id2": "c_pair_ids[2]",
+                 "fn": "c_pair_forces[1]", "ft": "c_pair_forces[2]"}
 
 
 # ---------------------------------------------------------------- plain-text reading
 
 def text_frames(path):
     """Frames of a dump read the simplest possible way (independent of the reader
-    under test): [(step, column names, rows as lists of tokens)]."""
+    under test): [(step, column names, rows as lists of tokens)]. A contact record
+    file comes back as if it were the text dump of TEXT_CONTACTS."""
+    if is_record_file(path):
+        return [(step, list(TEXT_CONTACTS.values()),
+                 [[repr(r[k].item()) for k in TEXT_CONTACTS] for r in rows])
+                for step, rows in iter_record_frames(path)]
     lines = Path(path).read_text().split("\n")
     frames, k = [], 0
     while k < len(lines) and lines[k] == "ITEM: TIMESTEP":
@@ -97,7 +106,7 @@ def engine_run(tmp_path_factory):
 
 
 def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks, n_atoms,
-            attrs=ATTRS):
+            attrs=ATTRS, contact_columns=TEXT_CONTACTS):
     """All four files from the dumps in ``d`` (the workflow's file names). The initial
     contact dump is needed (and made by the synthetic cases) only when the transient
     or the window starts at cycle 0."""
@@ -111,10 +120,10 @@ def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks
                              columns=lammps.QUARTER_COLUMNS, steps_per_cycle=P,
                              window=window, period=period)
     store.write_cycle_contacts(out / "cycle_contacts.nc", chunk("cycle_contacts"),
-                               columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P,
+                               columns=contact_columns, steps_per_cycle=P,
                                transient=transient, cycles=cycles, n_atoms=n_atoms,
                                attrs=attrs, initial=initial)
-    store.write_contacts(out / "contacts.nc", chunk("samples"), columns=lammps.CONTACT_COLUMNS,
+    store.write_contacts(out / "contacts.nc", chunk("samples"), columns=contact_columns,
                          steps_per_cycle=P, samples_per_cycle=S, window=window, gamma0=gamma0,
                          n_atoms=n_atoms, attrs=attrs, initial=initial)
 
@@ -198,7 +207,8 @@ def test_round_trip_of_engine_dumps(engine_run, tmp_path):
               gamma0=spec.strain_amplitude, n_chunks=engine_run.n_chunks)
     attrs = dict(ATTRS, engine_version=lammps.engine_version(
         (d / "log.prepare.lammps").read_text()))
-    convert(d, tmp_path, **kw, n_atoms=engine_run.n_atoms, attrs=attrs)
+    convert(d, tmp_path, **kw, n_atoms=engine_run.n_atoms, attrs=attrs,
+            contact_columns=lammps.CONTACT_COLUMNS)
     check_against_text(d, tmp_path, **kw)
     with xr.open_dataset(tmp_path / "traj.nc") as traj:
         assert traj.attrs["engine_version"].startswith("LAMMPS (")
@@ -457,7 +467,7 @@ def test_contacts_layout_and_streaming_iterator(run):
         assert np.all(np.diff(ds["sample"].values) >= 0)
         assert np.all(ds.i.values < ds.j.values)
         blocks = list(store.iter_contact_samples(
-            samples, columns=lammps.CONTACT_COLUMNS, steps_per_cycle=r.P,
+            samples, columns=TEXT_CONTACTS, steps_per_cycle=r.P,
             samples_per_cycle=r.S, window=r.window, n_atoms=r.n_atoms))
         for name in ("i", "j", "fn", "ft"):
             np.testing.assert_array_equal(np.concatenate([getattr(b, name) for b in blocks]),
@@ -583,12 +593,12 @@ def test_corrupt_dump_fails_with_its_message_and_leaves_no_output(run, case):
                                      window=r.window, period=r.period)
         elif writer == "cycle_contacts":
             store.write_cycle_contacts(out / "cycle_contacts.nc", files("cycle_contacts"),
-                                       columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P,
+                                       columns=TEXT_CONTACTS, steps_per_cycle=P,
                                        transient=r.transient, cycles=r.cycles,
                                        n_atoms=r.n_atoms, attrs=ATTRS)
         else:
             store.write_contacts(out / "contacts.nc", files("samples"),
-                                 columns=lammps.CONTACT_COLUMNS, steps_per_cycle=P,
+                                 columns=TEXT_CONTACTS, steps_per_cycle=P,
                                  samples_per_cycle=r.S, window=r.window, gamma0=r.gamma0,
                                  n_atoms=r.n_atoms, attrs=ATTRS)
     assert {p.name for p in out.iterdir()} == before  # neither target nor temporary file

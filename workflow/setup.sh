@@ -4,7 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-apt_packages=(lammps liggghts openmpi-bin python3-venv)
+# python3-lammps and python3-numpy: LAMMPS's embedded Python runs the force-time
+# contact sampler (templates/lammps/contact_sampler.py.j2).
+apt_packages=(lammps python3-lammps python3-numpy liggghts openmpi-bin python3-venv)
 missing=()
 for pkg in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

@@ -10,6 +10,7 @@ from types import SimpleNamespace
 import jinja2
 import numpy as np
 
+from analysis.dumps import RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
 from analysis.engines import EngineError, shared  # noqa: F401 (EngineError: adapter API)
 from analysis.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.scene import Scene, box_width
@@ -80,11 +81,57 @@ def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
     p.update(chunk=chunk, first_cycle=c0, last_cycle=c1, start_step=c0 * steps.per_cycle,
              end_step=end, samples=samples, quarter=quarter, segments=segments,
              pivot=f"{geometry['pivot']:.12g}", wall_every=wall_every,
-             wall_repeat=steps.per_sample // wall_every, files=files, bare=bare)
+             wall_repeat=steps.per_sample // wall_every, files=files, bare=bare,
+             sampler_every=steps.per_sample if samples else steps.per_cycle)
     return SimpleNamespace(**p)
 
 
+def sampler_params(chunk: SimpleNamespace) -> SimpleNamespace:
+    """Parameters of the chunk's force-time contact sampler
+    (templates/lammps/contact_sampler.py.j2): the record format and the record files
+    it writes, each with its steps: the contacts at every cycle start of the chunk
+    (steps c0 P + P .. c1 P) and the window's samples."""
+    P = chunk.steps.per_cycle
+    streams = [SimpleNamespace(file=chunk.files["cycle_contacts"], first=chunk.start_step + P,
+                               last=chunk.end_step, every=P)]
+    if chunk.samples:
+        streams.append(SimpleNamespace(file=chunk.files["samples"], first=chunk.samples.first,
+                                       last=chunk.samples.last, every=chunk.steps.per_sample))
+    return SimpleNamespace(magic=repr(RECORD_MAGIC), record_dtype=repr(RECORD_DTYPE.descr),
+                           header_dtype=repr(RECORD_HEADER.descr), streams=streams)
+
+
+def end_of_step_reading(every: int, first: int, contacts: str, atoms: str | None = None) -> str:
+    """Input commands that read the contacts the way the templates did before the
+    force-time sampler, for cross-checks of it (tests, benchmarks): a ``dump local``
+    of pair/local (ids, normal force, tangential force vector and magnitude) every
+    ``every`` steps from step ``first``, evaluated at the end of the step, and
+    optionally the per-atom state an independent reconstruction needs. %.17g text."""
+    lines = [
+        "compute         eos_ids all property/local patom1 patom2 cutoff radius",
+        "compute         eos_forces all pair/local force p1 p2 p4 cutoff radius",
+        f"dump            eos all local {every} {contacts} c_eos_ids[1] c_eos_ids[2] "
+        "c_eos_forces[1] c_eos_forces[2] c_eos_forces[3] c_eos_forces[4]",
+        f"dump_modify     eos delay {first} format float %.17g"]
+    if atoms:
+        lines += [f"dump            eos_atoms all custom {every} {atoms} id mass radius x y "
+                  "vx vy omegaz fx fy tqz",
+                  f"dump_modify     eos_atoms delay {first} sort id format float %.17g"]
+    return "\n".join(lines) + "\n"
+
+
+# The columns of end_of_step_reading's contact dump, as the store reads them.
+END_OF_STEP_COLUMNS = {"id1": "c_eos_ids[1]", "id2": "c_eos_ids[2]",
+                       "fn": "c_eos_forces[1]", "ft": "c_eos_forces[4]"}
+
 CHUNK_OUTPUTS = ("restart", "strobe", "cycle_contacts", "quarter", "samples", "wall", "drive")
+# The chunk outputs that hold contact records, joined from the MPI ranks' files.
+RECORD_OUTPUTS = ("cycle_contacts", "samples")
+CONTACT_READING = (
+    "at force time: compute pair/local evaluated by a fix python/invoke post_force "
+    "callback, with the half-step velocities and the updated contact history the force "
+    "computation used (the force the engine applied, sliding contacts on the Coulomb "
+    "cap to round-off); exact float64")
 
 
 def run_preparation(workdir, spec: RunSpec, template_dir, names: dict) -> dict:
@@ -103,9 +150,18 @@ def run_chunk(workdir, spec: RunSpec, template_dir, chunk: int, geometry: dict, 
     """Render and run shear chunk ``chunk`` in ``workdir``; ``names`` gives input, log,
     previous_restart and every one of CHUNK_OUTPUTS."""
     workdir = Path(workdir)
+    names = dict(names, sampler=Path(names["input"]).stem + ".sampler.py")
     params = chunk_params(spec, box_width(spec.n_mobile), chunk, geometry, names, bare=bare)
     (workdir / names["input"]).write_text(render(template_dir, "chunk.in.j2", params))
+    (workdir / names["sampler"]).write_text(
+        render(template_dir, "contact_sampler.py.j2", sampler_params(params)))
+    for key in RECORD_OUTPUTS:  # a redone chunk must not append to a killed one's files
+        for rank in range(spec.ranks):
+            shared.rank_record_path(workdir / names[key], rank).unlink(missing_ok=True)
     run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir, on_step=on_step)
+    if not bare:
+        for key in RECORD_OUTPUTS:
+            shared.merge_rank_records(workdir / names[key], spec.ranks)
 
 
 def render(template_dir, name: str, params: SimpleNamespace) -> str:
@@ -145,10 +201,10 @@ STROBE_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
                   "omega_mean": "f_omega_cycle"}
 QUARTER_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
                    "omega_mean": "f_omega_quarter"}
-# fn is the normal force with damping (signed: negative while a damped contact
-# opens); ft the magnitude of the tangential force.
-CONTACT_COLUMNS = {"id1": "c_pair_ids[1]", "id2": "c_pair_ids[2]",
-                   "fn": "c_pair_forces[1]", "ft": "c_pair_forces[2]"}
+# The contact record files' fields (analysis.dumps.RECORD_DTYPE): fn is the normal
+# force with damping (signed: negative while a damped contact opens); ft the magnitude
+# of the tangential force.
+CONTACT_COLUMNS = {name: name for name in RECORD_DTYPE.names}
 
 
 def engine_version(log_text: str) -> str:

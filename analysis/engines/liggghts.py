@@ -27,6 +27,7 @@ from analysis.protocol import RunSpec
 from analysis.scene import box_width
 
 BINARY = "liggghts"
+CONTACT_READING = ("at the end of the step: a dump local of compute pair/gran/local")
 last_step = shared.last_step
 
 

@@ -170,7 +170,7 @@ def constraint_samples(wildcards):
     reduced while streaming."""
     if scene_config(wildcards)["sampling"]["keep_contact_samples"]:
         return {"contacts": run_path("contacts.nc").format(**wildcards)}
-    return {"samples": window_chunk_files(".samples.dump")(wildcards)}
+    return {"samples": window_chunk_files(".samples.contacts")(wildcards)}
 
 
 # The speed-against-error study's results, and the table a scene's error page reads.

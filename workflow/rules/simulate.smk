@@ -45,19 +45,21 @@ rule simulate_prepare:
 rule simulate_chunk:
     """One restartable stretch of cyclic shear at constant pressure.
 
-    The per-cycle dumps are kept gzipped (a fifth of their size, smaller than the
-    netCDF they become): a run extended later rebuilds its trajectory from them
+    The per-cycle frames are kept gzipped (a fifth of their size, smaller than the
+    netCDF they become) and the per-cycle contacts as they come (record files of
+    exact float64 on LAMMPS): a run extended later rebuilds its trajectory from them
     without re-running the engine. The contact samples, read only by window-only
-    rules, are temporary."""
+    rules, are temporary. A ``.contacts`` file is whatever the engine's adapter
+    writes: a record file or a text dump local (analysis.dumps reads both)."""
     input:
         restart=previous_restart,
         geometry=engine_path("geometry.json"),
     output:
         restart=chunk_path(".restart"),
         strobe=chunk_path(".strobe.dump.gz"),
-        cycle_contacts=chunk_path(".cycle_contacts.dump.gz"),
+        cycle_contacts=chunk_path(".cycle.contacts"),
         quarter=chunk_path(".quarter.dump.gz"),
-        samples=maybe_temp(chunk_path(".samples.dump")),
+        samples=maybe_temp(chunk_path(".samples.contacts")),
         wall=chunk_path(".wall.dat"),
         drive=chunk_path(".drive.dat"),
         input=chunk_path(".in"),

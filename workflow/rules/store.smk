@@ -36,7 +36,7 @@ rule store_quarter:
 rule store_cycle_contacts:
     """The contact list at every frame of traj.nc."""
     input:
-        contacts=chunk_files(".cycle_contacts.dump.gz"),
+        contacts=chunk_files(".cycle.contacts"),
         data=engine_path("scene.data"),
         log=engine_path(PREPARE_LOG),
     output:
@@ -52,7 +52,7 @@ rule store_cycle_contacts:
 rule store_contacts:
     """The intra-cycle contact samples of the measurement window (scenes that keep them)."""
     input:
-        samples=window_chunk_files(".samples.dump"),
+        samples=window_chunk_files(".samples.contacts"),
         data=engine_path("scene.data"),
         log=engine_path(PREPARE_LOG),
     output:

@@ -10,7 +10,7 @@ from analysis.engines import adapter
 from analysis.protocol import chunk_bounds
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
 
-KEPT_GZIPPED = ("strobe", "cycle_contacts", "quarter")
+KEPT_GZIPPED = ("strobe", "quarter")
 
 
 def engine_name(key):
@@ -44,7 +44,8 @@ with script_log(snakemake.log.script):
     except engine.EngineError as err:
         progress.write(first_cycle, "failed", str(err))
         raise
-    Path(out.samples).touch()  # a chunk outside the window has none: empty, not missing
+    for key in ("samples", "cycle_contacts"):  # an engine that had none to write: empty
+        Path(out[key]).touch()
     for key in KEPT_GZIPPED:
         gzip_into_place(key)
     progress.write(last_cycle, "done")

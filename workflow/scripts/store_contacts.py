@@ -12,4 +12,5 @@ with script_log(snakemake.log[0]):
                          samples_per_cycle=spec.samples_per_cycle, window=spec.window,
                          gamma0=spec.strain_amplitude,
                          n_atoms=engine.atom_count(snakemake.input.data),
-                         attrs=store_attrs(snakemake))
+                         attrs=dict(store_attrs(snakemake),
+                                    contact_reading=engine.CONTACT_READING))

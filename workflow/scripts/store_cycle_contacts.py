@@ -12,4 +12,5 @@ with script_log(snakemake.log[0]):
                                steps_per_cycle=spec.steps.per_cycle,
                                transient=spec.transient_cycles, cycles=spec.cycles,
                                n_atoms=engine.atom_count(snakemake.input.data),
-                               attrs=store_attrs(snakemake))
+                               attrs=dict(store_attrs(snakemake),
+                                          contact_reading=engine.CONTACT_READING))
