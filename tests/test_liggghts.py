@@ -2,6 +2,7 @@
 through both engines' templates, and the tiny scene on both engines."""
 
 import json
+import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -149,6 +150,42 @@ def test_tiny_scene_on_liggghts_writes_the_same_contract(tiny_liggghts_run, tiny
         assert json.loads((run_dir / "summary.json").read_text())["mu"] == run.mu
 
 
+_READING = re.compile(r"^# contact samples rebuilt at force time, mu = ([0-9.e+-]+): (\d+) "
+                      r"records, ([0-9.]+) sliding; the end-of-step dump would misread "
+                      r"([0-9.]+) .*force check residual ([0-9.e+-]+)$", re.M)
+
+
+def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
+    # Each chunk with samples logs how its rebuilt force-time contact forces sum up
+    # on every mobile disk against the force and torque the engine applied: measured
+    # 7.7e-12 relative to the largest (round-off of ~10 contacts of forces up to
+    # 1e5 dyn); a wrong state or a wrong velocity would leave the damping term,
+    # 1e-5 to 1e-2 of the force (engine's end-of-step reading against force time).
+    cfg, _ = configuration.load(TINY_LIGGGHTS)
+    scene = tiny_liggghts_run / "results" / cfg["scene"]
+    for run in configuration.expand_runs(cfg):
+        run_dir = scene / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
+        logs = sorted((run_dir / "engine").glob("chunk*.log.liggghts"))
+        lines = [m for log in logs for m in _READING.findall(log.read_text())]
+        if run.mu == 0:
+            continue
+        assert lines, f"no reading line in the logs of mu = {run.mu}"
+        for mu, records, sliding, misread, residual in lines:
+            assert float(mu) == run.mu and int(records) > 1000
+            assert float(residual) < 1e-9
+            assert 0 < float(sliding) < 1
+            # the engine's own end-of-step values misread a fraction of the states
+            # (measured 0.3-0.5 % on this scene); the rebuilt ones are what we store
+            assert float(misread) < 0.05
+        with xr.open_dataset(run_dir / "contacts.nc") as ds:
+            ratio = ds["ft"].values / (run.mu * ds["fn"].values)
+        # the spring part sits on the cap to round-off when sliding, below it else
+        sliding = ratio >= 1 - 1e-6
+        assert ratio.max() < 1 + 1e-9
+        np.testing.assert_allclose(ratio[sliding], 1.0, rtol=1e-9)
+        assert ratio[~sliding].max() < 1 - 1e-6
+
+
 def test_tiny_scene_agrees_between_engines(tiny_liggghts_run, tiny_run):
     # One run per engine and mu: two independent runs differ by sqrt(2) times the
     # seed-to-seed spread, so 3 sqrt(2) SEED_SD fails a true agreement 0.3 % of the
@@ -177,7 +214,8 @@ def test_tiny_scene_agrees_between_engines_over_seeds(tmp_path):
         tables[name] = scene_table(tmp_path, cfg["scene"])
         over = [over_cap_fraction(tmp_path / "results" / cfg["scene"], run)
                 for run in configuration.expand_runs(cfg) if run.mu > 0]
-        assert (np.array(over) > 0).all() if name == "liggghts" else not any(over)
+        # LIGGGHTS samples carry the spring part, capped at mu |Fn| (force time).
+        assert not any(over)
         assert (tables[name].loc[0.0, "cbar"] == 1.0).all()
     for key in SEED_SD:
         a, b = (tables[name][key].groupby(level="mu") for name in ("lammps", "liggghts"))
