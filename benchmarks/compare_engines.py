@@ -1,19 +1,23 @@
 """The tiny scene on both engines, several seeds each: Z-bar, C-bar, phi, the etas and
-the engine's time per cycle per mu, and what the Coulomb cap difference does (the
-fraction of contact samples with |Ft| > mu |Fn|, which LIGGGHTS allows while a contact
-sticks and LAMMPS never does), and C-bar and eta_slide with those samples counted as
-sticking.
+the engine's time per cycle per mu, and what the Coulomb cap difference does. The
+LIGGGHTS samples are the force-time spring part (exact states, LIGGGHTS_NOTES.md), so
+over_cap is 0 there by construction; ``misread`` is the fraction of LIGGGHTS samples
+that the engine's own end-of-step dump would have given the wrong state (from the
+chunk logs). The LAMMPS samples are whatever its templates read (on a branch without
+the force-time reader, the end-of-step dump local: about half of its sliding samples
+read as locked, engine-notes.md).
 
 Run:  .venv/bin/python benchmarks/compare_engines.py [--seeds 1 2 3 4] [--workdir DIR]
 
 Each engine runs configs/tiny.yaml or configs/tiny-liggghts.yaml with the given seeds
-through the real workflow (up to summary_scene, two jobs at a time on two cores), in
+through the real workflow (up to summary_scene, one job at a time on one core), in
 DIR (a temporary directory unless given; a given one is reused, so a second call only
 prints). Time per cycle is the engine's own loop time of the shear chunks over the
 cycles run, measured while another engine job shares the machine.
 """
 
 import argparse
+import re
 import subprocess
 import sys
 import tempfile
@@ -31,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"lammps": ROOT / "configs" / "tiny.yaml",
            "liggghts": ROOT / "configs" / "tiny-liggghts.yaml"}
 SCALARS = ["zbar", "cbar", "phi", "eta_break", "eta_slide", "eta_lock", "s_per_cycle",
-           "over_cap", "over_cap_ratio", "cbar_sticking", "eta_slide_sticking"]
+           "over_cap", "over_cap_ratio", "cbar_sticking", "eta_slide_sticking", "misread"]
 EPS = 1e-6  # the contact states' Coulomb-edge tolerance (analysis.eps)
 
 
@@ -46,7 +50,7 @@ def scene_config(engine: str, seeds: list[int], workdir: Path) -> tuple[Path, di
 
 
 def run_scene(config: Path, workdir: Path) -> None:
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "-s", str(ROOT / "Snakefile"),
+    cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "-s", str(ROOT / "Snakefile"),
            "--directory", str(workdir), "--configfile", str(config), "--until",
            "summary_scene", "--quiet"]
     subprocess.run(cmd, check=True, capture_output=True)
@@ -85,6 +89,19 @@ def seconds_per_cycle(engine_dir: Path, engine: str, cycles: int) -> float:
     return sum(read(p.read_text())[0] for p in engine_dir.glob(f"chunk*.log.{engine}")) / cycles
 
 
+_MISREAD = re.compile(r"^# contact samples rebuilt at force time, mu = [^:]+: (\d+) records,"
+                      r".*? misread ([0-9.]+) of them", re.M)
+
+
+def misread_fraction(engine_dir: Path) -> float:
+    """Record-weighted fraction of a LIGGGHTS run's samples that the end-of-step dump
+    would have misread (NaN for LAMMPS or at mu = 0)."""
+    found = [(int(n), float(f)) for p in engine_dir.glob("chunk*.log.liggghts")
+             for n, f in _MISREAD.findall(p.read_text())]
+    total = sum(n for n, _ in found)
+    return sum(n * f for n, f in found) / total if total else np.nan
+
+
 def run_table(engine: str, cfg: dict, workdir: Path) -> pd.DataFrame:
     scene = workdir / "results" / cfg["scene"]
     table = pd.read_csv(scene / "summary.csv")
@@ -96,7 +113,8 @@ def run_table(engine: str, cfg: dict, workdir: Path) -> pd.DataFrame:
         cbar, eta_slide = as_sticking(run, mu, cfg["sampling"]["samples_per_cycle"])
         extra.append(dict(s_per_cycle=seconds_per_cycle(run / "engine", engine, cycles),
                           over_cap=cap, over_cap_ratio=cap_ratio, cbar_sticking=cbar,
-                          eta_slide_sticking=eta_slide))
+                          eta_slide_sticking=eta_slide,
+                          misread=misread_fraction(run / "engine")))
     table = pd.concat([table, pd.DataFrame(extra)], axis=1)
     table["engine"] = engine
     return table[["engine", "mu", "seed", *SCALARS]]
