@@ -39,7 +39,6 @@ from analysis.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.scene import box_width
 
 BINARY = "liggghts"
-CONTACT_READING = ("at the end of the step: a dump local of compute pair/gran/local")
 last_step = shared.last_step
 
 
