@@ -12,12 +12,12 @@ import configuration
 import layout
 import study
 from analysis.protocol import chunk_bounds
-from locks import clear_stale_locks
+import locks
 from scripting import git_commit
 
-# A killed run left its locks: re-running the same command must resume, not fail.
-if workflow.is_main_process and clear_stale_locks():
-    logger.warning("removed the stale locks of a killed Snakemake run in this directory")
+# A killed run left its locks: re-running the same command must resume, not fail;
+# locks whose owner may be alive stay, with who holds them and how to unlock by hand.
+locks.guard(workflow, logger)
 
 
 def _validated(raw):
