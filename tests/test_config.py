@@ -1,6 +1,7 @@
 """Config validation at the door, and the sweeps the configs plan."""
 
 import copy
+import math
 from collections import Counter
 from pathlib import Path
 
@@ -8,6 +9,9 @@ import pytest
 import yaml
 
 import configuration
+import job_resources
+import study
+from conftest import snakemake
 from configuration import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -192,3 +196,196 @@ def test_a_pack_still_moving_after_preparation_is_refused():
     spec.check_settled(0.15)  # the default scene's packs: 0.007-0.15 erg per disk
     with pytest.raises(ValueError, match=r"still moving .* raise protocol\.compaction_time \(now 0\.4 s\)"):
         spec.check_settled(2700.0)  # N = 10^4 after 0.6 s of compaction
+
+
+# --- Every key of the schema, bad values generated from the schema itself ---------
+
+NAN, INF = float("nan"), float("inf")
+
+
+def schema_keys(schema=None, path=()):
+    """(path, subschema) of every key of the schema; an array's items are the key
+    with [0], a table's values (sweep.runs) the key with ['0.1']."""
+    schema = configuration.load_schema() if schema is None else schema
+    for key, sub in schema.get("properties", {}).items():
+        yield path + (key,), sub
+        yield from schema_keys(sub, path + (key,))
+        if "items" in sub:
+            yield path + (key, 0), sub["items"]
+        if isinstance(sub.get("additionalProperties"), dict):
+            yield path + (key, "0.1"), sub["additionalProperties"]
+            yield path + (key, "0.1", 0), sub["additionalProperties"]["items"]
+
+
+def resolve(sub):
+    ref = sub.get("$ref")
+    return configuration.load_schema()["$defs"][ref.rsplit("/", 1)[1]] if ref else sub
+
+
+def bad_values(sub):
+    """Values the key's own schema forbids: another type, NaN and infinity for a
+    number, a number beyond each bound, another spelling, an unknown subkey."""
+    sub = resolve(sub)
+    if "anyOf" in sub:  # mu: a number >= 0 or its spelling
+        return ["abc", -0.1, NAN, INF, -INF, True, None]
+    kind = sub.get("type")
+    out = {"object": [5, "x"], "array": [5, "x", {}], "string": [5, None],
+           "boolean": ["yes", 1], "number": ["x", None, True, [1.0]],
+           "integer": ["x", None, True, 2.0, 1.5]}.get(kind, [])
+    if kind in ("number", "integer"):
+        out += [NAN, INF, -INF]
+        for key, step in (("minimum", -1), ("exclusiveMinimum", 0),
+                          ("maximum", 1), ("exclusiveMaximum", 0)):
+            if key in sub:
+                out.append(sub[key] + step)
+        if "multipleOf" in sub:
+            out.append(sub["multipleOf"] * 3 + 1)
+    if "enum" in sub:
+        out.append("no-such-" + str(sub["enum"][0]))
+    if "pattern" in sub:
+        out.append("a b/c")
+    if kind == "object" and sub.get("additionalProperties") is False:
+        out.append({"no_such_key": 1})
+    return out
+
+
+def config_with(path, value):
+    """The tiny config (its runs as a table for the table's keys) with ``value`` at
+    ``path``."""
+    cfg = tiny()
+    if path[:2] in (("sweep", "runs"), ("sweep", "first_seed")):
+        cfg["sweep"] = {"runs": {"0.1": [10]}}
+    node = cfg
+    for key, nxt in zip(path[:-1], path[1:]):
+        if isinstance(node, list):
+            node = node[key]
+            continue
+        if key not in node or not isinstance(node[key], (dict, list)):
+            node[key] = [None] if isinstance(nxt, int) else {}
+        node = node[key]
+    if isinstance(node, list):
+        node[path[-1]] = value
+    elif path[-1] == "0.1" and path[-2] == "runs":  # a table's value
+        node["0.1"] = value
+    else:
+        node[path[-1]] = value
+    return cfg
+
+
+def where(path):
+    return "".join(f"[{p}]" if isinstance(p, int) else (f"['{p}']" if p == "0.1" else f".{p}")
+                   for p in path).lstrip(".")
+
+
+def check(cfg):
+    """Everything the workflow does with a config before the first job."""
+    valid, _ = configuration.validate(cfg)
+    study.scene_configs(valid, ROOT)
+    return valid
+
+
+CASES = [(path, value) for path, sub in schema_keys() for value in bad_values(sub)]
+
+
+def case_id(case):
+    path, value = case
+    return f"{where(path)}={value!r}"
+
+
+def test_every_key_of_the_schema_gets_bad_values():
+    keys = {where(path) for path, _ in CASES}
+    for path, _ in schema_keys():
+        assert where(path) in keys or resolve(_).get("type") is None, where(path)
+    numbers = [p for p, sub in schema_keys() if resolve(sub).get("type") in ("number", "integer")]
+    assert len(numbers) > 30  # every number key, each tried with NaN and both infinities
+    for p in numbers:
+        tried = [v for q, v in CASES if q == p and isinstance(v, float)]
+        assert any(v != v for v in tried) and INF in tried and -INF in tried, where(p)
+
+
+@pytest.mark.parametrize("path, value", CASES, ids=map(case_id, CASES))
+def test_a_bad_value_of_any_key_is_a_config_error_naming_it(path, value):
+    cfg = config_with(path, value)
+    with pytest.raises(ConfigError) as err:
+        check(cfg)
+    message = str(err.value)
+    named = where(path)
+    # A table's or an array's bad item may be reported at the table or array.
+    candidates = {named, where(path[:-1]) if isinstance(path[-1], int) else named}
+    if path[-2:-1] == ("runs",) or path[-3:-2] == ("runs",):
+        candidates.add("sweep.runs")
+    assert any(f"config error at {c}" in message for c in candidates), message
+    if isinstance(value, float) and not math.isfinite(value) and "'integer'" not in message:
+        assert "not a finite number" in message or "friction must be a finite number" in message
+
+
+@pytest.mark.parametrize("key", ["pressure", "compaction_time"])
+@pytest.mark.parametrize("value", [NAN, INF])
+def test_non_finite_protocol_numbers_are_named(key, value):
+    with pytest.raises(ConfigError, match=rf"config error at protocol\.{key}: {value} is not a "
+                                          r"finite number \(NaN and infinity are not allowed\)"):
+        configuration.validate(with_value(("protocol", key), value))
+
+
+@pytest.mark.parametrize("sweep, expected", [
+    ({"mu": [0.1, 0.1], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: 0\.1 is listed twice \(mu = 0\.1\); list each mu once"),
+    ({"mu": [0.1, "0.10"], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: 0\.1 and '0\.10' are the same friction coefficient"),
+    ({"mu": ["1e-5", 0.00001], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: '1e-5' and 1e-05 are the same friction coefficient"),
+    ({"mu": [0.1], "seeds": [1, 2, 1], "cycles": 10},
+     r"config error at sweep\.seeds: seed 1 is listed twice"),
+    ({"runs": {"0.1": [10], "0.10": [10]}},
+     r"config error at sweep\.runs: '0\.1' and '0\.10' are the same friction coefficient "
+     r".*list all runs of one mu under one key"),
+])
+def test_repeated_mu_or_seed_is_refused(sweep, expected):
+    cfg = tiny()
+    cfg["sweep"] = sweep
+    with pytest.raises(ConfigError, match=expected):
+        configuration.validate(cfg)
+
+
+def test_repeated_reference_seed_is_refused():
+    cfg = tiny()
+    cfg["speed_vs_error"]["reference"]["sweep"]["seeds"] = [2, 2]
+    with pytest.raises(ConfigError, match=r"config error at speed_vs_error\.reference\.sweep\.seeds: "
+                                          r"seed 2 is listed twice"):
+        configuration.validate(cfg)
+
+
+FUZZ = [NAN, INF, 1e308, 5e-324, -1, 0, 10**40, None, "x", True, [], {}]
+
+
+def test_no_value_of_any_key_ends_in_a_traceback():
+    """Valid or a ConfigError, for the values that broke the planner's arithmetic."""
+    for path, _ in schema_keys():
+        for value in FUZZ:
+            try:
+                cfg = check(config_with(path, value))
+            except ConfigError:
+                continue
+            for scene in study.scene_configs(cfg, ROOT).values():
+                for run in configuration.expand_runs(scene):
+                    spec = configuration.run_spec(scene, run)
+                    job_resources.prepare_minutes(spec)
+                    job_resources.chunk_minutes(spec, 0, 1, 1440)
+                    job_resources.spec_mem_mb(spec)
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (("protocol", "compaction_time", INF),
+     "config error at protocol.compaction_time: inf is not a finite number"),
+    (("sweep", "mu", [0.1, "0.10"]),
+     "config error at sweep.mu: 0.1 and '0.10' are the same friction coefficient"),
+])
+def test_the_workflow_names_the_key_instead_of_a_traceback(tmp_path, edit, expected):
+    section, key, value = edit
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(with_value((section, key), value)))
+    proc = snakemake(tmp_path, "-n", config=bad, check=False)
+    assert proc.returncode != 0
+    assert expected in proc.stderr + proc.stdout
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert not (tmp_path / "results").exists()

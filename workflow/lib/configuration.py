@@ -5,10 +5,13 @@ job runs. Defaults live in the schema (workflow/schemas/config.schema.yaml), the
 single source of truth that the README's table of keys is written from.
 """
 
+import copy
 import difflib
+import functools
 import hashlib
 import json
 import math
+import warnings as warnings_module
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,6 +20,7 @@ import yaml
 
 from analysis.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
                                hertz_contact_time, protocol_steps, cycle_period)
+from analysis.scene import build_scene
 
 SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
 
@@ -39,6 +43,13 @@ class Run:
 
 
 def load_schema() -> dict:
+    return copy.deepcopy(_schema())
+
+
+@functools.lru_cache(maxsize=1)
+def _schema() -> dict:
+    """The schema, read once (validate runs for every scene and every job); never
+    modified."""
     return yaml.safe_load(SCHEMA_PATH.read_text())
 
 
@@ -81,25 +92,96 @@ def _fill_defaults(instance: dict, schema: dict) -> dict:
     return out
 
 
+def _finite_type(validator, types, instance, schema):
+    """The schema's ``type``, where a number is also finite: NaN and infinity are
+    floats that pass every bound (NaN compares false with all of them)."""
+    yield from _TYPE(validator, types, instance, schema)
+    numeric = {"number", "integer"} & set([types] if isinstance(types, str) else types)
+    if numeric and isinstance(instance, float) and not math.isfinite(instance):
+        yield jsonschema.ValidationError(
+            f"{instance} is not a finite number (NaN and infinity are not allowed)")
+
+
+_TYPE = jsonschema.Draft202012Validator.VALIDATORS["type"]
+# An integer key takes a YAML integer: JSON Schema counts 10.0 as one, but the
+# workflow counts with it (range, %), where a float ends in a traceback.
+_TYPES = jsonschema.Draft202012Validator.TYPE_CHECKER.redefine(
+    "integer", lambda checker, instance: isinstance(instance, int)
+    and not isinstance(instance, bool))
+_VALIDATOR = jsonschema.validators.extend(jsonschema.Draft202012Validator,
+                                          {"type": _finite_type}, type_checker=_TYPES)
+
+
+def _sweeps(raw: dict) -> list[tuple[str, dict]]:
+    """(where, sweep) of the config's sweep and of its study's reference."""
+    out = [("sweep", raw.get("sweep"))]
+    study = raw.get("speed_vs_error")
+    if isinstance(study, dict) and isinstance(study.get("reference"), dict):
+        out.append(("speed_vs_error.reference.sweep", study["reference"].get("sweep")))
+    return [(where, sweep) for where, sweep in out if isinstance(sweep, dict)]
+
+
 def _check_mu_values(raw: dict) -> None:
     """mu values are numbers >= 0 (a negative one gets its own message rather than
     the schema's generic one). Malformed sweeps are left to the schema."""
-    sweep = raw.get("sweep")
-    if not isinstance(sweep, dict):
-        return
-    mus = sweep.get("mu") if isinstance(sweep.get("mu"), list) else []
-    runs = sweep.get("runs") if isinstance(sweep.get("runs"), dict) else {}
-    labels = [(f"sweep.mu[{k}]", v) for k, v in enumerate(mus)]
-    labels += [(f"sweep.runs['{k}']", k) for k in runs]
-    for where, value in labels:
-        try:
-            mu = float(value)
-        except (TypeError, ValueError):
-            raise ConfigError(f"config error at {where}: {value!r} is not a number; "
-                              "friction must be a number >= 0") from None
-        if not math.isfinite(mu) or mu < 0:
-            raise ConfigError(f"config error at {where}: mu = {value} is not allowed; "
-                              "friction must be a finite number >= 0")
+    for at, sweep in _sweeps(raw):
+        mus = sweep.get("mu") if isinstance(sweep.get("mu"), list) else []
+        runs = sweep.get("runs") if isinstance(sweep.get("runs"), dict) else {}
+        labels = [(f"{at}.mu[{k}]", v) for k, v in enumerate(mus)]
+        labels += [(f"{at}.runs['{k}']", k) for k in runs]
+        for where, value in labels:
+            try:
+                if isinstance(value, bool):
+                    raise TypeError  # YAML's true/false/yes/no
+                mu = float(value)
+            except (TypeError, ValueError):
+                raise ConfigError(f"config error at {where}: {value!r} is not a number; "
+                                  "friction must be a number >= 0") from None
+            if not math.isfinite(mu) or mu < 0:
+                raise ConfigError(f"config error at {where}: mu = {value} is not allowed; "
+                                  "friction must be a finite number >= 0")
+
+
+WORKFLOW_DIR = SCHEMA_PATH.parents[2]  # what the study's scene files are relative to
+
+
+def _check_scene_files(raw: dict) -> None:
+    for k, path in enumerate((raw.get("speed_vs_error") or {}).get("scenes", [])):
+        if not (WORKFLOW_DIR / path).is_file():
+            raise ConfigError(f"config error at speed_vs_error.scenes[{k}]: no config file "
+                              f"{path!r} in {WORKFLOW_DIR} (the paths are relative to the "
+                              "workflow)")
+
+
+def _first_repeat(values, key=lambda v: v):
+    """(earlier, later) of the first two of ``values`` with the same key, or None."""
+    seen = {}
+    for index, value in enumerate(values):
+        earlier = seen.setdefault(key(value), index)
+        if earlier != index:
+            return values[earlier], value
+    return None
+
+
+def _check_no_repeats(raw: dict) -> None:
+    """Each mu and each seed once: a repeated mu would silently become one run, or
+    (spelt differently: 0.1 and "0.10") the same run planned twice with one seed."""
+    for at, sweep in _sweeps(raw):
+        for key, values in (("mu", sweep.get("mu") or []),
+                            ("runs", list(sweep.get("runs") or {}))):
+            repeat = _first_repeat(values, key=float)
+            if repeat:
+                a, b = repeat
+                same = f"{a!r} is listed twice" if mu_label(a) == mu_label(b) else (
+                    f"{a!r} and {b!r} are the same friction coefficient")
+                advice = ("list each mu once" if key == "mu" else
+                          "list all runs of one mu under one key")
+                raise ConfigError(f"config error at {at}.{key}: {same} (mu = {float(a):g}); "
+                                  f"{advice}")
+        repeat = _first_repeat(sweep.get("seeds") or [])
+        if repeat:
+            raise ConfigError(f"config error at {at}.seeds: seed {repeat[0]} is listed twice; "
+                              "two runs with one seed are the same run: list each seed once")
 
 
 def validate(raw: dict) -> tuple[dict, list[str]]:
@@ -112,24 +194,38 @@ def validate(raw: dict) -> tuple[dict, list[str]]:
     """
     if not isinstance(raw, dict):
         raise ConfigError("config error: the config must be a mapping of keys to values")
-    schema = load_schema()
+    schema = _schema()
     _check_mu_values(raw)
-    errors = list(jsonschema.Draft202012Validator(schema).iter_errors(raw))
+    errors = list(_VALIDATOR(schema).iter_errors(raw))
     if errors:
         # A misspelt key explains most other errors of its block: report it first.
         unknown = [e for e in errors if e.validator == "additionalProperties"]
         raise ConfigError(_describe(unknown[0] if unknown
                                     else jsonschema.exceptions.best_match(errors)))
+    _check_no_repeats(raw)
+    _check_scene_files(raw)
     cfg = _fill_defaults(raw, schema)
     warnings = _check_timestep(cfg)
     _check_sampling(cfg)
+    _check_sizes(cfg)
+    _check_scene(cfg["model"], cfg["protocol"]["strain_amplitude"])
     return cfg, warnings
 
 
 def _check_timestep(cfg: dict) -> list[str]:
     model, protocol = cfg["model"], cfg["protocol"]
-    t_c = hertz_contact_time(protocol["pressure"], model["kn"], model["density"],
-                             model["d_small"])
+    try:
+        t_c = hertz_contact_time(protocol["pressure"], model["kn"], model["density"],
+                                 model["d_small"])
+    except ArithmeticError:
+        t_c = math.nan
+    if not (math.isfinite(t_c) and t_c > 0):
+        raise ConfigError(
+            "config error at protocol.pressure / model.kn / model.density / "
+            f"model.d_small: no Hertz contact time follows from pressure "
+            f"{protocol['pressure']:g}, kn {model['kn']:g}, density {model['density']:g} "
+            f"and d_small {model['d_small']:g} (the numbers are too far apart to compute "
+            "with); choose values nearer the paper's")
     dt = protocol["timestep"]
     limit, advised = DT_REFUSE_FRACTION * t_c, DT_WARN_FRACTION * t_c
     if dt > limit and not protocol["allow_unstable_timestep"]:
@@ -150,9 +246,14 @@ def _check_timestep(cfg: dict) -> list[str]:
 
 def _check_sampling(cfg: dict) -> None:
     protocol, sampling = cfg["protocol"], cfg["sampling"]
+    period = cycle_period(protocol["strain_amplitude"], protocol["strain_rate"])
+    if not period / protocol["timestep"] <= MAX_STEPS:
+        raise ConfigError(
+            f"config error at protocol.timestep / protocol.strain_rate: a cycle of "
+            f"{period:g} s is {period / protocol['timestep']:.3g} timesteps of "
+            f"{protocol['timestep']:g} s, more than an engine counts ({MAX_STEPS})")
     try:
-        protocol_steps(cycle_period(protocol["strain_amplitude"], protocol["strain_rate"]),
-                       protocol["timestep"], sampling["samples_per_cycle"])
+        protocol_steps(period, protocol["timestep"], sampling["samples_per_cycle"])
     except ValueError as err:
         raise ConfigError(f"config error at protocol.timestep / protocol.strain_rate / "
                           f"sampling.samples_per_cycle: {err}") from None
@@ -163,6 +264,61 @@ def _check_sampling(cfg: dict) -> None:
                 f"config error at sweep: the run mu={run.mu_label} seed={run.seed} has "
                 f"{run.cycles} cycles, fewer than sampling.transient_cycles + "
                 f"sampling.window_cycles = {needed}")
+
+
+MAX_STEPS = 2**63 - 1  # an engine's timestep counter (LAMMPS' bigint)
+MAX_CHUNKS = 100_000  # jobs of one run: beyond, planning alone exhausts the memory
+
+
+def _check_sizes(cfg: dict) -> None:
+    """Every count the engine and the planner make fits: the steps of the preparation
+    and of each run in the engine's step counter, a run's chunks in a workable DAG."""
+    protocol, execution = cfg["protocol"], cfg["execution"]
+    dt = protocol["timestep"]
+    for key in ("compaction_time", "settle_time"):
+        if not protocol[key] / dt <= MAX_STEPS:
+            raise ConfigError(
+                f"config error at protocol.{key}: {protocol[key]:g} s is "
+                f"{protocol[key] / dt:.3g} timesteps of {dt:g} s, more than an engine "
+                f"counts ({MAX_STEPS})")
+    per_cycle = round(cycle_period(protocol["strain_amplitude"], protocol["strain_rate"]) / dt)
+    for run in expand_runs(cfg):
+        if run.cycles * per_cycle > MAX_STEPS:
+            raise ConfigError(
+                f"config error at sweep: the run mu={run.mu_label} seed={run.seed} of "
+                f"{run.cycles} cycles is {run.cycles * per_cycle:.3g} timesteps, more "
+                f"than an engine counts ({MAX_STEPS})")
+        chunks = -(-run.cycles // execution["chunk_cycles"])
+        if chunks > MAX_CHUNKS:
+            raise ConfigError(
+                f"config error at execution.chunk_cycles: the run mu={run.mu_label} "
+                f"seed={run.seed} of {run.cycles} cycles would be {chunks} chunks of "
+                f"{execution['chunk_cycles']} cycles, more than {MAX_CHUNKS} jobs; "
+                "raise execution.chunk_cycles")
+
+
+def _check_scene(model: dict, strain_amplitude: float) -> None:
+    """The shear cell can be laid out (the planner builds it to count the atoms):
+    disks far larger or smaller than the box, whose width is fixed in cm, cannot."""
+    try:
+        _scene_atoms(model["n_mobile"], model["d_small"], model["d_big"],
+                     model["small_fraction"], strain_amplitude)
+    except (ArithmeticError, ValueError, MemoryError, RuntimeWarning) as err:
+        raise ConfigError(
+            f"config error at model.d_small / model.d_big / model.n_mobile: no shear cell "
+            f"of {model['n_mobile']} disks of {model['d_small']:g} and {model['d_big']:g} cm "
+            f"can be laid out in its box ({type(err).__name__}: {err}); the box is "
+            "120 cm wide at 10^4 disks, so keep the diameters near 1 cm") from None
+
+
+@functools.lru_cache(maxsize=64)
+def _scene_atoms(n_mobile, d_small, d_big, small_fraction, strain_amplitude) -> int:
+    with warnings_module.catch_warnings():
+        warnings_module.simplefilter("error", RuntimeWarning)  # overflow in numpy
+        scene = build_scene(n_mobile, 1, d_small, d_big, small_fraction, strain_amplitude)
+    if not scene.n_atoms > 0:
+        raise ValueError("no disks")
+    return scene.n_atoms
 
 
 def mu_label(value) -> str:
@@ -213,6 +369,8 @@ def load(path) -> tuple[dict, list[str]]:
     path = Path(path)
     try:
         raw = yaml.safe_load(path.read_text())
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot be read: {err.strerror}") from None
     except yaml.YAMLError as err:
         raise ConfigError(f"{path}: not valid YAML: {err}") from None
     try:

@@ -54,7 +54,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      n_mobile: {type: integer, minimum: 1, default: 10000, description: mobile disks}
+      n_mobile: {type: integer, minimum: 1, maximum: 10000000, default: 10000, description: "mobile disks (at most 10^7: the planner lays out the cell to count its atoms)"}
       d_small: {type: number, exclusiveMinimum: 0, default: 1.0, description: "cm"}
       d_big: {type: number, exclusiveMinimum: 0, default: 1.4, description: "cm"}
       small_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.6666666666666666}
@@ -135,7 +135,7 @@ properties:
         properties:
           timestep: {type: array, items: {type: number, exclusiveMinimum: 0}}
           strain_rate: {type: array, items: {type: number, exclusiveMinimum: 0}}
-          n_mobile: {type: array, items: {type: integer, minimum: 1}}
+          n_mobile: {type: array, items: {type: integer, minimum: 1, maximum: 10000000}}
           samples_per_cycle: {type: array, items: {type: integer, minimum: 4, multipleOf: 4}}
           window_cycles: {type: array, items: {type: integer, minimum: 1}}
       scenes:
