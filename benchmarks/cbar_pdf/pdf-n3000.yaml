@@ -1,0 +1,21 @@
+# Issue 13 item 4: the C-bar^i PDF at mu = 0 (benchmarks/cbar_pdf_mu0.py).
+# The default scene at N = 3000.
+scene: pdf-n3000
+sweep:
+  mu: [0]
+  seeds: [1]
+  cycles: 60
+model:
+  n_mobile: 3000
+protocol:
+  strain_rate: 0.5
+  timestep: 8.0e-5
+  compaction_time: 0.6
+  settle_time: 0.1
+sampling:
+  transient_cycles: 40
+  window_cycles: 20
+  samples_per_cycle: 100
+  keep_dumps: true
+execution:
+  chunk_cycles: 60
