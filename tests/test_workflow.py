@@ -45,6 +45,10 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
             assert traj.attrs["config_sha256"] == configuration.config_sha256(study.host_config(tiny_config))
             kept = run.cycles - tiny_config["sampling"]["transient_cycles"] + 1
             assert traj.sizes["frame"] == kept
+        for name in ("contacts.nc", "cycle_contacts.nc"):  # outputs.md: how forces were read
+            with xr.open_dataset(run_dir / name) as records:
+                assert records.attrs["contact_reading"].startswith("at force time")
+        assert list((run_dir / "engine").glob("chunk*.sampler.py")), "the rendered sampler is kept"
         summary = json.loads((run_dir / "summary.json").read_text())
         assert summary["mu"] == run.mu and summary["seed"] == run.seed
 
@@ -52,6 +56,8 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
 def test_raw_dumps_are_removed_after_conversion(tiny_run, tiny_config):
     engine = tiny_run / "results" / tiny_config["scene"] / "runs" / "mu0" / "seed1" / "engine"
     assert not list(engine.glob("chunk*.dump")), "dumps are temp() unless keep_dumps"
+    assert not list(engine.glob("chunk*.samples.contacts")), "samples too"
+    assert not list(engine.glob("*.rank*")), "the ranks' record files are joined and removed"
     assert list(engine.glob("chunk*.restart")), "restarts stay, for resuming and extending"
 
 
