@@ -236,10 +236,12 @@ def _nullable_numbers(column: pd.Series) -> pd.Series:
     if column.dtype != object:
         return column
     values = column.dropna()
-    if len(values) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+    if not len(values):  # undefined in every run (an upper bound no run has)
+        return column.astype(float)
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool)
                            for v in values):
         return column.astype(float)
-    if len(values) and all(isinstance(v, bool) for v in values):
+    if all(isinstance(v, bool) for v in values):
         return column.fillna(False).astype(bool)
     return column
 

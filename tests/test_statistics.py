@@ -251,3 +251,15 @@ def test_aggregate_by_mu_takes_summary_json_records_with_nulls():
     pd.testing.assert_frame_equal(from_json, from_csv)
     assert from_json["zbar"].iloc[0] == 3.5 and bool(from_json["tau_qs_censored"].iloc[0])
     assert np.isnan(from_json["rmsd_slope"].iloc[0])
+
+
+def test_aggregate_by_mu_takes_a_bound_that_no_run_has():
+    # One finite tau per mu whose upper bound is null in every run (the bootstrap's
+    # upper end beyond the run): the single run's own interval, NaN above.
+    records = [dict(mu=0.1, seed=1, cycles=10, tau_cont=6.0, tau_cont_lo=5.0,
+                    tau_cont_hi=None, tau_cont_censored=False),
+               dict(mu=1.0, seed=1, cycles=10, tau_cont=None, tau_cont_lo=None,
+                    tau_cont_hi=None, tau_cont_censored=None)]
+    agg = st.aggregate_by_mu(pd.DataFrame.from_records(records))
+    assert agg["tau_cont"].iloc[0] == 6.0 and agg["tau_cont_lo"].iloc[0] == 5.0
+    assert np.isnan(agg["tau_cont_hi"].iloc[0]) and np.isnan(agg["tau_cont"].iloc[1])
