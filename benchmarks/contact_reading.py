@@ -5,7 +5,8 @@ scalar both ways.
 Run:  .venv/bin/python benchmarks/contact_reading.py [--configfile config.yaml]
 
 For each run of the scene (its results must exist), the measurement window is sheared
-again from the chunk restart at or before its start, with the run's own rendered
+again from the chunk restart at or before its start (the window's cycles after its
+first are compared: the first sample falls on the replay's setup step), with the run's own rendered
 input plus an end-of-step `dump local` of the same contacts
 (lammps.end_of_step_reading): an output only, so the trajectory is the run's own, bit
 for bit, and both readings see the same steps. Printed per mu: the fraction of
@@ -33,7 +34,7 @@ sys.path.insert(0, str(ROOT / "workflow/lib"))
 import configuration  # noqa: E402
 from analysis import contacts, store  # noqa: E402
 from analysis.engines import lammps, shared  # noqa: E402
-from analysis.protocol import chunk_bounds  # noqa: E402
+from analysis.protocol import StepRange, chunk_bounds  # noqa: E402
 from analysis.scene import WALL_TYPES, box_width  # noqa: E402
 from layout import ENGINE_DIR, RUN_DIR, chunk_name  # noqa: E402
 
@@ -61,6 +62,8 @@ def replay(engine_dir: Path, spec, work: Path):
     files = {key: f"replay.{key}" for key in lammps.CHUNK_OUTPUTS}
     files.update(previous_restart=previous, sampler="replay.sampler.py")
     p = lammps.chunk_params(short, box_width(spec.n_mobile), k, geometry, files)
+    # Both readings from the second window cycle on (see ``reading``).
+    p.samples = StepRange((spec.window[0] + 1) * spec.steps.per_cycle, p.samples.last)
     extra = lammps.end_of_step_reading(spec.steps.per_sample, p.samples.first, "eos.dump")
     text = lammps.render(TEMPLATES, "chunk.in.j2", p).replace("# ---- Run", extra + "# ---- Run")
     (work / "replay.in").write_text(text)
@@ -72,7 +75,11 @@ def replay(engine_dir: Path, spec, work: Path):
 
 
 def reading(samples: Path, columns, spec, wall, traj):
-    """The constraint scalars and per-record states of one reading of the window."""
+    """The constraint scalars and per-record states of one reading of the window's
+    cycles after its first: the sample at the window's first step is the replayed
+    chunk's setup step, which neither reading has."""
+    spec = dataclasses.replace(spec, transient_cycles=spec.transient_cycles + 1,
+                               window_cycles=spec.window_cycles - 1)
     kw = dict(steps_per_cycle=spec.steps.per_cycle, samples_per_cycle=spec.samples_per_cycle,
               window=spec.window, n_atoms=wall.size)
     steps = store.sample_steps(spec.steps.per_cycle, spec.samples_per_cycle, spec.window)

@@ -16,9 +16,10 @@ from analysis.protocol import chunk_bounds
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured.
-STROBE_GZ, CYCLE_CONTACTS_GZ, QUARTER_GZ, RESTART = 24, 18, 12, 310
+# The contact files are LAMMPS's force-time records: 24 bytes a contact.
+STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 24, 12, 310
 TRAJ_NC, CONTACTS_NC = 36, 28
-SAMPLE_DUMP = 50  # contact-sample dumps, temporary: per contact and sample
+SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
 
 
 def run_disk(spec, atoms: int, keep_contacts: bool) -> dict:
@@ -28,12 +29,12 @@ def run_disk(spec, atoms: int, keep_contacts: bool) -> dict:
     window = min(spec.window_cycles, max(kept, 0))
     samples = contacts * spec.samples_per_cycle * window
     return {
-        "dumps": (STROBE_GZ * atoms + CYCLE_CONTACTS_GZ * contacts) * spec.cycles
+        "dumps": (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles
         + QUARTER_GZ * atoms * window
         + RESTART * atoms * len(chunk_bounds(spec.cycles, spec.chunk_cycles)),
         "netcdf": TRAJ_NC * atoms * (kept + window) + CONTACTS_NC * contacts * kept,
         "contacts_nc": CONTACTS_NC * samples if keep_contacts else 0,
-        "temporary": SAMPLE_DUMP * samples,
+        "temporary": SAMPLE_RECORDS * samples,
     }
 
 
