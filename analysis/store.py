@@ -59,8 +59,10 @@ removed, so a file under the target name is always whole.
 
 from __future__ import annotations
 
+import errno
 import os
 import secrets
+import shutil
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -69,6 +71,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
+from analysis import digests
 from analysis.dumps import DumpError, read_ave_time, read_frame, read_sequence
 from analysis.scene import WALL_TYPES
 
@@ -88,22 +91,50 @@ WRITE_FRAME_BYTES = 1 << 22  # per-atom frame data gathered before a write to tr
 @contextmanager
 def _atomic_dataset(out, fmt: str):
     """A netCDF4.Dataset on a hidden temporary file beside ``out``, renamed onto
-    ``out`` once the block completes and removed if it raises."""
+    ``out`` (with its digest recorded, analysis.digests) once the block completes and
+    removed if it raises; a full disk raises DiskFull naming ``out``."""
     out = Path(out)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.{secrets.token_hex(4)}.part")
     ds = None
     try:
-        ds = netCDF4.Dataset(tmp, "w", format=fmt)
-        ds.set_fill_off()  # every value is written: no pre-filling with fill values
-        yield ds
-        ds.close()
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        if ds is not None and ds.isopen():
+        with disk_full_named(out):
+            ds = netCDF4.Dataset(tmp, "w", format=fmt)
+            ds.set_fill_off()  # every value is written: no pre-filling with fill values
+            yield ds
             ds.close()
-        Path(tmp).unlink(missing_ok=True)
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
+            digests.record(tmp, out)
+        os.replace(tmp, out)
+    finally:
+        if ds is not None and ds.isopen():
+            try:
+                ds.close()  # on a full disk closing fails too: the file goes anyway
+            except (OSError, RuntimeError):
+                pass
+        tmp.unlink(missing_ok=True)
+
+
+class DiskFull(OSError):
+    """The disk filled up while a file was written."""
+
+
+# Below this much free space after a failed write, the failure is the full disk (the
+# netCDF library reports ENOSPC only as "NetCDF: HDF error").
+DISK_FULL_BYTES = 16 << 20
+
+
+@contextmanager
+def disk_full_named(target):
+    """Re-raise a write failure on a (nearly) full disk as DiskFull, naming ``target``."""
+    try:
+        yield
+    except (OSError, RuntimeError) as err:
+        free = shutil.disk_usage(Path(target).parent).free
+        if getattr(err, "errno", None) == errno.ENOSPC or free < DISK_FULL_BYTES:
+            raise DiskFull(errno.ENOSPC, f"the disk is full: {target} could not be written "
+                           f"({free / 1e6:.1f} MB free on its file system; the partial file "
+                           f"was removed). Free some space and re-run ({err})") from None
         raise
 
 

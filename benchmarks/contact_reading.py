@@ -91,7 +91,8 @@ def reading(samples: Path, columns, spec, wall, traj):
     fn = np.concatenate([b.fn for b in blocks])
     ft = np.concatenate([b.ft for b in blocks])
     pairs = np.concatenate([np.stack([b.record_index, b.i, b.j], 1) for b in blocks])
-    return scalars, contacts.contact_states(fn, ft, spec.mu), pairs
+    order = np.lexsort(pairs.T[::-1])  # by sample, then pair: the two files' orders differ
+    return scalars, contacts.contact_states(fn, ft, spec.mu)[order], pairs[order]
 
 
 def measure(cfg, run, results: Path) -> dict:

@@ -179,10 +179,13 @@ def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
             assert float(misread) < 0.05
         with xr.open_dataset(run_dir / "contacts.nc") as ds:
             ratio = ds["ft"].values / (run.mu * ds["fn"].values)
-        # the spring part sits on the cap to round-off when sliding, below it else
+        # the spring part sits on the cap when sliding, below it else. The ratio is
+        # rebuilt (the cap from the rebuilt normal force, whose damping takes the
+        # walls' velocities as the rebuild models them): 1e-12 typically, 1.1e-9 at
+        # worst measured; 1e-8 is still 100 times inside eps = 1e-6.
         sliding = ratio >= 1 - 1e-6
-        assert ratio.max() < 1 + 1e-9
-        np.testing.assert_allclose(ratio[sliding], 1.0, rtol=1e-9)
+        assert ratio.max() < 1 + 1e-8
+        np.testing.assert_allclose(ratio[sliding], 1.0, rtol=1e-8)
         assert ratio[~sliding].max() < 1 - 1e-6
 
 

@@ -64,22 +64,17 @@ def prepare_params(spec: RunSpec, scene_width: float, files: dict) -> SimpleName
 
 def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
                  files: dict, bare: bool = False) -> SimpleNamespace:
-    """Parameters of shear chunk ``chunk`` (0-based), with its window outputs and the
-    run segments after which finished window dumps are closed. ``bare`` renders the
-    same physics without any output, the benchmark's reference for output cost."""
+    """Parameters of shear chunk ``chunk`` (0-based), with its window outputs.
+    ``bare`` renders the same physics without any output, the benchmark's reference
+    for output cost."""
     c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
     steps = spec.steps
     samples, quarter = window_outputs((c0, c1), spec.window, steps)
     end = c1 * steps.per_cycle
-    stops = {end: []}
-    for name, rng in (("samples", samples), ("quarter", quarter)):
-        if rng is not None and rng.last < end and not bare:
-            stops.setdefault(rng.last, []).append(name)
-    segments = [SimpleNamespace(until=s, undump=stops[s]) for s in sorted(stops)]
     wall_every = max(d for d in range(1, 11) if steps.per_sample % d == 0)
     p = _common(spec, scene_width)
     p.update(chunk=chunk, first_cycle=c0, last_cycle=c1, start_step=c0 * steps.per_cycle,
-             end_step=end, samples=samples, quarter=quarter, segments=segments,
+             end_step=end, samples=samples, quarter=quarter,
              pivot=f"{geometry['pivot']:.12g}", wall_every=wall_every,
              wall_repeat=steps.per_sample // wall_every, files=files, bare=bare,
              sampler_every=steps.per_sample if samples else steps.per_cycle)

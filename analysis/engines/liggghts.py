@@ -69,10 +69,17 @@ def raw_sample_files(files: dict) -> dict:
 
 def chunk_params(spec: RunSpec, scene_width: float, chunk: int, geometry: dict,
                  files: dict, bare: bool = False) -> SimpleNamespace:
-    """The LAMMPS chunk's parameters plus the contact law's tables and the raw sample
-    dumps' names."""
+    """The LAMMPS chunk's parameters plus the contact law's tables, the raw sample
+    dumps' names and the run segments after which finished window dumps are closed
+    (LIGGGHTS has no way to point a dump past the chunk's end)."""
     files = {**files, **raw_sample_files(files)} if "samples" in files else files
-    return _model(lammps.chunk_params(spec, scene_width, chunk, geometry, files, bare=bare))
+    p = _model(lammps.chunk_params(spec, scene_width, chunk, geometry, files, bare=bare))
+    stops = {p.end_step: []}
+    for name, rng in (("samples", p.samples), ("quarter", p.quarter)):
+        if rng is not None and rng.last < p.end_step and not bare:
+            stops.setdefault(rng.last, []).append(name)
+    p.segments = [SimpleNamespace(until=s, undump=stops[s]) for s in sorted(stops)]
+    return p
 
 
 def probe_params(mode: str, mu: float, files: dict, **kw) -> SimpleNamespace:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import configuration
 import study
+from analysis import digests, store
 from analysis.progress import progress_record
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,13 +35,15 @@ def run_from_wildcards(smk):
 
 
 @contextlib.contextmanager
-def script_log(path):
+def script_log(path, inputs=()):
     """Log to ``path``; an exception is written there in full and re-raised, so the
-    Snakemake log shows the message that names the problem."""
+    Snakemake log shows the message that names the problem. ``inputs`` (the job's
+    input files) are checked against their recorded digests first."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(filename=path, level=logging.INFO, force=True,
                         format="%(asctime)s %(levelname)s %(message)s")
     try:
+        digests.verify_all(inputs)
         yield logging.getLogger("workflow")
     except Exception as err:
         logging.error("%s\n%s", err, traceback.format_exc())
@@ -50,12 +53,15 @@ def script_log(path):
 
 @contextlib.contextmanager
 def atomic_path(path):
-    """A temporary name beside ``path``, renamed onto it when the block completes and
-    removed if it raises: a reader (or a kill) never sees half a file."""
+    """A temporary name beside ``path``, renamed onto it (with its digest recorded,
+    analysis.digests) when the block completes and removed if it raises: a reader
+    (or a kill) never sees half a file, and a full disk says so, naming ``path``."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
     try:
-        yield tmp
+        with store.disk_full_named(path):
+            yield tmp
+            digests.record(tmp, path)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

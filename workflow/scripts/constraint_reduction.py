@@ -8,7 +8,7 @@ from analysis.engines import adapter
 from analysis.scene import WALL_TYPES
 from scripting import run_from_wildcards, script_log, write_netcdf_atomic
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
     inp, eps = snakemake.input, snakemake.params.eps

@@ -5,7 +5,7 @@ import xarray as xr
 from analysis import contacts
 from scripting import script_log, write_json_atomic, write_netcdf_atomic
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.reduced) as reduced, \
             xr.open_dataset(snakemake.input.traj) as traj:
         dataset = contacts.constraints_dataset(reduced.load(), traj)

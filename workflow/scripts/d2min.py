@@ -5,7 +5,7 @@ import xarray as xr
 from analysis.d2min import d2min_dataset
 from scripting import script_log, write_netcdf_atomic
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.traj) as traj, \
             xr.open_dataset(snakemake.input.traj_quarter) as quarter:
         dataset = d2min_dataset(traj, quarter, snakemake.params.reference_frame,

@@ -38,7 +38,7 @@ def snapshots(files, inp, mus, chosen):
             for mu in chosen if mu in first}
 
 
-with script_log(snakemake.log[0]) as log, contextlib.ExitStack() as files:
+with script_log(snakemake.log[0], snakemake.input) as log, contextlib.ExitStack() as files:
     inp, name, mus = snakemake.input, snakemake.params.figure, snakemake.params.mus
     summary = pd.read_csv(inp.summary) if "summary" in inp.keys() else None
     if name == "fig4":

@@ -172,7 +172,7 @@ def main(smk) -> None:
     from scripting import atomic_path, script_log, write_csv_atomic
 
     scene = smk.config.get("scene", "")
-    with script_log(smk.log[0]):
+    with script_log(smk.log[0], smk.input):
         summary = pd.read_csv(smk.input.summary)
         if smk.rule == "claims":
             claims = evaluate_claims(summary)

@@ -6,6 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
+from analysis import digests
 from analysis.engines import adapter
 from analysis.protocol import chunk_bounds
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
@@ -27,7 +28,7 @@ def gzip_into_place(key):
     raw.unlink()
 
 
-with script_log(snakemake.log.script):
+with script_log(snakemake.log.script, snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
     out, chunk = snakemake.output, int(snakemake.wildcards.chunk)
@@ -48,4 +49,6 @@ with script_log(snakemake.log.script):
         Path(out[key]).touch()
     for key in KEPT_GZIPPED:
         gzip_into_place(key)
+    for key in engine.CHUNK_OUTPUTS:  # what later jobs read is checked before they do
+        digests.record(out[key])
     progress.write(last_cycle, "done")

@@ -3,10 +3,11 @@ to rest (thin: the work is in analysis/)."""
 
 from pathlib import Path
 
+from analysis import digests
 from analysis.engines import adapter
 from scripting import TEMPLATE_ROOT, run_from_wildcards, script_log
 
-with script_log(snakemake.log.script):
+with script_log(snakemake.log.script, snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
     out = snakemake.output
@@ -16,3 +17,5 @@ with script_log(snakemake.log.script):
     geometry = engine.run_preparation(Path(out.input).parent, spec,
                                       TEMPLATE_ROOT / cfg["engine"], names)
     spec.check_settled(geometry["ke_per_atom"])
+    for key in ("data", "atoms", "geometry", "restart"):  # checked before a chunk reads them
+        digests.record(out[key])

@@ -37,7 +37,7 @@ def shown(path) -> str:
     return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
-with script_log(snakemake.log[0]) as log:
+with script_log(snakemake.log[0], snakemake.input) as log:
     inp, out = snakemake.input, snakemake.output
     study = pd.read_csv(inp.table) if "table" in inp.keys() else None
     highlight = snakemake.params.highlight

@@ -14,7 +14,7 @@ def scene_of(path) -> str:
     return str(Path(path)).split("/runs/")[0].split("results/", 1)[1]
 
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     records = pd.DataFrame([dict(json.loads(Path(p).read_text()), scene=scene_of(p))
                             for p in snakemake.input])
     write_csv_atomic(error_table(records, snakemake.params.variants), snakemake.output[0])

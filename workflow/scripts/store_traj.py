@@ -4,7 +4,7 @@ from analysis import store
 from analysis.engines import adapter
 from scripting import run_from_wildcards, script_log, store_attrs
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
     store.write_traj(snakemake.output[0], snakemake.input.initial, snakemake.input.strobe,

@@ -8,7 +8,7 @@ from analysis.engines import adapter
 from analysis.summary import run_summary
 from scripting import run_from_wildcards, script_log, write_json_atomic
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
     parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]

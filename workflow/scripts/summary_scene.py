@@ -8,7 +8,7 @@ from analysis.statistics import aggregate_by_mu
 from analysis.summary import scene_table
 from scripting import script_log, write_csv_atomic
 
-with script_log(snakemake.log[0]):
+with script_log(snakemake.log[0], snakemake.input):
     records = [json.loads(Path(p).read_text()) for p in snakemake.input]
     table = scene_table(records)
     write_csv_atomic(table, snakemake.output.runs)

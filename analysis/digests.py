@@ -1,0 +1,81 @@
+"""Digests of stored files: a SHA-256 recorded beside a file when it is written and
+checked before a later job reads it, so a file damaged on disk never flows into results.
+
+Why: NetCDF-3 (traj.nc) has no checksums at all, and a gzip or record file shows a
+truncation only where a reader happens to reach it. The digest goes into
+``<file>.sha256`` in sha256sum's format (``sha256sum -c`` checks it as well). It is
+written before the file is moved into place, so a file under its real name always
+has its digest; a file without one (made before digests, or by hand) is read
+unchecked.
+
+A file that fails the check is moved aside to ``<file>.damaged`` (kept for a look,
+never read again), and ``DamagedFile`` says so: the job that made it then runs again
+on a plain re-run of the same command, from its intact inputs.
+
+This module has side effects by design (it reads whole files and renames them); the
+rest of the library stays pure.
+"""
+
+import hashlib
+import os
+from pathlib import Path
+
+READ_BYTES = 1 << 22
+
+
+class DamagedFile(RuntimeError):
+    """A stored file does not hold what was written to it."""
+
+
+def digest_path(path) -> Path:
+    path = Path(path)
+    return path.with_name(path.name + ".sha256")
+
+
+def sha256(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        while block := fh.read(READ_BYTES):
+            h.update(block)
+    return h.hexdigest()
+
+
+def record(path, name=None) -> None:
+    """Write the digest of ``path`` beside the file ``name`` (default: ``path``
+    itself; a writer passes its temporary file as ``path`` and the target as
+    ``name``, and records before renaming)."""
+    target = Path(name or path)
+    line = f"{sha256(path)}  {target.name}\n"
+    sidecar = digest_path(target)
+    tmp = sidecar.with_name(f".{sidecar.name}.{os.getpid()}.part")
+    try:
+        tmp.write_text(line)
+        os.replace(tmp, sidecar)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def verify(path) -> None:
+    """Check ``path`` against its recorded digest, if it has one; on a mismatch move
+    it aside and raise DamagedFile naming it and what to do."""
+    path = Path(path)
+    sidecar = digest_path(path)
+    if not sidecar.exists() or not path.is_file():
+        return
+    want = sidecar.read_text().split()[0]
+    found = sha256(path)
+    if found == want:
+        return
+    aside = path.with_name(path.name + ".damaged")
+    os.replace(path, aside)
+    sidecar.unlink()
+    raise DamagedFile(
+        f"{path} is damaged: its SHA-256 is {found[:16]}..., not the {want[:16]}... "
+        f"recorded when it was written. It was moved to {aside.name}; re-run the same "
+        "snakemake command to make it again from its inputs (the files made from it "
+        "are then made again too).")
+
+
+def verify_all(paths) -> None:
+    for path in paths:
+        verify(path)
