@@ -9,7 +9,9 @@ the "dump" variant is the same input with the sampler's lines replaced by the tw
 `dump local` commands the templates used before (contacts every cycle and every
 sample, %.12g text), so the two differ only in how the same records are taken. The
 variants run interleaved, `--repeats` times each, because the machine is shared and
-noisy; the ratios printed are of the medians. Times are LAMMPS's own "Loop time".
+noisy; the ratios printed are of the medians. Times are LAMMPS's own "Loop time" and
+the CPU time of the same loop (loop time x its "% CPU use"), which a shared machine
+inflates far less.
 """
 
 import argparse
@@ -65,14 +67,16 @@ def render(workdir: Path, s: RunSpec, geometry: dict, variant: str) -> str:
     return variant
 
 
-def loop_seconds(workdir: Path, variant: str, s: RunSpec) -> float:
+def loop_seconds(workdir: Path, variant: str, s: RunSpec) -> tuple[float, float]:
+    """(loop, CPU) seconds of one run of ``variant``."""
     for key in lammps.RECORD_OUTPUTS:
         shared.rank_record_path(workdir / f"{variant}.{key}", 0).unlink(missing_ok=True)
     lammps.run(f"{variant}.in", f"{variant}.log", cwd=workdir)
     if variant == "sampler":
         for key in lammps.RECORD_OUTPUTS:
             shared.merge_rank_records(workdir / f"{variant}.{key}", 1)
-    return lammps.loop_times((workdir / f"{variant}.log").read_text())[0]
+    log = (workdir / f"{variant}.log").read_text()
+    return lammps.loop_times(log)[0], lammps.cpu_seconds(log)
 
 
 def main() -> None:
@@ -96,15 +100,17 @@ def main() -> None:
         sizes = {v: sum(f.stat().st_size for f in workdir.glob(f"{v}.*")
                         if f.suffix in (".cycle_contacts", ".samples"))
                  for v in ("sampler", "dump")}
-    median = {v: statistics.median(t) for v, t in times.items()}
     print(f"default-scene window chunk: N = 1000, {args.cycles} cycles of "
           f"{s.steps.per_cycle} steps, 100 samples a cycle, {args.repeats} repeats each")
-    for v in variants:
-        print(f"  {v:>7}: loop {median[v]:6.2f} s (median of "
-              f"{', '.join(f'{t:.2f}' for t in times[v])})")
-    print(f"  force-time sampler / end-of-step dump: {median['sampler'] / median['dump']:.3f}")
-    print(f"  sampling cost over bare: sampler {median['sampler'] / median['bare'] - 1:+.1%}, "
-          f"dump {median['dump'] / median['bare'] - 1:+.1%}")
+    for k, clock in enumerate(("loop", "CPU")):
+        median = {v: statistics.median(t[k] for t in times[v]) for v in variants}
+        for v in variants:
+            print(f"  {clock:>4} {v:>7}: {median[v]:6.2f} s (median of "
+                  f"{', '.join(f'{t[k]:.2f}' for t in times[v])})")
+        print(f"  {clock:>4} force-time sampler / end-of-step dump: "
+              f"{median['sampler'] / median['dump']:.3f}; over bare: sampler "
+              f"{median['sampler'] / median['bare'] - 1:+.1%}, dump "
+              f"{median['dump'] / median['bare'] - 1:+.1%}")
     print(f"  contact files: sampler {sizes['sampler'] / 1e6:.1f} MB (binary float64), "
           f"dump {sizes['dump'] / 1e6:.1f} MB (%.12g text)")
 
