@@ -9,8 +9,9 @@ has its digest; a file without one (made before digests, or by hand) is read
 unchecked.
 
 A file that fails the check is moved aside to ``<file>.damaged`` (kept for a look,
-never read again), and ``DamagedFile`` says so: the job that made it then runs again
-on a plain re-run of the same command, from its intact inputs.
+never read again), and ``DamagedFile`` says so and how to make it again: the user's
+command plus ``--force <file>`` (Snakemake does not remake a missing intermediate
+file on its own while the files made from it exist), then the command as usual.
 
 This module has side effects by design (it reads whole files and renames them); the
 rest of the library stays pure.
@@ -71,9 +72,9 @@ def verify(path) -> None:
     sidecar.unlink()
     raise DamagedFile(
         f"{path} is damaged: its SHA-256 is {found[:16]}..., not the {want[:16]}... "
-        f"recorded when it was written. It was moved to {aside.name}; re-run the same "
-        "snakemake command to make it again from its inputs (the files made from it "
-        "are then made again too).")
+        f"recorded when it was written. It was moved to {aside.name}. Make it again from "
+        f"its inputs with your snakemake command plus `--force {path}`, then run your "
+        "command as usual to bring what is made from it up to date.")
 
 
 def verify_all(paths) -> None:

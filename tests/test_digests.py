@@ -1,6 +1,6 @@
 """Nothing wrong gets through: stored files carry a digest that readers check (a damaged
-file is named, moved aside and made again by a plain re-run), and a full disk says so
-and leaves no partial file."""
+file is named, moved aside, and made again by the command the message gives), and a
+full disk says so and leaves no partial file."""
 
 import os
 import shutil
@@ -40,7 +40,8 @@ def test_a_damaged_file_is_named_and_moved_aside(tmp_path):
     digests.record(f)
     flip(f)
     with pytest.raises(digests.DamagedFile, match=r"traj.nc is damaged: .* moved to "
-                                                   r"traj.nc.damaged; re-run the same"):
+                                                   r"traj.nc.damaged. Make it again .*"
+                                                   r"plus `--force .*traj.nc`"):
         digests.verify(f)
     assert not f.exists() and not digests.digest_path(f).exists()
     assert (tmp_path / "traj.nc.damaged").exists()
@@ -104,9 +105,10 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
     flip(run / "traj.nc")  # newer now: the jobs that read it run again, and check it
     first = snakemake(work, check=False)
     assert first.returncode != 0
-    assert "traj.nc is damaged" in first.stderr and "re-run the same" in first.stderr
+    assert "traj.nc is damaged" in first.stderr and "--force" in first.stderr
     assert (run / "traj.nc.damaged").exists() and not (run / "traj.nc").exists()
-    snakemake(work)  # the same command again: traj.nc made again from the chunks
+    snakemake(work, "--force", str((run / "traj.nc").relative_to(work)))  # as the message says
+    snakemake(work)
     pd.testing.assert_frame_equal(before, pd.read_csv(work / "results" / "tiny" / "summary.csv"))
     with netCDF4.Dataset(run / "traj.nc") as ds:
         assert ds.dimensions["frame"].size > 0
@@ -114,8 +116,8 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
 
 def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
     """A kept per-cycle file of a finished chunk cut short: named by the store job that
-    reads it; the same command again re-runs that chunk (deterministic from its
-    restart) and everything after it, to the same summary."""
+    reads it; forcing it re-runs that chunk (deterministic from its restart), the
+    command as usual then everything after it, to the same summary."""
     work = tmp_path / "work"
     shutil.copytree(tiny_run, work, symlinks=True)
     engine = work / "results" / "tiny" / "runs" / "mu0.1" / "seed1" / "engine"
@@ -124,5 +126,8 @@ def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
     strobe.write_bytes(strobe.read_bytes()[:-100])
     first = snakemake(work, check=False)  # newer now: store_traj runs again, and checks it
     assert first.returncode != 0 and "chunk0000.strobe.dump.gz is damaged" in first.stderr
+    snakemake(work, "--force", str(strobe.relative_to(work)))
     snakemake(work)
-    pd.testing.assert_frame_equal(before, pd.read_csv(work / "results" / "tiny" / "summary.csv"))
+    timing = ["wall_seconds", "atom_steps_per_second", "cpu_seconds"]  # the engine ran again
+    after = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    pd.testing.assert_frame_equal(before.drop(columns=timing), after.drop(columns=timing))
