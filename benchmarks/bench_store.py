@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT))
 
 import netCDF4  # noqa: E402
 
-from analysis import dumps, store  # noqa: E402
+from analysis import digests, dumps, store  # noqa: E402
 from analysis.engines import lammps  # noqa: E402
 
 P, S = 2500, 20  # steps per cycle, samples per cycle
@@ -195,7 +195,7 @@ def main():
               f"{netCDF4.__version__}, read blocks of {dumps.DEFAULT_BLOCK_BYTES >> 10} KiB")
         print(f"{'dump':>8} {'scale':>5} {'MB':>7} {'rows':>10} {'read_csv s':>10} "
               f"{'read s':>7} {'convert s':>9} {'ratio':>5} {'MB/s':>6} {'rows/s':>9} "
-              f"{'peak RSS MiB':>12} {'traced MiB':>10} {'output MB':>9}")
+              f"{'peak RSS MiB':>12} {'traced MiB':>10} {'output MB':>9} {'digest':>8}")
         for kind in ("contacts", "atoms"):
             for scale in args.scales:
                 dump = tmp / f"{kind}{scale}.dump"
@@ -206,23 +206,27 @@ def main():
                 out = tmp / f"{kind}{scale}.nc"
                 mb = dump.stat().st_size / 1e6
                 rows = convert(kind, dump, scale, out)
-                t_parse, t_read, t_convert = best_of(
+                t_parse, t_read, t_convert, t_digest = best_of(
                     args.repeat, lambda: baseline(dump),
                     lambda: read_only(kind, dump, scale),
-                    lambda: convert(kind, dump, scale, out))
+                    lambda: convert(kind, dump, scale, out),
+                    lambda: digests.digest(out))
                 mem = memory(kind, dump, scale, out)
                 print(f"{kind:>8} {scale:>5} {mb:>7.1f} {rows:>10.3e} {t_parse:>10.3f} "
                       f"{t_read:>7.3f} {t_convert:>9.3f} {t_convert / t_parse:>5.2f} "
                       f"{mb / t_convert:>6.0f} {rows / t_convert:>9.3e} "
                       f"{mem['after'] / 1024:>12.1f} "
-                      f"{mem['traced'] / 2**20:>10.1f} {out.stat().st_size / 1e6:>9.1f}")
+                      f"{mem['traced'] / 2**20:>10.1f} {out.stat().st_size / 1e6:>9.1f} "
+                      f"{t_digest / t_convert:>8.1%}")
                 dump.unlink()
         print("read: the reader's checked parse alone; ratio: conversion time / read_csv "
               "time on the same file (target <= 2); "
               "rows: contact records or atom rows; peak RSS: of a fresh process doing one "
               "conversion (imports included: about "
               f"{mem['before'] / 1024:.0f} MiB before converting); traced: tracemalloc "
-              "peak of the conversion alone (target: flat within 20% from 1x to 10x).")
+              "peak of the conversion alone (target: flat within 20% from 1x to 10x); "
+              "digest: the time to digest the output (analysis.digests), which the "
+              "conversion does once, over the conversion's time (target < 2%).")
 
 
 if __name__ == "__main__":

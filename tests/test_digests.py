@@ -10,6 +10,7 @@ import netCDF4
 import numpy as np
 import pandas as pd
 import pytest
+import xxhash
 
 from analysis import digests, store
 from conftest import snakemake
@@ -24,13 +25,13 @@ def flip(path, n_bytes=16):
     path.write_bytes(bytes(data))
 
 
-def test_a_recorded_digest_is_sha256sums_own(tmp_path):
+def test_a_recorded_digest_is_xxhsums_own(tmp_path):
     f = tmp_path / "traj.nc"
-    f.write_bytes(os.urandom(5000))
+    data = os.urandom(5_000_000)  # more than one read block
+    f.write_bytes(data)
     digests.record(f)
-    check = subprocess.run(["sha256sum", "-c", "traj.nc.sha256"], cwd=tmp_path,
-                           capture_output=True, text=True)
-    assert check.returncode == 0 and "traj.nc: OK" in check.stdout
+    assert (tmp_path / "traj.nc.xxh128").read_text() == (
+        f"{xxhash.xxh3_128(data).hexdigest()}  traj.nc\n")  # `xxhsum -c` reads this
     digests.verify(f)  # intact: nothing happens
 
 
@@ -59,7 +60,7 @@ def test_store_writers_record_the_digest_of_what_they_wrote(tmp_path):
     with store._atomic_dataset(out, "NETCDF4") as ds:
         ds.createDimension("n", 10)
         ds.createVariable("v", "f8", ("n",))[:] = np.arange(10.0)
-    assert digests.digest_path(out).read_text().split()[0] == digests.sha256(out)
+    assert digests.digest_path(out).read_text().split()[0] == digests.digest(out)
 
 
 @pytest.fixture

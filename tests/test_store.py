@@ -582,7 +582,7 @@ def test_corrupt_dump_fails_with_its_message_and_leaves_no_output(run, case):
     before = set()
     if writer == "quarter":  # needs a good traj.nc
         convert_traj(d, out, r)
-        before = {"traj.nc", "traj.nc.sha256"}
+        before = {"traj.nc", "traj.nc.xxh128"}
     damage(d / name)
     with pytest.raises(DumpError, match=message):
         if writer == "traj":
