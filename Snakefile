@@ -3,8 +3,9 @@
 # Config: config.yaml (the default scene) or --configfile configs/<scene>.yaml.
 
 # config.yaml is the default scene; a --configfile replaces it rather than being
-# merged into it (a merge would mix two scenes' keys).
-if not config:
+# merged into it (a merge would mix two scenes' keys). --config KEY=VALUE overrides
+# the keys of whichever scene is read (Snakemake applies it after the file).
+if not workflow.overwrite_configfiles:
 
     configfile: f"{workflow.basedir}/config.yaml"
 

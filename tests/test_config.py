@@ -2,6 +2,8 @@
 
 import copy
 import math
+import subprocess
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -11,7 +13,7 @@ import yaml
 import configuration
 import job_resources
 import study
-from conftest import snakemake
+from conftest import TINY, snakemake
 from configuration import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -389,3 +391,33 @@ def test_the_workflow_names_the_key_instead_of_a_traceback(tmp_path, edit, expec
     assert expected in proc.stderr + proc.stdout
     assert "Traceback" not in proc.stderr + proc.stdout
     assert not (tmp_path / "results").exists()
+
+
+# ---------------------------------------------------------------- --config overrides
+
+def test_strings_become_numbers_where_the_schema_wants_one():
+    # Snakemake hands a nested --config value over as text: 'sweep={cycles: 10}'.
+    raw = yaml.safe_load(TINY.read_text())
+    raw["sweep"] = {"mu": ["1e-8", 0.1], "seeds": ["1"], "cycles": "10"}
+    raw["protocol"]["pressure"] = "98100.0"
+    cfg, _ = configuration.validate(raw)
+    assert cfg["sweep"]["cycles"] == 10 and cfg["sweep"]["seeds"] == [1]
+    assert cfg["protocol"]["pressure"] == 98100.0
+    assert cfg["sweep"]["mu"] == ["1e-8", 0.1]  # a mu keeps its spelling
+    raw["sweep"]["cycles"] = "ten"
+    with pytest.raises(ConfigError, match=r"sweep.cycles: 'ten' is not of type 'integer'"):
+        configuration.validate(raw)
+
+
+def test_config_overrides_apply_to_the_default_scene(tmp_path):
+    """--config without --configfile overrides config.yaml's keys (it used to replace
+    the whole config and fail on the missing scene)."""
+    cmd = [sys.executable, "-m", "snakemake", "-n", "--cores", "2", "-s",
+           str(ROOT / "Snakefile"), "--directory", str(tmp_path), "--config",
+           "sweep={mu: [0, 0.5], seeds: [1], cycles: 60}", "execution={ranks: 2}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    plan = proc.stdout + proc.stderr
+    assert "results/default/runs/mu0.5/seed1/engine/prepared.restart" in plan
+    assert "mu0.001" not in plan  # the sweep is the override's, the rest config.yaml's
+    assert "tasks=2" in plan  # execution.ranks = 2: two tasks a chunk

@@ -81,6 +81,26 @@ def _describe(error: jsonschema.ValidationError) -> str:
     return f"config error at {where}: {error.message} (allowed: {allowed})"
 
 
+def _coerced(instance, schema: dict):
+    """``instance`` with strings made numbers where the schema wants only a number:
+    `--config 'sweep={cycles: 10}'` hands Snakemake's parser a nested value it leaves
+    as the string '10'. A string that is no number is left for the schema to refuse,
+    and keys that take strings too (mu: "1e-8" keeps its spelling) keep them."""
+    kind = schema.get("type")
+    if isinstance(instance, str) and kind in ("integer", "number"):
+        try:
+            value = int(instance) if kind == "integer" else float(instance)
+        except ValueError:
+            return instance
+        return value
+    if isinstance(instance, dict):
+        properties = schema.get("properties", {})
+        return {k: _coerced(v, properties.get(k, {})) for k, v in instance.items()}
+    if isinstance(instance, list) and isinstance(schema.get("items"), dict):
+        return [_coerced(v, schema["items"]) for v in instance]
+    return instance
+
+
 def _fill_defaults(instance: dict, schema: dict) -> dict:
     """Copy of ``instance`` with the schema's defaults filled in, recursively."""
     out = dict(instance)
@@ -195,6 +215,7 @@ def validate(raw: dict) -> tuple[dict, list[str]]:
     if not isinstance(raw, dict):
         raise ConfigError("config error: the config must be a mapping of keys to values")
     schema = _schema()
+    raw = _coerced(raw, schema)
     _check_mu_values(raw)
     errors = list(_VALIDATOR(schema).iter_errors(raw))
     if errors:
