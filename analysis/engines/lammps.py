@@ -2,7 +2,10 @@
 Debian ``lmp`` binary so that its errors reach the caller."""
 
 import math
+import os
 import re
+import shutil
+import subprocess
 from dataclasses import asdict
 from pathlib import Path
 from types import SimpleNamespace
@@ -16,7 +19,11 @@ from analysis.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.scene import Scene, box_width
 
 ATOM_TYPES = 5
-BINARY = "lmp"
+# The executable: Debian's `lmp` unless SHEAR_LAMMPS names another (a cluster's module).
+BINARY = os.environ.get("SHEAR_LAMMPS", "lmp")
+# What the templates use: gran/hertz/history, fix rigid, the force-time sampler.
+REQUIRED_PACKAGES = ("GRANULAR", "RIGID", "PYTHON")
+TESTED_VERSION = "29 Sep 2021"
 
 
 def write_data(scene: Scene, path) -> None:
@@ -200,6 +207,31 @@ QUARTER_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
 # force with damping (signed: negative while a damped contact opens); ft the magnitude
 # of the tangential force.
 CONTACT_COLUMNS = {name: name for name in RECORD_DTYPE.names}
+
+
+def check_installation() -> list[str]:
+    """Refuse a LAMMPS that cannot run the templates, before any job starts: raise
+    EngineError naming the executable and what it lacks; return warnings (a version
+    other than the one the workflow was measured with)."""
+    path = shutil.which(BINARY)
+    if path is None:
+        raise EngineError(f"LAMMPS: no executable {BINARY!r} on PATH (install Debian's "
+                          "lammps, or set SHEAR_LAMMPS to the LAMMPS to use)")
+    help_text = subprocess.run([path, "-h"], capture_output=True, text=True).stdout
+    packages = (help_text.split("Installed packages:")[1].split("List of")[0].split()
+                if "Installed packages:" in help_text else [])
+    missing = [p for p in REQUIRED_PACKAGES if p not in packages]
+    if missing:
+        raise EngineError(f"LAMMPS {path} lacks the package(s) {', '.join(missing)} that "
+                          f"the templates use (it has: {' '.join(packages) or 'none'}); "
+                          "install Debian's lammps or set SHEAR_LAMMPS to a build with "
+                          f"{', '.join(REQUIRED_PACKAGES)}")
+    version = re.search(r"Simulator - (.*)", help_text)
+    if version is None or TESTED_VERSION not in version.group(1):
+        found = version.group(1).strip() if version else "an unknown version"
+        return [f"LAMMPS {path} is {found}; the workflow was measured with "
+                f"{TESTED_VERSION} (engine-notes): check its contact law and outputs"]
+    return []
 
 
 def engine_version(log_text: str) -> str:

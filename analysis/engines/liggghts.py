@@ -24,7 +24,9 @@ sample step, the raw pairs with their shear history and the per-atom state, and
 (LIGGGHTS_NOTES.md).
 """
 
+import os
 import re
+import shutil
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -38,7 +40,16 @@ from analysis.engines.lammps import (  # noqa: F401 (the adapter API: engine-neu
 from analysis.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.scene import box_width
 
-BINARY = "liggghts"
+# The executable: Debian's `liggghts` unless SHEAR_LIGGGHTS names another.
+BINARY = os.environ.get("SHEAR_LIGGGHTS", "liggghts")
+
+
+def check_installation() -> list[str]:
+    """Refuse a missing LIGGGHTS before any job starts (its help lists no packages)."""
+    if shutil.which(BINARY) is None:
+        raise EngineError(f"LIGGGHTS: no executable {BINARY!r} on PATH (install Debian's "
+                          "liggghts, or set SHEAR_LIGGGHTS to the LIGGGHTS to use)")
+    return []
 last_step = shared.last_step
 
 

@@ -11,6 +11,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 import configuration
 import layout
 import study
+from analysis.engines import EngineError, adapter
 from analysis.protocol import chunk_bounds
 import locks
 from scripting import git_commit
@@ -32,6 +33,12 @@ def _validated(raw):
 
 CFG = _validated(config)
 SCENE = CFG["scene"]
+# The engine found must be able to run the templates: say so now, not in a job.
+try:
+    for message in adapter(CFG["engine"]).check_installation():
+        logger.warning(f"engine warning: {message}")
+except EngineError as err:
+    raise WorkflowError(str(err)) from None
 # Every scene this config defines: its own, then its speed-vs-error study's
 # variants (results/{study}/{variant}/). Run-level rules take the scene as a
 # wildcard; scene-level rules (tables, figures, report) are this config's scene's.
