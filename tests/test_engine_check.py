@@ -8,10 +8,14 @@ import pytest
 from analysis.engines import EngineError, lammps, liggghts
 
 
-def fake_lammps(tmp_path, packages, version="29 Sep 2021 - Update 2"):
-    """An executable whose -h prints a LAMMPS help with ``packages``."""
+def fake_lammps(tmp_path, packages, version="29 Sep 2021 - Update 2", python_ok=True):
+    """An executable whose -h prints a LAMMPS help with ``packages``; run on an input,
+    it fails as LAMMPS does when its embedded Python lacks a module (unless
+    ``python_ok``)."""
     exe = tmp_path / "lmp_fake"
-    exe.write_text("#!/bin/sh\ncat <<'EOF'\n\nLarge-scale Atomic/Molecular Massively "
+    fail = ("" if python_ok else "if [ \"$1\" = -in ]; then echo \"ModuleNotFoundError: No "
+            "module named 'lammps'\" >&2; exit 1; fi\n")
+    exe.write_text("#!/bin/sh\n" + fail + "cat <<'EOF'\n\nLarge-scale Atomic/Molecular Massively "
                    f"Parallel Simulator - {version}\n\nInstalled packages:\n\n"
                    f"{' '.join(packages)}\n\nList of individual style options\nEOF\n")
     exe.chmod(0o755)
@@ -22,6 +26,15 @@ def test_a_lammps_without_python_is_refused_naming_what_it_lacks(tmp_path, monke
     monkeypatch.setattr(lammps, "BINARY", fake_lammps(tmp_path, ["GRANULAR", "RIGID"]))
     with pytest.raises(EngineError, match=r"lmp_fake lacks the package\(s\) PYTHON that "
                                           r"the templates use \(it has: GRANULAR RIGID\)"):
+        lammps.check_installation()
+
+
+def test_an_embedded_python_without_lammps_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(lammps, "BINARY", fake_lammps(tmp_path, lammps.REQUIRED_PACKAGES,
+                                                      python_ok=False))
+    with pytest.raises(EngineError, match=r"embedded Python cannot import numpy and the "
+                                          r"lammps module, .*No module named 'lammps'.*"
+                                          r"python3-lammps"):
         lammps.check_installation()
 
 

@@ -6,6 +6,7 @@ import os
 import re
 import shutil
 import subprocess
+import tempfile
 from dataclasses import asdict
 from pathlib import Path
 from types import SimpleNamespace
@@ -226,12 +227,29 @@ def check_installation() -> list[str]:
                           f"the templates use (it has: {' '.join(packages) or 'none'}); "
                           "install Debian's lammps or set SHEAR_LAMMPS to a build with "
                           f"{', '.join(REQUIRED_PACKAGES)}")
+    _check_embedded_python(path)
     version = re.search(r"Simulator - (.*)", help_text)
     if version is None or TESTED_VERSION not in version.group(1):
         found = version.group(1).strip() if version else "an unknown version"
         return [f"LAMMPS {path} is {found}; the workflow was measured with "
                 f"{TESTED_VERSION} (engine-notes): check its contact law and outputs"]
     return []
+
+
+def _check_embedded_python(path) -> None:
+    """The force-time sampler runs in LAMMPS's embedded Python, which must import
+    numpy and the lammps module (Debian: python3-numpy, python3-lammps)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        Path(tmp, "check.py").write_text("import lammps, numpy\n\n\ndef check():\n    pass\n")
+        Path(tmp, "check.in").write_text("python check source check.py\n")
+        proc = subprocess.run([path, "-in", "check.in", "-log", "none", "-nocite"], cwd=tmp,
+                              capture_output=True, text=True, env=shared.engine_env())
+    if proc.returncode != 0:
+        why = [line for line in (proc.stdout + proc.stderr).splitlines() if "Error" in line]
+        raise EngineError(f"LAMMPS {path}: its embedded Python cannot import numpy and "
+                          f"the lammps module, which the contact sampler needs ("
+                          f"{why[-1] if why else 'exit code ' + str(proc.returncode)}); "
+                          "install Debian's python3-lammps and python3-numpy")
 
 
 def engine_version(log_text: str) -> str:

@@ -43,6 +43,15 @@ def mpi_launcher(ranks: int) -> list[str]:
             "--bind-to", "none"]
 
 
+def engine_env() -> dict:
+    """The environment an engine runs in: one OpenMP thread per rank, and no
+    PYTHONPATH or PYTHONHOME, so that the engine's embedded Python (the LAMMPS contact
+    sampler) finds Debian's numpy and lammps modules, not the caller's."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env["OMP_NUM_THREADS"] = "1"
+    return env
+
+
 def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log_file,
                 cwd=None, on_step=None, poll_seconds: float = 5.0) -> str:
     """Run the engine command ``cmd``; return its log text, or raise EngineError with
@@ -52,12 +61,8 @@ def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log
     ``on_step(step)`` is called every ``poll_seconds`` with the latest thermo step,
     so a caller can report progress during a long chunk.
     """
-    # The engine's embedded Python (the LAMMPS contact sampler) must find Debian's
-    # numpy and lammps modules, not whatever the caller's environment points at.
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    env["OMP_NUM_THREADS"] = "1"
     log = Path(cwd or ".", log_file)
-    with subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE,
+    with subprocess.Popen(cmd, cwd=cwd, env=engine_env(), stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True) as proc:
         while True:
             try:
