@@ -58,16 +58,20 @@ def run_state(record: dict | None, finished: bool, now: float, alive=None,
 
 
 def _duration(seconds) -> str:
+    """h:mm:ss, with days in front from a day on (a paper run's ETA is months)."""
     if seconds is None or not math.isfinite(seconds):
         return "-"
-    hours, rest = divmod(int(seconds), 3600)
-    return f"{hours}:{rest // 60:02d}:{rest % 60:02d}"
+    days, rest = divmod(int(seconds), 86400)
+    hours, rest = divmod(rest, 3600)
+    clock = f"{hours}:{rest // 60:02d}:{rest % 60:02d}"
+    return f"{days}d {clock}" if days else clock
 
 
 def progress_table(rows: list[dict]) -> str:
     """Plain-text table; each row has mu, seed, state, cycles_done, cycles_planned,
     cycles_per_hour, eta_seconds (missing values print as '-')."""
-    header = f"{'mu':>10} {'seed':>5} {'state':>8} {'cycles':>17} {'done':>6} {'cyc/h':>9} {'ETA':>10}"
+    header = (f"{'mu':>10} {'seed':>5} {'state':>8} {'cycles':>17} {'done':>6} {'cyc/h':>9} "
+              f"{'ETA':>13}")
     lines = [header, "-" * len(header)]
     for row in rows:
         done, planned = row.get("cycles_done", 0.0), row["cycles_planned"]
@@ -77,7 +81,7 @@ def progress_table(rows: list[dict]) -> str:
         lines.append(
             f"{row['mu']:>10} {row['seed']:>5} {row['state']:>8} "
             f"{done:>8.1f}/{planned:<8d} {done / planned:>6.1%} "
-            f"{(f'{rate:.0f}' if rate else '-'):>9} {_duration(eta):>10}")
+            f"{(f'{rate:.0f}' if rate else '-'):>9} {_duration(eta):>13}")
     counts = {s: sum(r["state"] == s for r in rows) for s in STATES}
     lines.append("  ".join(f"{s}: {n}" for s, n in counts.items()))
     return "\n".join(lines)

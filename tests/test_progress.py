@@ -52,3 +52,20 @@ def test_table_lists_every_run_and_counts_states():
     assert len(lines) == 2 + 3 + 1
     assert "running" in lines[2] and "30.0/100" in lines[2] and "0:42:00" in lines[2]
     assert lines[-1] == "done: 1  running: 1  waiting: 1  failed: 0"
+
+
+def test_a_long_eta_reads_in_days():
+    # A paper run: 424 days to go printed as 10176:00:00 before.
+    row = dict(record(), mu="0.3", seed=1, state="running", eta_seconds=424 * 86400 + 3723)
+    assert "424d 1:02:03" in progress_table([row]).splitlines()[2]
+
+
+def test_status_json_lists_every_run(tmp_path, capsys):
+    import json
+
+    import status
+    from conftest import TINY
+    assert status.main([str(TINY), "--results", str(tmp_path), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["mu"], r["seed"], r["state"]) for r in rows] == [
+        ("0", 1, "waiting"), ("0.1", 1, "waiting"), ("1.0", 1, "waiting")]

@@ -1,14 +1,17 @@
 """Print the state of every run of a scene: done / running / waiting / failed, with
 progress and ETA.
 
-    .venv/bin/python -m status [CONFIG] [--results DIR]
+    .venv/bin/python -m status [CONFIG] [--results DIR] [--json]
 
 CONFIG defaults to config.yaml; DIR to ./results. Reads only files, so it works while
-Snakemake runs (or after it was killed) and on a cluster's login node.
+Snakemake runs (or after it was killed) and on a cluster's login node. ``--json``
+prints the rows as a JSON list instead (every field of each run's progress.json plus
+mu, seed, state, cycles_planned; an unknown ETA is null), for scripts and monitors.
 """
 
 import argparse
 import json
+import math
 import os
 import socket
 import sys
@@ -57,13 +60,19 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="State of every run of a scene.")
     parser.add_argument("config", nargs="?", default="config.yaml")
     parser.add_argument("--results", default="results", type=Path)
+    parser.add_argument("--json", action="store_true", help="machine-readable rows")
     args = parser.parse_args(argv)
     try:
         cfg, _ = configuration.load(args.config)
     except configuration.ConfigError as err:
         print(err, file=sys.stderr)
         return 2
-    print(progress_table(run_rows(cfg, args.results, time.time())))
+    rows = run_rows(cfg, args.results, time.time())
+    if args.json:
+        print(json.dumps([{k: (v if not isinstance(v, float) or math.isfinite(v) else None)
+                           for k, v in row.items()} for row in rows], indent=1))
+    else:
+        print(progress_table(rows))
     return 0
 
 
