@@ -25,6 +25,7 @@ from pathlib import Path
 
 import xxhash
 
+
 class DamagedFile(RuntimeError):
     """A stored file does not hold what was written to it."""
 

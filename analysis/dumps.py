@@ -412,9 +412,8 @@ def _record_blocks(path, columns: Mapping[str, str], block_bytes: int) -> Iterat
     if missing:
         raise DumpError(path, None, f"a contact record file has the columns "
                         f"{RECORD_DTYPE.names}, not {missing}")
-    frames = iter_record_frames(path)
     number = 0
-    while batch := list(itertools.islice(frames, max(1, block_bytes // (1 << 14)))):
+    for batch in _batches_of_bytes(iter_record_frames(path), block_bytes):
         rows = np.concatenate([r for _, r in batch])
         yield Frames(path, np.array([s for s, _ in batch], np.int64),
                      np.array([r.size for _, r in batch], np.int64),
@@ -422,6 +421,19 @@ def _record_blocks(path, columns: Mapping[str, str], block_bytes: int) -> Iterat
                      {name: rows[field].astype(np.float64) for name, field in columns.items()},
                      "frame")
         number += len(batch)
+
+
+def _batches_of_bytes(frames, block_bytes: int):
+    """Lists of whole (step, records) frames of about ``block_bytes`` records each."""
+    batch, gathered = [], 0
+    for frame in frames:
+        batch.append(frame)
+        gathered += frame[1].nbytes
+        if gathered >= block_bytes:
+            yield batch
+            batch, gathered = [], 0
+    if batch:
+        yield batch
 
 
 _NEXT_FRAME = b"\nITEM: TIMESTEP\n"

@@ -19,6 +19,7 @@ reading is measured by benchmarks/compare_engines.py.
 
 import argparse
 import dataclasses
+import json
 import shutil
 import sys
 import tempfile
@@ -58,7 +59,7 @@ def replay(engine_dir: Path, spec, work: Path):
     previous = "prepared.restart" if k == 0 else f"chunk{chunk_name(k - 1)}.restart"
     for name in (previous, "geometry.json"):
         shutil.copy(engine_dir / name, work / name)
-    geometry = __import__("json").loads((work / "geometry.json").read_text())
+    geometry = json.loads((work / "geometry.json").read_text())
     files = {key: f"replay.{key}" for key in lammps.CHUNK_OUTPUTS}
     files.update(previous_restart=previous, sampler="replay.sampler.py")
     p = lammps.chunk_params(short, box_width(spec.n_mobile), k, geometry, files)

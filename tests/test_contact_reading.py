@@ -3,6 +3,7 @@ templates' sampler (templates/lammps/contact_sampler.py.j2), checked on a small 
 pack against an independent reconstruction from a per-atom dump of the same steps,
 against the end-of-step reading it replaces, and across MPI rank counts."""
 
+import json
 import shutil
 from pathlib import Path
 from types import SimpleNamespace
@@ -46,7 +47,7 @@ def run_window_chunk(d: Path, spec: RunSpec, prepared: Path) -> SimpleNamespace:
         shutil.copy(prepared / name, d / name)
     files = {k: f"chunk0000.{k}" for k in lammps.CHUNK_OUTPUTS}
     files.update(previous_restart="prepared.restart", sampler="chunk0000.sampler.py")
-    geometry = __import__("json").loads((d / "geometry.json").read_text())
+    geometry = json.loads((d / "geometry.json").read_text())
     p = lammps.chunk_params(spec, box_width(spec.n_mobile), 0, geometry, files)
     extra = lammps.end_of_step_reading(spec.steps.per_sample, p.samples.first, "eos.dump",
                                        atoms="atoms.dump")

@@ -106,3 +106,17 @@ def test_a_truncated_record_file_names_the_frame(tmp_path, cut, message):
     path.write_bytes(RECORD_MAGIC + frame(50, STEP_A) + frame(100, STEP_B)[:cut])
     with pytest.raises(DumpError, match=message):
         list(iter_record_frames(path))
+
+
+def test_the_reader_streams_record_files_in_blocks_of_whole_frames(tmp_path):
+    path = tmp_path / "chunk0000.samples"
+    frames = [(50 * k, [(1, 2 + j, 10.0 * k, 1.0) for j in range(100)]) for k in range(1, 11)]
+    write_ranks(path, [frames])
+    merge_rank_records(path, 1)
+    # 100 records of 24 bytes a frame: blocks of 5000 bytes hold three frames (7200 B)
+    blocks = list(read_sequence([path], lammps.CONTACT_COLUMNS, "local", range(50, 501, 50),
+                                block_bytes=5000))
+    assert [len(b) for b in blocks] == [3, 3, 3, 1]
+    assert [b.lines.tolist() for b in blocks][-1] == [10]  # frames numbered across blocks
+    assert np.concatenate([b.columns["fn"] for b in blocks]).tolist() == [
+        10.0 * k for k in range(1, 11) for _ in range(100)]

@@ -156,11 +156,12 @@ def run_chunk(workdir, spec: RunSpec, template_dir, chunk: int, geometry: dict, 
     names = dict(names, sampler=Path(names["input"]).stem + ".sampler.py")
     params = chunk_params(spec, box_width(spec.n_mobile), chunk, geometry, names, bare=bare)
     (workdir / names["input"]).write_text(render(template_dir, "chunk.in.j2", params))
-    (workdir / names["sampler"]).write_text(
-        render(template_dir, "contact_sampler.py.j2", sampler_params(params)))
-    for key in RECORD_OUTPUTS:  # a redone chunk must not append to a killed one's files
-        for rank in range(spec.ranks):
-            shared.rank_record_path(workdir / names[key], rank).unlink(missing_ok=True)
+    if not bare:
+        (workdir / names["sampler"]).write_text(
+            render(template_dir, "contact_sampler.py.j2", sampler_params(params)))
+        for key in RECORD_OUTPUTS:  # a redone chunk must not append to a killed one's files
+            for rank in range(spec.ranks):
+                shared.rank_record_path(workdir / names[key], rank).unlink(missing_ok=True)
     run(names["input"], names["log"], ranks=spec.ranks, cwd=workdir, on_step=on_step)
     if not bare:
         for key in RECORD_OUTPUTS:

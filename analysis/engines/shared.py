@@ -98,7 +98,6 @@ def prepare(workdir, spec, template_dir, names: dict, *, write_data, params, ren
     return json.loads((workdir / names["geometry"]).read_text())
 
 
-
 def rank_record_path(path, rank: int) -> Path:
     """Where MPI rank ``rank`` writes its share of the record file ``path``."""
     path = Path(path)
