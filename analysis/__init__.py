@@ -1,6 +1,19 @@
-"""Pure analysis library for the frictional-disk cyclic-shear workflow.
+"""Analysis library of the frictional-disk cyclic-shear workflow, one subpackage per
+stage of the workflow (``workflow/rules/<stage>.smk``), data flowing one way:
 
-Functions here take numpy arrays or xarray Datasets (plus explicit parameters) and
-return Datasets or numbers. Nothing in this package reads a config file, knows a
-results path or imports snakemake.
+- ``simulate``: the protocol's arithmetic, the scene, the engine adapters that render
+  inputs and run LAMMPS or LIGGGHTS (side effects: processes and engine files), and
+  the progress record of a running chunk.
+- ``store``: the engines' dumps and contact records read, and written into the
+  netCDF store (side effects: files, each written atomically with its digest).
+- ``dynamics``: MSD, self-overlap, persistence, Voronoi neighbours, D2min.
+- ``constraints``: contact states, the streaming constraint reduction,
+  percolation and structure.
+- ``report``: the summary table, the claims, the speed-against-error table, the
+  figures and the report's pages.
+
+``statistics`` (bootstrap, slopes, crossing times) is shared by dynamics and report.
+Outside ``simulate.engines`` and ``store``, functions take numpy arrays or xarray
+Datasets (plus explicit parameters) and return Datasets, tables or figures; nothing
+reads a config file, knows a results path or imports snakemake.
 """

@@ -10,7 +10,7 @@ a fit says little about its uncertainty (a naive OLS interval on all lags is far
 narrow). Long lags cannot be resampled over time either: the longest lag of a run has a
 single origin. The intervals here therefore come from a **cluster bootstrap over
 spatial blocks of particles**: the mobile particles are split into blocks by their
-position in the first frame (``analysis.dynamics.spatial_blocks``), each observable is
+position in the first frame (``analysis.dynamics.correlations.spatial_blocks``), each observable is
 kept per block, and a bootstrap replicate is the weighted mean over blocks drawn with
 replacement. Blocks (not single particles) are the resampled unit because displacements
 in a sheared pack are spatially correlated; a block is many particle diameters wide.

@@ -24,7 +24,7 @@ import tracemalloc  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analysis.contacts import ConstraintReducer, ContactChunk  # noqa: E402
+from analysis.constraints.reduction import ConstraintReducer, ContactChunk  # noqa: E402
 
 N_MOBILE, N_WALL = 10_000, 1_000
 N_CONTACTS, WALL_SHARE = 20_000, 0.05

@@ -33,9 +33,9 @@ import tracemalloc  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis import dynamics as dy  # noqa: E402
-from analysis.d2min import d2min  # noqa: E402
-from analysis.voronoi import neighbour_set_hashes  # noqa: E402
+from analysis.dynamics import correlations as dy  # noqa: E402
+from analysis.dynamics.d2min import d2min  # noqa: E402
+from analysis.dynamics.voronoi import neighbour_set_hashes  # noqa: E402
 
 BOX = 120.0  # cm, the paper's box
 

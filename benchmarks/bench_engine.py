@@ -21,8 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from analysis.engines import lammps
-from analysis.protocol import RunSpec
+from analysis.simulate.engines import lammps
+from analysis.simulate.protocol import RunSpec
 from scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"

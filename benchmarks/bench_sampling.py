@@ -19,9 +19,9 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from analysis.engines import lammps, shared
-from analysis.protocol import RunSpec
-from analysis.scene import box_width
+from analysis.simulate.engines import lammps, shared
+from analysis.simulate.protocol import RunSpec
+from analysis.simulate.scene import box_width
 from scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"

@@ -5,9 +5,9 @@ Inputs are synthetic dumps in the engine's exact text format (``format float %.1
 local lines ending with a space), written once into a scratch directory:
 - contacts: a local dump of 2000 contacts a sample (the pair ids, signed normal force,
   tangential force of the templates' samples dump) over 201 samples (1x, ~15 MB) and
-  2001 samples (10x), converted by ``store.write_contacts`` into contacts.nc;
+  2001 samples (10x), converted by ``netcdf.write_contacts`` into contacts.nc;
 - atoms: a per-atom strobe dump of 10^4 atoms (id xu yu c_ncontact f_omega_cycle),
-  20 frames (1x, ~12 MB) and 200 frames (10x), converted by ``store.write_traj``.
+  20 frames (1x, ~12 MB) and 200 frames (10x), converted by ``netcdf.write_traj``.
 
 Baseline: ``pandas.read_csv(path, sep=" ", header=None, names=..., comment="I")``,
 which parses every numeric line of the file into a DataFrame and skips the ``ITEM:``
@@ -41,8 +41,12 @@ sys.path.insert(0, str(ROOT))
 
 import netCDF4  # noqa: E402
 
-from analysis import digests, dumps, store  # noqa: E402
-from analysis.engines import lammps  # noqa: E402
+from analysis.store import digests
+
+from analysis.store import dumps
+
+from analysis.store import netcdf  # noqa: E402
+from analysis.simulate.engines import lammps  # noqa: E402
 
 P, S = 2500, 20  # steps per cycle, samples per cycle
 CONTACTS, CYCLES_1X = 2000, 10  # a window of 10 cycles: 201 samples at 1x
@@ -111,12 +115,12 @@ def convert(kind, dump, scale, out):
     """The conversion under test; returns the number of rows converted."""
     if kind == "contacts":
         cycles = CYCLES_1X * scale
-        store.write_contacts(out, [dump], columns=TEXT_CONTACTS, steps_per_cycle=P,
+        netcdf.write_contacts(out, [dump], columns=TEXT_CONTACTS, steps_per_cycle=P,
                              samples_per_cycle=S, window=(1, 1 + cycles), gamma0=0.05,
                              n_atoms=ATOMS, attrs=ATTRS)
         return CONTACTS * (cycles * S + 1)
     frames = FRAMES_1X * scale
-    store.write_traj(out, dump.with_name("initial_atoms.dump"), [dump],
+    netcdf.write_traj(out, dump.with_name("initial_atoms.dump"), [dump],
                      static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
                      steps_per_cycle=P, transient=1, cycles=frames, period=2.0, attrs=ATTRS)
     return ATOMS * frames
@@ -132,7 +136,7 @@ def baseline(dump):
 def read_only(kind, dump, scale):
     """The checked read alone (what the conversion does before writing)."""
     if kind == "contacts":
-        blocks = store.iter_contact_samples(
+        blocks = netcdf.iter_contact_samples(
             [dump], columns=TEXT_CONTACTS, steps_per_cycle=P, samples_per_cycle=S,
             window=(1, 1 + CYCLES_1X * scale), n_atoms=ATOMS)
     else:
@@ -225,7 +229,7 @@ def main():
               "conversion (imports included: about "
               f"{mem['before'] / 1024:.0f} MiB before converting); traced: tracemalloc "
               "peak of the conversion alone (target: flat within 20% from 1x to 10x); "
-              "digest: the time to digest the output (analysis.digests), which the "
+              "digest: the time to digest the output (analysis.store.digests), which the "
               "conversion does once, over the conversion's time (target < 2%).")
 
 

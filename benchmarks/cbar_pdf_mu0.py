@@ -43,8 +43,8 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from analysis.dumps import read_blocks  # noqa: E402
-from analysis.engines import lammps  # noqa: E402
+from analysis.store.dumps import read_blocks  # noqa: E402
+from analysis.simulate.engines import lammps  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 P_D = 98100.0 * 1.0  # P d_s, dyn

@@ -28,15 +28,15 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-from analysis import contacts
-from analysis.engines import adapter
+from analysis.constraints import reduction
+from analysis.constraints.states import EPS
+from analysis.simulate.engines import adapter
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"lammps": ROOT / "configs" / "tiny.yaml",
            "liggghts": ROOT / "configs" / "tiny-liggghts.yaml"}
 SCALARS = ["zbar", "cbar", "phi", "eta_break", "eta_slide", "eta_lock", "s_per_cycle",
            "over_cap", "over_cap_ratio", "cbar_sticking", "eta_slide_sticking", "misread"]
-EPS = 1e-6  # the contact states' Coulomb-edge tolerance (analysis.eps)
 
 
 def scene_config(engine: str, seeds: list[int], workdir: Path) -> tuple[Path, dict]:
@@ -80,7 +80,7 @@ def as_sticking(run_dir: Path, mu: float, samples_per_cycle: int) -> tuple[float
     if mu > 0:
         over = samples["ft"].values > mu * samples["fn"].values * (1 + EPS)
         samples["ft"].values[over] = 0.0
-    reduced = contacts.reduce_contacts(samples, wall, mu, samples_per_cycle, EPS)
+    reduced = reduction.reduce_contacts(samples, wall, mu, samples_per_cycle, EPS)
     return float(reduced["cbar_system"].mean()), float(reduced["eta_slide"].mean())
 
 

@@ -13,7 +13,7 @@ for bit, and both readings see the same steps. Printed per mu: the fraction of
 samples each reading calls sliding, the misread fraction (force-time sliding samples
 that the end-of-step reading calls locked, over all force-time sliding samples), and
 C-bar, C^pp, the etas and the cluster fractions by each reading, through the same
-reduction the workflow uses (analysis.contacts). LAMMPS scenes only: the LIGGGHTS
+reduction the workflow uses (analysis.constraints.reduction). LAMMPS scenes only: the LIGGGHTS
 reading is measured by benchmarks/compare_engines.py.
 """
 
@@ -33,10 +33,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow/lib"))
 
 import configuration  # noqa: E402
-from analysis import contacts, store  # noqa: E402
-from analysis.engines import lammps, shared  # noqa: E402
-from analysis.protocol import StepRange, chunk_bounds  # noqa: E402
-from analysis.scene import WALL_TYPES, box_width  # noqa: E402
+from analysis.constraints import reduction, states  # noqa: E402
+from analysis.store import netcdf  # noqa: E402
+from analysis.simulate.engines import lammps, shared  # noqa: E402
+from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
+from analysis.simulate.scene import WALL_TYPES, box_width  # noqa: E402
 from layout import ENGINE_DIR, RUN_DIR, chunk_name  # noqa: E402
 
 TEMPLATES = ROOT / "templates/lammps"
@@ -83,17 +84,17 @@ def reading(samples: Path, columns, spec, wall, traj):
                                window_cycles=spec.window_cycles - 1)
     kw = dict(steps_per_cycle=spec.steps.per_cycle, samples_per_cycle=spec.samples_per_cycle,
               window=spec.window, n_atoms=wall.size)
-    steps = store.sample_steps(spec.steps.per_cycle, spec.samples_per_cycle, spec.window)
-    blocks = list(store.iter_contact_samples([samples], columns=columns, **kw))
-    reduced = contacts.reduce_contact_chunks(
-        contacts.chunks_from_blocks(blocks), wall, spec.mu, spec.samples_per_cycle,
+    steps = netcdf.sample_steps(spec.steps.per_cycle, spec.samples_per_cycle, spec.window)
+    blocks = list(netcdf.iter_contact_samples([samples], columns=columns, **kw))
+    reduced = reduction.reduce_contact_chunks(
+        reduction.chunks_from_blocks(blocks), wall, spec.mu, spec.samples_per_cycle,
         np.asarray(steps) / spec.steps.per_cycle)
-    scalars = contacts.constraints_scalars(contacts.constraints_dataset(reduced, traj))
+    scalars = reduction.constraints_scalars(reduction.constraints_dataset(reduced, traj))
     fn = np.concatenate([b.fn for b in blocks])
     ft = np.concatenate([b.ft for b in blocks])
     pairs = np.concatenate([np.stack([b.record_index, b.i, b.j], 1) for b in blocks])
     order = np.lexsort(pairs.T[::-1])  # by sample, then pair: the two files' orders differ
-    return scalars, contacts.contact_states(fn, ft, spec.mu)[order], pairs[order]
+    return scalars, states.contact_states(fn, ft, spec.mu)[order], pairs[order]
 
 
 def measure(cfg, run, results: Path) -> dict:

@@ -12,7 +12,7 @@ from collections import defaultdict
 
 import configuration
 import job_resources as jr
-from analysis.protocol import chunk_bounds
+from analysis.simulate.protocol import chunk_bounds
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured.

@@ -13,8 +13,8 @@ timestep so that a cycle is a whole number of steps.
 import argparse
 import tempfile
 
-from analysis.engines import lammps
-from analysis.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
+from analysis.simulate.engines import lammps
+from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
                                hertz_contact_time)
 from scripting import TEMPLATE_ROOT
 

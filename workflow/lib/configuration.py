@@ -18,9 +18,9 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-from analysis.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
+from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
                                hertz_contact_time, protocol_steps, cycle_period)
-from analysis.scene import build_scene
+from analysis.simulate.scene import build_scene
 
 SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
 

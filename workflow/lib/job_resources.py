@@ -8,8 +8,8 @@ loses its whole chunk, one asking too much only waits a little longer in the que
 import functools
 import math
 
-from analysis.protocol import RunSpec, chunk_bounds
-from analysis.scene import build_scene
+from analysis.simulate.protocol import RunSpec, chunk_bounds
+from analysis.simulate.scene import build_scene
 
 # One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
 # --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4.

@@ -3,9 +3,7 @@ so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
 import dataclasses
-import json
 import logging
-import math
 import os
 import socket
 import subprocess
@@ -16,8 +14,9 @@ from pathlib import Path
 
 import configuration
 import study
-from analysis import digests, store
-from analysis.progress import progress_record
+from analysis.store import digests
+from analysis.store.atomic import write_json
+from analysis.simulate.progress import progress_record
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE_ROOT = ROOT / "templates"
@@ -51,50 +50,6 @@ def script_log(path, inputs=()):
         raise
 
 
-@contextlib.contextmanager
-def atomic_path(path):
-    """A temporary name beside ``path``, renamed onto it (with its digest recorded,
-    analysis.digests) when the block completes and removed if it raises: a reader
-    (or a kill) never sees half a file, and a full disk says so, naming ``path``."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with store.disk_full_named(path):
-            yield tmp
-            digests.record(tmp, path)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def write_json_atomic(path, obj) -> None:
-    """JSON, atomically. Non-finite floats are written as null."""
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(_strict(obj), indent=1, allow_nan=False) + "\n")
-
-
-def write_netcdf_atomic(dataset, path) -> None:
-    with atomic_path(path) as tmp:
-        dataset.to_netcdf(tmp)
-
-
-def write_csv_atomic(table, path) -> None:
-    with atomic_path(path) as tmp:
-        table.to_csv(tmp, index=False)
-
-
-def _strict(obj):
-    """NaN and infinities become null: strict JSON, readable by any tool. A null
-    scalar means undefined; its companion flags (e.g. _censored) say why."""
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 class ChunkProgress:
     """Keeps ``progress.json`` of a run up to date while one of its chunks runs."""
 
@@ -104,7 +59,7 @@ class ChunkProgress:
         self.started = time.time()
 
     def write(self, cycles_done: float, state: str, message: str = "") -> None:
-        write_json_atomic(self.path, progress_record(
+        write_json(self.path, progress_record(
             cycles_done=cycles_done, cycles_planned=self.spec.cycles, chunk=self.chunk,
             chunk_start_cycle=self.first_cycle, chunk_started_at=self.started,
             now=time.time(), state=state, host=socket.gethostname(), pid=os.getpid(),
@@ -129,7 +84,7 @@ def store_attrs(smk) -> dict:
 
     Computed here rather than passed as rule params, so that a new commit or a
     config that only adds runs does not re-run the store of the existing ones."""
-    from analysis.engines import adapter
+    from analysis.simulate.engines import adapter
     cfg, spec = run_from_wildcards(smk)
     return dict(mu=spec.mu, seed=spec.seed, scene=cfg["scene"], engine=cfg["engine"],
                 config_sha256=configuration.config_sha256(cfg), git_commit=git_commit(),

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import configuration
 import layout
-from analysis.progress import progress_table, run_state
-from analysis.protocol import chunk_bounds
+from analysis.simulate.progress import progress_table, run_state
+from analysis.simulate.protocol import chunk_bounds
 
 
 def process_alive(record: dict):

@@ -139,7 +139,7 @@ def scene_configs(cfg: dict, root) -> dict:
 
 
 def table_variants(plan: Study) -> list[dict]:
-    """The variants as ``analysis.speed_vs_error.error_table`` takes them: knob,
+    """The variants as ``analysis.report.speed_vs_error.error_table`` takes them: knob,
     value, scene and the inertial number of the scene's drive."""
     def inertial_number(cfg):
         return configuration.run_spec(cfg, configuration.expand_runs(cfg)[0]).inertial_number

@@ -11,8 +11,8 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 import configuration
 import layout
 import study
-from analysis.engines import EngineError, adapter
-from analysis.protocol import chunk_bounds
+from analysis.simulate.engines import EngineError, adapter
+from analysis.simulate.protocol import chunk_bounds
 import locks
 from scripting import git_commit
 

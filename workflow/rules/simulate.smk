@@ -50,7 +50,7 @@ rule simulate_chunk:
     exact float64 on LAMMPS): a run extended later rebuilds its trajectory from them
     without re-running the engine. The contact samples, read only by window-only
     rules, are temporary. A ``.contacts`` file is whatever the engine's adapter
-    writes: a record file or a text dump local (analysis.dumps reads both)."""
+    writes: a record file or a text dump local (analysis.store.dumps reads both)."""
     input:
         restart=previous_restart,
         geometry=engine_path("geometry.json"),

@@ -2,12 +2,13 @@
 
 import xarray as xr
 
-from analysis.d2min import d2min_dataset
-from scripting import script_log, write_netcdf_atomic
+from analysis.dynamics.d2min import d2min_dataset
+from scripting import script_log
+from analysis.store.atomic import write_netcdf
 
 with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.traj) as traj, \
             xr.open_dataset(snakemake.input.traj_quarter) as quarter:
         dataset = d2min_dataset(traj, quarter, snakemake.params.reference_frame,
                                 snakemake.params.cutoff)
-    write_netcdf_atomic(dataset, snakemake.output[0])
+    write_netcdf(dataset, snakemake.output[0])

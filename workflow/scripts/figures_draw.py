@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 import xarray as xr
 
-from analysis import figures
+from analysis.report import figures
 from scripting import script_log
 
 SNAPSHOT_FILES = ("traj", "constraints", "d2min", "cycle_contacts", "traj_quarter",

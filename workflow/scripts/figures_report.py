@@ -2,7 +2,7 @@
 the provenance (rule ``provenance``: provenance.html).
 
 The page builders are plain functions of their data, importable without Snakemake
-(tests/test_report.py); the Snakemake entry at the bottom only gathers that data:
+(tests/report/test_report.py); the Snakemake entry at the bottom only gathers that data:
 
 - config: the validated config as YAML and its sha256 (the hash every run file
   carries in its ``config_sha256`` attribute; a run made with another config is
@@ -29,7 +29,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from html_pages import page, table
+from analysis.report.pages import page, table
 
 VERDICT_CLASS = {"holds": "holds", "does not hold": "fails", "not enough data": "undecided"}
 
@@ -53,7 +53,7 @@ def claims_page(scene: str, claims: pd.DataFrame) -> str:
     summary = ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICT_CLASS)
     return page(f"Claims of the paper on scene {scene}", [
         ("Verdicts", f"<p>{html.escape(summary)}. Each verdict is computed from this "
-                     "scene's summary.csv (analysis/claims.py); the tolerance column says "
+                     "scene's summary.csv (analysis/report/claims.py); the tolerance column says "
                      "what counts.</p>\n" + claims_table(claims))])
 
 
@@ -168,15 +168,16 @@ def run_provenance(traj_paths, summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def main(smk) -> None:
-    from analysis.claims import evaluate_claims
-    from scripting import atomic_path, script_log, write_csv_atomic
+    from analysis.report.claims import evaluate_claims
+    from scripting import script_log
+    from analysis.store.atomic import atomic_path, write_csv
 
     scene = smk.config.get("scene", "")
     with script_log(smk.log[0], smk.input):
         summary = pd.read_csv(smk.input.summary)
         if smk.rule == "claims":
             claims = evaluate_claims(summary)
-            write_csv_atomic(claims, smk.output.table)
+            write_csv(claims, smk.output.table)
             text = claims_page(scene, claims)
         else:
             results = Path(smk.input.summary).parent  # results/{scene}

@@ -6,9 +6,9 @@ import json
 import shutil
 from pathlib import Path
 
-from analysis import digests
-from analysis.engines import adapter
-from analysis.protocol import chunk_bounds
+from analysis.store import digests
+from analysis.simulate.engines import adapter
+from analysis.simulate.protocol import chunk_bounds
 from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
 
 KEPT_GZIPPED = ("strobe", "quarter")

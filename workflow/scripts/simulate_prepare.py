@@ -3,8 +3,8 @@ to rest (thin: the work is in analysis/)."""
 
 from pathlib import Path
 
-from analysis import digests
-from analysis.engines import adapter
+from analysis.store import digests
+from analysis.simulate.engines import adapter
 from scripting import TEMPLATE_ROOT, run_from_wildcards, script_log
 
 with script_log(snakemake.log.script, snakemake.input):

@@ -6,9 +6,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis import figures, speed_vs_error
-from html_pages import page, table
-from scripting import ROOT, atomic_path, script_log
+from analysis.report import figures
+
+from analysis.report import speed_vs_error
+from analysis.report.pages import page, table
+from scripting import ROOT, script_log
+from analysis.store.atomic import atomic_path
 
 HOW = ("Run <code>snakemake --cores 2 speed_vs_error</code> to measure it (the study "
        "of config.yaml's <code>speed_vs_error</code> section).")

@@ -5,8 +5,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.speed_vs_error import error_table
-from scripting import script_log, write_csv_atomic
+from analysis.report.speed_vs_error import error_table
+from scripting import script_log
+from analysis.store.atomic import write_csv
 
 
 def scene_of(path) -> str:
@@ -17,4 +18,4 @@ def scene_of(path) -> str:
 with script_log(snakemake.log[0], snakemake.input):
     records = pd.DataFrame([dict(json.loads(Path(p).read_text()), scene=scene_of(p))
                             for p in snakemake.input])
-    write_csv_atomic(error_table(records, snakemake.params.variants), snakemake.output[0])
+    write_csv(error_table(records, snakemake.params.variants), snakemake.output[0])

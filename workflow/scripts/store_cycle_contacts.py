@@ -1,13 +1,13 @@
-"""Engine dumps -> cycle_contacts.nc (thin: analysis.store does the work)."""
+"""Engine dumps -> cycle_contacts.nc (thin: analysis.store.netcdf does the work)."""
 
-from analysis import store
-from analysis.engines import adapter
+from analysis.store import netcdf
+from analysis.simulate.engines import adapter
 from scripting import run_from_wildcards, script_log, store_attrs
 
 with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
-    store.write_cycle_contacts(snakemake.output[0], snakemake.input.contacts,
+    netcdf.write_cycle_contacts(snakemake.output[0], snakemake.input.contacts,
                                columns=engine.CONTACT_COLUMNS,
                                steps_per_cycle=spec.steps.per_cycle,
                                transient=spec.transient_cycles, cycles=spec.cycles,

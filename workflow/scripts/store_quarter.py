@@ -1,13 +1,13 @@
-"""Engine dumps -> traj_quarter.nc (thin: analysis.store does the work)."""
+"""Engine dumps -> traj_quarter.nc (thin: analysis.store.netcdf does the work)."""
 
-from analysis import store
-from analysis.engines import adapter
+from analysis.store import netcdf
+from analysis.simulate.engines import adapter
 from scripting import run_from_wildcards, script_log
 
 with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
-    store.write_traj_quarter(snakemake.output[0], snakemake.input.quarter,
+    netcdf.write_traj_quarter(snakemake.output[0], snakemake.input.quarter,
                              snakemake.input.traj, columns=engine.QUARTER_COLUMNS,
                              steps_per_cycle=spec.steps.per_cycle, window=spec.window,
                              period=spec.period)

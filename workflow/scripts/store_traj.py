@@ -1,13 +1,13 @@
-"""Engine dumps -> traj.nc (thin: analysis.store does the work)."""
+"""Engine dumps -> traj.nc (thin: analysis.store.netcdf does the work)."""
 
-from analysis import store
-from analysis.engines import adapter
+from analysis.store import netcdf
+from analysis.simulate.engines import adapter
 from scripting import run_from_wildcards, script_log, store_attrs
 
 with script_log(snakemake.log[0], snakemake.input):
     cfg, spec = run_from_wildcards(snakemake)
     engine = adapter(cfg["engine"])
-    store.write_traj(snakemake.output[0], snakemake.input.initial, snakemake.input.strobe,
+    netcdf.write_traj(snakemake.output[0], snakemake.input.initial, snakemake.input.strobe,
                      static_columns=engine.STATIC_COLUMNS,
                      strobe_columns=engine.STROBE_COLUMNS,
                      steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,

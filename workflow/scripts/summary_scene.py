@@ -5,11 +5,12 @@ import json
 from pathlib import Path
 
 from analysis.statistics import aggregate_by_mu
-from analysis.summary import scene_table
-from scripting import script_log, write_csv_atomic
+from analysis.report.summary import scene_table
+from scripting import script_log
+from analysis.store.atomic import write_csv
 
 with script_log(snakemake.log[0], snakemake.input):
     records = [json.loads(Path(p).read_text()) for p in snakemake.input]
     table = scene_table(records)
-    write_csv_atomic(table, snakemake.output.runs)
-    write_csv_atomic(aggregate_by_mu(table), snakemake.output.by_mu)
+    write_csv(table, snakemake.output.runs)
+    write_csv(aggregate_by_mu(table), snakemake.output.by_mu)

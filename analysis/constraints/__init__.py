@@ -1,0 +1,2 @@
+"""The constraints stage: contact states (``states``), their streaming reduction into
+constraint observables (``reduction``), percolation and structure."""

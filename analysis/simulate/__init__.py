@@ -1,0 +1,1 @@
+"""The simulate stage: protocol arithmetic, the scene, the engine adapters, progress."""

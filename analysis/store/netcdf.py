@@ -1,0 +1,574 @@
+"""The trajectory store: a run's engine dumps streamed into the netCDF files of the
+output contract (docs: outputs.md), and the time-averaged wall pressure.
+
+Files and what they hold (time t in cycles = step / steps_per_cycle):
+
+``traj.nc``
+    Stroboscopic frames at gamma = 0, t = transient .. cycles (the transient is
+    dropped; the frame at t = cycles closes the last cycle). The AMBER NetCDF
+    trajectory convention 1.0 (https://ambermd.org/netcdf/nctraj.xhtml): 64-bit-offset
+    netCDF-3 encoding (the convention forbids the HDF5 one), dims ``frame``
+    (unlimited), ``atom``, ``spatial`` = 3, ``cell_spatial``, ``cell_angular``,
+    ``label``; char labels ``spatial`` 'xyz', ``cell_spatial`` 'abc', ``cell_angular``
+    alpha/beta/gamma; ``coordinates`` [frame, atom, spatial] unwrapped with z = 0,
+    ``time`` [frame], ``cell_lengths`` / ``cell_angles`` [frame, 3] (the engine's
+    simulation box, 90 degree angles). Units attributes tell the truth: centimeter,
+    cycle, degree, not the convention's angstrom and picosecond.
+    Extra variables (the convention allows any): ``cell_origin`` [frame, cell_spatial]
+    (the box's lower corner, cm: read by OVITO), ``radius`` [atom] (cm), ``mass``
+    [atom] (g), ``type`` [atom], ``wall`` [atom] (1 wall, 0 mobile), ``rotation``
+    [frame, atom] (rad) and ``ncontacts`` [frame, atom]. Atom index = engine id - 1.
+    Global attributes: the convention's (Conventions, ConventionVersion, program,
+    programVersion = the workflow's git commit, title), the caller's provenance and
+    protocol (REQUIRED_ATTRS), and steps_per_cycle, transient_cycles, period (s).
+    The convention's own attributes are strings of at most 80 characters; the
+    contract's numbers (mu, pressure, ...) stay numbers, which its readers ignore.
+
+``traj_quarter.nc``
+    The same layout, one frame at maximal strain a quarter cycle after each traj.nc
+    frame of the measurement window cycles; ``time`` = t + 0.25.
+
+``cycle_contacts.nc``, ``contacts.nc``
+    Flat contact records (netCDF-4, dim ``record`` unlimited and chunked): ``i`` <
+    ``j`` (atom indices), ``fn`` = |normal force incl. damping| and ``ft`` = |tangential
+    force| (dyn, float64), and ``frame`` (index into traj.nc) or ``sample`` (index into
+    dim ``sample``, which carries ``cycle`` and ``strain`` = gamma0 sin(2 pi cycle)).
+    Records come grouped by frame / sample in increasing order.
+
+Precision. The dumps carry 12 significant digits (``format float %.12g``), which
+float32 (7 digits) cannot hold: a disk's position would be rounded to ~1e-6 of the
+box, the size of the displacements the dynamics analysis measures. Every real
+variable is therefore float64; the convention says float, but its readers (VMD's and
+OVITO's netCDF plugins read through the netCDF library, which converts on read) take
+double, and the convention tells readers to be permissive.
+
+Rotation. The engine dumps, at the end of each cycle, the mean angular velocity over
+that cycle (rad/s); the rotation angle is integrated from it exactly:
+theta(transient) = 0 and theta(t) = theta(t - 1) + omega_cycle(t) * T with T the cycle
+period in seconds. A quarter frame adds the mean over the quarter cycle:
+theta(k + 1/4) = theta(k) + omega_quarter(k) * T / 4.
+
+Streaming and integrity. Dumps are read block by block (analysis.store.dumps) and appended
+in slabs along the unlimited dimension, so memory does not grow with the run. Every
+writer checks that the dumps hold exactly the frames the protocol says (steps,
+atom counts, ids) and raises ``analysis.store.dumps.DumpError`` naming the file and line
+otherwise. Output goes to a hidden temporary file in the target's directory, which is
+flushed to disk and renamed onto the target only when complete; on any failure it is
+removed, so a file under the target name is always whole.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+
+import netCDF4
+import numpy as np
+
+from analysis.store import atomic
+from analysis.store.dumps import DumpError, read_ave_time, read_frame, read_sequence
+from analysis.simulate.scene import WALL_TYPES
+
+REQUIRED_ATTRS = ("mu", "seed", "scene", "engine", "engine_version", "config_sha256",
+                  "git_commit", "pressure", "strain_amplitude", "strain_rate", "timestep",
+                  "n_mobile")
+PROGRAM = "frictional-disk shear workflow, analysis.store.netcdf"
+TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
+RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
+RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB float64)
+WRITE_RECORDS = 1 << 18  # records gathered before a write to the contact files
+WRITE_FRAME_BYTES = 1 << 22  # per-atom frame data gathered before a write to traj files
+
+
+# ---------------------------------------------------------------- plumbing
+
+@contextmanager
+def _atomic_dataset(out, fmt: str):
+    """A netCDF4.Dataset written through ``atomic.atomic_path``: complete, with its
+    digest, under ``out`` once the block completes, and nothing there if it raises."""
+    with atomic.atomic_path(out) as tmp:
+        ds = netCDF4.Dataset(tmp, "w", format=fmt)
+        try:
+            ds.set_fill_off()  # every value is written: no pre-filling with fill values
+            yield ds
+        except BaseException:
+            _close_after_failure(ds)
+            raise
+        ds.close()
+
+
+def _close_after_failure(ds) -> None:
+    """Close ``ds`` after a failed write; on a full disk closing fails too, and the
+    failure that matters is the first one."""
+    if not ds.isopen():
+        return
+    try:
+        ds.close()
+    except (OSError, RuntimeError):
+        pass
+
+
+def _global_attrs(ds, attrs: Mapping, title: str, **extra) -> None:
+    """Provenance attributes of the caller plus the file's own; refuse a file
+    without the contract's attributes."""
+    missing = [k for k in REQUIRED_ATTRS if k not in attrs]
+    if missing:
+        raise ValueError(f"attrs lacks the contract's global attribute(s): {missing}")
+    values = {**extra, "title": title, **dict(attrs)}
+    for key, value in values.items():
+        if value is None:
+            raise ValueError(f"attrs[{key!r}] is None: netCDF has no null attribute")
+        ds.setncattr(key, int(value) if isinstance(value, (bool, np.bool_)) else value)
+
+
+def _variable(ds, name, dtype, dims, units=None, long_name=None, **kwargs):
+    var = ds.createVariable(name, dtype, dims, **kwargs)
+    if units is not None:
+        var.units = units
+    if long_name is not None:
+        var.long_name = long_name
+    return var
+
+
+def quarter_steps(steps_per_cycle: int, window: tuple[int, int]) -> range:
+    """Steps of the quarter-cycle frames k P + P/4 of the window cycles k."""
+    P, (w0, w1) = steps_per_cycle, window
+    return range(w0 * P + P // 4, (w1 - 1) * P + P // 4 + 1, P)
+
+
+def sample_steps(steps_per_cycle: int, samples_per_cycle: int,
+                 window: tuple[int, int]) -> range:
+    """Steps of the contact samples: the window's first to its last step inclusive,
+    samples_per_cycle a cycle (W * S + 1 samples)."""
+    P, (w0, w1) = steps_per_cycle, window
+    if P % samples_per_cycle:
+        raise ValueError(f"{P} steps per cycle are not divisible by {samples_per_cycle} "
+                         "samples per cycle")
+    return range(w0 * P, w1 * P + 1, P // samples_per_cycle)
+
+
+# ---------------------------------------------------------------- trajectories
+
+def _traj_layout(ds, n_atoms: int) -> None:
+    """The AMBER dims and label variables, and the per-frame variables (float64 but
+    for the integer ``ncontacts``)."""
+    ds.createDimension("frame", None)
+    ds.createDimension("spatial", 3)
+    ds.createDimension("atom", n_atoms)
+    ds.createDimension("cell_spatial", 3)
+    ds.createDimension("cell_angular", 3)
+    ds.createDimension("label", 5)
+    _variable(ds, "spatial", "S1", ("spatial",))[:] = np.array(list("xyz"), "S1")
+    _variable(ds, "cell_spatial", "S1", ("cell_spatial",))[:] = np.array(list("abc"), "S1")
+    _variable(ds, "cell_angular", "S1", ("cell_angular", "label"))[:] = \
+        netCDF4.stringtochar(np.array(["alpha", "beta", "gamma"], "S5"))
+    per_frame = dict(
+        time=("f8", ("frame",), "cycle", "time in shear cycles since the start of the shear"),
+        coordinates=("f8", ("frame", "atom", "spatial"), "centimeter",
+                     "unwrapped position (z = 0)"),
+        cell_lengths=("f8", ("frame", "cell_spatial"), "centimeter",
+                      "edges of the engine's simulation box"),
+        cell_angles=("f8", ("frame", "cell_angular"), "degree", "angles of the box"),
+        cell_origin=("f8", ("frame", "cell_spatial"), "centimeter",
+                     "lower corner of the simulation box"),
+        rotation=("f8", ("frame", "atom"), "radian",
+                  "rotation angle integrated from the mean angular velocity, 0 at the "
+                  "first stroboscopic frame"),
+        ncontacts=("i4", ("frame", "atom"), None, "number of contacts"),
+    )
+    for name, (dtype, dims, units, long_name) in per_frame.items():
+        var = _variable(ds, name, dtype, dims, units, long_name)
+        if name != "time":
+            var.coordinates = "time"  # CF: makes time a coordinate of frame in xarray
+
+
+def _static_variables(ds, radius, mass, atom_type, wall) -> None:
+    _variable(ds, "radius", "f8", ("atom",), "centimeter", "disk radius")[:] = radius
+    _variable(ds, "mass", "f8", ("atom",), "gram", "disk mass")[:] = mass
+    _variable(ds, "type", "i4", ("atom",), None, "engine atom type")[:] = atom_type
+    var = _variable(ds, "wall", "i1", ("atom",), None, "1 for wall particles, 0 mobile")
+    var[:] = wall
+
+
+class _FrameWriter:
+    """Appends per-atom frames to a traj file in slabs of about WRITE_FRAME_BYTES.
+
+    The blocks the reader yields hold one or two frames; gathered into preallocated
+    slab buffers (``coordinates`` with its z column zeroed once), they reach the
+    netCDF library as a few large contiguous writes instead of many small ones, and
+    no per-block temporaries are made. ``flush`` writes the frames still pending."""
+
+    def __init__(self, ds, n_atoms: int, steps_per_cycle: int):
+        self.ds, self.P, self.index, self.fill = ds, steps_per_cycle, 0, 0
+        cap = max(1, WRITE_FRAME_BYTES // (36 * max(n_atoms, 1)))
+        self.xyz = np.zeros((cap, n_atoms, 3))
+        self.rotation = np.empty((cap, n_atoms))
+        self.ncontacts = np.empty((cap, n_atoms), np.int32)
+        self.time = np.empty(cap)
+        self.lo = np.empty((cap, 3))
+        self.hi = np.empty((cap, 3))
+        self.vars = {name: ds[name] for name in ("coordinates", "time", "cell_lengths",
+                                                 "cell_angles", "cell_origin", "rotation",
+                                                 "ncontacts")}
+        for var in self.vars.values():  # plain arrays: no mask or scale handling
+            var.set_auto_maskandscale(False)
+
+    def add(self, steps, boxes, x, y, ncontacts, rotation) -> None:
+        """Frames [frame, atom] (boxes [frame, xyz, lo/hi])."""
+        k, done, cap = x.shape[0], 0, self.time.size
+        while done < k:
+            a, take = self.fill, min(k - done, cap - self.fill)
+            src, dst = slice(done, done + take), slice(a, a + take)
+            self.xyz[dst, :, 0] = x[src]
+            self.xyz[dst, :, 1] = y[src]
+            self.rotation[dst] = rotation[src]
+            np.rint(ncontacts[src], out=self.ncontacts[dst], casting="unsafe")
+            self.time[dst] = np.asarray(steps[done:done + take]) / self.P
+            self.lo[dst] = boxes[src, :, 0]
+            self.hi[dst] = boxes[src, :, 1]
+            self.fill += take
+            done += take
+            if self.fill == cap:
+                self.flush()
+
+    def flush(self) -> None:
+        k = self.fill
+        if not k:
+            return
+        v, where = self.vars, slice(self.index, self.index + k)
+        v["coordinates"][where] = self.xyz[:k]
+        v["time"][where] = self.time[:k]
+        v["cell_lengths"][where] = self.hi[:k] - self.lo[:k]
+        v["cell_angles"][where] = np.full((k, 3), 90.0)
+        v["cell_origin"][where] = self.lo[:k]
+        v["rotation"][where] = self.rotation[:k]
+        v["ncontacts"][where] = self.ncontacts[:k]
+        self.index, self.fill = self.index + k, 0
+
+
+def _amber_attrs(attrs: Mapping) -> dict:
+    return dict(Conventions="AMBER", ConventionVersion="1.0", program=PROGRAM,
+                programVersion=str(attrs.get("git_commit", "unknown"))[:80])
+
+
+def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, str],
+               strobe_columns: Mapping[str, str], steps_per_cycle: int, transient: int,
+               cycles: int, period: float, attrs: Mapping,
+               wall_types: Sequence[int] = WALL_TYPES) -> None:
+    """Write ``traj.nc``: the stroboscopic frames t = transient .. cycles.
+
+    ``initial`` is the per-atom dump of the state at the start of the shear (t = 0,
+    whatever its TIMESTEP), with the static columns (id, type, radius, mass, x, y,
+    ncontacts); ``strobe`` the per-atom dumps of the chunks in order, holding the
+    frames at steps P, 2P, ..., cycles P with columns id, x, y, ncontacts and
+    omega_mean (mean angular velocity over the cycle just ended, rad/s). ``period``
+    is the cycle period T in seconds. ``attrs`` are the global attributes (see
+    REQUIRED_ATTRS).
+    """
+    if not 0 <= transient <= cycles:
+        raise ValueError(f"need 0 <= transient <= cycles, got {transient}, {cycles}")
+    P = steps_per_cycle
+    static = read_frame(initial, static_columns, "atom")
+    col = static.columns
+    n = int(static.counts[0])
+    with _atomic_dataset(out, TRAJ_FORMAT) as ds:
+        _global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
+                      **_amber_attrs(attrs), steps_per_cycle=P, transient_cycles=transient,
+                      period=period)
+        _traj_layout(ds, n)
+        _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]),
+                          np.isin(np.rint(col["type"]), wall_types))
+        theta = np.zeros(n)
+        writer = _FrameWriter(ds, n, P)
+        if transient == 0:
+            writer.add([0], static.boxes, col["x"][None], col["y"][None],
+                       col["ncontacts"][None], theta[None])
+        for frames in read_sequence(strobe, strobe_columns, "atom", range(P, cycles * P + 1, P),
+                                    rows=n):
+            frames = frames.take(frames.steps >= transient * P)
+            if not len(frames):
+                continue
+            k = len(frames)
+            c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
+            rotation = c["omega_mean"] * period  # the increments, summed up in place
+            rotation[frames.steps <= transient * P] = 0.0
+            for i in range(1, k):  # = np.cumsum(axis=0), which strides and is 10x slower
+                np.add(rotation[i - 1], rotation[i], out=rotation[i])
+            rotation += theta
+            theta = rotation[-1]
+            writer.add(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"], rotation)
+        writer.flush()
+
+
+def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, str],
+                       steps_per_cycle: int, window: tuple[int, int], period: float) -> None:
+    """Write ``traj_quarter.nc``: a frame at maximal strain, t = k + 1/4, for every
+    window cycle k = window[0] .. window[1] - 1.
+
+    ``quarter`` are the per-atom dumps of the chunks in order (chunks outside the
+    window may be absent or empty), columns id, x, y, ncontacts and omega_mean (mean
+    angular velocity over the quarter cycle, rad/s). ``traj`` is the traj.nc written
+    by write_traj: the rotation at t = k comes from it, and so do the static
+    variables and global attributes.
+    """
+    P = steps_per_cycle
+    steps = quarter_steps(P, window)
+    with netCDF4.Dataset(traj) as src, _atomic_dataset(out, TRAJ_FORMAT) as ds:
+        src.set_auto_mask(False)
+        n = src.dimensions["atom"].size
+        times = src["time"][:]
+        first = int(np.searchsorted(times, window[0]))
+        want = np.arange(window[0], window[1], dtype=float)
+        if not np.array_equal(times[first:first + want.size], want):
+            raise ValueError(f"{traj} lacks stroboscopic frames t = {window[0]} .. "
+                             f"{window[1] - 1} of the window (it has t = {times[0]:g} .. "
+                             f"{times[-1]:g})")
+        attrs = {k: src.getncattr(k) for k in src.ncattrs()}
+        attrs["title"] = "frames at maximal strain, a quarter cycle after the window frames"
+        ds.setncatts(attrs)
+        _traj_layout(ds, n)
+        _static_variables(ds, src["radius"][:], src["mass"][:], src["type"][:],
+                          src["wall"][:])
+        done, writer = 0, _FrameWriter(ds, n, P)
+        for frames in read_sequence(quarter, columns, "atom", steps, rows=n):
+            k = len(frames)
+            c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
+            theta = src["rotation"][first + done:first + done + k]
+            done += k
+            writer.add(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"],
+                       theta + c["omega_mean"] * period / 4)
+        writer.flush()
+
+
+# ---------------------------------------------------------------- contacts
+
+@dataclass(frozen=True)
+class ContactBlock:
+    """Contact records of consecutive frames (samples) of a contact sequence.
+
+    Per frame: ``index`` (its position in the sequence: sample index into
+    contacts.nc's ``sample`` dim, or frame index into traj.nc), ``step`` and
+    ``cycle`` (= step / steps per cycle). Per record: ``i`` < ``j`` (atom indices,
+    int32), ``fn`` (|normal force|) and ``ft`` (|tangential force|), dyn. Frame k's
+    records are ``offsets[k]:offsets[k + 1]``.
+    """
+
+    index: np.ndarray
+    step: np.ndarray
+    cycle: np.ndarray
+    offsets: np.ndarray
+    i: np.ndarray
+    j: np.ndarray
+    fn: np.ndarray
+    ft: np.ndarray
+
+    def __len__(self) -> int:
+        return self.index.size
+
+    @property
+    def record_index(self) -> np.ndarray:
+        """``index`` repeated for each record of its frame."""
+        return np.repeat(self.index, np.diff(self.offsets))
+
+
+def _check_pair_ids(frames, n_atoms: int) -> None:
+    """Every record of a local-dump block names two different atoms of 1..n_atoms."""
+    id1, id2 = frames.columns["id1"], frames.columns["id2"]
+    bad = ((id1 < 1) | (id1 > n_atoms) | (id2 < 1) | (id2 > n_atoms) | (id1 == id2)
+           | (id1 != np.rint(id1)) | (id2 != np.rint(id2)))
+    if bad.any():
+        r = int(np.flatnonzero(bad)[0])
+        raise frames.error(frames.line_of(r), f"expected two different atom ids in "
+                           f"1..{n_atoms}, found {id1[r]:g} and {id2[r]:g}")
+
+
+def _magnitude(columns, name: str) -> np.ndarray:
+    """|force| from a dump that gives it as a number (``name``) or, for an engine that
+    dumps vectors (LIGGGHTS), as its in-plane components ``name`` and ``name_y``."""
+    if f"{name}_y" in columns:
+        return np.hypot(columns[name], columns[f"{name}_y"])
+    return np.abs(columns[name])
+
+
+def _contact_block(frames, first_index: int, steps_per_cycle: int) -> ContactBlock:
+    """The records of a (checked) Frames block of a local dump."""
+    c = frames.columns
+    a, b = c["id1"].astype(np.int32) - 1, c["id2"].astype(np.int32) - 1
+    return ContactBlock(
+        index=first_index + np.arange(len(frames)), step=frames.steps,
+        cycle=frames.steps / steps_per_cycle, offsets=frames.offsets,
+        i=np.minimum(a, b), j=np.maximum(a, b), fn=_magnitude(c, "fn"),
+        ft=_magnitude(c, "ft"))
+
+
+def _iter_contacts(dumps: Sequence, steps: range, *, columns, steps_per_cycle, n_atoms,
+                   initial, keep_from: int) -> Iterator[ContactBlock]:
+    """Contact blocks of the frames of ``dumps`` at ``steps``, keeping those at
+    steps >= keep_from (indexed from there). A sequence that starts at step 0 takes
+    that frame from ``initial`` (the local dump at the start of the shear)."""
+    index = 0
+    if steps[0] == 0:
+        if initial is None:
+            raise ValueError("the sequence starts at step 0: pass the initial contact dump")
+        frame = replace(read_frame(initial, columns, "local"), steps=np.zeros(1, np.int64))
+        _check_pair_ids(frame, n_atoms)
+        if keep_from <= 0:
+            yield _contact_block(frame, 0, steps_per_cycle)
+            index = 1
+        steps = steps[1:]
+    for frames in read_sequence(dumps, columns, "local", steps):
+        _check_pair_ids(frames, n_atoms)
+        frames = frames.take(frames.steps >= keep_from)
+        if len(frames):
+            yield _contact_block(frames, index, steps_per_cycle)
+            index += len(frames)
+
+
+def iter_contact_samples(samples: Sequence, *, columns: Mapping[str, str],
+                         steps_per_cycle: int, samples_per_cycle: int,
+                         window: tuple[int, int], n_atoms: int,
+                         initial=None) -> Iterator[ContactBlock]:
+    """Stream the contact samples of the measurement window as ContactBlocks (a few
+    MB of dump text each), checked like write_contacts checks them, for a reduction
+    that does without contacts.nc.
+
+    ``samples`` are the local dumps of the chunks in order (chunks outside the window
+    may be absent or empty), columns id1, id2, fn, ft; ``initial`` the local dump at
+    the start of the shear, needed only when the window starts at cycle 0.
+    ``ContactBlock.index`` is the sample index.
+    """
+    steps = sample_steps(steps_per_cycle, samples_per_cycle, window)
+    yield from _iter_contacts(samples, steps, columns=columns, steps_per_cycle=steps_per_cycle,
+                              n_atoms=n_atoms, initial=initial, keep_from=steps[0])
+
+
+def _record_layout(ds, index_name: str, index_doc: str) -> None:
+    """The flat record variables, chunked along the unlimited ``record`` dim.
+
+    Appends touch one chunk at a time, so each variable's HDF5 chunk cache holds two
+    chunks: the library's default (megabytes per variable) would make the memory
+    grow with the file up to that size."""
+    ds.createDimension("record", None)
+    variables = dict(
+        i=("i4", None, "atom index of the first disk (i < j)"),
+        j=("i4", None, "atom index of the second disk"),
+        fn=("f8", "dyn", "magnitude of the normal contact force, damping included"),
+        ft=("f8", "dyn", "magnitude of the tangential contact force"),
+    )
+    variables[index_name] = ("i4", None, index_doc)
+    for name, (dtype, units, doc) in variables.items():
+        var = _variable(ds, name, dtype, ("record",), units, doc,
+                        chunksizes=(RECORD_CHUNK,))
+        var.set_var_chunk_cache(size=2 * RECORD_CHUNK * np.dtype(dtype).itemsize,
+                                nelems=7, preemption=1.0)
+
+
+def _write_records(ds, blocks: Iterator[ContactBlock], index_name: str) -> None:
+    """Append the blocks' records, gathered into writes of about WRITE_RECORDS."""
+    start, pending, n_pending = 0, [], 0
+
+    def flush():
+        nonlocal start, pending, n_pending
+        stop = start + n_pending
+        for name in ("i", "j", "fn", "ft"):
+            ds[name][start:stop] = np.concatenate([getattr(b, name) for b in pending])
+        ds[index_name][start:stop] = np.concatenate([b.record_index for b in pending])
+        start, pending, n_pending = stop, [], 0
+
+    for block in blocks:
+        pending.append(block)
+        n_pending += block.i.size
+        if n_pending >= WRITE_RECORDS:
+            flush()
+    if pending:
+        flush()
+
+
+def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
+                         steps_per_cycle: int, transient: int, cycles: int, n_atoms: int,
+                         attrs: Mapping, initial=None) -> None:
+    """Write ``cycle_contacts.nc``: the contacts at every traj.nc frame (t =
+    transient .. cycles), ``frame`` indexing traj.nc.
+
+    ``dumps`` are the chunks' local dumps in order, with the frames at steps P, ...,
+    cycles P (columns id1, id2, fn, ft); ``initial`` the local dump at the start of
+    the shear, needed when transient = 0.
+    """
+    P = steps_per_cycle
+    steps = range(0 if transient == 0 else P, cycles * P + 1, P)
+    with _atomic_dataset(out, RECORD_FORMAT) as ds:
+        _global_attrs(ds, attrs, "contacts at every stroboscopic frame of traj.nc",
+                      steps_per_cycle=P, transient_cycles=transient, first_cycle=transient)
+        _record_layout(ds, "frame", "index into traj.nc's frame dim (t = first_cycle + "
+                                    "frame)")
+        _write_records(ds, _iter_contacts(dumps, steps, columns=columns, steps_per_cycle=P,
+                                          n_atoms=n_atoms, initial=initial,
+                                          keep_from=transient * P), "frame")
+
+
+def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],
+                   steps_per_cycle: int, samples_per_cycle: int, window: tuple[int, int],
+                   gamma0: float, n_atoms: int, attrs: Mapping, initial=None) -> None:
+    """Write ``contacts.nc``: the intra-cycle contact samples of the measurement
+    window, samples_per_cycle a cycle from its first step to its last inclusive.
+
+    Arguments as for iter_contact_samples; ``gamma0`` is the strain amplitude.
+    """
+    P = steps_per_cycle
+    steps = sample_steps(P, samples_per_cycle, window)
+    with _atomic_dataset(out, RECORD_FORMAT) as ds:
+        _global_attrs(ds, attrs, "contact samples over the measurement window",
+                      steps_per_cycle=P, samples_per_cycle=samples_per_cycle,
+                      window_first_cycle=window[0], window_last_cycle=window[1])
+        ds.createDimension("sample", len(steps))
+        cycle = np.asarray(steps) / P
+        _variable(ds, "cycle", "f8", ("sample",), "cycle", "time of the sample in shear "
+                  "cycles since the start of the shear")[:] = cycle
+        strain = _variable(ds, "strain", "f8", ("sample",), "1",
+                           "shear strain gamma0 sin(2 pi cycle)")
+        strain[:] = gamma0 * np.sin(2 * np.pi * cycle)
+        strain.coordinates = "cycle"  # CF: makes cycle a coordinate of sample in xarray
+        _record_layout(ds, "sample", "index into the sample dim")
+        _write_records(ds, _iter_contacts(samples, steps, columns=columns,
+                                          steps_per_cycle=P, n_atoms=n_atoms,
+                                          initial=initial, keep_from=steps[0]), "sample")
+
+
+# ---------------------------------------------------------------- wall pressure
+
+def wall_pressure(paths: Sequence, *, steps_per_cycle: int, samples_per_cycle: int,
+                  transient: int, cycles: int, column: str = "v_wall_pressure") -> float:
+    """Time-averaged pressure the pack exerts on the top wall over the kept cycles
+    (transient, cycles], g s^-2.
+
+    ``paths`` are the chunks' ``fix ave/time`` files in order: each row is the mean
+    over the sample interval ending at its step, rows at every P / samples_per_cycle
+    steps from the first interval to step cycles P. All intervals are equally long,
+    so the time average is the mean of the rows after step transient P. Raises
+    DumpError when a row is missing, doubled or out of order.
+    """
+    every = steps_per_cycle // samples_per_cycle
+    steps = range(every, cycles * steps_per_cycle + 1, every)
+    total, count, pos, previous = 0.0, 0, 0, None
+    for path in paths:
+        row_steps, values, lines = read_ave_time(path, {"p": column})
+        want = np.asarray(steps[pos:pos + row_steps.size])
+        same = row_steps[:want.size] == want
+        good = want.size if same.all() else int(np.argmin(same))
+        if good < row_steps.size:
+            expected = f"step {steps[pos + good]}" if pos + good < len(steps) else "no more rows"
+            raise DumpError(path, int(lines[good]), f"expected {expected}, found a row at "
+                            f"step {row_steps[good]} (the previous row was at step "
+                            f"{row_steps[good - 1] if good else previous})")
+        kept = row_steps > transient * steps_per_cycle
+        total += float(values["p"][kept].sum())
+        count += int(kept.sum())
+        pos += row_steps.size
+        previous = int(row_steps[-1]) if row_steps.size else previous
+    if pos < len(steps):
+        raise DumpError(paths[-1], None, f"expected a row at step {steps[pos]} next, the "
+                        f"files end after step {previous} ({len(steps) - pos} rows missing)")
+    if count == 0:
+        raise ValueError("no wall-pressure rows after the transient")
+    return total / count

@@ -1,0 +1,198 @@
+"""The claims table: every claim holds on a paper-like synthetic sweep, fails on one
+built to violate it, and is undecided when the sweep cannot decide it.
+
+``paper_like_summary`` is also the synthetic summary.csv of tests/report/test_figures.py."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.report import claims
+from analysis.report.claims import FAILS, HOLDS, UNDECIDED, evaluate_claims
+from analysis.statistics import aggregate_by_mu
+from analysis.report.summary import SCALARS
+
+MU = np.array([0, 1e-4, 1e-3, 5e-3, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 10.0])
+TAUS = ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
+
+
+def paper_like_summary(mu=MU, seeds=(1, 2), noise=0.002, seed=0) -> pd.DataFrame:
+    """summary.csv rows (every scalar of outputs.md) shaped like the paper's curves:
+    Z-bar 4.1 -> 3.1, C-bar 1 -> 1.9, eta_slide falling, eta_lock rising, eta_break
+    low with a rise at the largest mu, phi falling, a glass zone 0.02..0.2 (slope ~0)
+    holding the minimum of TMSD(t=1) and the peak of every relaxation time (censored
+    at 0.05), and the RMSD identically zero at mu = 0 (slope NaN)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    mu = np.asarray(mu, dtype=float)
+    glass = (mu >= 0.02) & (mu <= 0.2)
+    for s in seeds:
+        def jitter(x, scale=noise):
+            return np.asarray(x, dtype=float) + scale * rng.standard_normal(mu.size)
+
+        z = jitter(3.1 + 1.0 / (1 + (mu / 0.2) ** 2))
+        c = jitter(1 + 0.9 * mu / (mu + 0.005))
+        slide = jitter(0.9 / (1 + mu / 0.05))
+        brk = jitter(np.where(mu == mu.max(), 0.06, 0.03), noise / 4)
+        slope = np.where(glass, 0.05, 1.0) + jitter(np.zeros(mu.size), 0.01)
+        tmsd_1 = np.exp(jitter(np.log(np.where(glass, 1e-4 * (1 + 10 * np.abs(mu - 0.1)),
+                                               np.where(mu < 0.02, 0.1, 0.05))), 0.05))
+        tau = np.where(glass, 500.0, np.where(mu < 0.02, 5.0, 3.0)) * (1 + jitter(0 * mu, 0.02))
+        row = {
+            "mu": mu, "seed": s, "cycles": 1000,
+            "tmsd_slope": slope, "tmsd_slope_lo": slope - 0.05, "tmsd_slope_hi": slope + 0.05,
+            "rmsd_slope": np.where(mu == 0, np.nan, np.where(glass, 2.0, 1.0)),
+            "tmsd_1": tmsd_1, "rmsd_1": np.where(mu == 0, 0.0, 0.02 * tmsd_1 / tmsd_1.max()),
+            "zbar": z, "z_gamma0": z + 0.05, "z_gammamax": z - 0.05,
+            "cbar": c, "cbar_gamma0": c - 0.02, "cbar_gammamax": c + 0.02,
+            "cpp": z * c / 2 * 1.01, "cprime": c * 1.01,
+            "phi": jitter(0.84 - 0.03 * mu / (mu + 0.1), noise / 4),
+            "rattler_fraction": jitter(0.01 + 0.05 * mu / (mu + 0.3), noise / 4),
+            "eta_break": brk, "eta_slide": slide, "eta_lock": 1 - slide - brk,
+            "eta_break_any": brk + 0.1,
+            "wall_pressure": 98100.0, "wall_seconds": 10.0, "atom_steps_per_second": 1e6,
+        }
+        row["rmsd_slope_lo"] = row["rmsd_slope"] - 0.1
+        row["rmsd_slope_hi"] = row["rmsd_slope"] + 0.1
+        for name in TAUS:
+            censored = mu == 0.05
+            row[name] = np.where(censored, 1000.0, tau)
+            row[f"{name}_lo"] = np.where(censored, 1000.0, tau * 0.9)
+            row[f"{name}_hi"] = np.where(censored, np.nan, tau * 1.1)
+            row[f"{name}_censored"] = censored
+        for k, cls in enumerate(("le1", "mid", "gt199")):
+            centre = (1e-4, 0.02, 1.0)[k]
+            frac = 0.8 * np.exp(-np.log10((mu + 1e-6) / centre) ** 2 / 2)
+            row[f"cluster_fraction_{cls}"] = frac
+            row[f"cluster_xextent_{cls}"] = np.minimum(1.0, 1.3 * frac)
+            row[f"cluster_dimension_{cls}"] = 1.2 + 0.6 * frac
+        rows.append(pd.DataFrame({k: (v if np.ndim(v) else np.repeat(v, mu.size))
+                                  for k, v in row.items()}))
+    table = pd.concat(rows, ignore_index=True)
+    return table[["mu", "seed", "cycles"] + list(SCALARS)].sort_values(["mu", "seed"])
+
+
+def verdicts(table) -> dict:
+    result = evaluate_claims(table)
+    return dict(zip(result["claim"], result["verdict"]))
+
+
+def claim_text(start: str) -> str:
+    (match,) = [c.claim for c in claims.CLAIMS if c.claim.startswith(start)]
+    return match
+
+
+def test_every_claim_holds_on_a_paper_like_sweep():
+    result = evaluate_claims(paper_like_summary())
+    assert list(result.columns) == ["claim", "verdict", "evidence", "tolerance"]
+    assert len(result) == len(claims.CLAIMS)
+    bad = result[result["verdict"] != HOLDS]
+    assert bad.empty, bad.to_string()
+    assert result["evidence"].str.len().min() > 10
+    assert result["tolerance"].str.len().min() > 5
+
+
+def test_summary_and_its_aggregate_give_the_same_table():
+    summary = paper_like_summary()
+    pd.testing.assert_frame_equal(evaluate_claims(summary),
+                                  evaluate_claims(aggregate_by_mu(summary)))
+
+
+def _edit(**columns):
+    """A paper-like summary with columns replaced by functions of (mu, old column)."""
+    table = paper_like_summary()
+    for name, change in columns.items():
+        table[name] = change(table["mu"].to_numpy(), table[name].to_numpy())
+    return table
+
+
+VIOLATIONS = {
+    "Z-bar falls": dict(zbar=lambda mu, z: 4.0 + 0 * z),
+    "Z-bar decreases": dict(zbar=lambda mu, z: z + np.where(mu == 0.02, 0.4, 0.0)),
+    "C-bar rises": dict(cbar=lambda mu, c: 1.0 + 0 * c),
+    "eta_slide falls": dict(eta_slide=lambda mu, s: s + np.where(mu == 0.1, 0.3, 0.0)),
+    "eta_lock rises": dict(eta_lock=lambda mu, s: s[::-1].copy()),
+    "C^pp ~": dict(cpp=lambda mu, c: c * np.where(mu == 1.0, 1.2, 1.0)),
+    "TMSD(t=1)": dict(tmsd_1=lambda mu, y: 0.1 / (1 + 100 * mu)),
+    "A glass zone": dict(tmsd_slope=lambda mu, s: 1.0 + 0 * s,
+                         tmsd_slope_lo=lambda mu, s: 0.9 + 0 * s,
+                         tmsd_slope_hi=lambda mu, s: 1.1 + 0 * s),
+    "eta_break": dict(eta_break=lambda mu, b: np.where(mu == 0.01, 0.3, b)),
+    "phi decreases": dict(phi=lambda mu, p: 0.80 + 0.03 * mu / (mu + 0.1)),
+    "Relaxation times": {name: (lambda mu, t: 1.0 + 0 * t) for name in TAUS}
+    | {f"{name}_censored": (lambda mu, c: np.zeros_like(c, dtype=bool)) for name in TAUS},
+}
+
+
+@pytest.mark.parametrize("start", VIOLATIONS)
+def test_a_violated_claim_does_not_hold_and_only_it(start):
+    got = verdicts(_edit(**VIOLATIONS[start]))
+    assert got.pop(claim_text(start)) == FAILS
+    # the other claims are untouched by the edit, except those built on the same data
+    related = {"Z-bar falls": ["Z-bar decreases", "C^pp ~"], "Z-bar decreases": ["C^pp ~"],
+               "C-bar rises": ["C^pp ~"], "A glass zone": ["TMSD(t=1)"]}
+    for other in related.get(start, []):
+        got.pop(claim_text(other))
+    assert set(got.values()) == {HOLDS}, got
+
+
+def test_a_minimum_outside_the_glass_zone_does_not_hold():
+    table = _edit(tmsd_1=lambda mu, y: np.where(mu == 0.5, 1e-6, y))
+    assert verdicts(table)[claim_text("TMSD(t=1)")] == FAILS
+
+
+def test_a_single_mu_decides_nothing():
+    one = paper_like_summary(mu=[0.1])
+    assert set(verdicts(one).values()) == {UNDECIDED}
+    assert set(verdicts(paper_like_summary(mu=[0.0, 1.0])).values()) == {UNDECIDED}
+
+
+def test_missing_or_nan_data_is_not_enough_data():
+    table = paper_like_summary()
+    for name in ("zbar", "cbar", "cpp", "eta_slide", "eta_lock", "eta_break", "phi",
+                 "tmsd_1", "tmsd_slope") + TAUS:
+        table[name] = np.nan
+    assert set(verdicts(table).values()) == {UNDECIDED}
+    assert set(verdicts(pd.DataFrame({"mu": [], "seed": []})).values()) == {UNDECIDED}
+
+
+def test_a_sweep_short_of_the_papers_ends_cannot_decide_the_end_values():
+    got = verdicts(paper_like_summary(mu=[1e-3, 0.01, 0.05, 0.1]))
+    assert got[claim_text("Z-bar falls")] == UNDECIDED
+    assert got[claim_text("C-bar rises")] == UNDECIDED
+
+
+def test_no_mu_in_the_papers_glass_zone_cannot_show_its_absence():
+    got = verdicts(paper_like_summary(mu=[0, 1e-3, 0.01, 0.5, 1.0]))
+    assert got[claim_text("A glass zone")] == UNDECIDED
+
+
+def test_censored_times_are_lower_bounds():
+    # every glass-zone time censored: the peak is a bound, the flanks are known and
+    # smaller, so re-entrance still holds
+    table = paper_like_summary()
+    glass = (table["mu"] >= 0.02) & (table["mu"] <= 0.2)
+    for name in TAUS:
+        table.loc[glass, f"{name}_censored"] = True
+    assert verdicts(table)[claim_text("Relaxation times")] == HOLDS
+    # flanks censored as well: nothing can be shown smaller than the peak
+    for name in TAUS:
+        table[f"{name}_censored"] = True
+    assert verdicts(table)[claim_text("Relaxation times")] == UNDECIDED
+
+
+def test_monotonic_within_error_bars():
+    assert claims.monotonic([1.0, 0.8, 0.81, 0.5], [0, 0, 0, 0], -1, 0.02)[0]
+    assert not claims.monotonic([1.0, 0.8, 0.9, 0.5], [0, 0, 0, 0], -1, 0.02)[0]
+    # the same rise is within two sigma of noisy points
+    assert claims.monotonic([1.0, 0.8, 0.9, 0.5], [0, 0.05, 0.05, 0], -1, 0.02)[0]
+    # flat is not a fall
+    assert not claims.monotonic([1.0, 1.0, 1.0], [0, 0, 0], -1, 0.02)[0]
+
+
+def test_glass_zone_uses_the_upper_bound_of_the_slope():
+    agg = pd.DataFrame({"mu": [0.0, 0.1, 0.2, 1.0], "tmsd_slope": [1.0, 0.1, 0.15, 1.0],
+                        "tmsd_slope_hi": [1.1, 0.18, 0.3, 1.1]})
+    assert claims.glass_zone(agg) == (0.1, 0.1)
+    assert claims.glass_zone(agg.assign(tmsd_slope_hi=np.nan)) == (0.1, 0.2)
+    assert claims.glass_zone(agg.assign(tmsd_slope=1.0, tmsd_slope_hi=1.1)) is None

@@ -1,0 +1,103 @@
+"""The report's tables (workflow/scripts/figures_report.py): the provenance page
+names the config hash, the engine version and every figure; benchmark files are
+summed per rule; the claims page colours each verdict. A slow test builds the real
+Snakemake report of the tiny scene once figures.smk is part of the workflow."""
+
+import importlib.util
+import subprocess
+import sys
+
+import pandas as pd
+
+from analysis.report import figures
+from analysis.report.claims import evaluate_claims
+from conftest import ROOT, TINY
+from test_claims import paper_like_summary
+
+spec = importlib.util.spec_from_file_location(
+    "figures_report", ROOT / "workflow" / "scripts" / "figures_report.py")
+report = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(report)
+
+SHA = "f74ca6a5db94fcb7ec13043128102262105550d16139c33a199bd4a2977321ca"
+ENGINE = "LAMMPS (29 Sep 2021 - Update 2)"
+
+
+def _page(**changes):
+    runs = pd.DataFrame({"mu": [0.0, 0.1], "seed": [1, 2], "cycles": [10, 10],
+                         "engine": "lammps", "engine_version": ENGINE,
+                         "config_sha256": [SHA, "0" * 64]})
+    figs = pd.DataFrame({"figure": list(figures.FIGURES),
+                         "file": [f"{f}.png" for f in figures.FIGURES],
+                         "bytes": 1000, "sha256": "ab" * 32})
+    args = dict(scene="tiny", config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
+                config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
+                packages=report.python_packages(),
+                runtimes=report.benchmark_table([]), disk_bytes=12_345_678, figures=figs,
+                claims=evaluate_claims(paper_like_summary()))
+    args.update(changes)
+    return report.provenance_page(**args)
+
+
+def test_provenance_names_hash_engine_and_every_figure():
+    text = _page()
+    assert SHA in text and ENGINE in text and "abc123-dirty" in text
+    for name in figures.FIGURES:
+        assert f"{name}.png" in text
+    assert "12.3 MB" in text
+    for package in ("numpy", "matplotlib", "snakemake", "xarray"):
+        assert f"<td>{package}</td>" in text
+    # the second run was made with another config: flagged
+    assert text.count("<td>True</td>") == 1 and text.count("<td>False</td>") == 1
+    assert "Z-bar falls" in text
+
+
+def test_provenance_escapes_what_it_shows():
+    text = _page(config={"scene": "<script>"}, git_commit="a&b")
+    assert "<script>" not in text and "&lt;script&gt;" in text and "a&amp;b" in text
+
+
+def test_benchmark_table_sums_per_rule(tmp_path):
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    files = []
+    for rule, name, s, rss in (("dynamics", "mu0_seed1.tsv", 2.0, 100.0),
+                               ("dynamics", "mu1_seed1.tsv", 3.0, 150.0),
+                               ("figure_fig1", "scene.tsv", 5.0, 200.0)):
+        path = tmp_path / "benchmarks" / rule / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(header + f"{s}\t0:00:0{s:.0f}\t{rss}\t1\t1\t1\t0\t0\t50\t{s / 2}\n")
+        files.append(path)
+    (tmp_path / "benchmarks" / "broken").mkdir()
+    (tmp_path / "benchmarks" / "broken" / "x.tsv").write_text("")
+    table = report.benchmark_table(sorted((tmp_path / "benchmarks").glob("**/*.tsv")))
+    dyn = table.set_index("rule").loc["dynamics"]
+    assert dyn["jobs"] == 2 and dyn["wall_s_total"] == 5.0 and dyn["wall_s_max"] == 3.0
+    assert dyn["max_rss_mb"] == 150.0 and dyn["cpu_s_total"] == 2.5
+    assert list(table["rule"]) == ["dynamics", "figure_fig1"]
+    assert report.disk_usage(tmp_path) == sum(p.stat().st_size for p in files)
+
+
+def test_claims_page_colours_each_verdict():
+    summary = paper_like_summary()
+    summary["zbar"] = 4.0
+    text = report.claims_page("tiny", evaluate_claims(summary))
+    assert "class='fails'" in text and "class='holds'" in text
+    one = report.claims_page("tiny", evaluate_claims(paper_like_summary(mu=[0.1])))
+    assert "class='undecided'" in one and "class='holds'" not in one
+
+
+def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
+    import configuration
+    import study
+    cfg, _ = configuration.load(TINY)
+    sha = configuration.config_sha256(study.host_config(cfg))
+    target = tiny_run / "results" / "tiny" / "report.html"
+    cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "-s", str(ROOT / "Snakefile"),
+           "--directory", str(tiny_run), "--configfile", str(TINY), "--report", str(target)]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    text = target.read_text()
+    assert sha in text
+    for name in figures.FIGURES:
+        assert f"{name}.png" in text
+    provenance = (tiny_run / "results" / "tiny" / "report" / "provenance.html").read_text()
+    assert sha in provenance and "LAMMPS" in provenance

@@ -1,0 +1,133 @@
+"""Nothing wrong gets through: stored files carry a digest that readers check (a damaged
+file is named, moved aside, and made again by the command the message gives), and a
+full disk says so and leaves no partial file."""
+
+import os
+import shutil
+import subprocess
+
+import netCDF4
+import numpy as np
+import pandas as pd
+import pytest
+import xxhash
+
+from analysis.store import atomic, digests, netcdf
+from conftest import snakemake
+
+
+def flip(path, n_bytes=16):
+    """Damage ``path`` in the middle, as a faulty disk would."""
+    data = bytearray(path.read_bytes())
+    mid = len(data) // 2
+    data[mid:mid + n_bytes] = bytes(b ^ 0xFF for b in data[mid:mid + n_bytes])
+    path.write_bytes(bytes(data))
+
+
+def test_a_recorded_digest_is_xxhsums_own(tmp_path):
+    f = tmp_path / "traj.nc"
+    data = os.urandom(5_000_000)  # more than one read block
+    f.write_bytes(data)
+    digests.record(f)
+    assert (tmp_path / "traj.nc.xxh128").read_text() == (
+        f"{xxhash.xxh3_128(data).hexdigest()}  traj.nc\n")  # `xxhsum -c` reads this
+    digests.verify(f)  # intact: nothing happens
+
+
+def test_a_damaged_file_is_named_and_moved_aside(tmp_path):
+    f = tmp_path / "traj.nc"
+    f.write_bytes(os.urandom(5000))
+    digests.record(f)
+    flip(f)
+    with pytest.raises(digests.DamagedFile, match=r"traj.nc is damaged: .* moved to "
+                                                   r"traj.nc.damaged. Make it again .*"
+                                                   r"plus `--force .*traj.nc`"):
+        digests.verify(f)
+    assert not f.exists() and not digests.digest_path(f).exists()
+    assert (tmp_path / "traj.nc.damaged").exists()
+
+
+def test_a_file_without_a_digest_is_read_unchecked(tmp_path):
+    f = tmp_path / "made_by_hand.nc"
+    f.write_bytes(b"anything")
+    digests.verify(f)
+    assert f.exists()
+
+
+def test_store_writers_record_the_digest_of_what_they_wrote(tmp_path):
+    out = tmp_path / "x.nc"
+    with netcdf._atomic_dataset(out, "NETCDF4") as ds:
+        ds.createDimension("n", 10)
+        ds.createVariable("v", "f8", ("n",))[:] = np.arange(10.0)
+    assert digests.digest_path(out).read_text().split()[0] == digests.digest(out)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 4 MB tmpfs (root only)."""
+    mount = tmp_path / "disk"
+    mount.mkdir()
+    if os.geteuid() != 0 or subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(mount)]).returncode:
+        pytest.skip("needs root to mount a small tmpfs")
+    yield mount
+    # lazy: a netCDF handle that failed to close may hold the removed file open
+    subprocess.run(["umount", "-l", str(mount)], check=True)
+
+
+def test_a_full_disk_names_the_file_and_leaves_nothing(small_disk):
+    out = small_disk / "contacts.nc"
+    with pytest.raises(atomic.DiskFull, match=r"the disk is full: .*contacts.nc could not "
+                                             r"be written .* Free some space and re-run"):
+        with netcdf._atomic_dataset(out, "NETCDF4") as ds:
+            ds.createDimension("record", None)
+            v = ds.createVariable("fn", "f8", ("record",))
+            for k in range(20):  # 8 MB in all, twice the disk
+                v[k * 50_000:(k + 1) * 50_000] = np.random.default_rng(k).random(50_000)
+    assert list(small_disk.iterdir()) == []  # no partial file, no temporary, no digest
+
+
+def test_a_full_disk_in_an_analysis_writer_too(small_disk):
+    out = small_disk / "summary.csv"
+    table = pd.DataFrame({"x": np.random.default_rng(0).random(400_000)})
+    with pytest.raises(atomic.DiskFull, match=r"summary.csv could not be written"):
+        with atomic.atomic_path(out) as tmp:
+            table.to_csv(tmp, index=False)
+    assert list(small_disk.iterdir()) == []
+
+
+def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, tmp_path):
+    """16 bytes flipped in a finished traj.nc: a re-run no longer computes on it."""
+    work = tmp_path / "work"
+    shutil.copytree(tiny_run, work, symlinks=True)
+    run = work / "results" / "tiny" / "runs" / "mu0.1" / "seed1"
+    before = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    flip(run / "traj.nc")  # newer now: the jobs that read it run again, and check it
+    first = snakemake(work, check=False)
+    assert first.returncode != 0
+    assert "traj.nc is damaged" in first.stderr and "--force" in first.stderr
+    assert (run / "traj.nc.damaged").exists() and not (run / "traj.nc").exists()
+    snakemake(work, "--force", str((run / "traj.nc").relative_to(work)))  # as the message says
+    snakemake(work)
+    pd.testing.assert_frame_equal(before, pd.read_csv(work / "results" / "tiny" / "summary.csv"))
+    with netCDF4.Dataset(run / "traj.nc") as ds:
+        assert ds.dimensions["frame"].size > 0
+
+
+def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
+    """A kept per-cycle file of a finished chunk cut short: named by the store job that
+    reads it; forcing it re-runs that chunk (deterministic from its restart), the
+    command as usual then everything after it, to the same summary."""
+    work = tmp_path / "work"
+    shutil.copytree(tiny_run, work, symlinks=True)
+    engine = work / "results" / "tiny" / "runs" / "mu0.1" / "seed1" / "engine"
+    before = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    strobe = engine / "chunk0000.strobe.dump.gz"
+    strobe.write_bytes(strobe.read_bytes()[:-100])
+    first = snakemake(work, check=False)  # newer now: store_traj runs again, and checks it
+    assert first.returncode != 0 and "chunk0000.strobe.dump.gz is damaged" in first.stderr
+    snakemake(work, "--force", str(strobe.relative_to(work)))
+    snakemake(work)
+    timing = ["wall_seconds", "atom_steps_per_second", "cpu_seconds"]  # the engine ran again
+    after = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    pd.testing.assert_frame_equal(before.drop(columns=timing), after.drop(columns=timing))

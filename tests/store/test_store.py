@@ -1,0 +1,620 @@
+"""analysis.store.netcdf: engine dumps to traj.nc, traj_quarter.nc, cycle_contacts.nc and
+contacts.nc (outputs.md), and the wall pressure.
+
+Two kinds of input: dumps written by the engine itself (a tiny LAMMPS run through the
+project's templates, skipped where ``lmp`` is not installed), checked against a plain
+text reading of the same files; and synthetic dumps in the engine's exact text format
+with hand-made values (known rotation series, shuffled atom order, corrupt files).
+"""
+
+import math
+import shutil
+from pathlib import Path
+from types import SimpleNamespace
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+from analysis.store import netcdf
+from analysis.store.dumps import DumpError, is_record_file, iter_record_frames
+from analysis.simulate.engines import lammps
+
+ROOT = Path(__file__).resolve().parents[2]
+ATTRS = dict(mu=0.5, seed=3, scene="test", engine="lammps",
+             engine_version="LAMMPS (29 Sep 2021 - Update 2)", config_sha256="0" * 64,
+             git_commit="0123abcd", pressure=98100.0, strain_amplitude=0.05,
+             strain_rate=5.0, timestep=8e-5, n_mobile=8)
+# The columns of a text dump local of contacts, as LIGGGHTS (and LAMMPS before its
+# force-time sampler) writes them; the engine run below writes record files instead.
+TEXT_CONTACTS = {"id1": "c_pair_ids[1]", "id2": "c_pair_ids[2]",
+                 "fn": "c_pair_forces[1]", "ft": "c_pair_forces[2]"}
+
+
+# ---------------------------------------------------------------- plain-text reading
+
+def text_frames(path):
+    """Frames of a dump read the simplest possible way (independent of the reader
+    under test): [(step, column names, rows as lists of tokens)]. A contact record
+    file comes back as if it were the text dump of TEXT_CONTACTS."""
+    if is_record_file(path):
+        return [(step, list(TEXT_CONTACTS.values()),
+                 [[repr(r[k].item()) for k in TEXT_CONTACTS] for r in rows])
+                for step, rows in iter_record_frames(path)]
+    lines = Path(path).read_text().split("\n")
+    frames, k = [], 0
+    while k < len(lines) and lines[k] == "ITEM: TIMESTEP":
+        n = int(lines[k + 3])
+        names = lines[k + 8].split()[2:]
+        frames.append((int(lines[k + 1]), names, [l.split() for l in lines[k + 9:k + 9 + n]]))
+        k += 9 + n
+    return frames
+
+
+def column(frame, name):
+    step, names, rows = frame
+    return [r[names.index(name)] for r in rows]
+
+
+def by_id(frame, name):
+    """A per-atom column in atom-index order, as tokens."""
+    ids = [int(t) for t in column(frame, "id")]
+    values = column(frame, name)
+    out = [None] * len(ids)
+    for i, v in zip(ids, values):
+        out[i - 1] = v
+    return out
+
+
+def g12(values):
+    """Numbers as the dump writes them (format float %.12g)."""
+    return [f"{float(v):.12g}" for v in np.ravel(values)]
+
+
+# ---------------------------------------------------------------- a real engine run
+
+@pytest.fixture(scope="module")
+def engine_run(tmp_path_factory):
+    """A tiny LAMMPS run (40 mobile disks, 4 cycles of 500 steps, two chunks) rendered
+    from templates/lammps through the adapter, as the workflow runs it."""
+    if shutil.which(lammps.BINARY) is None:
+        pytest.skip("the LAMMPS binary is not installed")
+    from analysis.simulate.protocol import RunSpec, chunk_bounds
+    d = tmp_path_factory.mktemp("lammps")
+    spec = RunSpec(mu=0.5, seed=3, cycles=4, n_mobile=40, d_small=1, d_big=1.4,
+                   small_fraction=2 / 3, density=1, kn=2e8, gamma_n=11900, pressure=98100,
+                   strain_amplitude=0.05, strain_rate=5.0, timestep=8e-5,
+                   compaction_time=0.2, settle_time=0.02, compaction_mu=0.0, spin=1.0,
+                   transient_cycles=1, window_cycles=2, samples_per_cycle=10,
+                   chunk_cycles=2)
+    templates = ROOT / "templates/lammps"
+    geometry = lammps.run_preparation(d, spec, templates, dict(
+        data="scene.data", input="prepare.in", log="log.prepare.lammps",
+        atoms="initial_atoms.dump", geometry="geometry.json", restart="prepared.restart"))
+    chunks = chunk_bounds(spec.cycles, spec.chunk_cycles)
+    previous = "prepared.restart"
+    for k in range(len(chunks)):
+        f = {n: f"chunk{k:04d}.{n}.dump" for n in ("strobe", "cycle_contacts", "quarter",
+                                                    "samples")}
+        f.update(wall=f"chunk{k:04d}.wall.dat", drive=f"chunk{k:04d}.drive.dat",
+                 restart=f"chunk{k:04d}.restart", previous_restart=previous,
+                 input=f"chunk{k:04d}.in", log=f"log.chunk{k:04d}.lammps")
+        lammps.run_chunk(d, spec, templates, k, geometry, f)
+        previous = f["restart"]
+    return SimpleNamespace(dir=d, spec=spec, n_chunks=len(chunks), n_atoms=lammps.atom_count(d / "scene.data"))
+
+
+def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks, n_atoms,
+            attrs=ATTRS, contact_columns=TEXT_CONTACTS):
+    """All four files from the dumps in ``d`` (the workflow's file names). The initial
+    contact dump is needed (and made by the synthetic cases) only when the transient
+    or the window starts at cycle 0."""
+    chunk = lambda kind: [d / f"chunk{k:04d}.{kind}.dump" for k in range(n_chunks)]
+    initial = d / "initial_contacts.dump" if (d / "initial_contacts.dump").exists() else None
+    netcdf.write_traj(out / "traj.nc", d / "initial_atoms.dump", chunk("strobe"),
+                     static_columns=lammps.STATIC_COLUMNS,
+                     strobe_columns=lammps.STROBE_COLUMNS, steps_per_cycle=P,
+                     transient=transient, cycles=cycles, period=period, attrs=attrs)
+    netcdf.write_traj_quarter(out / "traj_quarter.nc", chunk("quarter"), out / "traj.nc",
+                             columns=lammps.QUARTER_COLUMNS, steps_per_cycle=P,
+                             window=window, period=period)
+    netcdf.write_cycle_contacts(out / "cycle_contacts.nc", chunk("cycle_contacts"),
+                               columns=contact_columns, steps_per_cycle=P,
+                               transient=transient, cycles=cycles, n_atoms=n_atoms,
+                               attrs=attrs, initial=initial)
+    netcdf.write_contacts(out / "contacts.nc", chunk("samples"), columns=contact_columns,
+                         steps_per_cycle=P, samples_per_cycle=S, window=window, gamma0=gamma0,
+                         n_atoms=n_atoms, attrs=attrs, initial=initial)
+
+
+def check_against_text(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks):
+    """Every value of the four files equals the dumps' text, read plainly."""
+    chunk = lambda kind: [d / f"chunk{k:04d}.{kind}.dump" for k in range(n_chunks)]
+    frames = lambda kind: [f for p in chunk(kind) if p.exists() for f in text_frames(p)]
+    (initial,) = text_frames(d / "initial_atoms.dump")
+    strobe = {f[0]: f for f in frames("strobe")}
+    strobe[0] = initial
+    traj = netCDF4.Dataset(out / "traj.nc")
+    kept = range(transient, cycles + 1)
+    assert traj["time"][:].tolist() == list(kept)
+    assert g12(traj["radius"][:]) == g12(by_id(initial, "radius"))
+    assert g12(traj["mass"][:]) == g12(by_id(initial, "mass"))
+    types = [int(t) for t in by_id(initial, "type")]
+    assert traj["type"][:].tolist() == types
+    assert traj["wall"][:].tolist() == [int(t in (3, 4, 5)) for t in types]
+    theta = np.zeros(len(types))
+    for f, t in enumerate(kept):
+        frame = strobe[t * P]
+        xyz = traj["coordinates"][f]
+        assert g12(xyz[:, 0]) == g12(by_id(frame, "xu"))  # the dump's 12 digits, exactly
+        assert g12(xyz[:, 1]) == g12(by_id(frame, "yu"))
+        assert not xyz[:, 2].any()
+        assert traj["ncontacts"][f].tolist() == [int(float(v)) for v in by_id(frame, "c_ncontact")]
+        if t > transient:
+            theta = theta + np.array(by_id(frame, "f_omega_cycle"), float) * period
+        np.testing.assert_allclose(traj["rotation"][f], theta, rtol=1e-12, atol=1e-15)
+    quarter = netCDF4.Dataset(out / "traj_quarter.nc")
+    qframes = {f[0]: f for f in frames("quarter")}
+    assert quarter["time"][:].tolist() == [k + 0.25 for k in range(*window)]
+    for f, k in enumerate(range(*window)):
+        frame = qframes[k * P + P // 4]
+        assert g12(quarter["coordinates"][f][:, 0]) == g12(by_id(frame, "xu"))
+        omega = np.array(by_id(frame, "f_omega_quarter"), float)
+        np.testing.assert_allclose(quarter["rotation"][f],
+                                   traj["rotation"][k - transient] + omega * period / 4,
+                                   rtol=1e-12, atol=1e-15)
+    contacts = {f[0]: f for f in frames("cycle_contacts")}
+    if (d / "initial_contacts.dump").exists():
+        (contacts[0],) = text_frames(d / "initial_contacts.dump")
+    cyc = netCDF4.Dataset(out / "cycle_contacts.nc")
+    check_records(cyc, "frame", [contacts[t * P] for t in kept])
+    samples = {f[0]: f for f in frames("samples")}
+    if 0 in contacts:
+        samples[0] = contacts[0]
+    steps = range(window[0] * P, window[1] * P + 1, P // S)
+    con = netCDF4.Dataset(out / "contacts.nc")
+    assert con.dimensions["sample"].size == (window[1] - window[0]) * S + 1
+    np.testing.assert_allclose(con["cycle"][:], np.array(steps) / P, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(con["strain"][:], gamma0 * np.sin(2 * np.pi * np.array(steps) / P),
+                               rtol=0, atol=1e-15)
+    check_records(con, "sample", [samples[s] for s in steps])
+    for ds in (traj, quarter, cyc, con):
+        ds.close()
+
+
+def check_records(ds, index_name, frames):
+    """Records of frame k in dump order: i, j = sorted ids - 1, fn, ft magnitudes."""
+    index = ds[index_name][:]
+    assert np.all(np.diff(index) >= 0)
+    assert np.bincount(index, minlength=len(frames)).tolist() == [len(f[2]) for f in frames]
+    id1 = [int(t) for f in frames for t in column(f, "c_pair_ids[1]")]
+    id2 = [int(t) for f in frames for t in column(f, "c_pair_ids[2]")]
+    assert ds["i"][:].tolist() == [min(a, b) - 1 for a, b in zip(id1, id2)]
+    assert ds["j"][:].tolist() == [max(a, b) - 1 for a, b in zip(id1, id2)]
+    assert np.all(ds["i"][:] < ds["j"][:])
+    fn = [t.lstrip("-") for f in frames for t in column(f, "c_pair_forces[1]")]
+    assert g12(ds["fn"][:]) == g12(fn)
+    assert g12(ds["ft"][:]) == g12([t for f in frames for t in column(f, "c_pair_forces[2]")])
+
+
+def test_round_trip_of_engine_dumps(engine_run, tmp_path):
+    """Dumps written by LAMMPS through the templates come back value for value."""
+    spec, d = engine_run.spec, engine_run.dir
+    steps = spec.steps
+    kw = dict(P=steps.per_cycle, S=spec.samples_per_cycle, transient=spec.transient_cycles,
+              cycles=spec.cycles, window=spec.window, period=spec.period,
+              gamma0=spec.strain_amplitude, n_chunks=engine_run.n_chunks)
+    attrs = dict(ATTRS, engine_version=lammps.engine_version(
+        (d / "log.prepare.lammps").read_text()))
+    convert(d, tmp_path, **kw, n_atoms=engine_run.n_atoms, attrs=attrs,
+            contact_columns=lammps.CONTACT_COLUMNS)
+    check_against_text(d, tmp_path, **kw)
+    with xr.open_dataset(tmp_path / "traj.nc") as traj:
+        assert traj.attrs["engine_version"].startswith("LAMMPS (")
+    walls = [d / f"chunk{k:04d}.wall.dat" for k in range(engine_run.n_chunks)]
+    rows = np.concatenate([np.loadtxt(w, ndmin=2) for w in walls])
+    kept = rows[rows[:, 0] > spec.transient_cycles * steps.per_cycle]
+    assert netcdf.wall_pressure(walls, steps_per_cycle=steps.per_cycle,
+                               samples_per_cycle=spec.samples_per_cycle,
+                               transient=spec.transient_cycles,
+                               cycles=spec.cycles) == pytest.approx(kept[:, 1].mean(), rel=1e-12)
+
+
+# ---------------------------------------------------------------- synthetic dumps
+
+BOX = ("ITEM: BOX BOUNDS ff ff pp\n"
+       "-7.8907050448999998e+00 2.8675314735800001e+01\n"
+       "-2.7999999999999998e+00 4.1872216016000003e+01\n"
+       "-5.0000000000000000e-01 5.0000000000000000e-01\n")
+
+
+def atom_dump(frames):
+    """LAMMPS ``dump custom`` text; frames are (step, {column: values}), integer
+    columns as %d and the rest as %.12g."""
+    out = []
+    for step, cols in frames:
+        names = list(cols)
+        n = len(cols[names[0]])
+        out.append(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\n{BOX}"
+                   f"ITEM: ATOMS {' '.join(names)}\n")
+        for r in range(n):
+            out.append(" ".join(f"{v[r]:d}" if np.issubdtype(np.asarray(v).dtype, np.integer)
+                                else f"{v[r]:.12g}" for v in cols.values()) + "\n")
+    return "".join(out)
+
+
+def local_dump(frames):
+    """LAMMPS ``dump local`` text of pair ids and forces; frames are (step, rows of
+    (id1, id2, fn, ft)). Lines end with a space, as the engine writes them."""
+    out = []
+    for step, rows in frames:
+        out.append(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(rows)}\n{BOX}"
+                   "ITEM: ENTRIES c_pair_ids[1] c_pair_ids[2] c_pair_forces[1] "
+                   "c_pair_forces[2] \n")
+        out.extend(f"{a} {b} {fn:.12g} {ft:.12g} \n" for a, b, fn, ft in rows)
+    return "".join(out)
+
+
+def synthetic_run(d, *, P=100, S=4, cycles=5, transient=2, window=(2, 4), chunk_cycles=2,
+                  seed=0):
+    """The dumps of a 12-atom run (8 mobile disks, 4 wall particles) under the
+    workflow's file names, chunk by chunk as the templates write them; atoms in a
+    shuffled order in every frame. Returns the protocol numbers and the hand-made
+    angular velocities {step: omega in id order}."""
+    rng = np.random.default_rng(seed)
+    n = 12
+    types = np.array([1, 2, 1, 1, 2, 1, 2, 1, 3, 3, 4, 5])
+    radius = np.where(types == 2, 0.7, 0.5)
+
+    def shuffled(cols):
+        order = rng.permutation(n)
+        return {k: np.asarray(v)[order] for k, v in cols.items()}
+
+    def positions():
+        return rng.uniform(-5, 30, n), rng.uniform(0, 40, n), rng.integers(0, 5, n)
+
+    def pairs():
+        k = int(rng.integers(3, 9))
+        a = rng.integers(1, n + 1, k)
+        b = (a + rng.integers(0, n - 1, k)) % n + 1
+        return list(zip(a, b, rng.normal(1e5, 5e4, k), rng.uniform(0, 2e4, k)))
+
+    x, y, c = positions()
+    (d / "initial_atoms.dump").write_text(atom_dump([(8750, shuffled(dict(
+        id=np.arange(1, n + 1), type=types, radius=radius, mass=np.pi * radius**2, xu=x,
+        yu=y, c_ncontact=c.astype(float))))]))
+    (d / "initial_contacts.dump").write_text(local_dump([(8750, pairs())]))
+    omega = {}
+    ps, pq = P // S, P // 4
+    for k, c0 in enumerate(range(0, cycles, chunk_cycles)):
+        c1 = min(c0 + chunk_cycles, cycles)
+        name = lambda kind: d / f"chunk{k:04d}.{kind}"
+        strobe = []
+        for t in range(c0 + 1, c1 + 1):
+            # A hand-made series: omega of atom a over cycle t is 0.01 (a + 1) t (-1)^a.
+            omega[t * P] = 0.01 * (np.arange(n) + 1) * t * (-1.0) ** np.arange(n)
+            x, y, c = positions()
+            strobe.append((t * P, shuffled(dict(id=np.arange(1, n + 1), xu=x, yu=y,
+                                                 c_ncontact=c.astype(float),
+                                                 f_omega_cycle=omega[t * P]))))
+        name("strobe.dump").write_text(atom_dump(strobe))
+        name("cycle_contacts.dump").write_text(local_dump([(s, pairs()) for s, _ in strobe]))
+        quarter = []
+        for t in range(max(c0, window[0]), min(c1, window[1])):
+            omega[t * P + pq] = -0.5 * omega[(t + 1) * P]
+            x, y, c = positions()
+            quarter.append((t * P + pq, shuffled(dict(id=np.arange(1, n + 1), xu=x, yu=y,
+                                                      c_ncontact=c.astype(float),
+                                                      f_omega_quarter=omega[t * P + pq]))))
+        samples = range(max(c0 * P + ps, window[0] * P), min(c1, window[1]) * P + 1, ps)
+        if quarter:  # outside the window the files are absent (chunk 0) or empty (last)
+            name("quarter.dump").write_text(atom_dump(quarter))
+        elif k:
+            name("quarter.dump").write_text("")
+        if len(samples):
+            name("samples.dump").write_text(local_dump([(s, pairs()) for s in samples]))
+        wall = "".join(f"{s} {98100 + 10 * math.sin(s):.6g} {19.8 + s * 1e-5:.6g}\n"
+                       for s in range(c0 * P + ps, c1 * P + 1, ps))
+        name("wall.dat").write_text("# Time-averaged data for fix wall_log\n"
+                                    "# TimeStep v_wall_pressure v_y_top\n" + wall)
+    return SimpleNamespace(P=P, S=S, cycles=cycles, transient=transient, window=window,
+                           period=2.0, gamma0=0.05, n_chunks=k + 1, n_atoms=n, omega=omega)
+
+
+@pytest.fixture
+def run(tmp_path):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    out = tmp_path / "out"
+    out.mkdir()
+    return d, out, synthetic_run(d)
+
+
+def kwargs(r):
+    return dict(P=r.P, S=r.S, transient=r.transient, cycles=r.cycles, window=r.window,
+                period=r.period, gamma0=r.gamma0, n_chunks=r.n_chunks)
+
+
+def test_round_trip_of_synthetic_dumps(run):
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    check_against_text(d, out, **kwargs(r))
+
+
+def test_rotation_integrates_the_hand_made_omega_series(run):
+    """theta(transient) = 0, theta(t) = theta(t-1) + omega(t) T, quarter frames add
+    omega_quarter T / 4; written out by hand for the 0.01 (a + 1) t (-1)^a series."""
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    a = np.arange(r.n_atoms)
+    sign = (-1.0) ** a
+    with xr.open_dataset(out / "traj.nc") as traj, \
+            xr.open_dataset(out / "traj_quarter.nc") as quarter:
+        # t = 2 (first kept) .. 5: sums of 0.01 (a+1) s (-1)^a T over s = 3 .. t.
+        for f, t in enumerate(range(2, 6)):
+            expected = 0.01 * (a + 1) * sign * r.period * sum(range(3, t + 1))
+            np.testing.assert_allclose(traj.rotation[f], expected, rtol=1e-13, atol=1e-15)
+        for f, t in enumerate((2, 3)):
+            base = 0.01 * (a + 1) * sign * r.period * sum(range(3, t + 1))
+            q = -0.5 * 0.01 * (a + 1) * (t + 1) * sign
+            np.testing.assert_allclose(quarter.rotation[f], base + q * r.period / 4,
+                                       rtol=1e-13, atol=1e-15)
+
+
+def test_transient_zero_takes_frame_and_sample_zero_from_the_initial_dumps(tmp_path):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, transient=0, window=(0, 2), cycles=3)
+    convert(d, tmp_path, **kwargs(r), n_atoms=r.n_atoms)
+    check_against_text(d, tmp_path, **kwargs(r))
+    with xr.open_dataset(tmp_path / "traj.nc") as traj:
+        assert traj.time.values.tolist() == [0, 1, 2, 3]
+        assert not traj.rotation[0].any()
+
+
+# The AMBER NetCDF Trajectory/Restart Convention, ConventionVersion 1.0, Revision C
+# (https://ambermd.org/netcdf/nctraj.xhtml), as it applies to a trajectory file:
+# - encoding: the netCDF "64-bit offset" format, not the HDF5-based netCDF-4 one;
+# - global attributes are character strings of at most 80 characters: Conventions (a
+#   list of tokens that includes AMBER), ConventionVersion "1.0", program and
+#   programVersion (required), title and application (optional);
+# - dimensions: frame (the unlimited dimension), spatial (3), atom (the number of
+#   atoms); with the cell: cell_spatial (3), cell_angular (3) and label (the length of
+#   the longest label string);
+# - label variables: char spatial(spatial) "xyz", char cell_spatial(cell_spatial)
+#   "abc", char cell_angular(cell_angular, label) "alpha", "beta", "gamma";
+# - data variables, each with a units attribute: float time(frame) "picosecond",
+#   float coordinates(frame, atom, spatial) "angstrom", double cell_lengths(frame,
+#   cell_spatial) "angstrom", double cell_angles(frame, cell_angular) "degree".
+AMBER_DIMS = {"frame": None, "spatial": 3, "cell_spatial": 3, "cell_angular": 3, "label": 5}
+AMBER_LABELS = {"spatial": (("spatial",), ["x", "y", "z"]),
+                "cell_spatial": (("cell_spatial",), ["a", "b", "c"]),
+                "cell_angular": (("cell_angular", "label"), ["alpha", "beta", "gamma"])}
+AMBER_DATA = {"time": (("frame",), "f4", "picosecond"),
+              "coordinates": (("frame", "atom", "spatial"), "f4", "angstrom"),
+              "cell_lengths": (("frame", "cell_spatial"), "f8", "angstrom"),
+              "cell_angles": (("frame", "cell_angular"), "f8", "degree")}
+# Where outputs.md overrides the convention: true units, and float64 where float32
+# would lose the dumps' 12 significant digits (analysis.store.netcdf's docstring).
+CONTRACT = {"time": ("f8", "cycle"), "coordinates": ("f8", "centimeter"),
+            "cell_lengths": ("f8", "centimeter"), "cell_angles": ("f8", "degree")}
+
+
+@pytest.mark.parametrize("name", ["traj.nc", "traj_quarter.nc"])
+def test_amber_layout_follows_the_convention(run, name):
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    with netCDF4.Dataset(out / name) as ds:
+        assert ds.data_model == "NETCDF3_64BIT_OFFSET"
+        assert "AMBER" in ds.Conventions.replace(",", " ").split()
+        assert ds.ConventionVersion == "1.0"
+        for key in ("Conventions", "ConventionVersion", "program", "programVersion", "title"):
+            value = ds.getncattr(key)
+            assert isinstance(value, str) and 0 < len(value) <= 80, key
+        for dim, size in AMBER_DIMS.items():
+            assert ds.dimensions[dim].isunlimited() == (size is None), dim
+            if size is not None:
+                assert ds.dimensions[dim].size == size, dim
+        assert ds.dimensions["atom"].size == r.n_atoms
+        assert ds.dimensions["frame"].size == (len(range(*r.window)) if "quarter" in name
+                                               else r.cycles - r.transient + 1)
+        for var, (dims, labels) in AMBER_LABELS.items():
+            v = ds[var]
+            assert v.dimensions == dims and v.dtype == np.dtype("S1"), var
+            v.set_auto_chartostring(False)
+            v.set_auto_mask(False)
+            chars = v[:].reshape(len(labels), -1)
+            assert [b"".join(row).decode().rstrip("\0") for row in chars] == labels, var
+        for var, (dims, amber_type, amber_units) in AMBER_DATA.items():
+            v = ds[var]
+            assert v.dimensions == dims, var
+            dtype, units = CONTRACT[var]
+            assert v.dtype == np.dtype(dtype), var
+            assert v.units == units, var
+            assert amber_type == "f8" or dtype == "f8"  # only widened, never narrowed
+        assert np.all(ds["cell_angles"][:] == 90.0)
+
+
+def test_extra_variables_and_attributes_of_the_contract(run):
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    with xr.open_dataset(out / "traj.nc") as traj:
+        assert "time" in traj.coords and traj.time.dims == ("frame",)
+        assert {v: traj[v].dims for v in ("radius", "mass", "type", "wall")} == \
+            dict.fromkeys(("radius", "mass", "type", "wall"), ("atom",))
+        assert traj.rotation.dims == traj.ncontacts.dims == ("frame", "atom")
+        assert traj.radius.units == "centimeter" and traj.mass.units == "gram"
+        assert traj.rotation.units == "radian"
+        for key, value in ATTRS.items():
+            assert traj.attrs[key] == value, key
+    for name in ("cycle_contacts.nc", "contacts.nc"):
+        with xr.open_dataset(out / name) as ds:
+            assert {k: ds.attrs[k] for k in ATTRS} == ATTRS
+            assert ds.fn.units == ds.ft.units == "dyn"
+
+
+def test_contacts_layout_and_streaming_iterator(run):
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    samples = [d / f"chunk{k:04d}.samples.dump" for k in range(r.n_chunks)]
+    with xr.open_dataset(out / "contacts.nc") as ds:
+        assert ds.sizes["sample"] == (r.window[1] - r.window[0]) * r.S + 1
+        assert ds.cycle.dims == ds.strain.dims == ("sample",)
+        assert "cycle" in ds.coords
+        assert ds.cycle.values[0] == r.window[0] and ds.cycle.values[-1] == r.window[1]
+        assert ds["sample"].dims == ("record",)
+        assert np.all(np.diff(ds["sample"].values) >= 0)
+        assert np.all(ds.i.values < ds.j.values)
+        blocks = list(netcdf.iter_contact_samples(
+            samples, columns=TEXT_CONTACTS, steps_per_cycle=r.P,
+            samples_per_cycle=r.S, window=r.window, n_atoms=r.n_atoms))
+        for name in ("i", "j", "fn", "ft"):
+            np.testing.assert_array_equal(np.concatenate([getattr(b, name) for b in blocks]),
+                                          ds[name].values)
+        np.testing.assert_array_equal(np.concatenate([b.record_index for b in blocks]),
+                                      ds["sample"].values)
+        np.testing.assert_array_equal(np.concatenate([b.cycle for b in blocks]),
+                                      ds.cycle.values)
+
+
+def test_wall_pressure_averages_the_kept_cycles_and_checks_rows(run):
+    d, out, r = run
+    walls = [d / f"chunk{k:04d}.wall.dat" for k in range(r.n_chunks)]
+    steps = np.arange(r.transient * r.P + r.P // r.S, r.cycles * r.P + 1, r.P // r.S)
+    expected = np.mean([float(f"{98100 + 10 * math.sin(s):.6g}") for s in steps])
+    kw = dict(steps_per_cycle=r.P, samples_per_cycle=r.S, transient=r.transient,
+              cycles=r.cycles)
+    assert netcdf.wall_pressure(walls, **kw) == pytest.approx(expected, rel=1e-14)
+    lines = walls[1].read_text().split("\n")
+    del lines[5]
+    walls[1].write_text("\n".join(lines))
+    with pytest.raises(DumpError, match=r"chunk0001\.wall\.dat, line 6: expected step 300, "
+                                        r"found a row at step 325"):
+        netcdf.wall_pressure(walls, **kw)
+
+
+# ---------------------------------------------------------------- corrupt dumps
+
+def edit_lines(path, edit):
+    lines = path.read_text().split("\n")
+    path.write_text("\n".join(edit(lines)))
+
+
+def frame_starts(path):
+    return [k for k, l in enumerate(path.read_text().split("\n")) if l == "ITEM: TIMESTEP"]
+
+
+def cut_mid_frame(path):
+    """Keep the file up to the middle of its last frame's atom lines."""
+    start = frame_starts(path)[-1]
+    edit_lines(path, lambda lines: lines[:start + 9 + 5] + [""])
+
+
+def swap_last_frames(path):
+    a, b = frame_starts(path)[-2:]
+    edit_lines(path, lambda lines: lines[:a] + lines[b:-1] + lines[a:b] + [""])
+
+
+def duplicate_first_frame(path):
+    a, b = frame_starts(path)[:2]
+    edit_lines(path, lambda lines: lines[:b] + lines[a:b] + lines[b:])
+
+
+def drop_first_frame(path):
+    b = frame_starts(path)[1]
+    edit_lines(path, lambda lines: lines[b:])
+
+
+def replace_line(k, text):
+    return lambda path: edit_lines(path, lambda lines: lines[:k] + [text] + lines[k + 1:])
+
+
+def one_atom_less(path):
+    edit_lines(path, lambda lines: lines[:3] + ["11"] + lines[4:12] + lines[13:])
+
+
+STROBE1 = r"chunk0001\.strobe\.dump, line "
+CORRUPTIONS = {
+    "truncated mid-frame": ("traj", "chunk0001.strobe.dump", cut_mid_frame,
+                            STROBE1 + r"\d+: expected 12 data lines in the frame of step 400 "
+                                      r"\(line 22\), the file ends after 5"),
+    "cut mid-line": ("contacts", "chunk0001.samples.dump",
+                     lambda p: p.write_bytes(p.read_bytes()[:-7]),
+                     r"chunk0001\.samples\.dump, line \d+: expected the line to end with a "
+                     r"newline"),
+    "garbage line": ("cycle_contacts", "chunk0000.cycle_contacts.dump",
+                     replace_line(10, "3 4 x1.5e5 12.0"),
+                     r"chunk0000\.cycle_contacts\.dump, line 11: expected 4 numbers "
+                     r"\(c_pair_ids\[1\] .*found '3 4 x1.5e5 12.0'"),
+    "missing column": ("quarter", "chunk0001.quarter.dump",
+                       replace_line(8, "ITEM: ATOMS id xu yu c_ncontact"),
+                       r"chunk0001\.quarter\.dump, line 9: expected column\(s\) "
+                       r"f_omega_quarter in the header"),
+    "out of order": ("contacts", "chunk0001.samples.dump", swap_last_frames,
+                     r"chunk0001\.samples\.dump, line \d+: expected a frame at step 375, "
+                     r"found step 400 \(frames missing"),
+    "duplicated frame": ("traj", "chunk0001.strobe.dump", duplicate_first_frame,
+                         STROBE1 + r"\d+: expected a frame at step 400, found step 300 "
+                                   r"\(a duplicated frame\)"),
+    "missing frame": ("traj", "chunk0001.strobe.dump", drop_first_frame,
+                      STROBE1 + r"2: expected a frame at step 300, found step 400 "
+                                r"\(frames missing in between\)"),
+    "wrong atom count": ("traj", "chunk0001.strobe.dump", one_atom_less,
+                         STROBE1 + r"4: expected 12 rows in the frame of step 300, the "
+                                   r"header announces 11"),
+    "missing chunk": ("traj", "chunk0001.strobe.dump", Path.unlink,
+                      r"chunk0002\.strobe\.dump, line 2: expected a frame at step 300, found "
+                      r"step 500 .*no frames came from .*chunk0001\.strobe\.dump \(missing\)"),
+    "atom id out of range": ("cycle_contacts", "chunk0000.cycle_contacts.dump",
+                             replace_line(9, "13 2 1000 10 "),
+                             r"chunk0000\.cycle_contacts\.dump, line 10: expected two "
+                             r"different atom ids in 1\.\.12, found 13 and 2"),
+}
+
+
+@pytest.mark.parametrize("case", list(CORRUPTIONS))
+def test_corrupt_dump_fails_with_its_message_and_leaves_no_output(run, case):
+    d, out, r = run
+    writer, name, damage, message = CORRUPTIONS[case]
+    P, chunks = r.P, range(r.n_chunks)
+    files = lambda kind: [d / f"chunk{k:04d}.{kind}.dump" for k in chunks]
+    before = set()
+    if writer == "quarter":  # needs a good traj.nc
+        convert_traj(d, out, r)
+        before = {"traj.nc", "traj.nc.xxh128"}
+    damage(d / name)
+    with pytest.raises(DumpError, match=message):
+        if writer == "traj":
+            convert_traj(d, out, r)
+        elif writer == "quarter":
+            netcdf.write_traj_quarter(out / "traj_quarter.nc", files("quarter"), out / "traj.nc",
+                                     columns=lammps.QUARTER_COLUMNS, steps_per_cycle=P,
+                                     window=r.window, period=r.period)
+        elif writer == "cycle_contacts":
+            netcdf.write_cycle_contacts(out / "cycle_contacts.nc", files("cycle_contacts"),
+                                       columns=TEXT_CONTACTS, steps_per_cycle=P,
+                                       transient=r.transient, cycles=r.cycles,
+                                       n_atoms=r.n_atoms, attrs=ATTRS)
+        else:
+            netcdf.write_contacts(out / "contacts.nc", files("samples"),
+                                 columns=TEXT_CONTACTS, steps_per_cycle=P,
+                                 samples_per_cycle=r.S, window=r.window, gamma0=r.gamma0,
+                                 n_atoms=r.n_atoms, attrs=ATTRS)
+    assert {p.name for p in out.iterdir()} == before  # neither target nor temporary file
+
+
+def convert_traj(d, out, r, attrs=ATTRS):
+    netcdf.write_traj(out / "traj.nc", d / "initial_atoms.dump",
+                     [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)],
+                     static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+                     steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles,
+                     period=r.period, attrs=attrs)
+
+
+def test_missing_attributes_are_refused_without_output(run):
+    d, out, r = run
+    with pytest.raises(ValueError, match=r"attrs lacks the contract's global attribute\(s\): "
+                                         r"\['config_sha256'\]"):
+        convert_traj(d, out, r, attrs={k: v for k, v in ATTRS.items() if k != "config_sha256"})
+    assert not list(out.iterdir())

@@ -1,0 +1,423 @@
+"""Config validation at the door, and the sweeps the configs plan."""
+
+import copy
+import math
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+
+import configuration
+import job_resources
+import study
+from conftest import TINY, snakemake
+from configuration import ConfigError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def tiny():
+    return yaml.safe_load((ROOT / "configs" / "tiny.yaml").read_text())
+
+
+def with_value(path, value):
+    cfg = tiny()
+    node = cfg
+    for key in path[:-1]:
+        node = node.setdefault(key, {})
+    node[path[-1]] = value
+    return cfg
+
+
+@pytest.mark.parametrize("path, value, expected", [
+    (("sweep", "mu"), [0, -0.1], r"sweep\.mu\[1\]: mu = -0\.1 .*>= 0"),
+    (("sweep", "mu"), ["abc"], r"sweep\.mu\[0\]: 'abc' is not a number"),
+    (("model", "n_mobile"), 0, r"model\.n_mobile: 0 is less than the minimum of 1"),
+    (("model", "n_mobile"), -5, r"model\.n_mobile"),
+    (("sweep", "cycles"), 0, r"sweep\.cycles: 0 is less than the minimum of 1"),
+    (("sweep", "cycles"), 2.5, r"sweep\.cycles: 2\.5 is not of type 'integer'"),
+    (("protocol", "strain_amplitude"), 0.5, r"protocol\.strain_amplitude: 0\.5 is greater than or equal to the maximum of 0\.5"),
+    (("protocol", "strain_amplitude"), 0.0, r"protocol\.strain_amplitude: 0\.0 is less than or equal to the minimum of 0"),
+    (("model", "n_mobil"), 100, r"model: unknown key 'n_mobil' \(did you mean 'n_mobile'\?\)"),
+    (("sampling", "window"), 3, r"sampling: unknown key 'window' \(did you mean 'window_cycles'\?\)"),
+])
+def test_bad_values_are_rejected_naming_the_key(path, value, expected):
+    with pytest.raises(ConfigError, match=expected):
+        configuration.validate(with_value(path, value))
+
+
+def test_misspelt_top_level_key():
+    cfg = tiny()
+    cfg["protcol"] = cfg.pop("protocol")
+    with pytest.raises(ConfigError, match=r"unknown key 'protcol' \(did you mean 'protocol'\?\)"):
+        configuration.validate(cfg)
+
+
+def test_too_large_timestep_is_refused_with_both_numbers():
+    # By hand: delta = (P d_s / (kn sqrt(R*)))^(2/3) = (9.81e-4)^(2/3) = 9.873e-3 cm,
+    # k = 3/2 kn sqrt(R* delta) = 1.4905e7, m_eff = pi/8 g, t_c = pi sqrt(m_eff / k)
+    # = 5.10e-4 s at the paper's pressure and stiffness: the limit t_c/4 = 1.27e-4 s.
+    cfg = with_value(("protocol", "timestep"), 2.0e-4)
+    cfg["protocol"]["strain_rate"] = 0.1  # keeps the period a whole number of steps
+    with pytest.raises(ConfigError, match=r"protocol\.timestep: 0\.0002 s exceeds the stability "
+                                          r"limit t_c/4 = 0\.000127 s \(Hertz contact time "
+                                          r"t_c = 0\.00051 s"):
+        configuration.validate(cfg)
+
+
+def test_timestep_guard_can_be_overridden_for_stability_studies():
+    cfg = with_value(("protocol", "timestep"), 2.0e-4)
+    cfg["protocol"]["allow_unstable_timestep"] = True
+    _, warnings = configuration.validate(cfg)
+    assert "above t_c/6" in warnings[0]
+
+
+def test_timestep_above_a_sixth_of_contact_time_warns_with_both_numbers():
+    cfg = with_value(("protocol", "timestep"), 1.0e-4)
+    _, warnings = configuration.validate(cfg)
+    assert len(warnings) == 1
+    assert "t_c/6 = 8.5e-05 s" in warnings[0] and "t_c = 0.00051 s" in warnings[0]
+    assert configuration.validate(with_value(("protocol", "timestep"), 8.0e-5))[1] == []
+
+
+def test_period_must_be_whole_steps_divisible_by_samples():
+    cfg = with_value(("sampling", "samples_per_cycle"), 24)  # 4000 steps / 24
+    with pytest.raises(ConfigError, match=r"not divisible by samples_per_cycle = 24"):
+        configuration.validate(cfg)
+
+
+def test_run_shorter_than_transient_plus_window_is_refused():
+    with pytest.raises(ConfigError, match=r"fewer than sampling\.transient_cycles"):
+        configuration.validate(with_value(("sweep", "cycles"), 4))
+
+
+def test_grid_and_table_cannot_be_mixed():
+    cfg = tiny()
+    cfg["sweep"]["runs"] = {"0.1": [10]}
+    with pytest.raises(ConfigError, match=r"sweep: give either `mu` and `cycles`"):
+        configuration.validate(cfg)
+
+
+def test_valid_edit_passes_and_fills_defaults():
+    cfg = tiny()
+    cfg["sweep"]["mu"].append(0.3)
+    cfg["sweep"]["seeds"] = [1, 2]
+    validated, warnings = configuration.validate(cfg)
+    assert warnings == []
+    assert validated["model"]["kn"] == 2.0e8 and validated["protocol"]["pressure"] == 98100
+    runs = configuration.expand_runs(validated)
+    assert [(r.mu_label, r.seed) for r in runs][-2:] == [("0.3", 1), ("0.3", 2)]
+    assert len(runs) == 8
+
+
+def test_adding_a_mu_keeps_every_existing_run_unchanged():
+    base, _ = configuration.validate(tiny())
+    more = tiny()
+    more["sweep"]["mu"].append(0.05)
+    grown, _ = configuration.validate(more)
+    old = {(r.mu_label, r.seed): configuration.run_spec(base, r) for r in configuration.expand_runs(base)}
+    new = {(r.mu_label, r.seed): configuration.run_spec(grown, r) for r in configuration.expand_runs(grown)}
+    assert set(new) - set(old) == {("0.05", 1)}
+    assert all(new[key] == spec for key, spec in old.items())
+
+
+def test_mu_keeps_its_spelling():
+    cfg = with_value(("sweep", "mu"), ["1e-8", 0.01, 1.0, 0])
+    validated, _ = configuration.validate(cfg)
+    assert [r.mu_label for r in configuration.expand_runs(validated)] == ["1e-8", "0.01", "1.0", "0"]
+
+
+# Extended Data Table I of the paper, typed by hand: mu -> cycles (10^4) of each run.
+PAPER_TABLE = {
+    "0": [6], "1e-8": [6], "1e-7": [6], "1e-6": [6], "1e-5": [6], "0.0001": [6],
+    "0.001": [6, 6], "0.002": [18, 30], "0.003": [6, 12], "0.005": [16, 24], "0.008": [6],
+    "0.01": [14, 48], "0.012": [30], "0.013": [36, 84], "0.014": [24, 60], "0.015": [66, 72],
+    "0.016": [24, 30], "0.018": [18], "0.02": [2, 12, 18, 54], "0.03": [2], "0.05": [2],
+    "0.07": [2, 6], "0.1": [6, 6], "0.12": [6], "0.14": [6], "0.16": [24, 24],
+    "0.18": [18, 24], "0.2": [23, 24, 24], "0.21": [24, 60], "0.22": [24, 72],
+    "0.23": [48, 90], "0.24": [30, 60, 66], "0.25": [54], "0.26": [48, 72], "0.28": [12, 48],
+    "0.3": [12, 72, 84], "0.32": [6], "0.35": [6], "0.4": [6], "0.5": [6], "0.7": [6],
+    "1": [6], "3": [6], "10": [6],
+}
+
+
+def test_paper_config_plans_one_run_per_table_entry():
+    cfg, warnings = configuration.load(ROOT / "configs" / "paper.yaml")
+    assert warnings == []
+    runs = configuration.expand_runs(cfg)
+    assert len(runs) == 71
+    planned = {}
+    for run in runs:
+        planned.setdefault(run.mu_label, []).append(run.cycles)
+    assert planned == {mu: [c * 10_000 for c in cycles] for mu, cycles in PAPER_TABLE.items()}
+    assert len({run.seed for run in runs}) == 71, "every run its own initial packing"
+    assert Counter(len(v) for v in PAPER_TABLE.values()) == Counter({1: 22, 2: 18, 3: 3, 4: 1})
+    spec = configuration.run_spec(cfg, runs[0])
+    assert (spec.n_mobile, spec.kn, spec.gamma_n, spec.pressure, spec.timestep,
+            spec.strain_amplitude, spec.strain_rate) == (10000, 2e8, 11900, 98100, 4e-5, 0.05, 0.1)
+    assert spec.steps.per_cycle == 50_000
+    assert spec.inertial_number == pytest.approx(3.6e-4, rel=0.02)
+
+
+def test_every_shipped_config_is_valid():
+    for path in [ROOT / "config.yaml", *sorted((ROOT / "configs").glob("*.yaml"))]:
+        configuration.load(path)
+
+
+def test_load_names_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    cfg = copy.deepcopy(tiny())
+    cfg["model"]["n_mobile"] = 0
+    bad.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ConfigError, match=r"bad\.yaml: config error at model\.n_mobile"):
+        configuration.load(bad)
+
+
+def test_samples_per_cycle_must_include_maximal_strain():
+    with pytest.raises(ConfigError, match=r"sampling\.samples_per_cycle: 30 is not a multiple of 4"):
+        configuration.validate(with_value(("sampling", "samples_per_cycle"), 30))
+
+
+def test_readme_documents_every_config_key():
+    readme = (ROOT / "README.md").read_text()
+    schema = configuration.load_schema()
+    for section, sub in schema["properties"].items():
+        keys = [f"{section}.{k}" for k in sub.get("properties", {})] or [section]
+        for key in keys:
+            assert f"`{key}`" in readme, f"README's key table lacks {key}"
+
+
+def test_a_pack_still_moving_after_preparation_is_refused():
+    cfg, _ = configuration.validate(tiny())
+    spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
+    # 0.5 m_s (0.02 sqrt(P / rho))^2 = 0.5 (pi / 4) (6.264 cm/s)^2 = 15.4 erg
+    assert spec.settled_ke_limit == pytest.approx(15.41, rel=1e-3)
+    spec.check_settled(0.15)  # the default scene's packs: 0.007-0.15 erg per disk
+    with pytest.raises(ValueError, match=r"still moving .* raise protocol\.compaction_time \(now 0\.4 s\)"):
+        spec.check_settled(2700.0)  # N = 10^4 after 0.6 s of compaction
+
+
+# --- Every key of the schema, bad values generated from the schema itself ---------
+
+NAN, INF = float("nan"), float("inf")
+
+
+def schema_keys(schema=None, path=()):
+    """(path, subschema) of every key of the schema; an array's items are the key
+    with [0], a table's values (sweep.runs) the key with ['0.1']."""
+    schema = configuration.load_schema() if schema is None else schema
+    for key, sub in schema.get("properties", {}).items():
+        yield path + (key,), sub
+        yield from schema_keys(sub, path + (key,))
+        if "items" in sub:
+            yield path + (key, 0), sub["items"]
+        if isinstance(sub.get("additionalProperties"), dict):
+            yield path + (key, "0.1"), sub["additionalProperties"]
+            yield path + (key, "0.1", 0), sub["additionalProperties"]["items"]
+
+
+def resolve(sub):
+    ref = sub.get("$ref")
+    return configuration.load_schema()["$defs"][ref.rsplit("/", 1)[1]] if ref else sub
+
+
+def bad_values(sub):
+    """Values the key's own schema forbids: another type, NaN and infinity for a
+    number, a number beyond each bound, another spelling, an unknown subkey."""
+    sub = resolve(sub)
+    if "anyOf" in sub:  # mu: a number >= 0 or its spelling
+        return ["abc", -0.1, NAN, INF, -INF, True, None]
+    kind = sub.get("type")
+    out = {"object": [5, "x"], "array": [5, "x", {}], "string": [5, None],
+           "boolean": ["yes", 1], "number": ["x", None, True, [1.0]],
+           "integer": ["x", None, True, 2.0, 1.5]}.get(kind, [])
+    if kind in ("number", "integer"):
+        out += [NAN, INF, -INF]
+        for key, step in (("minimum", -1), ("exclusiveMinimum", 0),
+                          ("maximum", 1), ("exclusiveMaximum", 0)):
+            if key in sub:
+                out.append(sub[key] + step)
+        if "multipleOf" in sub:
+            out.append(sub["multipleOf"] * 3 + 1)
+    if "enum" in sub:
+        out.append("no-such-" + str(sub["enum"][0]))
+    if "pattern" in sub:
+        out.append("a b/c")
+    if kind == "object" and sub.get("additionalProperties") is False:
+        out.append({"no_such_key": 1})
+    return out
+
+
+def config_with(path, value):
+    """The tiny config (its runs as a table for the table's keys) with ``value`` at
+    ``path``."""
+    cfg = tiny()
+    if path[:2] in (("sweep", "runs"), ("sweep", "first_seed")):
+        cfg["sweep"] = {"runs": {"0.1": [10]}}
+    node = cfg
+    for key, nxt in zip(path[:-1], path[1:]):
+        if isinstance(node, list):
+            node = node[key]
+            continue
+        if key not in node or not isinstance(node[key], (dict, list)):
+            node[key] = [None] if isinstance(nxt, int) else {}
+        node = node[key]
+    if isinstance(node, list):
+        node[path[-1]] = value
+    elif path[-1] == "0.1" and path[-2] == "runs":  # a table's value
+        node["0.1"] = value
+    else:
+        node[path[-1]] = value
+    return cfg
+
+
+def where(path):
+    return "".join(f"[{p}]" if isinstance(p, int) else (f"['{p}']" if p == "0.1" else f".{p}")
+                   for p in path).lstrip(".")
+
+
+def check(cfg):
+    """Everything the workflow does with a config before the first job."""
+    valid, _ = configuration.validate(cfg)
+    study.scene_configs(valid, ROOT)
+    return valid
+
+
+CASES = [(path, value) for path, sub in schema_keys() for value in bad_values(sub)]
+
+
+def case_id(case):
+    path, value = case
+    return f"{where(path)}={value!r}"
+
+
+def test_every_key_of_the_schema_gets_bad_values():
+    keys = {where(path) for path, _ in CASES}
+    for path, _ in schema_keys():
+        assert where(path) in keys or resolve(_).get("type") is None, where(path)
+    numbers = [p for p, sub in schema_keys() if resolve(sub).get("type") in ("number", "integer")]
+    assert len(numbers) > 30  # every number key, each tried with NaN and both infinities
+    for p in numbers:
+        tried = [v for q, v in CASES if q == p and isinstance(v, float)]
+        assert any(v != v for v in tried) and INF in tried and -INF in tried, where(p)
+
+
+@pytest.mark.parametrize("path, value", CASES, ids=map(case_id, CASES))
+def test_a_bad_value_of_any_key_is_a_config_error_naming_it(path, value):
+    cfg = config_with(path, value)
+    with pytest.raises(ConfigError) as err:
+        check(cfg)
+    message = str(err.value)
+    named = where(path)
+    # A table's or an array's bad item may be reported at the table or array.
+    candidates = {named, where(path[:-1]) if isinstance(path[-1], int) else named}
+    if path[-2:-1] == ("runs",) or path[-3:-2] == ("runs",):
+        candidates.add("sweep.runs")
+    assert any(f"config error at {c}" in message for c in candidates), message
+    if isinstance(value, float) and not math.isfinite(value) and "'integer'" not in message:
+        assert "not a finite number" in message or "friction must be a finite number" in message
+
+
+@pytest.mark.parametrize("key", ["pressure", "compaction_time"])
+@pytest.mark.parametrize("value", [NAN, INF])
+def test_non_finite_protocol_numbers_are_named(key, value):
+    with pytest.raises(ConfigError, match=rf"config error at protocol\.{key}: {value} is not a "
+                                          r"finite number \(NaN and infinity are not allowed\)"):
+        configuration.validate(with_value(("protocol", key), value))
+
+
+@pytest.mark.parametrize("sweep, expected", [
+    ({"mu": [0.1, 0.1], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: 0\.1 is listed twice \(mu = 0\.1\); list each mu once"),
+    ({"mu": [0.1, "0.10"], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: 0\.1 and '0\.10' are the same friction coefficient"),
+    ({"mu": ["1e-5", 0.00001], "seeds": [1], "cycles": 10},
+     r"config error at sweep\.mu: '1e-5' and 1e-05 are the same friction coefficient"),
+    ({"mu": [0.1], "seeds": [1, 2, 1], "cycles": 10},
+     r"config error at sweep\.seeds: seed 1 is listed twice"),
+    ({"runs": {"0.1": [10], "0.10": [10]}},
+     r"config error at sweep\.runs: '0\.1' and '0\.10' are the same friction coefficient "
+     r".*list all runs of one mu under one key"),
+])
+def test_repeated_mu_or_seed_is_refused(sweep, expected):
+    cfg = tiny()
+    cfg["sweep"] = sweep
+    with pytest.raises(ConfigError, match=expected):
+        configuration.validate(cfg)
+
+
+def test_repeated_reference_seed_is_refused():
+    cfg = tiny()
+    cfg["speed_vs_error"]["reference"]["sweep"]["seeds"] = [2, 2]
+    with pytest.raises(ConfigError, match=r"config error at speed_vs_error\.reference\.sweep\.seeds: "
+                                          r"seed 2 is listed twice"):
+        configuration.validate(cfg)
+
+
+FUZZ = [NAN, INF, 1e308, 5e-324, -1, 0, 10**40, None, "x", True, [], {}]
+
+
+def test_no_value_of_any_key_ends_in_a_traceback():
+    """Valid or a ConfigError, for the values that broke the planner's arithmetic."""
+    for path, _ in schema_keys():
+        for value in FUZZ:
+            try:
+                cfg = check(config_with(path, value))
+            except ConfigError:
+                continue
+            for scene in study.scene_configs(cfg, ROOT).values():
+                for run in configuration.expand_runs(scene):
+                    spec = configuration.run_spec(scene, run)
+                    job_resources.prepare_minutes(spec)
+                    job_resources.chunk_minutes(spec, 0, 1, 1440)
+                    job_resources.spec_mem_mb(spec)
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (("protocol", "compaction_time", INF),
+     "config error at protocol.compaction_time: inf is not a finite number"),
+    (("sweep", "mu", [0.1, "0.10"]),
+     "config error at sweep.mu: 0.1 and '0.10' are the same friction coefficient"),
+])
+def test_the_workflow_names_the_key_instead_of_a_traceback(tmp_path, edit, expected):
+    section, key, value = edit
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(with_value((section, key), value)))
+    proc = snakemake(tmp_path, "-n", config=bad, check=False)
+    assert proc.returncode != 0
+    assert expected in proc.stderr + proc.stdout
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert not (tmp_path / "results").exists()
+
+
+# ---------------------------------------------------------------- --config overrides
+
+def test_strings_become_numbers_where_the_schema_wants_one():
+    # Snakemake hands a nested --config value over as text: 'sweep={cycles: 10}'.
+    raw = yaml.safe_load(TINY.read_text())
+    raw["sweep"] = {"mu": ["1e-8", 0.1], "seeds": ["1"], "cycles": "10"}
+    raw["protocol"]["pressure"] = "98100.0"
+    cfg, _ = configuration.validate(raw)
+    assert cfg["sweep"]["cycles"] == 10 and cfg["sweep"]["seeds"] == [1]
+    assert cfg["protocol"]["pressure"] == 98100.0
+    assert cfg["sweep"]["mu"] == ["1e-8", 0.1]  # a mu keeps its spelling
+    raw["sweep"]["cycles"] = "ten"
+    with pytest.raises(ConfigError, match=r"sweep.cycles: 'ten' is not of type 'integer'"):
+        configuration.validate(raw)
+
+
+def test_config_overrides_apply_to_the_default_scene(tmp_path):
+    """--config without --configfile overrides config.yaml's keys (it used to replace
+    the whole config and fail on the missing scene)."""
+    cmd = [sys.executable, "-m", "snakemake", "-n", "--cores", "2", "-s",
+           str(ROOT / "Snakefile"), "--directory", str(tmp_path), "--config",
+           "sweep={mu: [0, 0.5], seeds: [1], cycles: 60}", "execution={ranks: 2}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    plan = proc.stdout + proc.stderr
+    assert "results/default/runs/mu0.5/seed1/engine/prepared.restart" in plan
+    assert "mu0.001" not in plan  # the sweep is the override's, the rest config.yaml's
+    assert "tasks=2" in plan  # execution.ranks = 2: two tasks a chunk

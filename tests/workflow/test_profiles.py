@@ -1,0 +1,132 @@
+"""The SLURM profile without a cluster: it parses, selects the slurm executor, names
+only rules the workflow has, and a dry run of the paper's scene plans one run's jobs
+with the resources workflow/lib/job_resources.py derives."""
+
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+import configuration
+import job_resources
+from analysis.simulate.engines import shared
+from conftest import ROOT
+
+PROFILE = ROOT / "workflow" / "profiles" / "slurm"
+PAPER = ROOT / "configs" / "paper.yaml"
+RUN = "results/paper/runs/mu0/seed1/summary.json"  # mu = 0, 6e4 cycles: 600 chunks
+SITE = {"SHEAR_SLURM_ACCOUNT": "dummy_account", "SHEAR_SLURM_PARTITION": "dummy_partition"}
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return yaml.safe_load((PROFILE / "config.yaml").read_text())
+
+
+def dry_run(workdir, *configs, target=RUN):
+    cmd = [sys.executable, "-m", "snakemake", "-n", "--profile", str(PROFILE),
+           "-s", str(ROOT / "Snakefile"), "--directory", str(workdir), target,
+           "--configfile", str(PAPER), *map(str, configs)]
+    return subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **SITE))
+
+
+def jobs(output: str) -> list[dict]:
+    """(rule, resources) of every job a dry run prints, grouped ones included."""
+    blocks = re.findall(r"^\s*rule (\w+):\n(.*?)(?=^\s*\[|\Z)", output, re.M | re.S)
+    found = []
+    for rule, body in blocks:
+        line = re.search(r"^\s*resources: (.*)$", body, re.M)
+        resources = dict(kv.split("=", 1) for kv in line.group(1).split(", ")) if line else {}
+        found.append({"rule": rule, **resources})
+    return found
+
+
+def site_config(tmp_path, **execution):
+    path = tmp_path / "site.yaml"
+    path.write_text(yaml.safe_dump({"execution": execution}))
+    return path
+
+
+def test_profile_selects_the_slurm_executor_and_holds_no_site_value(profile):
+    assert profile["executor"] == "slurm"
+    defaults = profile["default-resources"]
+    assert defaults["slurm_account"] == "'$SHEAR_SLURM_ACCOUNT'"
+    assert defaults["slurm_partition"] == "'$SHEAR_SLURM_PARTITION'"
+
+
+def test_profile_names_only_rules_of_the_workflow(profile, tmp_path):
+    listed = subprocess.run([sys.executable, "-m", "snakemake", "--list-rules", "-s",
+                             str(ROOT / "Snakefile"), "--directory", str(tmp_path),
+                             "--configfile", str(PAPER)], capture_output=True, text=True)
+    rules = set(listed.stdout.split())
+    named = set(profile["set-resources"]) | set(profile["groups"])
+    assert named <= rules, named - rules
+
+
+def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
+    proc = dry_run(tmp_path)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    planned = jobs(proc.stdout + proc.stderr)
+    counts = {rule: sum(j["rule"] == rule for j in planned) for rule in
+              {j["rule"] for j in planned}}
+    assert counts["simulate_prepare"] == 1 and counts["simulate_chunk"] == 600
+    assert (proc.stdout + proc.stderr).count("Group job run_analysis") == 1
+    chunk = next(j for j in planned if j["rule"] == "simulate_chunk")
+    cfg, _ = configuration.load(PAPER)
+    spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
+    assert chunk["runtime"] == str(job_resources.chunk_minutes(spec, 0, 1, 1440))
+    assert 60 < int(chunk["runtime"]) < 1440
+    assert chunk["mem_mb"] == str(job_resources.spec_mem_mb(spec))
+    assert chunk["tasks"] == "1"
+    assert "mpi" not in chunk  # the executor rejects mpi with one task
+    assert chunk["slurm_account"] == "dummy_account"
+    assert chunk["slurm_partition"] == "dummy_partition"
+
+
+def test_dry_run_with_four_ranks_asks_for_an_mpi_job(tmp_path):
+    proc = dry_run(tmp_path, site_config(tmp_path, ranks=4))
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    chunk = next(j for j in jobs(proc.stdout) if j["rule"] == "simulate_chunk")
+    assert chunk["mpi"] == "mpirun" and chunk["tasks"] == "4"
+    assert chunk["cpus_per_task"] == "1"  # four cores, not sixteen
+    assert int(chunk["runtime"]) < 200
+
+
+def test_a_chunk_over_the_time_limit_stops_the_dry_run(tmp_path):
+    proc = dry_run(tmp_path, site_config(tmp_path, chunk_cycles=5000, time_limit_minutes=2880))
+    assert proc.returncode != 0
+    assert "set execution.chunk_cycles to" in proc.stdout + proc.stderr
+
+
+def test_mpi_launcher(monkeypatch):
+    monkeypatch.delenv("SLURM_JOB_ID", raising=False)
+    assert shared.mpi_launcher(1) == []
+    assert shared.mpi_launcher(2)[:3] == ["mpirun", "-np", "2"]
+    monkeypatch.setenv("SLURM_JOB_ID", "7")
+    assert shared.mpi_launcher(1) == []
+    assert shared.mpi_launcher(2) == ["srun", "--mpi=pmix", "--ntasks", "2"]
+
+
+class _Resources(dict):
+    __getattr__ = dict.__getitem__
+
+
+def submit_command(threads, **resources):
+    """The plugin's own sbatch line for a job with these resources."""
+    from snakemake_executor_plugin_slurm.submit_string import get_submit_command
+    job = type("Job", (), {"resources": _Resources(resources), "threads": threads})()
+    params = dict(run_uuid="run", slurm_logfile="log", comment_str="rule", account="",
+                  partition="", workdir="")
+    return get_submit_command(job, params)
+
+
+def test_the_executor_refuses_mpi_with_one_task_and_places_one_core_per_rank():
+    from snakemake_interface_common.exceptions import WorkflowError
+    with pytest.raises(WorkflowError, match="'tasks' must be greater than 1"):
+        submit_command(1, tasks=1, mpi="mpirun")
+    mpi_job = submit_command(4, tasks=4, mpi="mpirun", cpus_per_task=1, runtime=60)
+    assert "--ntasks=4" in mpi_job and "--cpus-per-task=1" in mpi_job
+    assert "--ntasks=1" in submit_command(1, tasks=1, runtime=60)

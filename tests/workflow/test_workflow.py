@@ -1,0 +1,101 @@
+"""The workflow end to end on the tiny scene: outputs of the contract, and only new
+work re-running when a sweep grows."""
+
+import json
+import math
+
+import numpy as np
+
+import pandas as pd
+import xarray as xr
+
+import configuration
+import study
+from analysis.report.summary import RUN_KEYS, SCALARS
+from conftest import snakemake
+
+
+def planned_jobs(workdir, config=None, *args):
+    """{rule: count} of what a dry run of the workflow would execute."""
+    kwargs = {"config": config} if config else {}
+    proc = snakemake(workdir, "--dry-run", "--quiet", "rules", *args, **kwargs)
+    counts = {}
+    for line in proc.stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] not in ("total", "Job"):
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
+    scene = tiny_run / "results" / tiny_config["scene"]
+    table = pd.read_csv(scene / "summary.csv")
+    assert list(table.columns[:3]) == list(RUN_KEYS)
+    assert set(SCALARS) <= set(table.columns)
+    assert len(table) == len(configuration.expand_runs(tiny_config))
+    for run in configuration.expand_runs(tiny_config):
+        run_dir = scene / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
+        for name in ("traj.nc", "traj_quarter.nc", "cycle_contacts.nc", "contacts.nc",
+                     "dynamics.nc", "constraints.nc", "d2min.nc", "summary.json"):
+            assert (run_dir / name).stat().st_size > 0, name
+        assert (run_dir / "engine" / "prepare.in").exists()
+        assert list((run_dir / "engine").glob("*.log.lammps"))
+        with xr.open_dataset(run_dir / "traj.nc") as traj:
+            assert traj.attrs["Conventions"] == "AMBER"
+            assert traj.attrs["config_sha256"] == configuration.config_sha256(study.host_config(tiny_config))
+            kept = run.cycles - tiny_config["sampling"]["transient_cycles"] + 1
+            assert traj.sizes["frame"] == kept
+        for name in ("contacts.nc", "cycle_contacts.nc"):  # outputs.md: how forces were read
+            with xr.open_dataset(run_dir / name) as records:
+                assert records.attrs["contact_reading"].startswith("at force time")
+        assert list((run_dir / "engine").glob("chunk*.sampler.py")), "the rendered sampler is kept"
+        summary = json.loads((run_dir / "summary.json").read_text())
+        assert summary["mu"] == run.mu and summary["seed"] == run.seed
+
+
+def test_raw_dumps_are_removed_after_conversion(tiny_run, tiny_config):
+    engine = tiny_run / "results" / tiny_config["scene"] / "runs" / "mu0" / "seed1" / "engine"
+    assert not list(engine.glob("chunk*.dump")), "dumps are temp() unless keep_dumps"
+    assert not list(engine.glob("chunk*.samples.contacts")), "samples too"
+    assert not list(engine.glob("*.rank*")), "the ranks' record files are joined and removed"
+    assert list(engine.glob("chunk*.restart")), "restarts stay, for resuming and extending"
+
+
+def test_frictionless_run_has_one_constraint_per_contact(tiny_run, tiny_config):
+    table = pd.read_csv(tiny_run / "results" / tiny_config["scene"] / "summary.csv")
+    frictionless = table[table["mu"] == 0].iloc[0]
+    assert frictionless["cbar"] == 1.0
+    assert frictionless["cpp"] == frictionless["zbar"] / 2
+    assert math.isnan(frictionless["rmsd_slope"]), "no torque at mu = 0: RMSD identically 0"
+    assert frictionless["eta_lock"] == 0.0
+
+
+def test_finished_workflow_has_nothing_to_do(tiny_run):
+    assert planned_jobs(tiny_run) == {}
+
+
+def test_adding_a_mu_runs_only_the_new_run(tiny_run, tiny_config, tmp_path):
+    cfg = dict(tiny_config, sweep=dict(tiny_config["sweep"], mu=[*tiny_config["sweep"]["mu"], 0.3]))
+    grown = tmp_path / "grown.yaml"
+    grown.write_text(json.dumps(cfg))
+    jobs = planned_jobs(tiny_run, grown)
+    n_chunks = -(-tiny_config["sweep"]["cycles"] // tiny_config["execution"]["chunk_cycles"])
+    assert jobs["simulate_prepare"] == 1
+    assert jobs["simulate_chunk"] == n_chunks
+    assert jobs["summary_run"] == 1 and jobs["summary_scene"] == 1
+
+
+def test_friction_extremes_run_through_the_whole_chain(tiny_config, tmp_path):
+    # mu = 1e-8: the Coulomb cap is reached within a step or two, so nearly every
+    # contact slides; the eps test must keep float noise from locking any of them.
+    # mu = 10: compacted frictionless first, so the pack is as dense as at mu = 0.
+    cfg = dict(tiny_config, sweep=dict(tiny_config["sweep"], mu=["1e-8", 10.0]))
+    path = tmp_path / "extremes.yaml"
+    path.write_text(json.dumps(cfg))
+    snakemake(tmp_path, "--until", "summary_scene", config=path)
+    table = pd.read_csv(tmp_path / "results" / "tiny" / "summary.csv").set_index("mu")
+    scalars = ["zbar", "cbar", "cpp", "phi", "eta_lock", "tmsd_1", "tmsd_slope"]
+    assert np.isfinite(table[scalars].to_numpy()).all()
+    tiny_mu, big_mu = table.loc[1e-8], table.loc[10.0]
+    assert 1.0 <= tiny_mu["cbar"] < 1.05 and tiny_mu["eta_lock"] < 0.02
+    assert big_mu["cbar"] > 1.95 and big_mu["phi"] > 0.8
