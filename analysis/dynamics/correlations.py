@@ -22,6 +22,8 @@ import scipy.fft
 import xarray as xr
 
 from analysis import statistics
+from analysis.declarations import variables
+from analysis.dynamics import outputs
 from analysis.dynamics.voronoi import neighbour_set_hashes
 
 OVERLAP_A = 0.3    # cm, 0.3 d_s: self-overlap threshold (paper)
@@ -420,7 +422,8 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
     ``n_mobile_block`` (particles) and ``p_contact_origins_block`` (contacts times
     origins), from which ``dynamics_scalars`` bootstraps confidence intervals; blocks
     are ``spatial_blocks`` of the first frame on a ``block_grid`` square grid.
-    ``tmsd`` and ``rmsd`` carry a ``zero_floor`` attribute (``zero_floor``).
+    ``tmsd`` and ``rmsd`` (and their block curves) carry a ``zero_floor`` attribute
+    (``zero_floor``). Dims, units and long names: ``outputs.DYNAMICS_NC``.
     """
     time = np.asarray(traj["time"].values, dtype=np.float64)
     if time.size > 1 and not np.allclose(np.diff(time), 1.0):
@@ -446,38 +449,27 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         T, atom_blocks)
     members = np.bincount(blocks, minlength=n_blocks)
 
-    units = {"tmsd": "centimeter^2", "rmsd": "radian^2", "overlap": "1",
-             "p_voronoi": "1", "p_contact": "1"}
-    names = {"tmsd": "translational mean squared displacement",
-             "rmsd": "rotational mean squared displacement",
-             "overlap": f"self-overlap Q_s, threshold {overlap_a} cm",
-             "p_voronoi": "radical Voronoi neighbour-set persistence",
-             "p_contact": "mobile-mobile contact persistence"}
-    data = {}
+    values, floors = {}, {"tmsd": zero_floor(x), "rmsd": zero_floor(rotation)}
     for name, block_curves in curves.items():
         weights = contact_origins if name == "p_contact" else members
-        attrs = {"units": units[name], "long_name": names[name]}
-        data[name] = ("t", _mean_over_blocks(block_curves, weights), attrs)
-        data[f"{name}_block"] = (("block", "t"), block_curves, attrs)
-    data["tmsd"][2]["zero_floor"] = zero_floor(x)
-    data["rmsd"][2]["zero_floor"] = zero_floor(rotation)
-    data["chi4"] = ("t", chi4, {"units": "1", "long_name":
-                                "dynamic susceptibility N_mobile Var_t0 Q(t0, t)"})
-    data["n_mobile_block"] = ("block", members, {"units": "1"})
-    data["p_contact_origins_block"] = (("block", "t"), contact_origins,
-                                       {"units": "1", "long_name": "sum over origins of "
-                                        "the contacts present at the origin"})
+        values[name] = _mean_over_blocks(block_curves, weights)
+        values[f"{name}_block"] = block_curves
+    values.update(chi4=chi4, n_mobile_block=members, p_contact_origins_block=contact_origins)
+    extra = {key: {"zero_floor": floor} for name, floor in floors.items()
+             for key in (name, f"{name}_block")}
     attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}
     attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
                  first_cycle=float(time[0]) if time.size else float("nan"))
-    return xr.Dataset(data, coords={"t": ("t", np.arange(T), {"units": "cycle"}),
-                                    "block": np.arange(n_blocks)}, attrs=attrs)
+    coords = {"t": np.arange(T), "block": np.arange(n_blocks)}
+    return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
+                      coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)
 
 
 def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                      decades: float = 3.0, n_boot: int = statistics.N_BOOT,
                      seed: int = 0) -> dict:
-    """The run's dynamics scalars (outputs.md) from a ``dynamics_dataset``.
+    """The run's dynamics scalars from a ``dynamics_dataset``: those declared in
+    ``outputs.SCALARS`` (outputs.md) and ``outputs.EXTRA_SCALARS``.
 
     - ``tmsd_slope``, ``rmsd_slope`` (+ ``_lo``, ``_hi``, 95% CI): long-time slope of
       log MSD vs log t over the last ``decades`` decades of lag
@@ -509,7 +501,8 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                  "tau_vor": ("p_voronoi", np.exp(-1.0), False),
                  "tau_qs": ("overlap", np.exp(-1.0), False),
                  "tau_tmsd": ("tmsd", tmsd_level, True)}
-    for tau, (name, level, rising) in crossings.items():
+    for tau in outputs.TAUS:
+        name, level, rising = crossings[tau]
         weights = dyn["p_contact_origins_block"].values if name == "p_contact" else members
         res = statistics.crossing_time_with_ci(t, dyn[name].values, dyn[f"{name}_block"].values,
                                                weights, level, rising=rising,

@@ -29,6 +29,9 @@ import numpy as np
 import xarray as xr
 from scipy.spatial import cKDTree
 
+from analysis.declarations import variables
+from analysis.dynamics import outputs
+
 CUTOFF = 2.0           # cm, 2.0 d_s centre to centre, in the reference frame
 MIN_NEIGHBOURS = 3
 MAX_CONDITION = 1e4
@@ -75,7 +78,8 @@ def d2min_dataset(traj: xr.Dataset, traj_quarter: xr.Dataset, reference_frame: i
     traj_quarter.nc frame a quarter cycle later (maximal strain), the one whose time is
     within 0.1 cycle of time + 0.25; if there is none (the quarter frames cover only the
     measurement window) it is all NaN and the attribute ``d2min_quarter_missing`` says
-    why. Positions are the unwrapped x, y (z = 0). Raises ValueError if
+    why. Positions are the unwrapped x, y (z = 0); units and long names as
+    ``outputs.D2MIN_NC`` declares them. Raises ValueError if
     ``reference_frame`` has no next frame.
     """
     n_frames = traj.sizes["frame"]
@@ -97,9 +101,6 @@ def d2min_dataset(traj: xr.Dataset, traj_quarter: xr.Dataset, reference_frame: i
         quarter = np.full(len(reference), np.nan)
         attrs["d2min_quarter_missing"] = (f"traj_quarter.nc has no frame at time "
                                           f"{t_ref + 0.25} (reference {t_ref} + 0.25)")
-    var_attrs = {"units": "centimeter^2", "cutoff": cutoff}
-    return xr.Dataset(
-        {"d2min_cycle": ("atom", cycle, dict(var_attrs, long_name="D2min after one cycle")),
-         "d2min_quarter": ("atom", quarter, dict(var_attrs, long_name=
-                                                 "D2min at maximal strain (quarter cycle)"))},
-        attrs=attrs)
+    values = {"d2min_cycle": cycle, "d2min_quarter": quarter}
+    extra = dict.fromkeys(values, {"cutoff": cutoff})
+    return xr.Dataset(variables(outputs.D2MIN_NC, values, extra), attrs=attrs)

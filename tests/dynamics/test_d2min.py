@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.dynamics.d2min import d2min, d2min_dataset
+from analysis.declarations import differences
+from analysis.dynamics import outputs
+from analysis.dynamics.d2min import CUTOFF, d2min, d2min_dataset
 
 
 def _lattice(n=7, spacing=1.0):
@@ -94,8 +96,9 @@ def test_d2min_dataset_cycle_and_quarter():
     assert ds.attrs["reference_frame"] == 1 and ds.attrs["quarter_time"] == 11.25
     np.testing.assert_allclose(ds["d2min_cycle"].values, d2min(ref, moved))
     assert np.nanmax(ds["d2min_quarter"].values) < 1e-12          # affine shear
-    assert ds["d2min_cycle"].dims == ("atom",)
+    assert differences(ds, outputs.D2MIN_NC) == []
     assert ds["d2min_cycle"].attrs["units"] == "centimeter^2"
+    assert ds["d2min_quarter"].attrs["cutoff"] == CUTOFF
 
 
 def test_d2min_dataset_without_quarter_frame_is_nan_with_a_reason():

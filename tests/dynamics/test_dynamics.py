@@ -10,7 +10,8 @@ import pytest
 import xarray as xr
 from scipy.spatial import cKDTree
 
-from analysis.dynamics import correlations as dy
+from analysis.declarations import differences
+from analysis.dynamics import correlations as dy, outputs
 from analysis import statistics as st
 
 RNG = np.random.default_rng
@@ -389,11 +390,19 @@ def test_contact_persistence_counts_mobile_pairs_only(brownian_run):
 
 # ---------------------------------------------------------------- Dataset entry points
 
-SCALARS = {"tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi", "rmsd_slope", "rmsd_slope_lo",
-           "rmsd_slope_hi", "tmsd_1", "rmsd_1"} | {
-    f"{tau}{suffix}" for tau in ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
-    for suffix in ("", "_lo", "_hi", "_censored")}
-EXTRAS = {"tmsd_slope_decades", "rmsd_slope_decades", "tmsd_zero", "rmsd_zero"}
+SCALARS = {q.name for q in outputs.SCALARS}
+EXTRAS = {q.name for q in outputs.EXTRA_SCALARS}
+
+
+def test_dynamics_dataset_writes_what_it_declares(brownian_run, tmp_path):
+    *_, dyn, _ = brownian_run
+    assert differences(dyn, outputs.DYNAMICS_NC, overlap_a=dy.OVERLAP_A) == []
+    assert dyn["overlap"].attrs["long_name"] == f"self-overlap Q_s, threshold {dy.OVERLAP_A} cm"
+    for name in ("tmsd", "rmsd", "tmsd_block", "rmsd_block"):
+        assert dyn[name].attrs["zero_floor"] >= 0, name
+    dyn.to_netcdf(tmp_path / "dynamics.nc")
+    with xr.open_dataset(tmp_path / "dynamics.nc") as back:
+        assert differences(back, outputs.DYNAMICS_NC, overlap_a=dy.OVERLAP_A) == []
 
 
 def test_dynamics_dataset_layout(brownian_run):
@@ -439,7 +448,7 @@ def test_censored_persistence_in_a_frozen_run():
     x = np.broadcast_to(_grid(side, 1.0, 1.0), (T, side * side, 2)).copy()
     dyn = dy.dynamics_dataset(*make_run(x, np.zeros((T, side * side)), size=6.0))
     s = dy.dynamics_scalars(dyn, n_boot=50)
-    for tau in ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd"):
+    for tau in outputs.TAUS:
         assert s[tau] == s[f"{tau}_lo"] == T - 1 and s[f"{tau}_censored"]
         assert math.isnan(s[f"{tau}_hi"])
     assert s["tmsd_zero"] and math.isnan(s["tmsd_slope"])
@@ -466,7 +475,7 @@ def test_a_caged_run_that_never_relaxes_is_censored_with_finite_slopes():
     rot = _ornstein_uhlenbeck(T, n, 0.3, 0.05, seed=9)[..., 0]
     dyn = dy.dynamics_dataset(*make_run(x, rot - rot.mean(axis=0), size=10.0))
     s = dy.dynamics_scalars(dyn, n_boot=50)
-    for tau in ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd"):
+    for tau in outputs.TAUS:
         assert s[f"{tau}_censored"] and s[tau] == T - 1, tau
     for slope in ("tmsd_slope", "rmsd_slope"):
         assert np.isfinite([s[slope], s[f"{slope}_lo"], s[f"{slope}_hi"]]).all(), slope

@@ -1,0 +1,87 @@
+"""What the dynamics stage writes: the variables of dynamics.nc and d2min.nc and the
+scalars it adds to summary.json (outputs.md), each declared once."""
+
+from analysis.declarations import Quantity
+from analysis.statistics import CONFIDENCE
+
+# ---------------------------------------------------------------- dynamics.nc
+
+TMSD = Quantity("tmsd", "centimeter^2", "translational mean squared displacement", ("t",))
+RMSD = Quantity("rmsd", "radian^2", "rotational mean squared displacement", ("t",))
+OVERLAP = Quantity("overlap", "1", "self-overlap Q_s, threshold {overlap_a} cm", ("t",))
+P_VORONOI = Quantity("p_voronoi", "1", "radical Voronoi neighbour-set persistence", ("t",))
+P_CONTACT = Quantity("p_contact", "1", "mobile-mobile contact persistence", ("t",))
+# The time-correlation functions, each stored also per spatial block (``<name>_block``).
+CURVES = (TMSD, RMSD, OVERLAP, P_VORONOI, P_CONTACT)
+
+
+def _per_block(curve: Quantity) -> Quantity:
+    return Quantity(f"{curve.name}_block", curve.units, curve.long_name, ("block", *curve.dims))
+
+
+DYNAMICS_NC = (
+    *(q for curve in CURVES for q in (curve, _per_block(curve))),
+    Quantity("chi4", "1", "dynamic susceptibility N_mobile Var_t0 Q(t0, t)", ("t",)),
+    Quantity("n_mobile_block", "1", "mobile particles in the block", ("block",)),
+    Quantity("p_contact_origins_block", "1",
+             "sum over origins of the contacts present at the origin", ("block", "t")),
+    Quantity("t", "cycle", "time lag", ("t",)),
+    Quantity("block", "1", "spatial block of the cluster bootstrap", ("block",)),
+)
+
+# ---------------------------------------------------------------- d2min.nc
+
+D2MIN_NC = (
+    Quantity("d2min_cycle", "centimeter^2", "D2min after one cycle", ("atom",)),
+    Quantity("d2min_quarter", "centimeter^2", "D2min at maximal strain (quarter cycle)",
+             ("atom",)),
+)
+
+# ---------------------------------------------------------------- summary.json
+
+
+def _with_interval(q: Quantity) -> tuple[Quantity, ...]:
+    """``q`` and the ends ``<name>_lo``, ``<name>_hi`` of its bootstrap interval."""
+    return (q, *(Quantity(f"{q.name}_{end}", q.units, f"{word} end of the {CONFIDENCE:.0%} "
+                          f"confidence interval of {q.name}")
+                 for end, word in (("lo", "lower"), ("hi", "upper"))))
+
+
+def _censorable(q: Quantity) -> tuple[Quantity, ...]:
+    """``q`` with its interval and the flag ``<name>_censored``."""
+    return (*_with_interval(q), Quantity(
+        f"{q.name}_censored", "1", f"True when the curve does not reach its level within "
+        f"the run: {q.name} is then the longest lag, a lower bound"))
+
+
+def _slope(curve: Quantity) -> Quantity:
+    return Quantity(f"{curve.name}_slope", "1", f"long-time slope of log {curve.name} "
+                    f"against log t, over the last decades of lag")
+
+
+def _at_one_cycle(curve: Quantity) -> Quantity:
+    return Quantity(f"{curve.name}_1", curve.units, f"{curve.name} at a lag of one cycle")
+
+
+# The relaxation times, each the first crossing of a curve's level (interpolated).
+RELAXATION_TIMES = (
+    Quantity("tau_cont", "cycle", "time at which p_contact first falls to 1/e"),
+    Quantity("tau_vor", "cycle", "time at which p_voronoi first falls to 1/e"),
+    Quantity("tau_qs", "cycle", "time at which overlap (Q_s) first falls to 1/e"),
+    Quantity("tau_tmsd", "cycle", "time at which tmsd first rises to the level tmsd_level"),
+)
+TAUS = tuple(tau.name for tau in RELAXATION_TIMES)
+
+# outputs.md, "Scalars", in its order.
+SCALARS = (
+    *_with_interval(_slope(TMSD)), *_with_interval(_slope(RMSD)),
+    _at_one_cycle(TMSD), _at_one_cycle(RMSD),
+    *(q for tau in RELAXATION_TIMES for q in _censorable(tau)),
+)
+# Beside the contract: how far each slope's fit reaches, and which curves are zero.
+EXTRA_SCALARS = tuple(
+    q for curve in (TMSD, RMSD) for q in (
+        Quantity(f"{curve.name}_slope_decades", "1",
+                 f"decades of lag the fit of {curve.name}_slope spans"),
+        Quantity(f"{curve.name}_zero", "1",
+                 f"True for an identically zero {curve.name} curve (its slope is NaN)")))
