@@ -41,8 +41,9 @@ from typing import Iterable, NamedTuple
 import numpy as np
 import xarray as xr
 
-from analysis.constraints import percolation, structure
+from analysis.constraints import outputs, percolation, structure
 from analysis.constraints.states import EPS, check_mu_eps, touching_locked
+from analysis.declarations import variables
 
 # The two strain states of Fig. 2a and Extended Data Fig. 5: gamma = 0 at phase 0,
 # gamma = gamma0 at phase 1/4 (sinusoidal drive).
@@ -290,7 +291,7 @@ class ConstraintReducer:
         pooled over the window's samples at that phase), fn_mean, ft_mean [phase]
         (dyn), fn_outside, ft_outside (fraction beyond FORCE_MAX);
         cbar_particle_pdf [cbar_bin] (density of C-bar^i over particles and cycles)
-        and cbar_particle_outside.
+        and cbar_particle_outside. Dims, units and long names: ``outputs.REDUCED_NC``.
         """
         if self._next != self.n_samples:
             raise ValueError(f"only {self._next} of {self.n_samples} samples were fed")
@@ -328,83 +329,60 @@ class ConstraintReducer:
                                 minlength=m_max + 2)
         n_part = self._particle.size
 
-        def var(dims, data, long_name, units="1", **attrs):
-            return (dims, data, {"long_name": long_name, "units": units, **attrs})
-
-        data_vars = {
-            "i": var("contact", ri.astype(np.int32), "atom index i of the contact (i < j)"),
-            "j": var("contact", rj.astype(np.int32), "atom index j of the contact"),
-            "cycle": var("contact", np.repeat(cycle_start, rows_per_cycle),
-                         "start time of the contact's cycle", "cycle"),
-            "cbar": var("contact", counts / S,
-                        "C-bar^ij, cycle average of the contact's constraints"),
-            "cbar_particle": var(("cycle_start", "atom"), self._particle / S,
-                                 "C-bar^i = sum_j C-bar^ij (mobile-mobile contacts)"),
-            "eta_break": var("cycle_start", eta[:, 0],
-                             "fraction of the cycle-start contacts absent at the next start"),
-            "eta_slide": var("cycle_start", eta[:, 1],
-                             "fraction present at the next start and sliding at some sample"),
-            "eta_lock": var("cycle_start", eta[:, 2],
-                            "fraction present at the next start and never sliding"),
-            "eta_break_any": var("cycle_start", eta[:, 3], "fraction absent at some "
-                                 "sample of the cycle or at the next start"),
-            "n_start": var("cycle_start", started, "contacts at the cycle's start"),
-            "z": var("cycle_start", z, "Z-bar of the cycle, 2 contacts / N averaged over samples"),
-            "cbar_system": var("cycle_start", cbar_system,
-                               "C-bar, cycle average of C(t) = constraints / contacts"),
-            "cpp": var("cycle_start", win_q.sum(axis=1) / (N * S),
-                       "C^pp = (1/2N) sum_i C-bar^i"),
-            "cprime": var("cycle_start", cprime, "C' = sum_t constraints / sum_t contacts"),
-            "cpp_mean_field": var("cycle_start", z * cbar_system / 2,
-                                  "mean-field estimate Z-bar C-bar / 2 of C^pp"),
-            "z_phase": var(("cycle_start", "phase"), 2.0 * win_c[:, phase_idx] / N,
-                           "Z at the phase's sample"),
-            "cbar_phase": var(("cycle_start", "phase"),
-                              c_t[: W * S].reshape(W, S)[:, phase_idx],
-                              "C at the phase's sample"),
-            "rattler_fraction": var("cycle_start", self._rattler,
-                                    "fraction of mobile particles with < 2 contacts at gamma = 0 "
-                                    "(wall contacts count)"),
-            "n_contacts": var("sample", n_c, "touching mobile-mobile contacts"),
-            "n_constraints": var("sample", n_q, "sum of C^ij over the contacts"),
-            "z_t": var("sample", 2.0 * n_c / N, "Z(t) = 2 contacts / N"),
-            "c_t": var("sample", c_t, "C(t) = constraints / contacts"),
-            "fn_pdf": var(("phase", "force_bin"), force_pdf[:, 0],
-                          "PDF of |Fn| / <|Fn|>_sample"),
-            "ft_pdf": var(("phase", "force_bin"), force_pdf[:, 1],
-                          "PDF of |Ft| / <|Ft|>_sample"),
-            "fn_mean": var("phase", force_mean[:, 0], "mean |Fn| over the samples", "dyn"),
-            "ft_mean": var("phase", force_mean[:, 1], "mean |Ft| over the samples", "dyn"),
-            "fn_outside": var("phase", force_outside[:, 0],
-                              f"fraction of |Fn| / <|Fn|> beyond {FORCE_MAX}"),
-            "ft_outside": var("phase", force_outside[:, 1],
-                              f"fraction of |Ft| / <|Ft|> beyond {FORCE_MAX}"),
-            "cbar_particle_pdf": var("cbar_bin", cbar_hist[:-1] * S / n_part,
-                                     "PDF of C-bar^i over particles and cycles"),
-            "cbar_particle_outside": var((), cbar_hist[-1] / n_part,
-                                         f"fraction of C-bar^i beyond {CBAR_PARTICLE_MAX}"),
+        values = {
+            "i": ri.astype(np.int32),
+            "j": rj.astype(np.int32),
+            "cycle": np.repeat(cycle_start, rows_per_cycle),
+            "cbar": counts / S,
+            "cbar_particle": self._particle / S,
+            "eta_break": eta[:, 0],
+            "eta_slide": eta[:, 1],
+            "eta_lock": eta[:, 2],
+            "eta_break_any": eta[:, 3],
+            "n_start": started,
+            "z": z,
+            "cbar_system": cbar_system,
+            "cpp": win_q.sum(axis=1) / (N * S),
+            "cprime": cprime,
+            "cpp_mean_field": z * cbar_system / 2,
+            "z_phase": 2.0 * win_c[:, phase_idx] / N,
+            "cbar_phase": c_t[: W * S].reshape(W, S)[:, phase_idx],
+            "rattler_fraction": self._rattler,
+            "n_contacts": n_c,
+            "n_constraints": n_q,
+            "z_t": 2.0 * n_c / N,
+            "c_t": c_t,
+            "fn_pdf": force_pdf[:, 0],
+            "ft_pdf": force_pdf[:, 1],
+            "fn_mean": force_mean[:, 0],
+            "ft_mean": force_mean[:, 1],
+            "fn_outside": force_outside[:, 0],
+            "ft_outside": force_outside[:, 1],
+            "cbar_particle_pdf": cbar_hist[:-1] * S / n_part,
+            "cbar_particle_outside": cbar_hist[-1] / n_part,
         }
         coords = {
-            "cycle_start": var("cycle_start", cycle_start, "start time of the cycle", "cycle"),
-            "atom": var("atom", self.mobile, "index of the mobile atom"),
-            "sample": var("sample", np.arange(self.n_samples), "sample index"),
-            "time": var("sample", self.sample_time, "time of the sample", "cycle"),
-            "phase": var("phase", np.array(PHASES), "phase within the cycle", "cycle"),
-            "force_bin": var("force_bin", (np.arange(n_force_bins) + 0.5) * FORCE_BIN_WIDTH,
-                             "bin centre of |F| / <|F|>_sample", width=FORCE_BIN_WIDTH),
-            "cbar_bin": var("cbar_bin", np.arange(m_max + 1) / S,
-                            "bin centre of C-bar^i (bins of width 1/S centred on m/S)",
-                            width=1.0 / S),
+            "cycle_start": cycle_start,
+            "atom": self.mobile,
+            "sample": np.arange(self.n_samples),
+            "time": self.sample_time,
+            "phase": np.array(PHASES),
+            "force_bin": (np.arange(n_force_bins) + 0.5) * FORCE_BIN_WIDTH,
+            "cbar_bin": np.arange(m_max + 1) / S,
         }
         if self.sample_strain is not None:
-            coords["strain"] = var("sample", self.sample_strain, "shear strain")
+            coords["strain"] = self.sample_strain
+        bin_widths = {"force_bin": {"width": FORCE_BIN_WIDTH}, "cbar_bin": {"width": 1.0 / S}}
         attrs = {
             "mu": self.mu, "eps": self.eps, "samples_per_cycle": S, "window_cycles": W,
             "n_mobile": N, "n_atoms": self.n_atoms,
             "cycle_average": "left Riemann sum over the S samples k/S, k = 0..S-1",
             "wall_contacts": "excluded from every observable except rattler_fraction",
         }
-        return xr.Dataset(data_vars, coords, attrs)
+        return xr.Dataset(
+            variables(outputs.REDUCED_NC, values, force_max=FORCE_MAX,
+                      cbar_particle_max=CBAR_PARTICLE_MAX),
+            variables(outputs.REDUCED_NC, coords, bin_widths), attrs)
 
 
 def reduce_contact_chunks(chunks: Iterable[ContactChunk], wall, mu, samples_per_cycle,
@@ -474,8 +452,8 @@ def constraints_dataset(reduced: xr.Dataset, traj: xr.Dataset,
     hi = np.searchsorted(rows, cycle_start, side="right")
     i, j, cbar = (reduced[name].values for name in ("i", "j", "cbar"))
     classes = list(percolation.CONTACT_CLASSES)
-    stats = {name: np.zeros((cycle_start.size, len(classes)))
-             for name in ("fraction", "xextent", "dimension", "n_contacts")}
+    stats = {key: np.zeros((cycle_start.size, len(classes)))
+             for key in outputs.CLUSTER_STATISTICS}
     phi = np.zeros(cycle_start.size)
     for c, frame in enumerate(frames):
         xy = np.asarray(traj["coordinates"][frame].values, dtype=float)[:, :2]
@@ -484,23 +462,14 @@ def constraints_dataset(reduced: xr.Dataset, traj: xr.Dataset,
         cycle_stats = percolation.percolation_statistics(
             i[lo[c]:hi[c]], j[lo[c]:hi[c]], cbar[lo[c]:hi[c]], xy, x.max() - x.min())
         for k, cls in enumerate(classes):
-            for name in stats:
-                stats[name][c, k] = cycle_stats[cls][name]
-    dims = ("cycle_start", "cluster_class")
-    return reduced.assign(
-        phi=("cycle_start", phi, {"long_name": "bulk packing fraction at gamma = 0",
-                                  "units": "1", "bulk_margin_cm": bulk_margin}),
-        cluster_fraction=(dims, stats["fraction"], {
-            "long_name": "contacts in the class's largest cluster / all contacts",
-            "units": "1"}),
-        cluster_xextent=(dims, stats["xextent"], {
-            "long_name": "x-span of the largest cluster / x-span of the mobile centres",
-            "units": "1"}),
-        cluster_dimension=(dims, stats["dimension"], {
-            "long_name": "box-counting dimension of the largest cluster", "units": "1"}),
-        cluster_contacts=(dims, stats["n_contacts"].astype(np.int64), {
-            "long_name": "contacts in the class's largest cluster", "units": "1"}),
-    ).assign_coords(cluster_class=("cluster_class", classes))
+            for key in stats:
+                stats[key][c, k] = cycle_stats[cls][key]
+    stats["n_contacts"] = stats["n_contacts"].astype(np.int64)
+    values = {"phi": phi} | {
+        quantity.name: stats[key] for key, quantity in outputs.CLUSTER_STATISTICS.items()}
+    added = variables(outputs.STRUCTURE, values, {"phi": {"bulk_margin_cm": bulk_margin}})
+    return reduced.assign(added).assign_coords(
+        variables(outputs.STRUCTURE, {"cluster_class": classes}))
 
 
 def _nanmean(values):
@@ -514,17 +483,8 @@ def _ratio(a, b):
     return float(a / b) if b else float("nan")
 
 
-SCALAR_NAMES = (
-    "zbar", "z_gamma0", "z_gammamax", "cbar", "cbar_gamma0", "cbar_gammamax", "cpp",
-    "cprime", "phi", "rattler_fraction", "eta_break", "eta_slide", "eta_lock",
-    "eta_break_any",
-    *(f"cluster_{m}_{cls}" for m in ("fraction", "xextent", "dimension")
-      for cls in percolation.CONTACT_CLASSES),
-)
-
-
 def constraints_scalars(ds: xr.Dataset) -> dict:
-    """The run's scalars of outputs.md that this family owns, as plain floats.
+    """The run's scalars declared in ``outputs.SCALARS`` (outputs.md), as plain floats.
 
     Window averages: zbar = 2 sum_t contacts / (N W S), cpp = sum_t constraints /
     (N W S), cprime = sum_t constraints / sum_t contacts over the W S window samples
@@ -553,7 +513,7 @@ def constraints_scalars(ds: xr.Dataset) -> dict:
     for m in ("fraction", "xextent", "dimension"):
         for cls in percolation.CONTACT_CLASSES:
             out[f"cluster_{m}_{cls}"] = _nanmean(ds[f"cluster_{m}"].sel(cluster_class=cls))
-    return {name: float(out[name]) for name in SCALAR_NAMES}
+    return {name: float(value) for name, value in out.items()}
 
 
 def chunks_from_blocks(blocks) -> Iterable[ContactChunk]:

@@ -12,11 +12,12 @@ import pytest
 import xarray as xr
 from numpy.testing import assert_array_equal
 
-from analysis.constraints import reduction
+from analysis.constraints import outputs, reduction
 from analysis.constraints.reduction import (ConstraintReducer, ContactChunk, constraints_dataset,
                                            constraints_scalars, reduce_contact_chunks,
                                            reduce_contacts)
 from analysis.constraints.states import BROKEN, EPS, LOCKED, SLIDING, contact_states
+from analysis.declarations import differences
 
 MU = 0.5
 S = 4
@@ -246,6 +247,16 @@ def test_lazily_opened_file_streams_to_the_same_numbers(random_contacts, tmp_pat
     xr.testing.assert_identical(from_file, in_memory)
 
 
+def test_reduction_writes_what_it_declares(random_contacts):
+    wall = np.r_[np.zeros(70), np.ones(10)]
+    ds = reduce_contacts(random_contacts, wall, 0.1, 8)
+    assert differences(ds, outputs.REDUCED_NC, force_max=reduction.FORCE_MAX,
+                       cbar_particle_max=reduction.CBAR_PARTICLE_MAX) == []
+    assert ds.fn_outside.attrs["long_name"].endswith(f"beyond {reduction.FORCE_MAX}")
+    assert ds.force_bin.attrs["width"] == reduction.FORCE_BIN_WIDTH
+    assert ds.cbar_bin.attrs["width"] == 1 / 8
+
+
 def test_random_history_invariants(random_contacts):
     wall = np.r_[np.zeros(70), np.ones(10)]
     ds = reduce_contacts(random_contacts, wall, 0.1, 8)
@@ -349,8 +360,11 @@ def test_constraints_dataset_and_scalars_on_the_hand_history(tmp_path):
     ds.to_netcdf(tmp_path / "constraints.nc")
     with xr.open_dataset(tmp_path / "constraints.nc") as back:
         xr.testing.assert_identical(back.load(), ds)
+    assert differences(ds, outputs.CONSTRAINTS_NC, force_max=reduction.FORCE_MAX,
+                       cbar_particle_max=reduction.CBAR_PARTICLE_MAX) == []
+    assert ds.phi.attrs["bulk_margin_cm"] == 0.0
     sc = constraints_scalars(ds)
-    assert list(sc) == list(reduction.SCALAR_NAMES)
+    assert sorted(sc) == sorted(q.name for q in outputs.SCALARS + outputs.EXTRA_SCALARS)
     assert all(type(v) is float for v in sc.values())
     json.dumps(sc)
     assert sc["zbar"] == 1.7
