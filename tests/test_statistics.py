@@ -10,6 +10,8 @@ import pytest
 from scipy import stats as sps
 
 from analysis import statistics as st
+from analysis.dynamics.outputs import TAUS
+from analysis.report.summary import QUANTITIES
 
 
 def test_log_spaced_lags_cover_last_three_decades():
@@ -201,19 +203,9 @@ def test_aggregate_by_mu_skips_undefined_values(summary):
     assert r["tmsd_zero"]
 
 
-# Every scalar of outputs.md (plus the dynamics extras), as summary.csv carries them.
-_TAUS = [f"tau_{name}" for name in ("cont", "vor", "qs", "tmsd")]
-OUTPUT_SCALARS = (
-    ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi", "rmsd_slope", "rmsd_slope_lo",
-     "rmsd_slope_hi", "tmsd_1", "rmsd_1"]
-    + [f"{tau}{s}" for tau in _TAUS for s in ("", "_lo", "_hi", "_censored")]
-    + ["zbar", "z_gamma0", "z_gammamax", "cbar", "cbar_gamma0", "cbar_gammamax", "cpp",
-       "cprime", "phi", "rattler_fraction", "eta_break", "eta_slide", "eta_lock",
-       "eta_break_any"]
-    + [f"cluster_{q}_{cls}" for cls in ("le1", "mid", "gt199")
-       for q in ("fraction", "xextent", "dimension")]
-    + ["wall_pressure", "wall_seconds", "atom_steps_per_second",
-       "tmsd_slope_decades", "rmsd_slope_decades", "tmsd_zero", "rmsd_zero"])
+# Every scalar the stages declare (outputs.md's and the extensions), as summary.csv
+# carries them.
+OUTPUT_SCALARS = list(QUANTITIES)
 
 
 def test_aggregate_by_mu_on_the_full_output_contract():
@@ -227,7 +219,7 @@ def test_aggregate_by_mu_on_the_full_output_contract():
     agg = st.aggregate_by_mu(pd.DataFrame(table))
     assert list(agg["mu"]) == [0.0, 0.01, 0.3, 1.0]
     assert list(agg["n_runs"]) == [2, 3, 1, 1]
-    with_ci = {"tmsd_slope", "rmsd_slope", *_TAUS}
+    with_ci = {"tmsd_slope", "rmsd_slope", *TAUS}
     for name in OUTPUT_SCALARS:
         assert name in agg                       # every contract column survives
         is_flag = name.endswith(("_censored", "_zero"))

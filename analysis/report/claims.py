@@ -38,6 +38,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 import pandas as pd
 
+from analysis.dynamics.outputs import TAUS
 from analysis.statistics import aggregate_by_mu
 
 HOLDS, FAILS, UNDECIDED = "holds", "does not hold", "not enough data"
@@ -51,7 +52,6 @@ TMSD1_FACTOR = 2.0
 ETA_BREAK_LOW = 0.1
 REENTRANT_FACTOR = 2.0
 FLOOR_ETA, FLOOR_PHI, FLOOR_Z = 0.02, 0.005, 0.05
-TAUS = ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
 
 
 def per_mu(table: pd.DataFrame) -> pd.DataFrame:

@@ -5,31 +5,28 @@ import math
 
 import pandas as pd
 
-_TAUS = ("tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
-_CLASSES = ("le1", "mid", "gt199")
+from analysis.constraints import outputs as constraints
+from analysis.declarations import by_name
+from analysis.dynamics import outputs as dynamics
+from analysis.simulate import outputs as simulate
+from analysis.store import outputs as store
 
-# outputs.md, "Scalars", in its order.
-SCALARS = (
-    ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi", "rmsd_slope", "rmsd_slope_lo",
-     "rmsd_slope_hi", "tmsd_1", "rmsd_1"]
-    + [f"{tau}{suffix}" for tau in _TAUS for suffix in ("", "_lo", "_hi", "_censored")]
-    + ["zbar", "z_gamma0", "z_gammamax", "cbar", "cbar_gamma0", "cbar_gammamax", "cpp",
-       "cprime", "phi", "rattler_fraction", "eta_break", "eta_slide", "eta_lock",
-       "eta_break_any"]
-    + [f"cluster_{what}_{cls}" for cls in _CLASSES
-       for what in ("fraction", "xextent", "dimension")]
-    + ["wall_pressure", "wall_seconds", "atom_steps_per_second"]
-)
+# The stages in the order outputs.md lists their scalars.
+_STAGES = (dynamics, constraints, store, simulate)
+# outputs.md, "Scalars", in its order: summary.csv's columns after RUN_KEYS.
+SCALARS = tuple(q.name for stage in _STAGES for q in stage.SCALARS)
+# Every scalar a stage declares for summary.json, the extensions included.
+QUANTITIES = by_name(q for stage in _STAGES for q in (*stage.SCALARS, *stage.EXTRA_SCALARS))
 RUN_KEYS = ("mu", "seed", "cycles")
 
 
 def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
                 engine_seconds: float, atom_steps: int, cpu_seconds: float = math.nan) -> dict:
     """summary.json of one run: ``run`` (mu, seed, cycles), the analyses' scalar
-    dicts ``parts``, and the engine figures. ``wall_seconds`` is the engine's own
-    loop time summed over the preparation and every chunk (start-up excluded);
-    ``cpu_seconds`` (an extension) the CPU time of the same loops, the cost that
-    does not grow when a shared machine is loaded.
+    dicts ``parts``, the store's wall pressure and the engine's figures: its loop
+    time ``engine_seconds``, the ``atom_steps`` advanced in it and their CPU time
+    (the scalars ``analysis.store.outputs`` and ``analysis.simulate.outputs``
+    declare).
 
     Raises ValueError when two parts define the same scalar (a silent overwrite
     would hide a bug) or when a scalar of outputs.md is missing.
@@ -54,5 +51,4 @@ def scene_table(records: list[dict]) -> pd.DataFrame:
     order, then any extra scalar the analyses added (alphabetically)."""
     table = pd.DataFrame.from_records(records)
     extra = sorted(set(table.columns) - set(RUN_KEYS) - set(SCALARS))
-    return table[list(RUN_KEYS) + SCALARS + extra].sort_values(["mu", "seed"],
-                                                                 kind="stable")
+    return table[[*RUN_KEYS, *SCALARS, *extra]].sort_values(["mu", "seed"], kind="stable")

@@ -1,0 +1,77 @@
+"""summary.json and summary.csv: the scalars the stages declare, in outputs.md's order."""
+
+import math
+
+import pytest
+
+from analysis.report.summary import QUANTITIES, RUN_KEYS, SCALARS, run_summary, scene_table
+
+# The contract: outputs.md, "Scalars", spelt out once here so that a change to any
+# stage's declarations that renames, drops or reorders a column fails.
+OUTPUTS_MD_SCALARS = [
+    "tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi",
+    "rmsd_slope", "rmsd_slope_lo", "rmsd_slope_hi",
+    "tmsd_1", "rmsd_1",
+    "tau_cont", "tau_cont_lo", "tau_cont_hi", "tau_cont_censored",
+    "tau_vor", "tau_vor_lo", "tau_vor_hi", "tau_vor_censored",
+    "tau_qs", "tau_qs_lo", "tau_qs_hi", "tau_qs_censored",
+    "tau_tmsd", "tau_tmsd_lo", "tau_tmsd_hi", "tau_tmsd_censored",
+    "zbar", "z_gamma0", "z_gammamax", "cbar", "cbar_gamma0", "cbar_gammamax",
+    "cpp", "cprime", "phi", "rattler_fraction",
+    "eta_break", "eta_slide", "eta_lock", "eta_break_any",
+    "cluster_fraction_le1", "cluster_xextent_le1", "cluster_dimension_le1",
+    "cluster_fraction_mid", "cluster_xextent_mid", "cluster_dimension_mid",
+    "cluster_fraction_gt199", "cluster_xextent_gt199", "cluster_dimension_gt199",
+    "wall_pressure", "wall_seconds", "atom_steps_per_second",
+]
+EXTENSIONS = ["tmsd_slope_decades", "tmsd_zero", "rmsd_slope_decades", "rmsd_zero",
+              "cpu_seconds"]
+
+
+def test_the_declared_scalars_are_the_contract_in_its_order():
+    assert list(SCALARS) == OUTPUTS_MD_SCALARS
+    assert list(QUANTITIES) == OUTPUTS_MD_SCALARS[:24] + EXTENSIONS[:4] + \
+        OUTPUTS_MD_SCALARS[24:] + EXTENSIONS[4:]
+
+
+def test_every_declared_scalar_has_units_and_a_long_name():
+    for name, q in QUANTITIES.items():
+        assert q.name == name and q.dims == ()
+        assert q.units and q.long_name and "{" not in q.long_name, name
+    assert QUANTITIES["tau_qs"].units == "cycle"
+    assert QUANTITIES["tmsd_1"].units == "centimeter^2"
+    assert QUANTITIES["tau_qs_hi"].units == "cycle"
+
+
+def _parts():
+    """Scalar dicts of the analyses: every declared scalar but the engine's."""
+    engine = {"wall_pressure", "wall_seconds", "atom_steps_per_second", "cpu_seconds"}
+    values = {name: float(k) for k, name in enumerate(QUANTITIES) if name not in engine}
+    names = list(values)
+    return [{n: values[n] for n in names[:20]}, {n: values[n] for n in names[20:]}]
+
+
+def test_run_summary_holds_every_declared_scalar():
+    record = run_summary(dict(mu=0.1, seed=2, cycles=30), _parts(),
+                         wall_pressure=98100.0, engine_seconds=4.0, atom_steps=100,
+                         cpu_seconds=3.5)
+    assert list(record)[:3] == list(RUN_KEYS)
+    assert set(record) == set(RUN_KEYS) | set(QUANTITIES)
+    assert record["atom_steps_per_second"] == 25.0 and record["cpu_seconds"] == 3.5
+    with pytest.raises(ValueError, match="tau_qs"):
+        run_summary(dict(mu=0.1, seed=2, cycles=30),
+                    [{k: v for k, v in part.items() if k != "tau_qs"} for part in _parts()],
+                    wall_pressure=1.0, engine_seconds=1.0, atom_steps=1)
+    with pytest.raises(ValueError, match="twice"):
+        run_summary(dict(mu=0.1, seed=2, cycles=30), _parts() + [{"zbar": 1.0}],
+                    wall_pressure=1.0, engine_seconds=1.0, atom_steps=1)
+
+
+def test_scene_table_columns_runs_then_contract_then_extras_alphabetically():
+    records = [run_summary(dict(mu=mu, seed=seed, cycles=30), _parts(), wall_pressure=1.0,
+                           engine_seconds=0.0, atom_steps=1)
+               for mu, seed in ((0.2, 1), (0.1, 2), (0.1, 1))]
+    table = scene_table(records)
+    assert list(table.columns) == list(RUN_KEYS) + OUTPUTS_MD_SCALARS + sorted(EXTENSIONS)
+    assert list(zip(table.mu, table.seed)) == [(0.1, 1), (0.1, 2), (0.2, 1)]
+    assert math.isnan(table["atom_steps_per_second"].iloc[0])   # no engine time
