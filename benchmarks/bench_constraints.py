@@ -24,7 +24,8 @@ import tracemalloc  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analysis.constraints.reduction import ConstraintReducer, ContactChunk  # noqa: E402
+from analysis.constraints.reduction import ConstraintReducer  # noqa: E402
+from analysis.store.netcdf import ContactFrames  # noqa: E402
 
 N_MOBILE, N_WALL = 10_000, 1_000
 N_CONTACTS, WALL_SHARE = 20_000, 0.05
@@ -44,7 +45,7 @@ def synthetic_pairs(rng):
 
 
 def chunks(cycles, chunk_samples, seed=0):
-    """ContactChunks of ``chunk_samples`` samples over cycles * S + 1 samples."""
+    """ContactFrames of ``chunk_samples`` samples over cycles * S + 1 samples."""
     rng = np.random.default_rng(seed)
     pairs = synthetic_pairs(rng)
     n_samples = cycles * S + 1
@@ -58,7 +59,7 @@ def chunks(cycles, chunk_samples, seed=0):
         ft = np.minimum(fn * (MU * 1.2) * rng.random(idx.size), MU * fn)
         i, j = pairs[idx, 0].astype(np.int32), pairs[idx, 1].astype(np.int32)
         del idx
-        yield ContactChunk(s0, s1, i, j, fn, ft, sample)
+        yield ContactFrames(start=s0, stop=s1, frame=sample, i=i, j=j, fn=fn, ft=ft)
         del i, j, fn, ft, sample
 
 

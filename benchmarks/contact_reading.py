@@ -87,12 +87,11 @@ def reading(samples: Path, columns, spec, wall, traj):
     steps = netcdf.sample_steps(spec.steps.per_cycle, spec.samples_per_cycle, spec.window)
     blocks = list(netcdf.iter_contact_samples([samples], columns=columns, **kw))
     reduced = reduction.reduce_contact_chunks(
-        reduction.chunks_from_blocks(blocks), wall, spec.mu, spec.samples_per_cycle,
-        np.asarray(steps) / spec.steps.per_cycle)
+        blocks, wall, spec.mu, spec.samples_per_cycle, np.asarray(steps) / spec.steps.per_cycle)
     scalars = reduction.constraints_scalars(reduction.constraints_dataset(reduced, traj))
     fn = np.concatenate([b.fn for b in blocks])
     ft = np.concatenate([b.ft for b in blocks])
-    pairs = np.concatenate([np.stack([b.record_index, b.i, b.j], 1) for b in blocks])
+    pairs = np.concatenate([np.stack([b.frame, b.i, b.j], 1) for b in blocks])
     order = np.lexsort(pairs.T[::-1])  # by sample, then pair: the two files' orders differ
     return scalars, states.contact_states(fn, ft, spec.mu)[order], pairs[order]
 

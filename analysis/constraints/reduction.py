@@ -36,7 +36,7 @@ mobile disk's wall contacts count (it is held by them).
 Units: forces in dyn, time in cycles, positions in cm.
 """
 
-from typing import Iterable, NamedTuple
+from typing import Iterable
 
 import numpy as np
 import xarray as xr
@@ -44,6 +44,7 @@ import xarray as xr
 from analysis.constraints import outputs, percolation, structure
 from analysis.constraints.states import EPS, check_mu_eps, touching_locked
 from analysis.declarations import variables
+from analysis.store.netcdf import ContactFrames
 
 # The two strain states of Fig. 2a and Extended Data Fig. 5: gamma = 0 at phase 0,
 # gamma = gamma0 at phase 1/4 (sinusoidal drive).
@@ -67,27 +68,10 @@ def _segment_counts(mask, bounds):
     return csum[bounds[1:]] - csum[bounds[:-1]]
 
 
-class ContactChunk(NamedTuple):
-    """A contiguous block of whole samples [start, stop) of a contact history.
-
-    Per record (grouped by sample, samples increasing): i < j atom indices, fn, ft
-    force magnitudes (dyn), sample (global sample index, start <= sample < stop).
-    A sample of the block without records has no touching pair.
-    """
-
-    start: int
-    stop: int
-    i: np.ndarray
-    j: np.ndarray
-    fn: np.ndarray
-    ft: np.ndarray
-    sample: np.ndarray
-
-
 class ConstraintReducer:
     """Streaming reduction of a contact history to the constraint observables.
 
-    Feed ``ContactChunk`` s in sample order (``feed``), then ``finalize`` into the
+    Feed ``ContactFrames`` chunks in sample order (``feed``), then ``finalize`` into the
     Dataset described there. The history covers W window cycles of S samples each
     plus the closing sample: W S + 1 samples, at times ``sample_time`` (cycles)
     with phases k / S. S must be divisible by 4 (the gamma = gamma0 sample).
@@ -150,14 +134,15 @@ class ConstraintReducer:
         self._force_mean_sum = np.zeros((len(PHASES), 2))
 
     # ----------------------------------------------------------------- feeding
-    def feed(self, chunk: ContactChunk):
-        """Add the records of samples [chunk.start, chunk.stop); reduces every cycle
-        completed by them. Raises ValueError on out-of-order or malformed input."""
+    def feed(self, chunk: ContactFrames):
+        """Add the records of samples [chunk.start, chunk.stop) (a chunk's frames are
+        samples); reduces every cycle completed by them. Raises ValueError on
+        out-of-order or malformed input."""
         start, stop = int(chunk.start), int(chunk.stop)
         if start != self._next or not start < stop <= self.n_samples:
             raise ValueError(f"chunk [{start}, {stop}) does not continue at sample "
                              f"{self._next} of {self.n_samples}")
-        sample = np.asarray(chunk.sample)
+        sample = np.asarray(chunk.frame)
         columns = [np.asarray(chunk.i), np.asarray(chunk.j),
                    np.asarray(chunk.fn, dtype=float), np.asarray(chunk.ft, dtype=float)]
         if any(c.shape != sample.shape for c in columns):
@@ -385,7 +370,7 @@ class ConstraintReducer:
             variables(outputs.REDUCED_NC, coords, bin_widths), attrs)
 
 
-def reduce_contact_chunks(chunks: Iterable[ContactChunk], wall, mu, samples_per_cycle,
+def reduce_contact_chunks(chunks: Iterable[ContactFrames], wall, mu, samples_per_cycle,
                           sample_time, sample_strain=None, eps=EPS) -> xr.Dataset:
     """Streaming entry: feed every chunk through a ``ConstraintReducer`` and finalise.
     See ``ConstraintReducer.finalize`` for the Dataset."""
@@ -413,8 +398,9 @@ def iter_contact_chunks(contacts: xr.Dataset, chunk_samples: int):
     for s0 in range(0, n_samples, chunk_samples):
         s1 = min(s0 + chunk_samples, n_samples)
         rec = slice(int(offsets[s0]), int(offsets[s1]))
-        yield ContactChunk(s0, s1, *(contacts[name][rec].values
-                                     for name in ("i", "j", "fn", "ft", "sample")))
+        i, j, fn, ft, sample = (contacts[name][rec].values
+                                for name in ("i", "j", "fn", "ft", "sample"))
+        yield ContactFrames(start=s0, stop=s1, frame=sample, i=i, j=j, fn=fn, ft=ft)
 
 
 def reduce_contacts(contacts: xr.Dataset, wall, mu, samples_per_cycle, eps=EPS,
@@ -515,12 +501,3 @@ def constraints_scalars(ds: xr.Dataset) -> dict:
             out[f"cluster_{m}_{cls}"] = _nanmean(ds[f"cluster_{m}"].sel(cluster_class=cls))
     return {name: float(value) for name, value in out.items()}
 
-
-def chunks_from_blocks(blocks) -> Iterable[ContactChunk]:
-    """The store's streamed ``ContactBlock`` s (analysis.store.netcdf.iter_contact_samples)
-    as ``ContactChunk`` s, so a scene that keeps no contacts.nc reduces its samples
-    straight from the engine dumps."""
-    for block in blocks:
-        sample = np.repeat(block.index, np.diff(block.offsets))
-        yield ContactChunk(int(block.index[0]), int(block.index[-1]) + 1, block.i,
-                           block.j, block.fn, block.ft, sample)

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import netCDF4
 import numpy as np
@@ -344,32 +344,25 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
 # ---------------------------------------------------------------- contacts
 
 @dataclass(frozen=True)
-class ContactBlock:
-    """Contact records of consecutive frames (samples) of a contact sequence.
+class ContactFrames:
+    """The contact records of the consecutive frames [start, stop) of a contact
+    sequence: what the store streams from the engine's dumps and the constraint
+    reduction consumes, from the dumps or from contacts.nc.
 
-    Per frame: ``index`` (its position in the sequence: sample index into
-    contacts.nc's ``sample`` dim, or frame index into traj.nc), ``step`` and
-    ``cycle`` (= step / steps per cycle). Per record: ``i`` < ``j`` (atom indices,
-    int32), ``fn`` (|normal force|) and ``ft`` (|tangential force|), dyn. Frame k's
-    records are ``offsets[k]:offsets[k + 1]``.
+    A frame is a sample of contacts.nc (``start``, ``stop`` index its ``sample`` dim)
+    or a frame of cycle_contacts.nc (traj.nc's ``frame`` dim). Per record, grouped by
+    frame in increasing order: ``frame`` (its frame's index, start <= frame < stop),
+    ``i`` < ``j`` (atom indices), ``fn`` (|normal force|) and ``ft`` (|tangential
+    force|), dyn. A frame without records has no listed pair.
     """
 
-    index: np.ndarray
-    step: np.ndarray
-    cycle: np.ndarray
-    offsets: np.ndarray
+    start: int
+    stop: int
+    frame: np.ndarray
     i: np.ndarray
     j: np.ndarray
     fn: np.ndarray
     ft: np.ndarray
-
-    def __len__(self) -> int:
-        return self.index.size
-
-    @property
-    def record_index(self) -> np.ndarray:
-        """``index`` repeated for each record of its frame."""
-        return np.repeat(self.index, np.diff(self.offsets))
 
 
 def _check_pair_ids(frames, n_atoms: int) -> None:
@@ -391,56 +384,57 @@ def _magnitude(columns, name: str) -> np.ndarray:
     return np.abs(columns[name])
 
 
-def _contact_block(frames, first_index: int, steps_per_cycle: int) -> ContactBlock:
-    """The records of a (checked) Frames block of a local dump."""
+def _contact_frames(frames, start: int) -> ContactFrames:
+    """The records of a (checked) Frames block of a local dump, its frames numbered
+    from ``start``."""
     c = frames.columns
     a, b = c["id1"].astype(np.int32) - 1, c["id2"].astype(np.int32) - 1
-    return ContactBlock(
-        index=first_index + np.arange(len(frames)), step=frames.steps,
-        cycle=frames.steps / steps_per_cycle, offsets=frames.offsets,
-        i=np.minimum(a, b), j=np.maximum(a, b), fn=_magnitude(c, "fn"),
-        ft=_magnitude(c, "ft"))
+    stop = start + len(frames)
+    return ContactFrames(start=start, stop=stop,
+                         frame=np.repeat(np.arange(start, stop), np.diff(frames.offsets)),
+                         i=np.minimum(a, b), j=np.maximum(a, b), fn=_magnitude(c, "fn"),
+                         ft=_magnitude(c, "ft"))
 
 
-def _iter_contacts(dumps: Sequence, steps: range, *, columns, steps_per_cycle, n_atoms,
-                   initial, keep_from: int) -> Iterator[ContactBlock]:
-    """Contact blocks of the frames of ``dumps`` at ``steps``, keeping those at
-    steps >= keep_from (indexed from there). A sequence that starts at step 0 takes
-    that frame from ``initial`` (the local dump at the start of the shear)."""
+def _iter_contacts(dumps: Sequence, steps: range, *, columns, n_atoms, initial,
+                   keep_from: int) -> Iterator[ContactFrames]:
+    """The contact records of the frames of ``dumps`` at ``steps``, keeping those at
+    steps >= keep_from (numbered from there). A sequence that starts at step 0 takes
+    that frame from ``initial`` (the local dump at the start of the shear, whatever
+    its TIMESTEP)."""
     index = 0
     if steps[0] == 0:
         if initial is None:
             raise ValueError("the sequence starts at step 0: pass the initial contact dump")
-        frame = replace(read_frame(initial, columns, "local"), steps=np.zeros(1, np.int64))
+        frame = read_frame(initial, columns, "local")
         _check_pair_ids(frame, n_atoms)
         if keep_from <= 0:
-            yield _contact_block(frame, 0, steps_per_cycle)
+            yield _contact_frames(frame, 0)
             index = 1
         steps = steps[1:]
     for frames in read_sequence(dumps, columns, "local", steps):
         _check_pair_ids(frames, n_atoms)
         frames = frames.take(frames.steps >= keep_from)
         if len(frames):
-            yield _contact_block(frames, index, steps_per_cycle)
+            yield _contact_frames(frames, index)
             index += len(frames)
 
 
 def iter_contact_samples(samples: Sequence, *, columns: Mapping[str, str],
                          steps_per_cycle: int, samples_per_cycle: int,
                          window: tuple[int, int], n_atoms: int,
-                         initial=None) -> Iterator[ContactBlock]:
-    """Stream the contact samples of the measurement window as ContactBlocks (a few
-    MB of dump text each), checked like write_contacts checks them, for a reduction
-    that does without contacts.nc.
+                         initial=None) -> Iterator[ContactFrames]:
+    """Stream the contact samples of the measurement window as ContactFrames (a few
+    MB of dump text each, frames numbered as contacts.nc's samples), checked like
+    write_contacts checks them, for a reduction that does without contacts.nc.
 
     ``samples`` are the local dumps of the chunks in order (chunks outside the window
     may be absent or empty), columns id1, id2, fn, ft; ``initial`` the local dump at
     the start of the shear, needed only when the window starts at cycle 0.
-    ``ContactBlock.index`` is the sample index.
     """
     steps = sample_steps(steps_per_cycle, samples_per_cycle, window)
-    yield from _iter_contacts(samples, steps, columns=columns, steps_per_cycle=steps_per_cycle,
-                              n_atoms=n_atoms, initial=initial, keep_from=steps[0])
+    yield from _iter_contacts(samples, steps, columns=columns, n_atoms=n_atoms,
+                              initial=initial, keep_from=steps[0])
 
 
 def _record_layout(ds, index_name: str, index_doc: str) -> None:
@@ -464,7 +458,7 @@ def _record_layout(ds, index_name: str, index_doc: str) -> None:
                                 nelems=7, preemption=1.0)
 
 
-def _write_records(ds, blocks: Iterator[ContactBlock], index_name: str) -> None:
+def _write_records(ds, blocks: Iterator[ContactFrames], index_name: str) -> None:
     """Append the blocks' records, gathered into writes of about WRITE_RECORDS."""
     start, pending, n_pending = 0, [], 0
 
@@ -473,7 +467,7 @@ def _write_records(ds, blocks: Iterator[ContactBlock], index_name: str) -> None:
         stop = start + n_pending
         for name in ("i", "j", "fn", "ft"):
             ds[name][start:stop] = np.concatenate([getattr(b, name) for b in pending])
-        ds[index_name][start:stop] = np.concatenate([b.record_index for b in pending])
+        ds[index_name][start:stop] = np.concatenate([b.frame for b in pending])
         start, pending, n_pending = stop, [], 0
 
     for block in blocks:
@@ -502,9 +496,8 @@ def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
                       steps_per_cycle=P, transient_cycles=transient, first_cycle=transient)
         _record_layout(ds, "frame", "index into traj.nc's frame dim (t = first_cycle + "
                                     "frame)")
-        _write_records(ds, _iter_contacts(dumps, steps, columns=columns, steps_per_cycle=P,
-                                          n_atoms=n_atoms, initial=initial,
-                                          keep_from=transient * P), "frame")
+        _write_records(ds, _iter_contacts(dumps, steps, columns=columns, n_atoms=n_atoms,
+                                          initial=initial, keep_from=transient * P), "frame")
 
 
 def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],
@@ -530,8 +523,7 @@ def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],
         strain[:] = gamma0 * np.sin(2 * np.pi * cycle)
         strain.coordinates = "cycle"  # CF: makes cycle a coordinate of sample in xarray
         _record_layout(ds, "sample", "index into the sample dim")
-        _write_records(ds, _iter_contacts(samples, steps, columns=columns,
-                                          steps_per_cycle=P, n_atoms=n_atoms,
+        _write_records(ds, _iter_contacts(samples, steps, columns=columns, n_atoms=n_atoms,
                                           initial=initial, keep_from=steps[0]), "sample")
 
 

@@ -13,11 +13,12 @@ import xarray as xr
 from numpy.testing import assert_array_equal
 
 from analysis.constraints import outputs, reduction
-from analysis.constraints.reduction import (ConstraintReducer, ContactChunk, constraints_dataset,
+from analysis.constraints.reduction import (ConstraintReducer, constraints_dataset,
                                            constraints_scalars, reduce_contact_chunks,
                                            reduce_contacts)
 from analysis.constraints.states import BROKEN, EPS, LOCKED, SLIDING, contact_states
 from analysis.declarations import differences
+from analysis.store.netcdf import ContactFrames
 
 MU = 0.5
 S = 4
@@ -312,7 +313,7 @@ def test_input_errors_are_refused():
         reduce_contacts(ds, HAND_WALL, MU, 3)
     r = ConstraintReducer(HAND_WALL, MU, S, ds.cycle.values)
     with pytest.raises(ValueError, match="continue"):
-        r.feed(ContactChunk(1, 2, [], [], [], [], []))
+        r.feed(ContactFrames(start=1, stop=2, frame=[], i=[], j=[], fn=[], ft=[]))
     twice = {s: list(v) for s, v in hist.items()}
     twice[3].append(twice[3][0])
     with pytest.raises(ValueError, match="twice"):

@@ -472,10 +472,29 @@ def test_contacts_layout_and_streaming_iterator(run):
         for name in ("i", "j", "fn", "ft"):
             np.testing.assert_array_equal(np.concatenate([getattr(b, name) for b in blocks]),
                                           ds[name].values)
-        np.testing.assert_array_equal(np.concatenate([b.record_index for b in blocks]),
+        np.testing.assert_array_equal(np.concatenate([b.frame for b in blocks]),
                                       ds["sample"].values)
-        np.testing.assert_array_equal(np.concatenate([b.cycle for b in blocks]),
-                                      ds.cycle.values)
+        # the blocks cover the samples 0 .. n - 1 in order, none left out
+        assert [b.start for b in blocks] == [0] + [b.stop for b in blocks[:-1]]
+        assert blocks[-1].stop == ds.sizes["sample"]
+
+
+def test_streamed_samples_reduce_as_contacts_nc_does(run):
+    # the reduction of a scene without contacts.nc, straight from the dumps, gives
+    # the constraints of one that keeps the file
+    from analysis.constraints import reduction
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    samples = [d / f"chunk{k:04d}.samples.dump" for k in range(r.n_chunks)]
+    wall = np.arange(r.n_atoms) >= 8
+    blocks = netcdf.iter_contact_samples(
+        samples, columns=TEXT_CONTACTS, steps_per_cycle=r.P, samples_per_cycle=r.S,
+        window=r.window, n_atoms=r.n_atoms)
+    with xr.open_dataset(out / "contacts.nc") as ds:
+        from_file = reduction.reduce_contacts(ds, wall, 0.5, r.S)
+        streamed = reduction.reduce_contact_chunks(blocks, wall, 0.5, r.S, ds.cycle.values,
+                                                   ds.strain.values)
+    xr.testing.assert_identical(streamed, from_file)
 
 
 def test_wall_pressure_averages_the_kept_cycles_and_checks_rows(run):

@@ -26,6 +26,6 @@ with script_log(snakemake.log[0], snakemake.input):
             samples_per_cycle=spec.samples_per_cycle, window=spec.window, n_atoms=wall.size)
         steps = netcdf.sample_steps(spec.steps.per_cycle, spec.samples_per_cycle, spec.window)
         reduced = reduction.reduce_contact_chunks(
-            reduction.chunks_from_blocks(blocks), wall, spec.mu, spec.samples_per_cycle,
+            blocks, wall, spec.mu, spec.samples_per_cycle,
             np.asarray(steps) / spec.steps.per_cycle, eps=eps)
     write_netcdf(reduced, snakemake.output[0])
