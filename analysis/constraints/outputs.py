@@ -96,29 +96,30 @@ CONSTRAINTS_NC = REDUCED_NC + STRUCTURE
 # ---------------------------------------------------------------- summary.json
 
 
-def _window_mean(variable: Quantity, name: str = "", of: str = "") -> Quantity:
-    """The scalar ``name`` (default: the variable's): ``variable`` (``of`` saying which
-    part of it) averaged over the window cycles where it is defined."""
+def _window_mean(variable: Quantity, name: str = "", long_name: str = "") -> Quantity:
+    """The scalar ``name`` (default: the variable's): ``variable`` (or what
+    ``long_name`` says of it) averaged over the window cycles where it is defined."""
     return Quantity(name or variable.name, variable.units,
-                    f"{variable.long_name}{of}, mean over the window cycles where defined")
+                    f"{long_name or variable.long_name}, mean over the window cycles "
+                    "where defined")
 
-
-_GAMMA0, _GAMMAMAX = " at gamma = 0", " at gamma = gamma0 (phase 1/4)"
 
 # outputs.md, "Scalars", in its order.
 SCALARS = (
     Quantity("zbar", "1", "Z-bar of the window, 2 contacts / N averaged over its samples"),
-    _window_mean(Z_PHASE, "z_gamma0", _GAMMA0),
-    _window_mean(Z_PHASE, "z_gammamax", _GAMMAMAX),
+    _window_mean(Z_PHASE, "z_gamma0", "Z at gamma = 0"),
+    _window_mean(Z_PHASE, "z_gammamax", "Z at gamma = gamma0 (phase 1/4)"),
     _window_mean(CBAR_SYSTEM, "cbar"),
-    _window_mean(CBAR_PHASE, "cbar_gamma0", _GAMMA0),
-    _window_mean(CBAR_PHASE, "cbar_gammamax", _GAMMAMAX),
-    Quantity("cpp", "1", "C^pp of the window, sum_t constraints / (N W S) over its W S samples"),
+    _window_mean(CBAR_PHASE, "cbar_gamma0", "C at gamma = 0"),
+    _window_mean(CBAR_PHASE, "cbar_gammamax", "C at gamma = gamma0 (phase 1/4)"),
+    Quantity("cpp", "1", "C^pp of the window, constraints summed over its W S samples "
+             "/ (N W S)"),
     Quantity("cprime", "1", "C' of the window, sum_t constraints / sum_t contacts"),
     _window_mean(PHI),
     _window_mean(RATTLER_FRACTION),
     *map(_window_mean, (ETA_BREAK, ETA_SLIDE, ETA_LOCK, ETA_BREAK_ANY)),
-    *(_window_mean(CLUSTER_STATISTICS[stat], f"cluster_{stat}_{cls}", f", class {cls}")
+    *(_window_mean(CLUSTER_STATISTICS[stat], f"cluster_{stat}_{cls}",
+                   f"{CLUSTER_STATISTICS[stat].long_name}, class {cls}")
       for cls in CONTACT_CLASSES for stat in ("fraction", "xextent", "dimension")),
 )
 EXTRA_SCALARS = ()
