@@ -12,6 +12,9 @@ stage of the workflow (``workflow/rules/<stage>.smk``), data flowing one way:
 - ``report``: the summary table, the claims, the speed-against-error table, the
   figures and the report's pages.
 
+Each stage states what it outputs once, in ``<stage>/outputs.py`` (``declarations``:
+the variables of its netCDF files with units and long names, the scalars it adds to
+summary.json); the builders, the summary table, the report and the tests read them.
 ``statistics`` (bootstrap, slopes, crossing times) is shared by dynamics and report.
 Outside ``simulate.engines`` and ``store``, functions take numpy arrays or xarray
 Datasets (plus explicit parameters) and return Datasets, tables or figures; nothing
