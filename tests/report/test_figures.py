@@ -12,9 +12,12 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+from matplotlib.figure import Figure
 from PIL import Image
 
-from analysis.report import figures
+from analysis.report.figures import extended, maps, paper, snapshot, style
+from analysis.report.figures.axes import mu_axis
+from analysis.report.figures.registry import FIGURES
 from test_claims import paper_like_summary
 
 
@@ -101,34 +104,34 @@ def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
 
 
 def snapshot_of(run: dict) -> xr.Dataset:
-    return figures.map_snapshot(run["traj"], run["constraints"], run["d2min"],
-                                run["cycle_contacts"], run["traj_quarter"], run["contacts"])
+    return snapshot.map_snapshot(run["traj"], run["constraints"], run["d2min"],
+                                 run["cycle_contacts"], run["traj_quarter"], run["contacts"])
 
 
 def draw_all(summary, runs_by_mu: dict) -> dict:
     """Every figure of the module from a summary and {mu: [run dict, ...]}."""
     dyn = {m: [r["dynamics"] for r in runs] for m, runs in runs_by_mu.items()}
     con = {m: [r["constraints"] for r in runs] for m, runs in runs_by_mu.items()}
-    chosen = figures.map_mus(summary, runs_by_mu)
+    chosen = maps.map_mus(summary, runs_by_mu)
     snaps = {m: snapshot_of(runs_by_mu[m][0]) for m in chosen}
-    m4 = figures.fig4_map_mu(list(runs_by_mu))
+    m4 = maps.fig4_map_mu(list(runs_by_mu))
     fig4_snap = snapshot_of(runs_by_mu[m4][0]) if m4 is not None else None
-    return {"fig1": figures.fig1(summary), "fig2": figures.fig2(summary, con),
-            "fig3": figures.fig3(snaps), "fig4": figures.fig4(summary, fig4_snap),
-            "ed_msd": figures.ed_msd(dyn), "ed_persistence": figures.ed_persistence(dyn),
-            "ed_structure": figures.ed_structure(summary), "ed_chi4": figures.ed_chi4(dyn),
-            "ed_forces": figures.ed_forces(con),
-            "ed_force_network": figures.ed_force_network(snaps)}
+    return {"fig1": paper.fig1(summary), "fig2": paper.fig2(summary, con),
+            "fig3": maps.fig3(snaps), "fig4": paper.fig4(summary, fig4_snap),
+            "ed_msd": extended.ed_msd(dyn), "ed_persistence": extended.ed_persistence(dyn),
+            "ed_structure": extended.ed_structure(summary), "ed_chi4": extended.ed_chi4(dyn),
+            "ed_forces": extended.ed_forces(con),
+            "ed_force_network": maps.ed_force_network(snaps)}
 
 
 def assert_written(figs: dict, tmp_path: Path, dpi: int = 60, min_bytes: int = 3000,
                    pdf: bool = False) -> None:
     """Every figure saved, each file larger than ``min_bytes``, the PNG decodes. PDFs
     (slower) only where ``pdf``."""
-    assert set(figs) == set(figures.FIGURES)
+    assert set(figs) == set(FIGURES)
     formats = ("png", "pdf") if pdf else ("png",)
     for name, fig in figs.items():
-        paths = figures.save(fig, tmp_path / name, dpi=dpi, formats=formats)
+        paths = style.save(fig, tmp_path / name, dpi=dpi, formats=formats)
         assert [p.suffix for p in paths] == [f".{f}" for f in formats]
         for p in paths:
             assert p.stat().st_size > min_bytes, (name, p.stat().st_size)
@@ -171,26 +174,26 @@ def test_mu_zero_and_nan_values(tmp_path):
 
 def test_empty_and_missing_inputs(tmp_path):
     empty = pd.DataFrame({"mu": [], "seed": []})
-    figs = {"fig1": figures.fig1(empty), "fig2": figures.fig2(empty, {}),
-            "fig3": figures.fig3({}), "fig4": figures.fig4(empty, None),
-            "ed_msd": figures.ed_msd({0.1: None}), "ed_persistence": figures.ed_persistence({}),
-            "ed_structure": figures.ed_structure(empty),
-            "ed_chi4": figures.ed_chi4({0.1: [xr.Dataset()]}),
-            "ed_forces": figures.ed_forces({0.1: xr.Dataset()}),
-            "ed_force_network": figures.ed_force_network({})}
+    figs = {"fig1": paper.fig1(empty), "fig2": paper.fig2(empty, {}),
+            "fig3": maps.fig3({}), "fig4": paper.fig4(empty, None),
+            "ed_msd": extended.ed_msd({0.1: None}), "ed_persistence": extended.ed_persistence({}),
+            "ed_structure": extended.ed_structure(empty),
+            "ed_chi4": extended.ed_chi4({0.1: [xr.Dataset()]}),
+            "ed_forces": extended.ed_forces({0.1: xr.Dataset()}),
+            "ed_force_network": maps.ed_force_network({})}
     assert_written(figs, tmp_path, min_bytes=1000)
 
 
 def test_a_map_without_quarter_frames_or_contact_samples(tmp_path):
     run = synthetic_run(0.1)
-    snap = figures.map_snapshot(run["traj"], run["constraints"], None, None, None, None)
+    snap = snapshot.map_snapshot(run["traj"], run["constraints"], None, None, None, None)
     assert np.isnan(snap["xq"]).all() and snap.sizes["fn_contact"] == 0
     assert snap.attrs["cbar_cycle"] == 2.0
-    figs = {"fig3": figures.fig3({0.1: snap}), "fig4": figures.fig4(
-        paper_like_summary(mu=[0.1]), snap), "ed_force_network": figures.ed_force_network(
+    figs = {"fig3": maps.fig3({0.1: snap}), "fig4": paper.fig4(
+        paper_like_summary(mu=[0.1]), snap), "ed_force_network": maps.ed_force_network(
         {0.1: snap})}
     for name, fig in figs.items():
-        figures.save(fig, tmp_path / name, dpi=60)
+        style.save(fig, tmp_path / name, dpi=60)
 
 
 def test_map_snapshot_takes_the_reference_frame_and_its_cycle():
@@ -212,28 +215,28 @@ def test_map_snapshot_takes_the_reference_frame_and_its_cycle():
 
 def test_sorted_slice_bisects():
     values = xr.DataArray(np.array([0, 0, 1, 1, 1, 3, 5, 5]))
-    assert figures._sorted_slice(values, 1, 1) == slice(2, 5)
-    assert figures._sorted_slice(values, 2, 2) == slice(5, 5)
-    assert figures._sorted_slice(values, 5, 5) == slice(6, 8)
+    assert snapshot.sorted_slice(values, 1, 1) == slice(2, 5)
+    assert snapshot.sorted_slice(values, 2, 2) == slice(5, 5)
+    assert snapshot.sorted_slice(values, 5, 5) == slice(6, 8)
 
 
 def test_map_mus_follow_the_papers_choice():
     summary = paper_like_summary()
     mus = sorted(summary["mu"].unique())
-    chosen = figures.map_mus(summary, mus)
+    chosen = maps.map_mus(summary, mus)
     assert chosen[0] == 0.0 and chosen[-1] == 10.0 and len(chosen) == 4
     assert chosen[1] == 0.01                    # the largest below mu_min = 0.02
     assert 0.02 <= chosen[2] <= 0.2             # inside the glass zone
-    assert figures.map_mus(summary, [0.0, 1.0]) == [0.0, 1.0]
-    assert figures.fig4_map_mu(mus) == 0.1
-    assert figures.fig4_map_mu([0.0]) == 0.0 and figures.fig4_map_mu([]) is None
+    assert maps.map_mus(summary, [0.0, 1.0]) == [0.0, 1.0]
+    assert maps.fig4_map_mu(mus) == 0.1
+    assert maps.fig4_map_mu([0.0]) == 0.0 and maps.fig4_map_mu([]) is None
 
 
 def test_mu_axis_puts_zero_one_decade_below_the_smallest_mu():
-    fig = figures.Figure()
+    fig = Figure()
     ax = fig.add_subplot()
     ax.plot([0, 1e-3, 1], [1, 2, 3])
-    figures.mu_axis(ax, [0, 1e-3, 1])
+    mu_axis(ax, [0, 1e-3, 1])
     assert ax.get_xscale() == "symlog"
     to_px = ax.transData.transform
     decade = to_px((1e-2, 0))[0] - to_px((1e-3, 0))[0]
@@ -242,14 +245,14 @@ def test_mu_axis_puts_zero_one_decade_below_the_smallest_mu():
     assert labels[0] == "0"
     for mus, scale in (([1e-3, 1], "log"), ([0.0], "linear")):
         ax = fig.add_subplot()
-        figures.mu_axis(ax, mus)
+        mu_axis(ax, mus)
         assert ax.get_xscale() == scale
 
 
 def test_save_is_atomic_and_reproducible(tmp_path):
     summary = paper_like_summary(mu=[0.0, 0.1, 1.0])
-    first = figures.save(figures.ed_structure(summary), tmp_path / "a", dpi=50)
-    second = figures.save(figures.ed_structure(summary), tmp_path / "b", dpi=50)
+    first = style.save(extended.ed_structure(summary), tmp_path / "a", dpi=50)
+    second = style.save(extended.ed_structure(summary), tmp_path / "b", dpi=50)
     assert first[1].read_bytes() == second[1].read_bytes()
     assert first[0].read_bytes() == second[0].read_bytes()
     assert Image.open(io.BytesIO(first[0].read_bytes())).format == "PNG"

@@ -9,7 +9,7 @@ import sys
 
 import pandas as pd
 
-from analysis.report import figures
+from analysis.report.figures.registry import FIGURES
 from analysis.report.claims import evaluate_claims
 from conftest import ROOT, TINY
 from test_claims import paper_like_summary
@@ -27,8 +27,8 @@ def _page(**changes):
     runs = pd.DataFrame({"mu": [0.0, 0.1], "seed": [1, 2], "cycles": [10, 10],
                          "engine": "lammps", "engine_version": ENGINE,
                          "config_sha256": [SHA, "0" * 64]})
-    figs = pd.DataFrame({"figure": list(figures.FIGURES),
-                         "file": [f"{f}.png" for f in figures.FIGURES],
+    figs = pd.DataFrame({"figure": list(FIGURES),
+                         "file": [f"{f}.png" for f in FIGURES],
                          "bytes": 1000, "sha256": "ab" * 32})
     args = dict(scene="tiny", config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
                 config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
@@ -42,7 +42,7 @@ def _page(**changes):
 def test_provenance_names_hash_engine_and_every_figure():
     text = _page()
     assert SHA in text and ENGINE in text and "abc123-dirty" in text
-    for name in figures.FIGURES:
+    for name in FIGURES:
         assert f"{name}.png" in text
     assert "12.3 MB" in text
     for package in ("numpy", "matplotlib", "snakemake", "xarray"):
@@ -97,7 +97,7 @@ def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     text = target.read_text()
     assert sha in text
-    for name in figures.FIGURES:
+    for name in FIGURES:
         assert f"{name}.png" in text
     provenance = (tiny_run / "results" / "tiny" / "report" / "provenance.html").read_text()
     assert sha in provenance and "LAMMPS" in provenance

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.report import figures
+from analysis.report.figures.pareto import pareto
 from analysis.simulate.engines import lammps
 from analysis.report.speed_vs_error import (COLUMNS, OBSERVABLES, best_knob, error_table,
                                      relative_error, scene_rows, speedups)
@@ -112,7 +112,7 @@ def test_scene_rows_select_a_scene_by_name(table):
 
 
 def test_pareto_draws_one_panel_per_observable(table):
-    fig = figures.pareto(table, highlight="default")
+    fig = pareto(table, highlight="default")
     visible = [ax for ax in fig.axes if ax.get_visible()]
     assert len(visible) == len(OBSERVABLES)
     assert all(ax.get_xscale() == ax.get_yscale() == "log" for ax in visible)

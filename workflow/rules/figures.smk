@@ -4,57 +4,51 @@
 
 report: "../report/workflow.rst"
 
+from analysis.report.figures import registry
+
 SUMMARY = scene_path("summary.csv")
 RUN_MUS = [float(mu) for mu, _ in scene_runs()]  # aligned with run_paths()
-# every run's file of each kind, e.g. RUN_FILES["dynamics"]
-RUN_FILES = {name: run_paths(run_path(f"{name}.nc")) for name in (
-    "traj", "traj_quarter", "cycle_contacts", "contacts", "constraints", "dynamics",
-    "d2min")}
-MAP_FILES = {name: RUN_FILES[name] for name in (
-    "traj", "traj_quarter", "cycle_contacts", "constraints", "d2min")}
-if CFG["sampling"]["keep_contact_samples"]:
-    MAP_FILES["contacts"] = RUN_FILES["contacts"]
 
-# figure -> (report subcategory, its input files)
-FIGURES = {
-    "fig1": ("Main", dict(summary=SUMMARY)),
-    "fig2": ("Main", dict(summary=SUMMARY, constraints=RUN_FILES["constraints"])),
-    "fig3": ("Main", dict(summary=SUMMARY, **MAP_FILES)),
-    "fig4": ("Main", dict(summary=SUMMARY, **MAP_FILES)),
-    "ed_msd": ("Extended Data", dict(dynamics=RUN_FILES["dynamics"])),
-    "ed_persistence": ("Extended Data", dict(dynamics=RUN_FILES["dynamics"])),
-    "ed_structure": ("Extended Data", dict(summary=SUMMARY)),
-    "ed_chi4": ("Extended Data", dict(dynamics=RUN_FILES["dynamics"])),
-    "ed_forces": ("Extended Data", dict(constraints=RUN_FILES["constraints"])),
-    "ed_force_network": ("Extended Data", dict(summary=SUMMARY, **MAP_FILES)),
-}
-FIGURE_FILES = [scene_path(f"figures/{name}.{ext}") for name in FIGURES
+
+def figure_inputs(figure):
+    """The rule's input files: summary.csv and every run's file of each kind the
+    figure reads; contacts.nc only where the scene keeps its contact samples."""
+    inputs = {}
+    for kind in figure.reads:
+        if kind == registry.SUMMARY:
+            inputs[kind] = SUMMARY
+        elif kind != "contacts" or CFG["sampling"]["keep_contact_samples"]:
+            inputs[kind] = run_paths(run_path(f"{kind}.nc"))
+    return inputs
+
+
+FIGURE_FILES = [scene_path(f"figures/{name}.{ext}") for name in registry.FIGURES
                 for ext in ("png", "pdf")]
 REPORT_FILES = [scene_path(f"report/{name}")
                 for name in ("claims.csv", "claims.html", "provenance.html")]
 
-for _name, (_subcategory, _inputs) in FIGURES.items():
+for _figure in registry.FIGURES.values():
 
     rule:
         name:
-            f"figure_{_name}"
+            f"figure_{_figure.name}"
         input:
-            **_inputs,
+            **figure_inputs(_figure),
         output:
             png=report(
-                scene_path(f"figures/{_name}.png"),
-                caption=f"../report/{_name}.rst",
+                scene_path(f"figures/{_figure.name}.png"),
+                caption=f"../report/{_figure.caption}",
                 category="Figures",
-                subcategory=_subcategory,
+                subcategory=_figure.subcategory,
             ),
-            pdf=scene_path(f"figures/{_name}.pdf"),
+            pdf=scene_path(f"figures/{_figure.name}.pdf"),
         params:
-            figure=_name,
+            figure=_figure.name,
             mus=RUN_MUS,
         log:
-            scene_path(f"logs/figure_{_name}.log"),
+            scene_path(f"logs/figure_{_figure.name}.log"),
         benchmark:
-            scene_path(f"benchmarks/figure_{_name}/scene.tsv")
+            scene_path(f"benchmarks/figure_{_figure.name}/scene.tsv")
         script:
             "../scripts/figures_draw.py"
 

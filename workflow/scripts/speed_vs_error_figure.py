@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.report import figures
-
+from analysis.report.figures.pareto import not_measured, pareto
+from analysis.report.figures.style import save
 from analysis.report import speed_vs_error
 from analysis.report.pages import page, table
 from scripting import ROOT, script_log
@@ -44,9 +44,9 @@ with script_log(snakemake.log[0], snakemake.input) as log:
     inp, out = snakemake.input, snakemake.output
     study = pd.read_csv(inp.table) if "table" in inp.keys() else None
     highlight = snakemake.params.highlight
-    fig = (figures.pareto(study, highlight) if study is not None
-           else figures.not_measured("no speed-against-error table yet"))
-    figures.save(fig, Path(out.png).with_suffix(""))
+    fig = (pareto(study, highlight) if study is not None
+           else not_measured("no speed-against-error table yet"))
+    save(fig, Path(out.png).with_suffix(""))
     if "html" in out.keys():
         source = shown(inp.table) if study is not None else ""
         with atomic_path(out.html) as tmp:
