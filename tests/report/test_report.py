@@ -1,23 +1,20 @@
-"""The report's tables (workflow/scripts/figures_report.py): the provenance page
-names the config hash, the engine version and every figure; benchmark files are
-summed per rule; the claims page colours each verdict. A slow test builds the real
-Snakemake report of the tiny scene once figures.smk is part of the workflow."""
+"""The report's pages (analysis/report/pages.py, analysis/report/provenance.py): the
+provenance page names the config hash, the engine version and every figure;
+benchmark files are summed per rule; the claims page colours each verdict. A slow
+test builds the real Snakemake report of the tiny scene once figures.smk is part of
+the workflow."""
 
-import importlib.util
 import subprocess
 import sys
 
 import pandas as pd
 
-from analysis.report.figures.registry import FIGURES
+from analysis.report import provenance
 from analysis.report.claims import evaluate_claims
+from analysis.report.figures.registry import FIGURES
+from analysis.report.pages import claims_page
 from conftest import ROOT, TINY
 from test_claims import paper_like_summary
-
-spec = importlib.util.spec_from_file_location(
-    "figures_report", ROOT / "workflow" / "scripts" / "figures_report.py")
-report = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(report)
 
 SHA = "f74ca6a5db94fcb7ec13043128102262105550d16139c33a199bd4a2977321ca"
 ENGINE = "LAMMPS (29 Sep 2021 - Update 2)"
@@ -32,11 +29,11 @@ def _page(**changes):
                          "bytes": 1000, "sha256": "ab" * 32})
     args = dict(scene="tiny", config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
                 config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
-                packages=report.python_packages(),
-                runtimes=report.benchmark_table([]), disk_bytes=12_345_678, figures=figs,
+                packages=provenance.python_packages(),
+                runtimes=provenance.benchmark_table([]), disk_bytes=12_345_678, figures=figs,
                 claims=evaluate_claims(paper_like_summary()))
     args.update(changes)
-    return report.provenance_page(**args)
+    return provenance.provenance_page(**args)
 
 
 def test_provenance_names_hash_engine_and_every_figure():
@@ -69,20 +66,20 @@ def test_benchmark_table_sums_per_rule(tmp_path):
         files.append(path)
     (tmp_path / "benchmarks" / "broken").mkdir()
     (tmp_path / "benchmarks" / "broken" / "x.tsv").write_text("")
-    table = report.benchmark_table(sorted((tmp_path / "benchmarks").glob("**/*.tsv")))
+    table = provenance.benchmark_table(sorted((tmp_path / "benchmarks").glob("**/*.tsv")))
     dyn = table.set_index("rule").loc["dynamics"]
     assert dyn["jobs"] == 2 and dyn["wall_s_total"] == 5.0 and dyn["wall_s_max"] == 3.0
     assert dyn["max_rss_mb"] == 150.0 and dyn["cpu_s_total"] == 2.5
     assert list(table["rule"]) == ["dynamics", "figure_fig1"]
-    assert report.disk_usage(tmp_path) == sum(p.stat().st_size for p in files)
+    assert provenance.disk_usage(tmp_path) == sum(p.stat().st_size for p in files)
 
 
 def test_claims_page_colours_each_verdict():
     summary = paper_like_summary()
     summary["zbar"] = 4.0
-    text = report.claims_page("tiny", evaluate_claims(summary))
+    text = claims_page("tiny", evaluate_claims(summary))
     assert "class='fails'" in text and "class='holds'" in text
-    one = report.claims_page("tiny", evaluate_claims(paper_like_summary(mu=[0.1])))
+    one = claims_page("tiny", evaluate_claims(paper_like_summary(mu=[0.1])))
     assert "class='undecided'" in one and "class='holds'" not in one
 
 
