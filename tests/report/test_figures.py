@@ -1,5 +1,8 @@
-"""Every figure is drawn and written for a paper-like sweep, a single mu, a sweep with
-mu = 0 and NaN values, empty inputs, and the tiny scene's real files when present.
+"""Every figure of the registry drawn from synthetic runs, and what it draws checked
+against the data it came from: a series against mu plots the summary's mean per mu,
+a curve is its dataset's curve, a map draws one disk per particle and one segment
+per contact of its triangle. The figures are also drawn for a single mu, for mu = 0
+with NaN values, for empty inputs and from the tiny scene's real files when present.
 
 Per-run inputs are small synthetic Datasets in the layouts of outputs.md (a jittered
 pack of disks with walls, contacts between neighbours, curves of the right shape), so
@@ -12,13 +15,21 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+from matplotlib import colors
+from matplotlib.collections import EllipseCollection, LineCollection
 from matplotlib.figure import Figure
 from PIL import Image
 
+from analysis.constraints.percolation import CONTACT_CLASSES
+from analysis.report.claims import TAUS
 from analysis.report.figures import extended, maps, paper, snapshot, style
-from analysis.report.figures.axes import mu_axis
-from analysis.report.figures.registry import FIGURES
+from analysis.report.figures.axes import format_mu, mu_axis
+from analysis.report.figures.inputs import FigureInputs
+from analysis.report.figures.registry import FIGURES, SUMMARY
+from conftest import ROOT
 from test_claims import paper_like_summary
+
+VERMILLION = colors.to_rgba(style.OKABE_ITO["vermillion"])
 
 
 def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
@@ -108,33 +119,29 @@ def snapshot_of(run: dict) -> xr.Dataset:
                                  run["cycle_contacts"], run["traj_quarter"], run["contacts"])
 
 
+def inputs_for(entry, summary, runs_by_mu: dict) -> FigureInputs:
+    """What the entry's rule gives it: the summary if it reads it, and every run's
+    file of each kind it reads (of the kinds every run has)."""
+    runs = [(mu, run) for mu, of_mu in runs_by_mu.items() for run in of_mu]
+    kinds = [k for k in entry.reads if k != SUMMARY and all(k in run for _, run in runs)]
+    return FigureInputs(summary if SUMMARY in entry.reads else None,
+                        {k: [run[k] for _, run in runs] for k in kinds}, [mu for mu, _ in runs])
+
+
 def draw_all(summary, runs_by_mu: dict) -> dict:
-    """Every figure of the module from a summary and {mu: [run dict, ...]}."""
-    dyn = {m: [r["dynamics"] for r in runs] for m, runs in runs_by_mu.items()}
-    con = {m: [r["constraints"] for r in runs] for m, runs in runs_by_mu.items()}
-    chosen = maps.map_mus(summary, runs_by_mu)
-    snaps = {m: snapshot_of(runs_by_mu[m][0]) for m in chosen}
-    m4 = maps.fig4_map_mu(list(runs_by_mu))
-    fig4_snap = snapshot_of(runs_by_mu[m4][0]) if m4 is not None else None
-    return {"fig1": paper.fig1(summary), "fig2": paper.fig2(summary, con),
-            "fig3": maps.fig3(snaps), "fig4": paper.fig4(summary, fig4_snap),
-            "ed_msd": extended.ed_msd(dyn), "ed_persistence": extended.ed_persistence(dyn),
-            "ed_structure": extended.ed_structure(summary), "ed_chi4": extended.ed_chi4(dyn),
-            "ed_forces": extended.ed_forces(con),
-            "ed_force_network": maps.ed_force_network(snaps)}
+    """Every figure of the registry from a summary and {mu: [run dict, ...]}."""
+    return {name: entry.draw(inputs_for(entry, summary, runs_by_mu))
+            for name, entry in FIGURES.items()}
 
 
-def assert_written(figs: dict, tmp_path: Path, dpi: int = 60, min_bytes: int = 3000,
-                   pdf: bool = False) -> None:
-    """Every figure saved, each file larger than ``min_bytes``, the PNG decodes. PDFs
-    (slower) only where ``pdf``."""
+def assert_written(figs: dict, tmp_path: Path, dpi: int = 60, pdf: bool = False) -> None:
+    """Every figure of the registry saved; the PNG decodes, the PDF (slower, only
+    where ``pdf``) is one; nothing half-written left behind."""
     assert set(figs) == set(FIGURES)
     formats = ("png", "pdf") if pdf else ("png",)
     for name, fig in figs.items():
         paths = style.save(fig, tmp_path / name, dpi=dpi, formats=formats)
         assert [p.suffix for p in paths] == [f".{f}" for f in formats]
-        for p in paths:
-            assert p.stat().st_size > min_bytes, (name, p.stat().st_size)
         with Image.open(paths[0]) as image:
             image.load()
             assert min(image.size) > 100
@@ -143,24 +150,290 @@ def assert_written(figs: dict, tmp_path: Path, dpi: int = 60, min_bytes: int = 3
     assert not list(tmp_path.glob(".*.part"))
 
 
+# ------------------------------------------------------------ reading figures
+def panel_axes(fig: Figure, letter: str, title: str = ""):
+    """The axes whose panel title (``style.panel``) is ``letter`` and ``title``."""
+    want = f"$\\bf{{{letter}}}$  {title}".rstrip()
+    found = [ax for ax in fig.axes if ax.get_title(loc="left") == want]
+    assert len(found) == 1, (want, [ax.get_title(loc="left") for ax in fig.axes])
+    return found[0]
+
+
+def labelled(ax, label: str):
+    """The one line of ``ax`` with that legend label."""
+    found = [line for line in ax.lines if line.get_label() == label]
+    assert len(found) == 1, (label, [line.get_label() for line in ax.lines])
+    return found[0]
+
+
+def styled_line(ax, color, ls: str, marker: str):
+    """The one line of ``ax`` drawn with that colour, line style and marker."""
+    found = [line for line in ax.lines if line.get_color() == color
+             and line.get_linestyle() == ls and line.get_marker() == marker]
+    assert len(found) == 1, (color, ls, marker)
+    return found[0]
+
+
+def curves(ax) -> list:
+    """The unlabelled data curves of ``ax`` (not guides, levels or error-bar caps)."""
+    return [line for line in ax.lines if line.get_label().startswith("_")
+            and len(line.get_xdata()) > 2 and line.get_linestyle() != "None"]
+
+
+def legend_texts(fig: Figure) -> list[str]:
+    legends = [ax.get_legend() for ax in fig.axes] + list(fig.legends)
+    return [t.get_text() for leg in legends if leg is not None for t in leg.get_texts()]
+
+
+def assert_plots(line, expected: pd.Series) -> None:
+    """``line`` plots ``expected`` (values indexed by mu) and nothing else."""
+    np.testing.assert_allclose(line.get_xdata(), expected.index.to_numpy(dtype=float))
+    np.testing.assert_allclose(line.get_ydata(), expected.to_numpy(dtype=float))
+
+
+def mean_by_mu(summary: pd.DataFrame, column: str) -> pd.Series:
+    """The column's mean over the runs of each mu (NaN runs skipped), defined mu only."""
+    return summary.groupby("mu")[column].mean().dropna()
+
+
+def assert_curves(ax, expected: list) -> None:
+    """The data curves of ``ax`` are ``expected`` [(x, y), ...], in that order."""
+    drawn = curves(ax)
+    assert len(drawn) == len(expected)
+    for line, (x, y) in zip(drawn, expected):
+        np.testing.assert_allclose(line.get_xdata(), x)
+        np.testing.assert_allclose(line.get_ydata(), y)
+
+
+def assert_map(ax, snap: xr.Dataset, network: str, d2min: str, quarter: bool) -> None:
+    """One disk per particle at its position; one segment per ``network`` contact
+    whose midpoint lies in the upper-left triangle of the frame, coloured by its
+    value (|Fn| over the panel's mean for forces); vermillion exactly for the mobile
+    disks of the lower-right triangle whose D2min is undefined."""
+    x = snap["xq" if quarter else "x"].values
+    y = snap["yq" if quarter else "y"].values
+    disks = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+    assert len(disks) == 1
+    np.testing.assert_allclose(disks[0].get_offsets(), np.c_[x, y])
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+
+    def upper(px, py):
+        return (py - y0) / (y1 - y0) > (px - x0) / (x1 - x0)
+
+    ci, cj = snap[f"{network}_i"].values, snap[f"{network}_j"].values
+    shown = upper((x[ci] + x[cj]) / 2, (y[ci] + y[cj]) / 2)
+    value = snap[network].values
+    if network != "cbar":
+        value = value / value.mean()
+    lines = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(lines) == 1 and 0 < shown.sum() < ci.size
+    assert len(lines[0].get_segments()) == shown.sum()
+    np.testing.assert_allclose(lines[0].get_array(), value[shown])
+    wall = snap["wall"].values.astype(bool)
+    undefined = ~upper(x, y) & ~wall & np.isnan(snap[d2min].values)
+    is_vermillion = np.all(disks[0].get_facecolor() == VERMILLION, axis=1)
+    assert undefined.any()
+    np.testing.assert_array_equal(is_vermillion, undefined)
+
+
+# ------------------------------------------------------------------ fixtures
 @pytest.fixture(scope="module")
 def paper_runs():
     return {m: [synthetic_run(m, s) for s in (1, 2)] for m in (0.0, 1e-3, 0.01, 0.05, 0.1, 1.0)}
 
 
-def test_paper_like_sweep(tmp_path, paper_runs):
-    assert_written(draw_all(paper_like_summary(mu=sorted(paper_runs)), paper_runs), tmp_path,
-                   pdf=True)
+@pytest.fixture(scope="module")
+def paper_summary(paper_runs):
+    return paper_like_summary(mu=sorted(paper_runs))
+
+
+@pytest.fixture(scope="module")
+def paper_figures(paper_summary, paper_runs):
+    return draw_all(paper_summary, paper_runs)
+
+
+# ------------------------------------------------------------ the registry
+def test_every_figure_has_its_caption_and_reads_files_of_the_contract():
+    # (that each draws from no more than it reads: every figure below is drawn from
+    # FigureInputs holding only its entry's kinds, and by_mu refuses any other)
+    for name, entry in FIGURES.items():
+        assert (ROOT / "workflow" / "report" / entry.caption).is_file(), name
+        assert entry.subcategory in ("Main", "Extended Data")
+        assert set(entry.reads) <= {SUMMARY, "traj", "traj_quarter", "cycle_contacts",
+                                    "contacts", "constraints", "dynamics", "d2min"}
+
+
+def test_a_figure_is_refused_a_kind_it_does_not_read():
+    with pytest.raises(KeyError, match="no dynamics files"):
+        FigureInputs(paper_like_summary(mu=[0.1])).by_mu("dynamics")
+
+
+def test_figure_inputs_open_a_path_only_when_it_is_read(tmp_path):
+    run = synthetic_run(0.1)
+    path = tmp_path / "dynamics.nc"
+    run["dynamics"].to_netcdf(path)
+    files = {"dynamics": [path, run["dynamics"]], "traj": [tmp_path / "never.nc"] * 2}
+    with FigureInputs(files=files, mus=[0.1, 0.1]) as data:
+        opened, given = data.by_mu("dynamics")[0.1]
+        assert given is run["dynamics"]
+        np.testing.assert_array_equal(opened["tmsd"], run["dynamics"]["tmsd"])
+        assert data.snapshots([]) == {}   # no map asked for: traj.nc never opened
+
+
+# ------------------------------------------------------- what is drawn: Main
+def test_fig1_plots_the_summarys_slopes_msd_and_relaxation_times(paper_figures, paper_summary):
+    fig, summary = paper_figures["fig1"], paper_summary
+    a, b, c = (panel_axes(fig, k) for k in "abc")
+    assert_plots(labelled(a, "TMSD"), mean_by_mu(summary, "tmsd_slope"))
+    assert_plots(labelled(a, "RMSD"), mean_by_mu(summary, "rmsd_slope"))  # NaN at mu = 0
+    assert r"no RMSD slope: $\mu$ = 0" in legend_texts(fig)
+    tmsd_1, rmsd_1 = mean_by_mu(summary, "tmsd_1"), mean_by_mu(summary, "rmsd_1")
+    assert_plots(labelled(b, r"TMSD (cm$^2$)"), tmsd_1)
+    assert_plots(labelled(b, r"RMSD (rad$^2$)"), rmsd_1[rmsd_1 > 0])   # log axis: 0 left out
+    # TMSD(t = 1)'s bars: one standard deviation over the runs
+    std = summary.groupby("mu")["tmsd_1"].std()
+    bars = {s[0, 0]: (s[0, 1], s[1, 1]) for s in b.containers[0].lines[2][0].get_segments()}
+    for mu, (low, high) in bars.items():
+        assert (low, high) == pytest.approx((tmsd_1[mu] - std[mu], tmsd_1[mu] + std[mu]))
+    for name in TAUS:
+        assert_plots(labelled(c, style.TAU_STYLES[name][2]), mean_by_mu(summary, name))
+    # the censored times (mu = 0.05) drawn open: one marker per time
+    open_markers = [line for line in c.lines if line.get_markerfacecolor() == "white"]
+    assert len(open_markers) == len(TAUS)
+    assert all(list(line.get_xdata()) == [0.05] for line in open_markers)
+
+
+def test_fig2_plots_coordination_eta_and_the_cbar_pdf_of_the_runs(paper_figures,
+                                                                   paper_summary, paper_runs):
+    fig, summary = paper_figures["fig2"], paper_summary
+    a, b, c = (panel_axes(fig, k) for k in "abc")
+    ok = style.OKABE_ITO
+    for colour, marker, column in ((ok["blue"], "o", "zbar"), (ok["vermillion"], "s", "cpp"),
+                                   (ok["green"], "^", "cbar")):
+        assert_plots(styled_line(a, colour, "-", marker), mean_by_mu(summary, column))
+    assert_plots(styled_line(a, ok["blue"], "--", "none"), mean_by_mu(summary, "z_gamma0"))
+    mean_field = mean_by_mu(summary, "zbar") * mean_by_mu(summary, "cbar") / 2
+    assert_plots(styled_line(a, "0.4", "-.", "none"), mean_field)
+    for name, label in (("eta_break", r"$\eta_{\rm break}$"), ("eta_slide", r"$\eta_{\rm slide}$"),
+                        ("eta_lock", r"$\eta_{\rm lock}$")):
+        assert_plots(labelled(b, label), mean_by_mu(summary, name))
+    # one PDF per mu (six at most), the mean over its runs
+    expected = [(runs[0]["constraints"]["cbar_bin"],
+                 np.mean([r["constraints"]["cbar_particle_pdf"] for r in runs], axis=0))
+                for _, runs in sorted(paper_runs.items())]
+    assert_curves(c, expected)
+
+
+def test_fig3_maps_the_networks_and_d2min_of_the_chosen_runs(paper_figures, paper_summary,
+                                                              paper_runs):
+    fig = paper_figures["fig3"]
+    chosen = maps.map_mus(paper_summary, paper_runs)
+    assert len(chosen) == maps.MAP_MU
+    for letter, mu in zip("abcd", chosen):
+        ax = panel_axes(fig, letter, rf"$\mu$ = {format_mu(mu)}")
+        assert_map(ax, snapshot_of(paper_runs[mu][0]), "cbar", "d2min_cycle", quarter=False)
+
+
+def test_fig4_plots_percolation_per_contact_class_and_maps_maximal_strain(
+        paper_figures, paper_summary, paper_runs):
+    fig, summary = paper_figures["fig4"], paper_summary
+    a, dim = panel_axes(fig, "a"), panel_axes(fig, "a", "dimension")
+    labels = [paper.class_label(cls) for cls in CONTACT_CLASSES]
+    assert labels == [r"$\overline{C^{ij}} \leq 1$", r"$1 < \overline{C^{ij}} \leq 1.99$",
+                      r"$\overline{C^{ij}} > 1.99$"]
+    assert legend_texts(fig)[:3] == labels
+    for cls, label in zip(CONTACT_CLASSES, labels):
+        assert_plots(labelled(a, label), mean_by_mu(summary, f"cluster_fraction_{cls}"))
+        assert_plots(styled_line(dim, paper.CLASS_COLOURS[cls], ":", "^"),
+                     mean_by_mu(summary, f"cluster_dimension_{cls}"))
+    mu = maps.fig4_map_mu(paper_runs)
+    b = panel_axes(fig, "b", rf"$\mu$ = {format_mu(mu)}, maximal strain")
+    assert_map(b, snapshot_of(paper_runs[mu][0]), "cbar", "d2min_quarter", quarter=True)
+
+
+# ---------------------------------------------- what is drawn: Extended Data
+def lag_curve(runs, var):
+    """(t, y) of ``var`` averaged over ``runs``' dynamics, at t >= 1 where positive."""
+    t = runs[0]["dynamics"]["t"].values
+    y = np.mean([r["dynamics"][var].values for r in runs], axis=0)
+    keep = (t >= 1) & (y > 0)
+    return t[keep], y[keep]
+
+
+def test_ed_msd_plots_every_runs_msd_and_leaves_out_a_zero_rmsd(paper_figures, paper_runs):
+    fig = paper_figures["ed_msd"]
+    by_mu = sorted(paper_runs.items())
+    assert_curves(panel_axes(fig, "a"), [lag_curve(runs, "tmsd") for _, runs in by_mu])
+    assert_curves(panel_axes(fig, "b"), [lag_curve(runs, "rmsd") for m, runs in by_mu if m > 0])
+    assert r"RMSD $\equiv$ 0, not shown: $\mu$ = 0" in legend_texts(fig)
+
+
+def test_ed_persistence_and_chi4_plot_the_runs_curves(paper_figures, paper_runs):
+    by_mu = sorted(paper_runs.items())
+    for letter, var in zip("abc", ("overlap", "p_voronoi", "p_contact")):
+        assert_curves(panel_axes(paper_figures["ed_persistence"], letter),
+                      [lag_curve(runs, var) for _, runs in by_mu])
+    chi4 = paper_figures["ed_chi4"].axes[0]
+    assert_curves(chi4, [lag_curve(runs, "chi4") for _, runs in by_mu])
+
+
+def test_ed_forces_plot_the_force_pdfs_at_both_phases(paper_figures, paper_runs):
+    fig = paper_figures["ed_forces"]
+    for letter, var, phase in (("a", "fn_pdf", 0), ("b", "ft_pdf", 0), ("c", "fn_pdf", 1),
+                               ("d", "ft_pdf", 1)):
+        expected = []
+        for _, runs in sorted(paper_runs.items()):
+            con = runs[0]["constraints"]
+            y = np.mean([r["constraints"][var].values[phase] for r in runs], axis=0)
+            if np.isfinite(y).any():   # ft_pdf is undefined at mu = 0
+                expected.append((con["force_bin"].values[y > 0], y[y > 0]))
+        strain = r"$\gamma$ = 0" if phase == 0 else r"$\gamma = \gamma_0$"
+        assert_curves(panel_axes(fig, letter, strain), expected)
+    assert r"$|F_t|$ undefined: $\mu$ = 0" in legend_texts(fig)
+
+
+def test_ed_structure_plots_phi_rattlers_and_the_times_over_tau_cont(paper_figures,
+                                                                     paper_summary):
+    fig, summary = paper_figures["ed_structure"], paper_summary
+    assert_plots(curves(panel_axes(fig, "a"))[0], mean_by_mu(summary, "phi"))
+    assert_plots(curves(panel_axes(fig, "b"))[0], mean_by_mu(summary, "rattler_fraction"))
+    c = panel_axes(fig, "c")
+    uncensored = ~summary.groupby("mu")["tau_cont_censored"].any()
+    for name in TAUS[1:]:
+        ratio = mean_by_mu(summary, name) / mean_by_mu(summary, "tau_cont")
+        label = style.TAU_STYLES[name][2] + r"$/\tau_{\rm cont}$"
+        assert_plots(labelled(c, label), ratio[uncensored])
+
+
+def test_ed_force_network_maps_the_forces_at_both_phases(paper_figures, paper_summary,
+                                                          paper_runs):
+    fig = paper_figures["ed_force_network"]
+    chosen = maps.map_mus(paper_summary, paper_runs)
+    letters = iter("abcdefgh")
+    for network, d2min, quarter, strain in maps.FORCE_ROWS:
+        for mu in chosen:
+            ax = panel_axes(fig, next(letters), rf"$\mu$ = {format_mu(mu)}, {strain}")
+            assert_map(ax, snapshot_of(paper_runs[mu][0]), network, d2min, quarter)
+
+
+# -------------------------------------------------------- every case drawn
+def test_paper_like_sweep_is_written(tmp_path, paper_figures):
+    assert_written(paper_figures, tmp_path, pdf=True)
 
 
 def test_single_mu(tmp_path):
-    runs = {0.1: [synthetic_run(0.1)]}
-    assert_written(draw_all(paper_like_summary(mu=[0.1], seeds=(1,)), runs), tmp_path)
+    summary = paper_like_summary(mu=[0.1], seeds=(1,))
+    figs = draw_all(summary, {0.1: [synthetic_run(0.1)]})
+    assert_plots(labelled(panel_axes(figs["fig1"], "a"), "TMSD"),
+                 mean_by_mu(summary, "tmsd_slope"))
+    assert_written(figs, tmp_path)
 
 
 def test_single_mu_zero(tmp_path):
     runs = {0.0: [synthetic_run(0.0)]}
-    assert_written(draw_all(paper_like_summary(mu=[0.0], seeds=(1,)), runs), tmp_path)
+    figs = draw_all(paper_like_summary(mu=[0.0], seeds=(1,)), runs)
+    assert panel_axes(figs["fig1"], "a").get_xscale() == "linear"
+    assert_written(figs, tmp_path)
 
 
 def test_mu_zero_and_nan_values(tmp_path):
@@ -169,10 +442,14 @@ def test_mu_zero_and_nan_values(tmp_path):
         summary.loc[summary["mu"] == 0.0, name] = np.nan
     summary["tau_cont_censored"] = True
     runs = {m: [synthetic_run(m)] for m in (0.0, 0.01, 1.0)}
-    assert_written(draw_all(summary, runs), tmp_path)
+    figs = draw_all(summary, runs)
+    assert_plots(labelled(panel_axes(figs["fig1"], "a"), "TMSD"), mean_by_mu(summary, "tmsd_slope"))
+    texts = [t.get_text() for ax in figs["ed_structure"].axes for t in ax.texts]
+    assert "no ratio:\n" + r"$\tau_{\rm cont}$ censored at every $\mu$" in texts
+    assert_written(figs, tmp_path)
 
 
-def test_empty_and_missing_inputs(tmp_path):
+def test_empty_and_missing_inputs_draw_notes_not_data(tmp_path):
     empty = pd.DataFrame({"mu": [], "seed": []})
     figs = {"fig1": paper.fig1(empty), "fig2": paper.fig2(empty, {}),
             "fig3": maps.fig3({}), "fig4": paper.fig4(empty, None),
@@ -181,7 +458,10 @@ def test_empty_and_missing_inputs(tmp_path):
             "ed_chi4": extended.ed_chi4({0.1: [xr.Dataset()]}),
             "ed_forces": extended.ed_forces({0.1: xr.Dataset()}),
             "ed_force_network": maps.ed_force_network({})}
-    assert_written(figs, tmp_path, min_bytes=1000)
+    for name, fig in figs.items():
+        assert not any(style.has_data(ax) for ax in fig.axes), name
+        assert any(ax.texts for ax in fig.axes) or legend_texts(fig), name
+    assert_written(figs, tmp_path)
 
 
 def test_a_map_without_quarter_frames_or_contact_samples(tmp_path):
@@ -189,9 +469,12 @@ def test_a_map_without_quarter_frames_or_contact_samples(tmp_path):
     snap = snapshot.map_snapshot(run["traj"], run["constraints"], None, None, None, None)
     assert np.isnan(snap["xq"]).all() and snap.sizes["fn_contact"] == 0
     assert snap.attrs["cbar_cycle"] == 2.0
-    figs = {"fig3": maps.fig3({0.1: snap}), "fig4": paper.fig4(
-        paper_like_summary(mu=[0.1]), snap), "ed_force_network": maps.ed_force_network(
-        {0.1: snap})}
+    figs = {"fig3": maps.fig3({0.1: snap}), "fig4": paper.fig4(paper_like_summary(mu=[0.1]), snap),
+            "ed_force_network": maps.ed_force_network({0.1: snap})}
+    texts = {name: [t.get_text() for ax in fig.axes for t in ax.texts]
+             for name, fig in figs.items()}
+    assert "no frame at maximal strain" in texts["fig4"]
+    assert "no contacts stored" in texts["ed_force_network"]
     for name, fig in figs.items():
         style.save(fig, tmp_path / name, dpi=60)
 
@@ -251,8 +534,8 @@ def test_mu_axis_puts_zero_one_decade_below_the_smallest_mu():
 
 def test_save_is_atomic_and_reproducible(tmp_path):
     summary = paper_like_summary(mu=[0.0, 0.1, 1.0])
-    first = style.save(extended.ed_structure(summary), tmp_path / "a", dpi=50)
-    second = style.save(extended.ed_structure(summary), tmp_path / "b", dpi=50)
+    first = style.save(FIGURES["ed_structure"].draw(FigureInputs(summary)), tmp_path / "a", dpi=50)
+    second = style.save(FIGURES["ed_structure"].draw(FigureInputs(summary)), tmp_path / "b", dpi=50)
     assert first[1].read_bytes() == second[1].read_bytes()
     assert first[0].read_bytes() == second[0].read_bytes()
     assert Image.open(io.BytesIO(first[0].read_bytes())).format == "PNG"

@@ -1,8 +1,8 @@
 """The report's pages (analysis/report/pages.py, analysis/report/provenance.py): the
 provenance page names the config hash, the engine version and every figure;
-benchmark files are summed per rule; the claims page colours each verdict. A slow
-test builds the real Snakemake report of the tiny scene once figures.smk is part of
-the workflow."""
+benchmark files are summed per rule; the claims page colours each verdict; the error
+page says how to measure what is missing. The workflow has a rule for every figure of
+the registry, and a slow test builds the real Snakemake report of the tiny scene."""
 
 import subprocess
 import sys
@@ -12,8 +12,9 @@ import pandas as pd
 from analysis.report import provenance
 from analysis.report.claims import evaluate_claims
 from analysis.report.figures.registry import FIGURES
-from analysis.report.pages import claims_page
-from conftest import ROOT, TINY
+from analysis.report.pages import claims_page, error_page
+from analysis.report.speed_vs_error import error_table
+from conftest import ROOT, TINY, snakemake
 from test_claims import paper_like_summary
 
 SHA = "f74ca6a5db94fcb7ec13043128102262105550d16139c33a199bd4a2977321ca"
@@ -24,8 +25,7 @@ def _page(**changes):
     runs = pd.DataFrame({"mu": [0.0, 0.1], "seed": [1, 2], "cycles": [10, 10],
                          "engine": "lammps", "engine_version": ENGINE,
                          "config_sha256": [SHA, "0" * 64]})
-    figs = pd.DataFrame({"figure": list(FIGURES),
-                         "file": [f"{f}.png" for f in FIGURES],
+    figs = pd.DataFrame({"figure": list(FIGURES), "file": [f"{f}.png" for f in FIGURES],
                          "bytes": 1000, "sha256": "ab" * 32})
     args = dict(scene="tiny", config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
                 config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
@@ -52,6 +52,15 @@ def test_provenance_names_hash_engine_and_every_figure():
 def test_provenance_escapes_what_it_shows():
     text = _page(config={"scene": "<script>"}, git_commit="a&b")
     assert "<script>" not in text and "&lt;script&gt;" in text and "a&amp;b" in text
+
+
+def test_figure_files_name_size_and_sha256(tmp_path):
+    path = tmp_path / "fig1.png"
+    path.write_bytes(b"abc")
+    table = provenance.figure_files([path])
+    assert table.to_dict("records") == [dict(
+        figure="fig1", file="fig1.png", bytes=3,
+        sha256="ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad")]
 
 
 def test_benchmark_table_sums_per_rule(tmp_path):
@@ -83,6 +92,28 @@ def test_claims_page_colours_each_verdict():
     assert "class='undecided'" in one and "class='holds'" not in one
 
 
+def test_error_page_without_a_table_says_how_to_measure_it():
+    text = error_page("tiny", None, "")
+    assert "No speed-against-error table yet" in text
+    assert "snakemake --cores 2 speed_vs_error" in text
+
+
+def test_error_page_shows_the_scenes_rows_against_the_reference():
+    from test_speed_vs_error import VARIANTS, runs
+    records = runs("ref", [3.8, 4.0, 4.2], wall=100.0) + runs("dflt", [4.1, 4.3, 4.2], wall=30.0)
+    study = error_table(pd.DataFrame(records), [VARIANTS[0], VARIANTS[3]])
+    text = error_page("default", study, "docs/speed-vs-error/table.csv")
+    assert "<code>docs/speed-vs-error/table.csv</code>" in text
+    assert "This scene against the reference" in text and "not in the study" not in text
+    assert "Scene tiny is not in the study" in error_page("tiny", study, "table.csv")
+
+
+def test_every_registered_figure_has_a_rule(tmp_path):
+    rules = snakemake(tmp_path, "--list-rules").stdout.split()
+    for name in FIGURES:
+        assert f"figure_{name}" in rules, name
+
+
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     import configuration
     import study
@@ -96,5 +127,5 @@ def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     assert sha in text
     for name in FIGURES:
         assert f"{name}.png" in text
-    provenance = (tiny_run / "results" / "tiny" / "report" / "provenance.html").read_text()
-    assert sha in provenance and "LAMMPS" in provenance
+    provenance_html = (tiny_run / "results" / "tiny" / "report" / "provenance.html").read_text()
+    assert sha in provenance_html and "LAMMPS" in provenance_html

@@ -111,13 +111,25 @@ def test_scene_rows_select_a_scene_by_name(table):
     assert scene_rows(table, "tiny").empty
 
 
-def test_pareto_draws_one_panel_per_observable(table):
+def test_pareto_draws_one_panel_per_observable_at_the_tables_cost_and_error(table):
     fig = pareto(table, highlight="default")
     visible = [ax for ax in fig.axes if ax.get_visible()]
     assert len(visible) == len(OBSERVABLES)
     assert all(ax.get_xscale() == ax.get_yscale() == "log" for ax in visible)
-    # timestep and strain rate curves (one point each), the scene as a star
-    assert len(visible[0].get_lines()) == 4   # reference cost line + 2 knobs + star
+    zbar = visible[0]
+    assert zbar.get_ylabel() == r"|rel. error| of $\bar Z$"
+    # the reference's cost line, a point per knob at (CPU s, |rel_error|), the scene's star
+    cost_line, timestep, strain_rate, star = zbar.get_lines()
+    assert list(cost_line.get_xdata()) == [50.0] * 2
+    assert (list(strain_rate.get_xdata()), list(strain_rate.get_ydata())) == (
+        [2.0], [pytest.approx(row(table, "strain_rate")["rel_error"])])
+    # no error at all: drawn hollow at the floor, a decade below the smallest error
+    assert list(timestep.get_xdata()) == [25.0] and timestep.get_markerfacecolor() == "none"
+    scene_error = abs(row(table, "scene")["rel_error"])
+    assert list(timestep.get_ydata()) == [pytest.approx(scene_error / 10)]
+    assert (star.get_marker(), list(star.get_xdata()), list(star.get_ydata())) == (
+        "*", [15.0], [pytest.approx(scene_error)])
+    assert star.get_markersize() == 9     # the highlighted scene
 
 
 LOG = """Loop time of 2.5 on 1 procs for 15000 steps with 766 atoms
