@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from analysis.constraints.percolation import CONTACT_CLASSES
-from analysis.report.claims import TAUS
+from analysis.dynamics.outputs import TAUS
 from analysis.report.figures import extended, maps, paper, snapshot, style
 from analysis.report.figures.axes import format_mu, mu_axis
 from analysis.report.figures.inputs import FigureInputs

@@ -48,7 +48,7 @@ RC = {
     "axes.prop_cycle": mpl.cycler(color=list(OKABE_ITO.values())),
     "pdf.fonttype": 42, "savefig.dpi": 300,
 }
-# How each relaxation time of ``claims.TAUS`` is drawn wherever it appears:
+# How each relaxation time of ``analysis.dynamics.outputs.TAUS`` is drawn wherever it appears:
 # (colour, marker, label).
 TAU_STYLES = {"tau_cont": (OKABE_ITO["green"], "o", r"$\tau_{\rm cont}$"),
               "tau_vor": (OKABE_ITO["purple"], "s", r"$\tau_{\rm vor}$"),
