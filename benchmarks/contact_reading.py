@@ -38,7 +38,7 @@ from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps, shared  # noqa: E402
 from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
 from analysis.simulate.scene import WALL_TYPES, box_width  # noqa: E402
-from layout import ENGINE_DIR, RUN_DIR, chunk_name  # noqa: E402
+import layout  # noqa: E402
 
 TEMPLATES = ROOT / "templates/lammps"
 SCALARS = ("cbar", "cpp", "eta_break", "eta_slide", "eta_lock", "cluster_fraction_le1",
@@ -54,15 +54,17 @@ def window_chunk(spec):
     return k, dataclasses.replace(spec, cycles=w1)
 
 
-def replay(engine_dir: Path, spec, work: Path):
-    """Shear the window again in ``work``; (force-time record file, end-of-step dump)."""
+def replay(run: dict, spec, work: Path):
+    """Shear the window of ``run`` (its layout fields) again in ``work``; (force-time
+    record file, end-of-step dump)."""
     k, short = window_chunk(spec)
-    previous = "prepared.restart" if k == 0 else f"chunk{chunk_name(k - 1)}.restart"
-    for name in (previous, "geometry.json"):
-        shutil.copy(engine_dir / name, work / name)
-    geometry = json.loads((work / "geometry.json").read_text())
+    previous = ROOT / layout.previous_restart(k, **run)
+    geometry = ROOT / layout.engine_file("geometry.json", **run)
+    for path in (previous, geometry):
+        shutil.copy(path, work / path.name)
+    geometry = json.loads(geometry.read_text())
     files = {key: f"replay.{key}" for key in lammps.CHUNK_OUTPUTS}
-    files.update(previous_restart=previous, sampler="replay.sampler.py")
+    files.update(previous_restart=previous.name, sampler="replay.sampler.py")
     p = lammps.chunk_params(short, box_width(spec.n_mobile), k, geometry, files)
     # Both readings from the second window cycle on (see ``reading``).
     p.samples = StepRange((spec.window[0] + 1) * spec.steps.per_cycle, p.samples.last)
@@ -97,13 +99,14 @@ def reading(samples: Path, columns, spec, wall, traj):
     return scalars, states.contact_states(fn, ft, spec.mu)[order], pairs[order]
 
 
-def measure(cfg, run, results: Path) -> dict:
+def measure(cfg, run) -> dict:
     spec = configuration.run_spec(cfg, run)
-    run_dir = results / RUN_DIR.format(mu=run.mu_label, seed=run.seed)
-    engine_dir = ENGINE_DIR.format(mu=run.mu_label, seed=run.seed)
-    wall = np.isin(lammps.atom_types(results / engine_dir / "scene.data"), WALL_TYPES)
-    with tempfile.TemporaryDirectory() as tmp, xr.open_dataset(run_dir / "traj.nc") as traj:
-        forces, eos = replay(results / engine_dir, spec, Path(tmp))
+    where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed)
+    wall = np.isin(lammps.atom_types(ROOT / layout.engine_file("scene.data", **where)),
+                   WALL_TYPES)
+    with tempfile.TemporaryDirectory() as tmp, \
+            xr.open_dataset(ROOT / layout.run_file("traj.nc", **where)) as traj:
+        forces, eos = replay(where, spec, Path(tmp))
         traj = traj.load()
         exact, s_exact, p_exact = reading(forces, lammps.CONTACT_COLUMNS, spec, wall, traj)
         old, s_old, p_old = reading(eos, lammps.END_OF_STEP_COLUMNS, spec, wall, traj)
@@ -125,8 +128,7 @@ def main() -> None:
     cfg, _ = configuration.load(args.configfile)
     if cfg["engine"] != "lammps":
         parser.error("a LAMMPS scene is needed (the replay renders the LAMMPS templates)")
-    results = ROOT / "results" / cfg["scene"]
-    rows = [measure(cfg, run, results) for run in configuration.expand_runs(cfg)]
+    rows = [measure(cfg, run) for run in configuration.expand_runs(cfg)]
     table = pd.DataFrame(rows).set_index("mu")
     with pd.option_context("display.width", 200, "display.max_columns", 40,
                            "display.float_format", "{:.4g}".format):

@@ -42,11 +42,10 @@ def process_alive(record: dict):
 def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     rows = []
     for run in configuration.expand_runs(cfg):
-        scene = results / cfg["scene"]
+        where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed, results=results)
         last = len(chunk_bounds(run.cycles, cfg["execution"]["chunk_cycles"])) - 1
-        where = dict(mu=run.mu_label, seed=run.seed, chunk=layout.chunk_name(last))
-        finished = (scene / (layout.CHUNK_STEM.format(**where) + ".restart")).exists()
-        path = scene / layout.RUN_DIR.format(**where) / "progress.json"
+        finished = Path(layout.chunk_file(".restart", chunk=last, **where)).exists()
+        path = Path(layout.run_file("progress.json", **where))
         record = json.loads(path.read_text()) if path.exists() else None
         row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=run.cycles)
         row["state"] = run_state(record, finished, now, alive=process_alive)
@@ -59,7 +58,7 @@ def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="State of every run of a scene.")
     parser.add_argument("config", nargs="?", default="config.yaml")
-    parser.add_argument("--results", default="results", type=Path)
+    parser.add_argument("--results", default=layout.RESULTS, type=Path)
     parser.add_argument("--json", action="store_true", help="machine-readable rows")
     args = parser.parse_args(argv)
     try:

@@ -48,6 +48,12 @@ class Study:
         return self.variants[0]
 
 
+def default_name() -> str:
+    """A study's name where its section gives none (the schema's default): the
+    default study's, whose results a config without a study may read."""
+    return configuration.load_schema()["properties"][SECTION]["properties"]["name"]["default"]
+
+
 def host_config(cfg: dict) -> dict:
     """The config of the host scene's own runs: without the study section, which
     does not change them (nor their provenance hash)."""

@@ -1,6 +1,5 @@
-# Config validation, sweep expansion and every path the rules use: no path is
-# spelt anywhere else.
-import json
+# Config validation, sweep expansion and the helpers that give the rules every path
+# they use, built from workflow/lib/layout.py (the one spelling of the layout).
 import os
 import sys
 from pathlib import Path
@@ -54,30 +53,62 @@ LOG_SUFFIX = f".log.{CFG['engine']}"
 PREPARE_LOG = f"log.prepare.{CFG['engine']}"
 
 
+# A run's paths are patterns in its wildcards scene, mu and seed (and chunk).
+
+
 def scene_path(name, scene=SCENE):
     """A file of a scene (by default this config's): results/{scene}/<name>."""
-    return f"results/{scene}/{name}"
+    return layout.scene_file(name, scene)
+
+
+def figure_path(name, ext):
+    """One of this config's scene's figures: results/{scene}/figures/{name}.{ext}."""
+    return layout.figure_file(name, ext, SCENE)
+
+
+def report_path(name):
+    """A page or table of this config's scene's report: results/{scene}/report/<name>."""
+    return layout.report_file(name, SCENE)
+
+
+def scene_log(rule_name):
+    return layout.scene_log(rule_name, SCENE)
+
+
+def scene_benchmark_path(rule_name):
+    return layout.scene_benchmark(rule_name, SCENE)
 
 
 def run_path(name):
-    """A file of one run (wildcards scene, mu, seed):
-    results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
-    return f"results/{{scene}}/{layout.RUN_DIR}/{name}"
+    """A file of one run: results/{scene}/runs/mu{mu}/seed{seed}/<name>."""
+    return layout.run_file(name)
+
+
+def run_log(rule_name):
+    return layout.run_log(rule_name)
 
 
 def engine_path(name):
     """A file of a run's engine directory: the rendered inputs, logs, restarts, dumps."""
-    return f"results/{{scene}}/{layout.ENGINE_DIR}/{name}"
+    return layout.engine_file(name)
 
 
 def chunk_path(suffix):
     """A file of one shear chunk (wildcard chunk, four digits): engine/chunk{chunk}<suffix>."""
-    return f"results/{{scene}}/{layout.CHUNK_STEM}{suffix}"
+    return layout.chunk_file(suffix)
 
 
 def chunk_file(wildcards, k, suffix):
-    return chunk_path(suffix).format(scene=wildcards.scene, mu=wildcards.mu,
-                                     seed=wildcards.seed, chunk=layout.chunk_name(k))
+    return layout.chunk_file(suffix, wildcards.scene, wildcards.mu, wildcards.seed, k)
+
+
+def benchmark_path(rule_name):
+    """The benchmark file of a run's job."""
+    return layout.run_benchmark(rule_name)
+
+
+def chunk_benchmark_path(rule_name):
+    return layout.chunk_benchmark(rule_name)
 
 
 wildcard_constraints:
@@ -108,10 +139,8 @@ def scene_setting(section, key, scale=None):
 
 
 def previous_restart(wildcards):
-    k = int(wildcards.chunk)
-    if k == 0:
-        return engine_path("prepared.restart").format(**wildcards)
-    return chunk_file(wildcards, k - 1, ".restart")
+    return layout.previous_restart(int(wildcards.chunk), wildcards.scene, wildcards.mu,
+                                   wildcards.seed)
 
 
 def chunk_files(suffix):
@@ -131,11 +160,6 @@ def scene_runs(scene=SCENE):
 def run_paths(pattern, scene=SCENE):
     """``pattern`` (with {scene}, {mu}, {seed}) for every run of a scene."""
     return [pattern.format(scene=scene, mu=mu, seed=seed) for mu, seed in scene_runs(scene)]
-
-
-def benchmark_path(rule_name):
-    chunk = "_chunk{chunk}" if rule_name == "simulate_chunk" else ""
-    return f"results/{{scene}}/benchmarks/{rule_name}/mu{{mu}}_seed{{seed}}{chunk}.tsv"
 
 
 def maybe_temp(path):
@@ -181,14 +205,23 @@ def constraint_samples(wildcards):
 
 
 # The speed-against-error study's results, and the table a scene's error page reads.
-STUDY_DIR = f"results/{STUDY.name if STUDY else 'speed-vs-error'}"
-COMMITTED_TABLE = "docs/speed-vs-error/table.csv"
+# Without a study of its own, a config reads the default study's, when run here.
+STUDY_NAME = STUDY.name if STUDY else study.default_name()
+STUDY_TABLE = layout.study_table(STUDY_NAME)
+
+
+def study_pareto(ext):
+    return layout.study_pareto(ext, STUDY_NAME)
+
+
+def study_log(rule_name):
+    return layout.study_log(rule_name, STUDY_NAME)
 
 
 def measured_table(wildcards):
     """The study table this scene's error is read from: a run one, else the
     committed one, else none (the page then says how to measure it)."""
-    for path in (f"{STUDY_DIR}/table.csv", f"{workflow.basedir}/{COMMITTED_TABLE}"):
+    for path in (STUDY_TABLE, os.path.join(workflow.basedir, layout.COMMITTED_TABLE)):
         if os.path.exists(path):
             return {"table": path}
     return {}

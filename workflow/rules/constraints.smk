@@ -11,7 +11,7 @@ rule constraint_reduction:
     params:
         eps=scene_setting("analysis", "eps"),
     log:
-        run_path("logs/constraint_reduction.log"),
+        run_log("constraint_reduction"),
     benchmark:
         benchmark_path("constraint_reduction")
     script:
@@ -27,7 +27,7 @@ rule constraints:
         dataset=run_path("constraints.nc"),
         scalars=run_path("scalars/constraints.json"),
     log:
-        run_path("logs/constraints.log"),
+        run_log("constraints"),
     benchmark:
         benchmark_path("constraints")
     script:

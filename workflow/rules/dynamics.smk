@@ -11,7 +11,7 @@ rule dynamics:
     params:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
     log:
-        run_path("logs/dynamics.log"),
+        run_log("dynamics"),
     benchmark:
         benchmark_path("dynamics")
     script:
@@ -30,7 +30,7 @@ rule d2min:
         cutoff=scene_setting("analysis", "d2min_cutoff", scale=("model", "d_small")),
         reference_frame=0,  # traj.nc starts at the first window cycle
     log:
-        run_path("logs/d2min.log"),
+        run_log("d2min"),
     benchmark:
         benchmark_path("d2min")
     script:

@@ -77,6 +77,6 @@ rule simulate_chunk:
         mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
         **MPI,
     benchmark:
-        benchmark_path("simulate_chunk")
+        chunk_benchmark_path("simulate_chunk")
     script:
         "../scripts/simulate_chunk.py"

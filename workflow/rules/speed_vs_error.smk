@@ -13,38 +13,38 @@ if STUDY:
     rule speed_vs_error:
         """The whole study: every variant's runs, the table and the Pareto figure."""
         input:
-            f"{STUDY_DIR}/table.csv",
-            f"{STUDY_DIR}/pareto.png",
+            STUDY_TABLE,
+            study_pareto("png"),
 
     rule speed_vs_error_table:
         input:
             [path for scene in STUDY.scenes for path in
              run_paths(run_path("summary.json"), scene=scene)],
         output:
-            f"{STUDY_DIR}/table.csv",
+            STUDY_TABLE,
         params:
             variants=study.table_variants(STUDY),
         log:
-            f"{STUDY_DIR}/logs/speed_vs_error_table.log",
+            study_log("speed_vs_error_table"),
         script:
             "../scripts/speed_vs_error_table.py"
 
     rule speed_vs_error_pareto:
         input:
-            table=f"{STUDY_DIR}/table.csv",
+            table=STUDY_TABLE,
         output:
-            png=report(f"{STUDY_DIR}/pareto.png", caption="../report/pareto.rst",
+            png=report(study_pareto("png"), caption="../report/pareto.rst",
                        category="Speed against error"),
-            pdf=f"{STUDY_DIR}/pareto.pdf",
+            pdf=study_pareto("pdf"),
         params:
             highlight=None,
         log:
-            f"{STUDY_DIR}/logs/speed_vs_error_pareto.log",
+            study_log("speed_vs_error_pareto"),
         script:
             "../scripts/speed_vs_error_figure.py"
 
 
-ERROR_FILES = [scene_path("report/error.html"), scene_path("figures/speed_vs_error.png")]
+ERROR_FILES = [report_path("error.html"), figure_path("speed_vs_error", "png")]
 
 
 rule scene_error:
@@ -52,14 +52,14 @@ rule scene_error:
     input:
         unpack(measured_table),
     output:
-        html=report(scene_path("report/error.html"), caption="../report/error.rst",
+        html=report(report_path("error.html"), caption="../report/error.rst",
                     category="Speed against error"),
-        png=report(scene_path("figures/speed_vs_error.png"),
+        png=report(figure_path("speed_vs_error", "png"),
                    caption="../report/pareto.rst", category="Speed against error"),
-        pdf=scene_path("figures/speed_vs_error.pdf"),
+        pdf=figure_path("speed_vs_error", "pdf"),
     params:
         highlight=SCENE,
     log:
-        scene_path("logs/scene_error.log"),
+        scene_log("scene_error"),
     script:
         "../scripts/speed_vs_error_figure.py"

@@ -11,7 +11,7 @@ rule store_traj:
     output:
         run_path("traj.nc"),
     log:
-        run_path("logs/store_traj.log"),
+        run_log("store_traj"),
     benchmark:
         benchmark_path("store_traj")
     script:
@@ -26,7 +26,7 @@ rule store_quarter:
     output:
         run_path("traj_quarter.nc"),
     log:
-        run_path("logs/store_quarter.log"),
+        run_log("store_quarter"),
     benchmark:
         benchmark_path("store_quarter")
     script:
@@ -42,7 +42,7 @@ rule store_cycle_contacts:
     output:
         run_path("cycle_contacts.nc"),
     log:
-        run_path("logs/store_cycle_contacts.log"),
+        run_log("store_cycle_contacts"),
     benchmark:
         benchmark_path("store_cycle_contacts")
     script:
@@ -58,7 +58,7 @@ rule store_contacts:
     output:
         run_path("contacts.nc"),
     log:
-        run_path("logs/store_contacts.log"),
+        run_log("store_contacts"),
     benchmark:
         benchmark_path("store_contacts")
     script:

@@ -12,7 +12,7 @@ rule summary_run:
     output:
         run_path("summary.json"),
     log:
-        run_path("logs/summary_run.log"),
+        run_log("summary_run"),
     script:
         "../scripts/summary_run.py"
 
@@ -24,6 +24,6 @@ rule summary_scene:
         runs=scene_path("summary.csv"),
         by_mu=scene_path("summary_by_mu.csv"),
     log:
-        scene_path("logs/summary_scene.log"),
+        scene_log("summary_scene"),
     script:
         "../scripts/summary_scene.py"
