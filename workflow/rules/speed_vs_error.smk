@@ -9,6 +9,9 @@
 # (docs/speed-vs-error/table.csv). Which one is read is part of the page.
 
 if STUDY:
+    # (scene, summary.json) of every study run: the table is read by scene
+    STUDY_SUMMARIES = [(scene, path) for scene in STUDY.scenes
+                       for path in run_paths(run_path("summary.json"), scene=scene)]
 
     rule speed_vs_error:
         """The whole study: every variant's runs, the table and the Pareto figure."""
@@ -18,12 +21,12 @@ if STUDY:
 
     rule speed_vs_error_table:
         input:
-            [path for scene in STUDY.scenes for path in
-             run_paths(run_path("summary.json"), scene=scene)],
+            [path for _, path in STUDY_SUMMARIES],
         output:
             STUDY_TABLE,
         params:
             variants=study.table_variants(STUDY),
+            scenes=[scene for scene, _ in STUDY_SUMMARIES],  # of each input
         log:
             study_log("speed_vs_error_table"),
         script:
