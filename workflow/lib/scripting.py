@@ -2,7 +2,6 @@
 so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
-import dataclasses
 import logging
 import os
 import socket
@@ -12,25 +11,26 @@ import time
 import traceback
 from pathlib import Path
 
-import configuration
-import study
+from analysis.simulate.engines import adapter
+from analysis.simulate.progress import progress_record
+from analysis.simulate.protocol import RunSpec
 from analysis.store import digests
 from analysis.store.atomic import write_json
-from analysis.simulate.progress import progress_record
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE_ROOT = ROOT / "templates"
 
 
-def run_from_wildcards(smk):
-    """(validated config of its scene, RunSpec) of the run named by the job's scene, mu
-    and seed wildcards."""
-    host, _ = configuration.validate(smk.config)
-    cfg = study.scene_configs(host, ROOT)[smk.wildcards.scene]
-    runs = {(r.mu_label, str(r.seed)): r for r in configuration.expand_runs(cfg)}
-    run = runs[(smk.wildcards.mu, smk.wildcards.seed)]
-    # Snakemake may give the job fewer cores than execution.ranks asks for.
-    return cfg, dataclasses.replace(configuration.run_spec(cfg, run), ranks=smk.threads)
+def job_run(smk):
+    """(RunSpec, engine adapter) of the job's run, from its rule's ``run`` param
+    (workflow/rules/common.smk's run_for_script)."""
+    run = smk.params.run
+    return RunSpec(**run["spec"]), adapter(run["engine"])
+
+
+def engine_templates(smk) -> Path:
+    """The templates of the job's engine (templates/<engine>/)."""
+    return TEMPLATE_ROOT / smk.params.run["engine"]
 
 
 @contextlib.contextmanager
@@ -82,13 +82,14 @@ def store_attrs(smk) -> dict:
     """Provenance of a run's netCDF files: the config (hash) and workflow commit that
     made them, the protocol, and the engine's version from its own log.
 
-    Computed here rather than passed as rule params, so that a new commit or a
-    config that only adds runs does not re-run the store of the existing ones."""
-    from analysis.simulate.engines import adapter
-    cfg, spec = run_from_wildcards(smk)
-    return dict(mu=spec.mu, seed=spec.seed, scene=cfg["scene"], engine=cfg["engine"],
-                config_sha256=configuration.config_sha256(cfg), git_commit=git_commit(),
+    The commit is read here and the hash comes in the job's ``run`` param, which
+    is no rerun trigger: a new commit or a config that only adds runs does not
+    re-run the store of the existing ones."""
+    run = smk.params.run
+    spec, engine = job_run(smk)
+    return dict(mu=spec.mu, seed=spec.seed, scene=run["scene"], engine=run["engine"],
+                config_sha256=run["config_sha256"], git_commit=git_commit(),
                 pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
                 strain_rate=spec.strain_rate, timestep=spec.timestep,
                 n_mobile=spec.n_mobile,
-                engine_version=adapter(cfg["engine"]).engine_version(Path(smk.input.log).read_text()))
+                engine_version=engine.engine_version(Path(smk.input.log).read_text()))

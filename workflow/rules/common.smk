@@ -1,5 +1,6 @@
 # Config validation, sweep expansion and the helpers that give the rules every path
 # they use, built from workflow/lib/layout.py (the one spelling of the layout).
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -128,6 +129,24 @@ def scene_config(wildcards):
 
 def spec_of(wildcards):
     return configuration.run_spec(scene_config(wildcards), run_of(wildcards))
+
+
+def run_for_script(wildcards, threads):
+    """Param ``run`` of a run's jobs: what their script needs of the run, from the
+    config validated and the study planned here, once (workflow/lib/scripting.py's
+    job_run reads it): the RunSpec as a dict, its ranks the cores Snakemake gave the
+    job (it may give fewer than execution.ranks), the engine, the scene and the
+    scene's config hash (a provenance attribute of the netCDF files).
+
+    Being a function of the job's threads, it is a param Snakemake derives from the
+    job's resources and leaves out of its params rerun trigger, as it must: a
+    config that only adds runs changes the hash, extending a run changes its
+    cycles, and neither may re-run a finished job. What a job's outputs depend on
+    is in its rule's other params (trigger and the like) and inputs."""
+    cfg = scene_config(wildcards)
+    spec = dataclasses.replace(spec_of(wildcards), ranks=threads)
+    return dict(spec=dataclasses.asdict(spec), engine=cfg["engine"], scene=cfg["scene"],
+                config_sha256=configuration.config_sha256(cfg))
 
 
 def scene_setting(section, key, scale=None):

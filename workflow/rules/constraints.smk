@@ -10,6 +10,7 @@ rule constraint_reduction:
         run_path("constraints_reduced.nc"),
     params:
         eps=scene_setting("analysis", "eps"),
+        run=run_for_script,
     log:
         run_log("constraint_reduction"),
     benchmark:

@@ -30,6 +30,7 @@ rule simulate_prepare:
         script=engine_path("prepare.snakemake.log"),
     params:
         trigger=prepare_trigger,
+        run=run_for_script,
     threads: RANKS
     resources:
         tasks=RANKS,
@@ -68,6 +69,7 @@ rule simulate_chunk:
         script=chunk_path(".snakemake.log"),
     params:
         trigger=chunk_trigger,
+        run=run_for_script,
         progress=run_path("progress.json"),
     threads: RANKS
     resources:

@@ -10,6 +10,8 @@ rule store_traj:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("traj.nc"),
+    params:
+        run=run_for_script,
     log:
         run_log("store_traj"),
     benchmark:
@@ -25,6 +27,8 @@ rule store_quarter:
         traj=run_path("traj.nc"),
     output:
         run_path("traj_quarter.nc"),
+    params:
+        run=run_for_script,
     log:
         run_log("store_quarter"),
     benchmark:
@@ -41,6 +45,8 @@ rule store_cycle_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("cycle_contacts.nc"),
+    params:
+        run=run_for_script,
     log:
         run_log("store_cycle_contacts"),
     benchmark:
@@ -57,6 +63,8 @@ rule store_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("contacts.nc"),
+    params:
+        run=run_for_script,
     log:
         run_log("store_contacts"),
     benchmark:

@@ -6,14 +6,12 @@ import xarray as xr
 from analysis.constraints import reduction
 
 from analysis.store import netcdf
-from analysis.simulate.engines import adapter
 from analysis.simulate.scene import WALL_TYPES
-from scripting import run_from_wildcards, script_log
+from scripting import job_run, script_log
 from analysis.store.atomic import write_netcdf
 
 with script_log(snakemake.log[0], snakemake.input):
-    cfg, spec = run_from_wildcards(snakemake)
-    engine = adapter(cfg["engine"])
+    spec, engine = job_run(snakemake)
     inp, eps = snakemake.input, snakemake.params.eps
     wall = np.isin(engine.atom_types(inp.data), WALL_TYPES)
     if "contacts" in inp.keys():

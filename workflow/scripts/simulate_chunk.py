@@ -7,9 +7,8 @@ import shutil
 from pathlib import Path
 
 from analysis.store import digests
-from analysis.simulate.engines import adapter
 from analysis.simulate.protocol import chunk_bounds
-from scripting import TEMPLATE_ROOT, ChunkProgress, run_from_wildcards, script_log
+from scripting import ChunkProgress, engine_templates, job_run, script_log
 
 KEPT_GZIPPED = ("strobe", "quarter")
 
@@ -29,8 +28,7 @@ def gzip_into_place(key):
 
 
 with script_log(snakemake.log.script, snakemake.input):
-    cfg, spec = run_from_wildcards(snakemake)
-    engine = adapter(cfg["engine"])
+    spec, engine = job_run(snakemake)
     out, chunk = snakemake.output, int(snakemake.wildcards.chunk)
     first_cycle, last_cycle = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
     names = {key: engine_name(key) for key in engine.CHUNK_OUTPUTS}
@@ -40,7 +38,7 @@ with script_log(snakemake.log.script, snakemake.input):
     progress = ChunkProgress(snakemake.params.progress, spec, chunk, first_cycle)
     progress.write(first_cycle, "running")
     try:
-        engine.run_chunk(Path(out.input).parent, spec, TEMPLATE_ROOT / cfg["engine"], chunk,
+        engine.run_chunk(Path(out.input).parent, spec, engine_templates(snakemake), chunk,
                          geometry, names, on_step=progress.on_step)
     except engine.EngineError as err:
         progress.write(first_cycle, "failed", str(err))

@@ -1,12 +1,10 @@
 """Engine dumps -> contacts.nc (thin: analysis.store.netcdf does the work)."""
 
 from analysis.store import netcdf
-from analysis.simulate.engines import adapter
-from scripting import run_from_wildcards, script_log, store_attrs
+from scripting import job_run, script_log, store_attrs
 
 with script_log(snakemake.log[0], snakemake.input):
-    cfg, spec = run_from_wildcards(snakemake)
-    engine = adapter(cfg["engine"])
+    spec, engine = job_run(snakemake)
     netcdf.write_contacts(snakemake.output[0], snakemake.input.samples,
                          columns=engine.CONTACT_COLUMNS, steps_per_cycle=spec.steps.per_cycle,
                          samples_per_cycle=spec.samples_per_cycle, window=spec.window,

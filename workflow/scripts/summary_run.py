@@ -4,14 +4,12 @@ import json
 from pathlib import Path
 
 from analysis.store import netcdf
-from analysis.simulate.engines import adapter
 from analysis.report.summary import run_summary
-from scripting import run_from_wildcards, script_log
+from scripting import job_run, script_log
 from analysis.store.atomic import write_json
 
 with script_log(snakemake.log[0], snakemake.input):
-    cfg, spec = run_from_wildcards(snakemake)
-    engine = adapter(cfg["engine"])
+    spec, engine = job_run(snakemake)
     parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]
     logs = [Path(p).read_text() for p in [snakemake.input.prepare_log,
                                           *snakemake.input.chunk_logs]]
