@@ -43,6 +43,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+import layout  # noqa: E402
 from analysis.store.dumps import read_blocks  # noqa: E402
 from analysis.simulate.engines import lammps  # noqa: E402
 
@@ -52,8 +53,16 @@ KN = 2e8
 F_TINY = 1e-6 * P_D
 
 
+RUN = dict(mu="0", seed=1)  # the one run every pdf-* scene has
+
+
 def run_dir(scene):
-    return ROOT / "results" / scene / "runs" / "mu0" / "seed1"
+    return ROOT / layout.run_dir(scene, **RUN)
+
+
+def replay_dir(scene):
+    """Where the replay works: beside the scene's runs."""
+    return ROOT / layout.scene_file("replay", scene)
 
 
 # ------------------------------------------------------------------ helpers
@@ -278,7 +287,7 @@ def replay(scene, cycles=2):
     sample the touching pairs with their signed normal force and distance (as the
     workflow does, plus ``dist``) and the positions of all atoms (to get the surface
     separation of a pair while it is not touching)."""
-    rd = run_dir(scene) / "engine"
+    rd = ROOT / layout.engine_dir(scene, **RUN)
     ins = sorted(rd.glob("chunk*.in"))[-1]
     restart = ins.with_suffix(".restart")
     con = xr.open_dataset(run_dir(scene) / "contacts.nc")
@@ -297,7 +306,7 @@ dump            ra all custom {spc // S} replay_atoms.dump id x y
 dump_modify     ra sort id format float %.12g
 run             {end + cycles * spc} upto
 """
-    work = ROOT / "results" / scene / "replay"
+    work = replay_dir(scene)
     work.mkdir(parents=True, exist_ok=True)
     shutil.copy(restart, work / restart.name)
     (work / "replay.in").write_text(body)
@@ -319,7 +328,7 @@ def _read_local(path, ncol):
 
 
 def analyse_replay(scene, cycles=2):
-    work = ROOT / "results" / scene / "replay"
+    work = replay_dir(scene)
     traj = xr.open_dataset(run_dir(scene) / "traj.nc")
     wall = traj["wall"].values.astype(bool)
     radius = traj["radius"].values
@@ -422,12 +431,12 @@ def main(argv):
     do_replay = "--replay" in argv
     scenes = [a for a in argv if not a.startswith("--")]
     if not scenes:
-        scenes = sorted(p.parent.parent.parent.parent.name
-                        for p in (ROOT / "results").glob("pdf-*/runs/mu0/seed1/constraints.nc"))
+        scenes = sorted(p.name for p in ROOT.glob(layout.scene_dir("pdf-*"))
+                        if (run_dir(p.name) / "constraints.nc").exists())
     for scene in scenes:
         show(analyse(scene))
         if do_replay:
-            if not (ROOT / "results" / scene / "replay" / "replay.dump").exists():
+            if not (replay_dir(scene) / "replay.dump").exists():
                 replay(scene)
             r = analyse_replay(scene)
             print("replay (2 cycles after the window, separations from positions):")

@@ -28,6 +28,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+import layout
 from analysis.constraints import reduction
 from analysis.constraints.states import EPS
 from analysis.simulate.engines import adapter
@@ -103,18 +104,18 @@ def misread_fraction(engine_dir: Path) -> float:
 
 
 def run_table(engine: str, cfg: dict, workdir: Path) -> pd.DataFrame:
-    scene = workdir / "results" / cfg["scene"]
-    table = pd.read_csv(scene / "summary.csv")
+    table = pd.read_csv(workdir / layout.scene_file("summary.csv", cfg["scene"]))
     extra = []
     for mu, seed, cycles in table[["mu", "seed", "cycles"]].itertuples(index=False):
         label = next(str(m) for m in cfg["sweep"]["mu"] if float(m) == mu)
-        run = scene / "runs" / f"mu{label}" / f"seed{seed}"
+        run = workdir / layout.run_dir(cfg["scene"], label, seed)
+        engine_dir = workdir / layout.engine_dir(cfg["scene"], label, seed)
         cap, cap_ratio = over_cap(run / "contacts.nc", mu)
         cbar, eta_slide = as_sticking(run, mu, cfg["sampling"]["samples_per_cycle"])
-        extra.append(dict(s_per_cycle=seconds_per_cycle(run / "engine", engine, cycles),
+        extra.append(dict(s_per_cycle=seconds_per_cycle(engine_dir, engine, cycles),
                           over_cap=cap, over_cap_ratio=cap_ratio, cbar_sticking=cbar,
                           eta_slide_sticking=eta_slide,
-                          misread=misread_fraction(run / "engine")))
+                          misread=misread_fraction(engine_dir)))
     table = pd.concat([table, pd.DataFrame(extra)], axis=1)
     table["engine"] = engine
     return table[["engine", "mu", "seed", *SCALARS]]

@@ -36,9 +36,9 @@ step for 10 steps after S, and at each setup. Prints: the force change at the sp
 setup, the state difference one step later, the divergence max/rms |dr| against A
 over the cycles after S, and whether each run is bitwise equal to A.
 
-Run: .venv/bin/python benchmarks/run_splitting.py traj [--results results/tiny-split3]
+Run: .venv/bin/python benchmarks/run_splitting.py traj [--scene tiny-split3]
          [--mu 0 0.1 1.0] [--seed 1]
-     .venv/bin/python benchmarks/run_splitting.py observables DIR_A DIR_B [DIR_C ...]
+     .venv/bin/python benchmarks/run_splitting.py observables SCENE_A SCENE_B [SCENE_C ...]
          (compares summary.csv of finished scenes against the seed-to-seed spread)
 One core, sequential runs. Work files go to benchmarks/run_splitting/work/ (ignored).
 """
@@ -51,6 +51,8 @@ from pathlib import Path
 
 import numpy as np
 
+import layout
+
 ROOT = Path(__file__).resolve().parent.parent
 WORK = ROOT / "benchmarks" / "run_splitting" / "work"
 TOTAL, SPLIT, PER_CYCLE = 40000, 20000, 4000
@@ -58,8 +60,9 @@ EVERY, KICK_STEPS = 400, 10
 COLUMNS = "id type x y vx vy omegaz fx fy tqz"
 
 
-def physics(run_dir: Path, restart: str) -> str:
-    text = (run_dir / "chunk0000.in").read_text()
+def physics(run: dict, restart: str) -> str:
+    """The physics of the first chunk input of ``run`` (its layout fields), from ``restart``."""
+    text = (ROOT / layout.chunk_file(".in", chunk=0, **run)).read_text()
     head = text.split("# ---- Monitors")[0]
     lines = [f"read_restart    {restart}" if ln.startswith("read_restart") else ln
              for ln in head.splitlines()]
@@ -141,14 +144,15 @@ def variants():
     }
 
 
-def run_variant(run_dir: Path, workdir: Path, processes) -> None:
+def run_variant(run: dict, workdir: Path, processes) -> None:
     workdir.mkdir(parents=True, exist_ok=True)
     for f in workdir.glob("*"):
         f.unlink()
-    (workdir / "prepared.restart").symlink_to((run_dir / "prepared.restart").resolve())
+    prepared = ROOT / layout.engine_file("prepared.restart", **run)
+    (workdir / prepared.name).symlink_to(prepared.resolve())
     for k, (restart, body, _) in enumerate(processes):
         inp = workdir / f"in.{k}"
-        inp.write_text(physics(run_dir, restart) + "thermo 4000\n" + body)
+        inp.write_text(physics(run, restart) + "thermo 4000\n" + body)
         r = subprocess.run(["lmp", "-in", inp.name, "-log", f"log.{k}", "-screen", "none",
                             "-nocite"], cwd=workdir, capture_output=True, text=True)
         if r.returncode:
@@ -218,13 +222,14 @@ def traj(args):
     table_kick, table_div, all_frames = [], [], {}
     for mu in args.mu:
         tag = "0" if float(mu) == 0 else (str(float(mu)) if "." in mu else mu)
-        run_dir = ROOT / args.results / "runs" / f"mu{tag}" / f"seed{args.seed}" / "engine"
-        if not run_dir.exists():
-            sys.exit(f"{run_dir}: no finished run (run the workflow on the scene first)")
+        run = dict(scene=args.scene, mu=tag, seed=args.seed)
+        if not (ROOT / layout.engine_dir(**run)).exists():
+            sys.exit(f"{layout.engine_dir(**run)}: no finished run (run the workflow on the "
+                     "scene first)")
         frames = {}
         for name in names:
             wd = WORK / f"mu{tag}_seed{args.seed}" / name
-            run_variant(run_dir, wd, variants()[name])
+            run_variant(run, wd, variants()[name])
             frames[name] = (trajectory(wd), setup_frames(wd))
         all_frames[mu] = frames
         ref, _ = frames["A"]
@@ -302,12 +307,12 @@ OBSERVABLES = ["zbar", "phi", "tmsd_1", "cbar", "eta_break", "eta_slide", "eta_l
 def observables(args):
     import pandas as pd
 
-    tables = {d: pd.read_csv(ROOT / d / "summary.csv") for d in args.dirs}
-    base_name = args.dirs[0]
+    tables = {s: pd.read_csv(ROOT / layout.scene_file("summary.csv", s)) for s in args.scenes}
+    base_name = args.scenes[0]
     base = tables[base_name]
     print(f"## Observables: mean (sd over seeds) of {base_name}, and each other scene's "
           "per-seed difference to it")
-    for other in args.dirs[1:]:
+    for other in args.scenes[1:]:
         t = tables[other]
         print(f"\n### {other} - {base_name}")
         print("mu | observable | base mean | base sd(seeds) | mean diff | max |diff| | "
@@ -329,11 +334,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     t = sub.add_parser("traj")
-    t.add_argument("--results", default="results/tiny-split3")
+    t.add_argument("--scene", default="tiny-split3")
     t.add_argument("--mu", nargs="+", default=["0", "0.1", "1.0"])
     t.add_argument("--seed", type=int, default=1)
     o = sub.add_parser("observables")
-    o.add_argument("dirs", nargs="+")
+    o.add_argument("scenes", nargs="+")
     args = ap.parse_args()
     traj(args) if args.cmd == "traj" else observables(args)
 

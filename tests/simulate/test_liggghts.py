@@ -11,6 +11,7 @@ import pytest
 import xarray as xr
 
 import configuration
+import layout
 from analysis.simulate.engines import EngineError, lammps, liggghts
 from conftest import ROOT, TINY, snakemake
 from scripting import TEMPLATE_ROOT
@@ -128,7 +129,7 @@ def summary(workdir, config):
 
 
 def scene_table(workdir, scene):
-    return pd.read_csv(workdir / "results" / scene / "summary.csv").set_index("mu")
+    return pd.read_csv(workdir / layout.scene_file("summary.csv", scene)).set_index("mu")
 
 
 def test_tiny_scene_on_liggghts_writes_the_same_contract(tiny_liggghts_run, tiny_run):
@@ -138,12 +139,12 @@ def test_tiny_scene_on_liggghts_writes_the_same_contract(tiny_liggghts_run, tiny
     # The pressure control works the same: the pack's reaction balances P.
     np.testing.assert_allclose(ours["wall_pressure"], cfg["protocol"]["pressure"], rtol=0.02)
     for run in configuration.expand_runs(cfg):
-        run_dir = (tiny_liggghts_run / "results" / cfg["scene"] / "runs" / f"mu{run.mu_label}"
-                   / f"seed{run.seed}")
+        run_dir = tiny_liggghts_run / layout.run_dir(cfg["scene"], run.mu_label, run.seed)
         for name in ("traj.nc", "traj_quarter.nc", "cycle_contacts.nc", "contacts.nc",
                      "dynamics.nc", "constraints.nc", "d2min.nc", "summary.json"):
             assert (run_dir / name).stat().st_size > 0, name
-        assert (run_dir / "engine" / "log.prepare.liggghts").exists()
+        assert (tiny_liggghts_run / layout.engine_file("log.prepare.liggghts", cfg["scene"],
+                                                     run.mu_label, run.seed)).exists()
         with xr.open_dataset(run_dir / "traj.nc") as traj:
             assert traj.attrs["engine"] == "liggghts"
             assert traj.attrs["engine_version"].startswith("LIGGGHTS (Version LIGGGHTS-PUBLIC")
@@ -162,10 +163,9 @@ def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
     # 1e5 dyn); a wrong state or a wrong velocity would leave the damping term,
     # 1e-5 to 1e-2 of the force (engine's end-of-step reading against force time).
     cfg, _ = configuration.load(TINY_LIGGGHTS)
-    scene = tiny_liggghts_run / "results" / cfg["scene"]
     for run in configuration.expand_runs(cfg):
-        run_dir = scene / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
-        logs = sorted((run_dir / "engine").glob("chunk*.log.liggghts"))
+        where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed)
+        logs = sorted((tiny_liggghts_run / layout.engine_dir(**where)).glob("chunk*.log.liggghts"))
         lines = [m for log in logs for m in _READING.findall(log.read_text())]
         if run.mu == 0:
             continue
@@ -177,7 +177,7 @@ def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
             # the engine's own end-of-step values misread a fraction of the states
             # (measured 0.3-0.5 % on this scene); the rebuilt ones are what we store
             assert float(misread) < 0.05
-        with xr.open_dataset(run_dir / "contacts.nc") as ds:
+        with xr.open_dataset(tiny_liggghts_run / layout.run_file("contacts.nc", **where)) as ds:
             ratio = ds["ft"].values / (run.mu * ds["fn"].values)
         # the spring part sits on the cap when sliding, below it else. The ratio is
         # rebuilt (the cap from the rebuilt normal force, whose damping takes the
@@ -215,7 +215,7 @@ def test_tiny_scene_agrees_between_engines_over_seeds(tmp_path):
         path.write_text(json.dumps(cfg))
         snakemake(tmp_path, "--until", "summary_scene", config=path)
         tables[name] = scene_table(tmp_path, cfg["scene"])
-        over = [over_cap_fraction(tmp_path / "results" / cfg["scene"], run)
+        over = [over_cap_fraction(tmp_path, cfg["scene"], run)
                 for run in configuration.expand_runs(cfg) if run.mu > 0]
         # LIGGGHTS samples carry the spring part, capped at mu |Fn| (force time).
         assert not any(over)
@@ -226,8 +226,8 @@ def test_tiny_scene_agrees_between_engines_over_seeds(tmp_path):
         np.testing.assert_array_less(np.abs(a.mean() - b.mean()), 3 * se, err_msg=key)
 
 
-def over_cap_fraction(scene_dir, run, eps=1e-6):
+def over_cap_fraction(workdir, scene, run, eps=1e-6):
     """Fraction of a run's window contact samples with |Ft| > mu |Fn| (1 + eps)."""
-    path = scene_dir / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}" / "contacts.nc"
+    path = workdir / layout.run_file("contacts.nc", scene, run.mu_label, run.seed)
     with xr.open_dataset(path) as ds:
         return float(np.mean(ds["ft"].values > run.mu * ds["fn"].values * (1 + eps)))

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 import xxhash
 
+import layout
 from analysis.store import atomic, digests, netcdf
 from conftest import snakemake
 
@@ -100,8 +101,9 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
     """16 bytes flipped in a finished traj.nc: a re-run no longer computes on it."""
     work = tmp_path / "work"
     shutil.copytree(tiny_run, work, symlinks=True)
-    run = work / "results" / "tiny" / "runs" / "mu0.1" / "seed1"
-    before = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    run = work / layout.run_dir("tiny", "0.1", 1)
+    summary = work / layout.scene_file("summary.csv", "tiny")
+    before = pd.read_csv(summary)
     flip(run / "traj.nc")  # newer now: the jobs that read it run again, and check it
     first = snakemake(work, check=False)
     assert first.returncode != 0
@@ -109,7 +111,7 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
     assert (run / "traj.nc.damaged").exists() and not (run / "traj.nc").exists()
     snakemake(work, "--force", str((run / "traj.nc").relative_to(work)))  # as the message says
     snakemake(work)
-    pd.testing.assert_frame_equal(before, pd.read_csv(work / "results" / "tiny" / "summary.csv"))
+    pd.testing.assert_frame_equal(before, pd.read_csv(summary))
     with netCDF4.Dataset(run / "traj.nc") as ds:
         assert ds.dimensions["frame"].size > 0
 
@@ -120,14 +122,14 @@ def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
     command as usual then everything after it, to the same summary."""
     work = tmp_path / "work"
     shutil.copytree(tiny_run, work, symlinks=True)
-    engine = work / "results" / "tiny" / "runs" / "mu0.1" / "seed1" / "engine"
-    before = pd.read_csv(work / "results" / "tiny" / "summary.csv")
-    strobe = engine / "chunk0000.strobe.dump.gz"
+    summary = work / layout.scene_file("summary.csv", "tiny")
+    before = pd.read_csv(summary)
+    strobe = work / layout.chunk_file(".strobe.dump.gz", "tiny", "0.1", 1, 0)
     strobe.write_bytes(strobe.read_bytes()[:-100])
     first = snakemake(work, check=False)  # newer now: store_traj runs again, and checks it
-    assert first.returncode != 0 and "chunk0000.strobe.dump.gz is damaged" in first.stderr
+    assert first.returncode != 0 and f"{strobe.name} is damaged" in first.stderr
     snakemake(work, "--force", str(strobe.relative_to(work)))
     snakemake(work)
     timing = ["wall_seconds", "atom_steps_per_second", "cpu_seconds"]  # the engine ran again
-    after = pd.read_csv(work / "results" / "tiny" / "summary.csv")
+    after = pd.read_csv(summary)
     pd.testing.assert_frame_equal(before.drop(columns=timing), after.drop(columns=timing))

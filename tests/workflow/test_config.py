@@ -12,6 +12,7 @@ import yaml
 
 import configuration
 import job_resources
+import layout
 import study
 from conftest import TINY, snakemake
 from configuration import ConfigError
@@ -418,6 +419,6 @@ def test_config_overrides_apply_to_the_default_scene(tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     plan = proc.stdout + proc.stderr
-    assert "results/default/runs/mu0.5/seed1/engine/prepared.restart" in plan
+    assert layout.engine_file("prepared.restart", "default", "0.5", 1) in plan
     assert "mu0.001" not in plan  # the sweep is the override's, the rest config.yaml's
     assert "tasks=2" in plan  # execution.ranks = 2: two tasks a chunk

@@ -12,12 +12,13 @@ import yaml
 
 import configuration
 import job_resources
+import layout
 from analysis.simulate.engines import shared
 from conftest import ROOT
 
 PROFILE = ROOT / "workflow" / "profiles" / "slurm"
 PAPER = ROOT / "configs" / "paper.yaml"
-RUN = "results/paper/runs/mu0/seed1/summary.json"  # mu = 0, 6e4 cycles: 600 chunks
+RUN = layout.run_file("summary.json", "paper", "0", 1)  # mu = 0, 6e4 cycles: 600 chunks
 SITE = {"SHEAR_SLURM_ACCOUNT": "dummy_account", "SHEAR_SLURM_PARTITION": "dummy_partition"}
 
 

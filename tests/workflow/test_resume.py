@@ -13,6 +13,7 @@ import pytest
 import xarray as xr
 import yaml
 
+import layout
 from conftest import ROOT, snakemake
 
 CONFIG = {
@@ -33,7 +34,11 @@ def write_config(path, **sweep):
 
 
 def engine_dir(workdir, mu):
-    return workdir / "results" / "resume" / "runs" / f"mu{mu}" / "seed1" / "engine"
+    return workdir / layout.engine_dir(CONFIG["scene"], mu, 1)
+
+
+def chunk_file(workdir, mu, k, suffix):
+    return workdir / layout.chunk_file(suffix, CONFIG["scene"], mu, 1, k)
 
 
 def chunks_named(proc, mu):
@@ -46,7 +51,7 @@ def chunks_named(proc, mu):
 
 def status(workdir, config):
     proc = subprocess.run([sys.executable, "-m", "status", str(config), "--results",
-                           str(workdir / "results")], capture_output=True, text=True,
+                           str(workdir / layout.RESULTS)], capture_output=True, text=True,
                           check=True)
     return {line.split()[0]: line.split()[2] for line in proc.stdout.splitlines()[2:-1]}
 
@@ -59,8 +64,8 @@ def start_and_kill(workdir, config, mu, when_chunk_done):
            "--directory", str(workdir), "--configfile", str(config)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
-    done = engine_dir(workdir, mu) / f"chunk{when_chunk_done:04d}.restart"
-    running = engine_dir(workdir, mu) / f"chunk{when_chunk_done + 1:04d}.log.lammps"
+    done = chunk_file(workdir, mu, when_chunk_done, ".restart")
+    running = chunk_file(workdir, mu, when_chunk_done + 1, ".log.lammps")
     deadline = time.time() + 300
     while not (done.exists() and running.exists()):
         assert proc.poll() is None, "the workflow ended before it could be killed"
@@ -84,7 +89,7 @@ def killed(tmp_path_factory):
     workdir = tmp_path_factory.mktemp("killed")
     config = write_config(workdir / "config.yaml")
     start_and_kill(workdir, config, "0.1", when_chunk_done=1)
-    finished = {p.name: p.stat().st_mtime_ns for p in engine_dir(workdir, "0.1").glob("*.restart")}
+    finished = {p: p.stat().st_mtime_ns for p in engine_dir(workdir, "0.1").glob("*.restart")}
     return workdir, config, finished
 
 
@@ -97,15 +102,17 @@ def test_status_after_the_kill(killed):
 
 def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
     workdir, config, finished = killed
-    assert set(finished) == {"prepared.restart", "chunk0000.restart", "chunk0001.restart"}
+    assert set(finished) == {engine_dir(workdir, "0.1") / "prepared.restart",
+                             chunk_file(workdir, "0.1", 0, ".restart"),
+                             chunk_file(workdir, "0.1", 1, ".restart")}
     proc = snakemake(workdir, config=config)
     # Finished chunks were not redone: their restart files are untouched ...
-    for name, mtime in finished.items():
-        assert (engine_dir(workdir, "0.1") / name).stat().st_mtime_ns == mtime, name
+    for path, mtime in finished.items():
+        assert path.stat().st_mtime_ns == mtime, path.name
     # ... and the resumed run ran exactly the remaining chunks of mu = 0.1.
     assert chunks_named(proc, "0.1") == ["0002", "0003"]
     for mu in ("0.1", "1.0"):
-        run = f"results/resume/runs/mu{mu}/seed1/traj.nc"
+        run = layout.run_file("traj.nc", CONFIG["scene"], mu, 1)
         with xr.open_dataset(workdir / run) as got, xr.open_dataset(reference / run) as want:
             np.testing.assert_array_equal(got["time"].values, np.arange(2, 21))
             np.testing.assert_array_equal(got["time"].values, want["time"].values)

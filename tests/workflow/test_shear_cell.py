@@ -8,14 +8,16 @@ import xarray as xr
 import yaml
 
 import configuration
+import layout
 import study
 from analysis.simulate.protocol import chunk_bounds
 from conftest import snakemake
 
 
-def run_dirs(tiny_run, cfg):
+def runs(cfg):
+    """(run, its layout fields: scene, mu, seed) of every run of ``cfg``."""
     for run in configuration.expand_runs(cfg):
-        yield run, tiny_run / "results" / cfg["scene"] / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
+        yield run, dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed)
 
 
 def table(paths):
@@ -23,9 +25,9 @@ def table(paths):
     return np.concatenate([np.loadtxt(p, comments="#", ndmin=2) for p in paths])
 
 
-def chunk_files(run_dir, cfg, run, suffix):
+def chunk_files(workdir, cfg, run, where, suffix):
     n = len(chunk_bounds(run.cycles, cfg["execution"]["chunk_cycles"]))
-    return [run_dir / "engine" / f"chunk{k:04d}{suffix}" for k in range(n)]
+    return [workdir / layout.chunk_file(suffix, chunk=k, **where) for k in range(n)]
 
 
 def test_top_wall_pressure_is_the_imposed_pressure(tiny_run, tiny_config):
@@ -34,8 +36,8 @@ def test_top_wall_pressure_is_the_imposed_pressure(tiny_run, tiny_config):
     # acceleration over so short a run.
     pressure = tiny_config["protocol"]["pressure"]
     per_cycle = 4000
-    for run, run_dir in run_dirs(tiny_run, tiny_config):
-        rows = table(chunk_files(run_dir, tiny_config, run, ".wall.dat"))
+    for run, where in runs(tiny_config):
+        rows = table(chunk_files(tiny_run, tiny_config, run, where, ".wall.dat"))
         kept = rows[rows[:, 0] > tiny_config["sampling"]["transient_cycles"] * per_cycle]
         assert kept[:, 1].mean() == pytest.approx(pressure, rel=0.02), run
 
@@ -43,10 +45,10 @@ def test_top_wall_pressure_is_the_imposed_pressure(tiny_run, tiny_config):
 def test_bottom_wall_follows_the_sinusoidal_drive(tiny_run, tiny_config):
     protocol = tiny_config["protocol"]
     period = 4 * protocol["strain_amplitude"] / protocol["strain_rate"]
-    for run, run_dir in run_dirs(tiny_run, tiny_config):
-        geometry = json.loads((run_dir / "engine" / "geometry.json").read_text())
+    for run, where in runs(tiny_config):
+        geometry = json.loads((tiny_run / layout.engine_file("geometry.json", **where)).read_text())
         amplitude = protocol["strain_amplitude"] * (geometry["pivot"] - geometry["bottom"])
-        rows = table(chunk_files(run_dir, tiny_config, run, ".drive.dat"))
+        rows = table(chunk_files(tiny_run, tiny_config, run, where, ".drive.dat"))
         t, x = rows[:, 1], rows[:, 2]
         expected = geometry["bottom_x"] + amplitude * np.sin(2 * np.pi * t / period)
         # 1e-9 of the amplitude: the wall is moved exactly, the only error is the
@@ -69,7 +71,7 @@ def test_unstable_run_fails_with_the_engines_message(tmp_path, tiny_config):
     proc = snakemake(tmp_path, config=path, check=False)
     assert proc.returncode != 0
     assert "LAMMPS failed on prepare.in" in proc.stderr
-    engine = tmp_path / "results" / "tiny" / "runs" / "mu1.0" / "seed1" / "engine"
+    engine = tmp_path / layout.engine_dir(cfg["scene"], "1.0", 1)
     engine_errors = [line for line in (engine / "log.prepare.lammps").read_text().splitlines()
                      if line.startswith("ERROR") or "Fix halt condition" in line]
     assert engine_errors and all(line in proc.stderr for line in engine_errors)
@@ -84,11 +86,12 @@ def test_engine_jobs_use_mpi_ranks_when_given_cores(tmp_path, tiny_config):
     path = tmp_path / "mpi.yaml"
     path.write_text(json.dumps(cfg))
     snakemake(tmp_path, config=path)
-    engine = tmp_path / "results" / "tiny" / "runs" / "mu0.1" / "seed1" / "engine"
-    log = (engine / "chunk0001.log.lammps").read_text()
+    where = dict(scene=cfg["scene"], mu="0.1", seed=1)
+    log = (tmp_path / layout.chunk_file(".log.lammps", chunk=1, **where)).read_text()
     assert "with 2 MPI tasks" in log
-    assert "fix             rebalance all balance" in (engine / "chunk0001.in").read_text()
-    with xr.open_dataset(engine.parent / "traj.nc") as traj:
+    chunk_input = (tmp_path / layout.chunk_file(".in", chunk=1, **where)).read_text()
+    assert "fix             rebalance all balance" in chunk_input
+    with xr.open_dataset(tmp_path / layout.run_file("traj.nc", **where)) as traj:
         assert traj.sizes["frame"] == 6 - cfg["sampling"]["transient_cycles"] + 1
 
 
@@ -111,7 +114,7 @@ def test_the_largest_timestep_the_guard_allows_is_stable_at_the_friction_extreme
     path = tmp_path / "limit.yaml"
     path.write_text(yaml.safe_dump(cfg))  # PyYAML reads JSON's 1e-06 as a string
     configuration.load(path)  # accepted by the guard (it warns: above t_c / 6)
-    targets = [f"results/tiny/runs/mu{mu}/seed1/traj.nc" for mu in ("0", "10.0")]
+    targets = [layout.run_file("traj.nc", cfg["scene"], mu, 1) for mu in ("0", "10.0")]
     snakemake(tmp_path, *targets, config=path)
     for target in targets:
         with xr.open_dataset(tmp_path / target) as traj:

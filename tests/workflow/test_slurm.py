@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 import yaml
 
+import layout
 from conftest import ROOT, TINY, snakemake
 
 pytestmark = pytest.mark.slurm
@@ -140,12 +141,14 @@ def cluster(tmp_path_factory):
 
 
 def scene_config(path):
-    """The tiny scene reduced to one run, its engine jobs on two MPI ranks."""
+    """The tiny scene reduced to one run, its engine jobs on two MPI ranks: the
+    config file, the scene's summary.csv and the run's first engine log."""
     cfg = yaml.safe_load(TINY.read_text())
     cfg["sweep"]["mu"] = [0.1]
     cfg["execution"]["ranks"] = 2
     path.write_text(yaml.safe_dump(cfg))
-    return path, f"results/{cfg['scene']}/summary.csv"
+    return (path, layout.scene_file("summary.csv", cfg["scene"]),
+            layout.chunk_file(".log.lammps", cfg["scene"], "0.1", cfg["sweep"]["seeds"][0], 0))
 
 
 def slurm_jobs() -> list[dict]:
@@ -157,7 +160,7 @@ def slurm_jobs() -> list[dict]:
 
 
 def test_tiny_scene_through_slurm_equals_a_local_run(cluster, tmp_path):
-    config, target = scene_config(tmp_path / "scene.yaml")
+    config, target, engine_log = scene_config(tmp_path / "scene.yaml")
     snakemake(tmp_path / "local", target, config=config)
     workdir = tmp_path / "slurm"
     env = dict(os.environ, SHEAR_SLURM_ACCOUNT="", SHEAR_SLURM_PARTITION=PARTITION)
@@ -175,8 +178,7 @@ def test_tiny_scene_through_slurm_equals_a_local_run(cluster, tmp_path):
     chunks = [job for job in slurm_jobs() if "simulate_chunk" in job.get("Comment", "")]
     assert chunks and all(job["NumTasks"] == "2" and job["JobState"] == "COMPLETED"
                           for job in chunks), chunks
-    engine_logs = list((workdir / "results").rglob("chunk0000.log.lammps"))
-    assert "on 2 procs" in engine_logs[0].read_text()
+    assert "on 2 procs" in (workdir / engine_log).read_text()
     local, remote = (pd.read_csv(w / target) for w in (tmp_path / "local", workdir))
     timing = [c for c in local if "second" in c]  # wall_seconds, cpu_seconds, ...
     pd.testing.assert_frame_equal(remote.drop(columns=timing), local.drop(columns=timing))

@@ -5,10 +5,11 @@ contact samples), on real LAMMPS runs."""
 import pandas as pd
 import pytest
 
+import layout
 from conftest import snakemake
 from test_speed_vs_error import ISSUE_COLUMNS
 
-STUDY = "results/speed-vs-error-tiny"
+STUDY, SCENE = "speed-vs-error-tiny", "tiny"  # configs/tiny.yaml's
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +21,7 @@ def study_run(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def table(study_run):
-    return pd.read_csv(study_run / STUDY / "table.csv")
+    return pd.read_csv(study_run / layout.study_table(STUDY))
 
 
 def rows(table, knob):
@@ -52,9 +53,10 @@ def test_the_tiny_scene_is_the_reference_and_reads_its_runs(table):
 
 
 def test_the_pareto_figure_and_the_scenes_error_page(study_run):
-    png = study_run / STUDY / "pareto.png"
+    png = study_run / layout.study_pareto("png", STUDY)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    snakemake(study_run, "results/tiny/report/error.html")
-    page = (study_run / "results/tiny/report/error.html").read_text()
-    assert f"{STUDY}/table.csv" in page and "eta_lock" in page
-    assert (study_run / "results/tiny/figures/speed_vs_error.png").exists()
+    error_page = layout.report_file("error.html", SCENE)
+    snakemake(study_run, error_page)
+    page = (study_run / error_page).read_text()
+    assert layout.study_table(STUDY) in page and "eta_lock" in page
+    assert (study_run / layout.figure_file("speed_vs_error", "png", SCENE)).exists()

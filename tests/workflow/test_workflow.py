@@ -10,6 +10,7 @@ import pandas as pd
 import xarray as xr
 
 import configuration
+import layout
 import study
 from analysis.report.summary import RUN_KEYS, SCALARS
 from conftest import snakemake
@@ -28,18 +29,19 @@ def planned_jobs(workdir, config=None, *args):
 
 
 def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
-    scene = tiny_run / "results" / tiny_config["scene"]
-    table = pd.read_csv(scene / "summary.csv")
+    scene = tiny_config["scene"]
+    table = pd.read_csv(tiny_run / layout.scene_file("summary.csv", scene))
     assert list(table.columns[:3]) == list(RUN_KEYS)
     assert set(SCALARS) <= set(table.columns)
     assert len(table) == len(configuration.expand_runs(tiny_config))
     for run in configuration.expand_runs(tiny_config):
-        run_dir = scene / "runs" / f"mu{run.mu_label}" / f"seed{run.seed}"
+        run_dir = tiny_run / layout.run_dir(scene, run.mu_label, run.seed)
+        engine = tiny_run / layout.engine_dir(scene, run.mu_label, run.seed)
         for name in ("traj.nc", "traj_quarter.nc", "cycle_contacts.nc", "contacts.nc",
                      "dynamics.nc", "constraints.nc", "d2min.nc", "summary.json"):
             assert (run_dir / name).stat().st_size > 0, name
-        assert (run_dir / "engine" / "prepare.in").exists()
-        assert list((run_dir / "engine").glob("*.log.lammps"))
+        assert (engine / "prepare.in").exists()
+        assert list(engine.glob("*.log.lammps"))
         with xr.open_dataset(run_dir / "traj.nc") as traj:
             assert traj.attrs["Conventions"] == "AMBER"
             assert traj.attrs["config_sha256"] == configuration.config_sha256(study.host_config(tiny_config))
@@ -48,13 +50,13 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
         for name in ("contacts.nc", "cycle_contacts.nc"):  # outputs.md: how forces were read
             with xr.open_dataset(run_dir / name) as records:
                 assert records.attrs["contact_reading"].startswith("at force time")
-        assert list((run_dir / "engine").glob("chunk*.sampler.py")), "the rendered sampler is kept"
+        assert list(engine.glob("chunk*.sampler.py")), "the rendered sampler is kept"
         summary = json.loads((run_dir / "summary.json").read_text())
         assert summary["mu"] == run.mu and summary["seed"] == run.seed
 
 
 def test_raw_dumps_are_removed_after_conversion(tiny_run, tiny_config):
-    engine = tiny_run / "results" / tiny_config["scene"] / "runs" / "mu0" / "seed1" / "engine"
+    engine = tiny_run / layout.engine_dir(tiny_config["scene"], "0", 1)
     assert not list(engine.glob("chunk*.dump")), "dumps are temp() unless keep_dumps"
     assert not list(engine.glob("chunk*.samples.contacts")), "samples too"
     assert not list(engine.glob("*.rank*")), "the ranks' record files are joined and removed"
@@ -62,7 +64,7 @@ def test_raw_dumps_are_removed_after_conversion(tiny_run, tiny_config):
 
 
 def test_frictionless_run_has_one_constraint_per_contact(tiny_run, tiny_config):
-    table = pd.read_csv(tiny_run / "results" / tiny_config["scene"] / "summary.csv")
+    table = pd.read_csv(tiny_run / layout.scene_file("summary.csv", tiny_config["scene"]))
     frictionless = table[table["mu"] == 0].iloc[0]
     assert frictionless["cbar"] == 1.0
     assert frictionless["cpp"] == frictionless["zbar"] / 2
@@ -93,7 +95,7 @@ def test_friction_extremes_run_through_the_whole_chain(tiny_config, tmp_path):
     path = tmp_path / "extremes.yaml"
     path.write_text(json.dumps(cfg))
     snakemake(tmp_path, "--until", "summary_scene", config=path)
-    table = pd.read_csv(tmp_path / "results" / "tiny" / "summary.csv").set_index("mu")
+    table = pd.read_csv(tmp_path / layout.scene_file("summary.csv", cfg["scene"])).set_index("mu")
     scalars = ["zbar", "cbar", "cpp", "phi", "eta_lock", "tmsd_1", "tmsd_slope"]
     assert np.isfinite(table[scalars].to_numpy()).all()
     tiny_mu, big_mu = table.loc[1e-8], table.loc[10.0]
