@@ -10,8 +10,9 @@ rule constraint_reduction:
         run_path("constraints_reduced.nc"),
     params:
         eps=scene_setting("analysis", "eps"),
+        run=run_for_script,
     log:
-        run_path("logs/constraint_reduction.log"),
+        run_log("constraint_reduction"),
     benchmark:
         benchmark_path("constraint_reduction")
     script:
@@ -27,7 +28,7 @@ rule constraints:
         dataset=run_path("constraints.nc"),
         scalars=run_path("scalars/constraints.json"),
     log:
-        run_path("logs/constraints.log"),
+        run_log("constraints"),
     benchmark:
         benchmark_path("constraints")
     script:

@@ -30,6 +30,7 @@ rule simulate_prepare:
         script=engine_path("prepare.snakemake.log"),
     params:
         trigger=prepare_trigger,
+        run=run_for_script,
     threads: RANKS
     resources:
         tasks=RANKS,
@@ -68,6 +69,7 @@ rule simulate_chunk:
         script=chunk_path(".snakemake.log"),
     params:
         trigger=chunk_trigger,
+        run=run_for_script,
         progress=run_path("progress.json"),
     threads: RANKS
     resources:
@@ -77,6 +79,6 @@ rule simulate_chunk:
         mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
         **MPI,
     benchmark:
-        benchmark_path("simulate_chunk")
+        chunk_benchmark_path("simulate_chunk")
     script:
         "../scripts/simulate_chunk.py"

@@ -9,42 +9,45 @@
 # (docs/speed-vs-error/table.csv). Which one is read is part of the page.
 
 if STUDY:
+    # (scene, summary.json) of every study run: the table is read by scene
+    STUDY_SUMMARIES = [(scene, path) for scene in STUDY.scenes
+                       for path in run_paths(run_path("summary.json"), scene=scene)]
 
     rule speed_vs_error:
         """The whole study: every variant's runs, the table and the Pareto figure."""
         input:
-            f"{STUDY_DIR}/table.csv",
-            f"{STUDY_DIR}/pareto.png",
+            STUDY_TABLE,
+            study_pareto("png"),
 
     rule speed_vs_error_table:
         input:
-            [path for scene in STUDY.scenes for path in
-             run_paths(run_path("summary.json"), scene=scene)],
+            [path for _, path in STUDY_SUMMARIES],
         output:
-            f"{STUDY_DIR}/table.csv",
+            STUDY_TABLE,
         params:
             variants=study.table_variants(STUDY),
+            scenes=[scene for scene, _ in STUDY_SUMMARIES],  # of each input
         log:
-            f"{STUDY_DIR}/logs/speed_vs_error_table.log",
+            study_log("speed_vs_error_table"),
         script:
             "../scripts/speed_vs_error_table.py"
 
     rule speed_vs_error_pareto:
         input:
-            table=f"{STUDY_DIR}/table.csv",
+            table=STUDY_TABLE,
         output:
-            png=report(f"{STUDY_DIR}/pareto.png", caption="../report/pareto.rst",
+            png=report(study_pareto("png"), caption="../report/pareto.rst",
                        category="Speed against error"),
-            pdf=f"{STUDY_DIR}/pareto.pdf",
+            pdf=study_pareto("pdf"),
         params:
             highlight=None,
         log:
-            f"{STUDY_DIR}/logs/speed_vs_error_pareto.log",
+            study_log("speed_vs_error_pareto"),
         script:
             "../scripts/speed_vs_error_figure.py"
 
 
-ERROR_FILES = [scene_path("report/error.html"), scene_path("figures/speed_vs_error.png")]
+ERROR_FILES = [report_path("error.html"), figure_path("speed_vs_error", "png")]
 
 
 rule scene_error:
@@ -52,14 +55,14 @@ rule scene_error:
     input:
         unpack(measured_table),
     output:
-        html=report(scene_path("report/error.html"), caption="../report/error.rst",
+        html=report(report_path("error.html"), caption="../report/error.rst",
                     category="Speed against error"),
-        png=report(scene_path("figures/speed_vs_error.png"),
+        png=report(figure_path("speed_vs_error", "png"),
                    caption="../report/pareto.rst", category="Speed against error"),
-        pdf=scene_path("figures/speed_vs_error.pdf"),
+        pdf=figure_path("speed_vs_error", "pdf"),
     params:
         highlight=SCENE,
     log:
-        scene_path("logs/scene_error.log"),
+        scene_log("scene_error"),
     script:
         "../scripts/speed_vs_error_figure.py"

@@ -10,8 +10,10 @@ rule store_traj:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("traj.nc"),
+    params:
+        run=run_for_script,
     log:
-        run_path("logs/store_traj.log"),
+        run_log("store_traj"),
     benchmark:
         benchmark_path("store_traj")
     script:
@@ -25,8 +27,10 @@ rule store_quarter:
         traj=run_path("traj.nc"),
     output:
         run_path("traj_quarter.nc"),
+    params:
+        run=run_for_script,
     log:
-        run_path("logs/store_quarter.log"),
+        run_log("store_quarter"),
     benchmark:
         benchmark_path("store_quarter")
     script:
@@ -41,8 +45,10 @@ rule store_cycle_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("cycle_contacts.nc"),
+    params:
+        run=run_for_script,
     log:
-        run_path("logs/store_cycle_contacts.log"),
+        run_log("store_cycle_contacts"),
     benchmark:
         benchmark_path("store_cycle_contacts")
     script:
@@ -57,8 +63,10 @@ rule store_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("contacts.nc"),
+    params:
+        run=run_for_script,
     log:
-        run_path("logs/store_contacts.log"),
+        run_log("store_contacts"),
     benchmark:
         benchmark_path("store_contacts")
     script:

@@ -11,8 +11,10 @@ rule summary_run:
         chunk_logs=chunk_files(LOG_SUFFIX),
     output:
         run_path("summary.json"),
+    params:
+        run=run_for_script,
     log:
-        run_path("logs/summary_run.log"),
+        run_log("summary_run"),
     script:
         "../scripts/summary_run.py"
 
@@ -24,6 +26,6 @@ rule summary_scene:
         runs=scene_path("summary.csv"),
         by_mu=scene_path("summary_by_mu.csv"),
     log:
-        scene_path("logs/summary_scene.log"),
+        scene_log("summary_scene"),
     script:
         "../scripts/summary_scene.py"
