@@ -22,10 +22,8 @@ def figure_inputs(figure):
     return inputs
 
 
-FIGURE_FILES = [scene_path(f"figures/{name}.{ext}") for name in registry.FIGURES
-                for ext in ("png", "pdf")]
-REPORT_FILES = [scene_path(f"report/{name}")
-                for name in ("claims.csv", "claims.html", "provenance.html")]
+FIGURE_FILES = [figure_path(name, ext) for name in registry.FIGURES for ext in ("png", "pdf")]
+REPORT_FILES = [report_path(name) for name in ("claims.csv", "claims.html", "provenance.html")]
 
 for _figure in registry.FIGURES.values():
 
@@ -36,19 +34,19 @@ for _figure in registry.FIGURES.values():
             **figure_inputs(_figure),
         output:
             png=report(
-                scene_path(f"figures/{_figure.name}.png"),
+                figure_path(_figure.name, "png"),
                 caption=f"../report/{_figure.caption}",
                 category="Figures",
                 subcategory=_figure.subcategory,
             ),
-            pdf=scene_path(f"figures/{_figure.name}.pdf"),
+            pdf=figure_path(_figure.name, "pdf"),
         params:
             figure=_figure.name,
             mus=RUN_MUS,
         log:
-            scene_path(f"logs/figure_{_figure.name}.log"),
+            scene_log(f"figure_{_figure.name}"),
         benchmark:
-            scene_path(f"benchmarks/figure_{_figure.name}/scene.tsv")
+            scene_benchmark_path(f"figure_{_figure.name}")
         script:
             "../scripts/figures_draw.py"
 
@@ -58,13 +56,13 @@ rule claims:
     input:
         summary=SUMMARY,
     output:
-        table=scene_path("report/claims.csv"),
-        html=report(scene_path("report/claims.html"), caption="../report/claims.rst",
+        table=report_path("claims.csv"),
+        html=report(report_path("claims.html"), caption="../report/claims.rst",
                     category="Claims"),
     log:
-        scene_path("logs/claims.log"),
+        scene_log("claims"),
     benchmark:
-        scene_path("benchmarks/claims/scene.tsv")
+        scene_benchmark_path("claims")
     script:
         "../scripts/figures_report.py"
 
@@ -74,17 +72,17 @@ rule provenance:
     Runs last: it reads every benchmark file the scene's jobs wrote."""
     input:
         summary=SUMMARY,
-        claims=scene_path("report/claims.csv"),
+        claims=report_path("claims.csv"),
         figures=FIGURE_FILES,
         traj=run_paths(run_path("traj.nc")),
     output:
-        report(scene_path("report/provenance.html"), caption="../report/provenance.rst",
+        report(report_path("provenance.html"), caption="../report/provenance.rst",
                category="Provenance"),
     params:
         config=SCENES[SCENE],
         config_sha256=CONFIG_SHA256,
         git_commit=GIT_COMMIT,
     log:
-        scene_path("logs/provenance.log"),
+        scene_log("provenance"),
     script:
         "../scripts/figures_report.py"
