@@ -269,6 +269,8 @@ def tiny_runs(results: Path) -> dict:
 
 
 @pytest.mark.slow
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_tiny_scene_files(tiny_run, tmp_path):
     results = tiny_run / "results" / "tiny"
     runs = tiny_runs(results)

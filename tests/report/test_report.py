@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
 
 from analysis.report import figures
 from analysis.report.claims import evaluate_claims
@@ -86,6 +87,8 @@ def test_claims_page_colours_each_verdict():
     assert "class='undecided'" in one and "class='holds'" not in one
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     import configuration
     import study

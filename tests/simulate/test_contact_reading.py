@@ -24,8 +24,9 @@ GAMMA_N = 11900.0
 PREPARED = dict(data="scene.data", input="prepare.in", log="log.prepare.lammps",
                 atoms="initial_atoms.dump", geometry="geometry.json",
                 restart="prepared.restart")
-pytestmark = pytest.mark.skipif(shutil.which(lammps.BINARY) is None,
-                                reason="the LAMMPS binary is not installed")
+pytestmark = [pytest.mark.engine,
+              pytest.mark.skipif(shutil.which(lammps.BINARY) is None,
+                                 reason="the LAMMPS binary is not installed")]
 
 
 def spec_at(mu: float, ranks: int = 1) -> RunSpec:

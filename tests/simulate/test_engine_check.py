@@ -55,5 +55,6 @@ def test_a_missing_executable_names_the_variable(engine, variable, monkeypatch):
 
 
 @pytest.mark.skipif(shutil.which("lmp") is None, reason="the LAMMPS binary is not installed")
+@pytest.mark.engine
 def test_debians_lammps_passes():
     assert lammps.check_installation() == []

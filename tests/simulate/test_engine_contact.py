@@ -8,6 +8,8 @@ from scipy.integrate import solve_ivp
 from analysis.simulate.engines import lammps
 from scripting import TEMPLATE_ROOT
 
+pytestmark = pytest.mark.engine
+
 KN, GAMMA_N, RHO = 2e8, 11900.0, 1.0
 DT = 4e-5
 

@@ -44,6 +44,7 @@ def liggghts_pair_forces(pair_dump):
     return np.hypot(forces[:, 0, 0], forces[:, 0, 1]), np.hypot(forces[:, 0, 2], forces[:, 0, 3])
 
 
+@pytest.mark.engine
 def test_head_on_collision_is_the_same_on_both_engines(tmp_path):
     d, speed = 1.0, 10.0
     runs = {}
@@ -67,11 +68,13 @@ def test_head_on_collision_is_the_same_on_both_engines(tmp_path):
     assert (b["vx"][-1, 1] - b["vx"][-1, 0]) / speed == pytest.approx(restitution, rel=0.01)
 
 
+@pytest.mark.engine
 def test_liggghts_2d_disks_have_disk_mass_and_disk_inertia(tmp_path):
     atoms, _ = probe(liggghts, tmp_path, "spin", 0.5, **SPIN_PROBE)
     assert_disk_mass_and_inertia(atoms)
 
 
+@pytest.mark.engine
 def test_liggghts_frictionless_contact_has_no_tangential_force(tmp_path):
     # At mu = 0 the templates switch tangential damping off; what is left is the
     # round-off of the dump's split of the total force into normal and tangential.
@@ -81,6 +84,7 @@ def test_liggghts_frictionless_contact_has_no_tangential_force(tmp_path):
     assert np.all(ft <= 1e-12 * fn)
 
 
+@pytest.mark.engine
 def test_liggghts_sliding_contact_reaches_the_coulomb_cap(tmp_path):
     # The spring part is capped at mu |Fn|: |Ft| never falls below the cap once
     # sliding, and exceeds it only by the tangential damping LIGGGHTS adds on top.
@@ -92,6 +96,7 @@ def test_liggghts_sliding_contact_reaches_the_coulomb_cap(tmp_path):
     assert np.isclose(ratio, 1.0, rtol=1e-6).any() and ratio.max() > 1.01
 
 
+@pytest.mark.engine
 def test_liggghts_error_fails_the_run_with_its_message(tmp_path):
     # Under two MPI ranks too: errors raised through MPI_Abort reach the caller only
     # because the adapter runs the binary unbuffered.
@@ -131,6 +136,8 @@ def scene_table(workdir, scene):
     return pd.read_csv(workdir / "results" / scene / "summary.csv").set_index("mu")
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_tiny_scene_on_liggghts_writes_the_same_contract(tiny_liggghts_run, tiny_run):
     cfg, _ = configuration.load(TINY_LIGGGHTS)
     ours, theirs = summary(tiny_liggghts_run, TINY_LIGGGHTS), summary(tiny_run, TINY)
@@ -155,6 +162,8 @@ _READING = re.compile(r"^# contact samples rebuilt at force time, mu = ([0-9.e+-
                       r"([0-9.]+) .*force check residual ([0-9.e+-]+)$", re.M)
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
     # Each chunk with samples logs how its rebuilt force-time contact forces sum up
     # on every mobile disk against the force and torque the engine applied: measured
@@ -189,6 +198,8 @@ def test_tiny_scene_liggghts_samples_are_the_forces_applied(tiny_liggghts_run):
         assert ratio[~sliding].max() < 1 - 1e-6
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_tiny_scene_agrees_between_engines(tiny_liggghts_run, tiny_run):
     # One run per engine and mu: two independent runs differ by sqrt(2) times the
     # seed-to-seed spread, so 3 sqrt(2) SEED_SD fails a true agreement 0.3 % of the
@@ -201,6 +212,8 @@ def test_tiny_scene_agrees_between_engines(tiny_liggghts_run, tiny_run):
 
 
 @pytest.mark.slow
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_tiny_scene_agrees_between_engines_over_seeds(tmp_path):
     # Four seeds per engine: the means of Z-bar and phi per mu agree within three
     # standard errors of their difference, from the spread measured here. C-bar and

@@ -96,6 +96,8 @@ def test_a_full_disk_in_an_analysis_writer_too(small_disk):
     assert list(small_disk.iterdir()) == []
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, tmp_path):
     """16 bytes flipped in a finished traj.nc: a re-run no longer computes on it."""
     work = tmp_path / "work"
@@ -114,6 +116,8 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
         assert ds.dimensions["frame"].size > 0
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
     """A kept per-cycle file of a finished chunk cut short: named by the store job that
     reads it; forcing it re-runs that chunk (deterministic from its restart), the

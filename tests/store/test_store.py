@@ -198,6 +198,7 @@ def check_records(ds, index_name, frames):
     assert g12(ds["ft"][:]) == g12([t for f in frames for t in column(f, "c_pair_forces[2]")])
 
 
+@pytest.mark.engine
 def test_round_trip_of_engine_dumps(engine_run, tmp_path):
     """Dumps written by LAMMPS through the templates come back value for value."""
     spec, d = engine_run.spec, engine_run.dir

@@ -382,6 +382,7 @@ def test_no_value_of_any_key_ends_in_a_traceback():
     (("sweep", "mu", [0.1, "0.10"]),
      "config error at sweep.mu: 0.1 and '0.10' are the same friction coefficient"),
 ])
+@pytest.mark.workflow
 def test_the_workflow_names_the_key_instead_of_a_traceback(tmp_path, edit, expected):
     section, key, value = edit
     bad = tmp_path / "bad.yaml"
@@ -409,6 +410,7 @@ def test_strings_become_numbers_where_the_schema_wants_one():
         configuration.validate(raw)
 
 
+@pytest.mark.workflow
 def test_config_overrides_apply_to_the_default_scene(tmp_path):
     """--config without --configfile overrides config.yaml's keys (it used to replace
     the whole config and fail on the missing scene)."""

@@ -89,6 +89,7 @@ def kill(proc):
 
 
 @pytest.mark.skipif(not can_unshare(), reason="needs root and unshare --pid")
+@pytest.mark.workflow
 def test_a_run_in_another_pid_namespace_leaves_a_live_runs_locks(live_run):
     workdir, first = live_run
     held = lock_files(workdir)
@@ -110,6 +111,7 @@ def test_a_run_in_another_pid_namespace_leaves_a_live_runs_locks(live_run):
     assert not (workdir / "done").exists()
 
 
+@pytest.mark.workflow
 def test_a_second_run_and_a_dry_run_on_this_host_leave_a_live_runs_locks(live_run):
     workdir, first = live_run
     held = lock_files(workdir)
@@ -122,6 +124,7 @@ def test_a_second_run_and_a_dry_run_on_this_host_leave_a_live_runs_locks(live_ru
     assert [r["pid"] for r in owner_records(workdir)] == [first.pid]
 
 
+@pytest.mark.workflow
 def test_a_killed_runs_locks_stay_for_a_dry_run_and_go_with_the_plain_rerun(live_run):
     workdir, first = live_run
     held = lock_files(workdir)
@@ -193,6 +196,7 @@ def test_a_reused_pid_is_gone(tmp_path):
     assert lock_files(tmp_path) == [] and owner_records(tmp_path) == []
 
 
+@pytest.mark.workflow
 def test_the_workflows_dry_run_never_clears(tmp_path):
     """The real Snakefile: a dry run is told apart while the Snakefile is read
     (``workflow.dryrun`` is still False then) and leaves a gone owner's locks."""

@@ -15,6 +15,8 @@ import yaml
 
 from conftest import ROOT, snakemake
 
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
+
 CONFIG = {
     "scene": "resume",
     "sweep": {"mu": [0.1, 1.0], "seeds": [1], "cycles": 20},

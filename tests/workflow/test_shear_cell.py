@@ -12,6 +12,8 @@ import study
 from analysis.simulate.protocol import chunk_bounds
 from conftest import snakemake
 
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
+
 
 def run_dirs(tiny_run, cfg):
     for run in configuration.expand_runs(cfg):

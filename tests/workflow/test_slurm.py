@@ -20,7 +20,7 @@ import yaml
 
 from conftest import ROOT, TINY, snakemake
 
-pytestmark = pytest.mark.slurm
+pytestmark = [pytest.mark.slurm, pytest.mark.workflow, pytest.mark.engine]
 
 # libpmix-dev: Debian's srun --mpi=pmix opens pmix2/lib/libpmix.so, which only the
 # -dev package links (libpmix2 ships libpmix.so.2).

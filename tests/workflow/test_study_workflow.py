@@ -8,6 +8,8 @@ import pytest
 from conftest import snakemake
 from test_speed_vs_error import ISSUE_COLUMNS
 
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
+
 STUDY = "results/speed-vs-error-tiny"
 
 

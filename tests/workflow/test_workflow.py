@@ -7,12 +7,15 @@ import math
 import numpy as np
 
 import pandas as pd
+import pytest
 import xarray as xr
 
 import configuration
 import study
 from analysis.report.summary import RUN_KEYS, SCALARS
 from conftest import snakemake
+
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
 
 def planned_jobs(workdir, config=None, *args):
