@@ -1,5 +1,7 @@
-"""Engine jobs' scheduler requests (workflow/lib/job_resources.py) against the measured
-throughput they are derived from."""
+"""Engine jobs' scheduler requests (workflow/lib/job_resources.py) against facts found
+without its formula: the measured throughput and wall times (README, "Cost and disk
+budget"), the figures the README quotes for the paper's scene, values worked out by hand,
+and how a request must move with atoms, steps and ranks."""
 
 import dataclasses
 
@@ -9,59 +11,116 @@ import configuration
 import job_resources as jr
 from conftest import ROOT
 
+# Measured (README, "Cost and disk budget"; benchmarks/bench_engine.py --big): one rank,
+# atom-steps per second of the bare loop and the rendered chunk's extra cost.
+BARE_RATE = {1208: 1.0e7, 10604: 8.1e6}  # N = 1000 and N = 10^4 mobile disks, with walls
+OUTPUT_COST = {1208: 0.107, 10604: 0.074}  # +10.7 % and +7.4 % on a quiet machine
+SLOWEST_TWO_RANK_SPEEDUP = 2 * 0.87  # 0.87-0.98 per rank measured at two ranks
+# The default scene (config.yaml: 1000 disks, 180 cycles of 5000 steps): its engine loops
+# took 111-177 s of wall time, one rank each.
+DEFAULT_ATOMS, DEFAULT_STEPS, DEFAULT_LOOP_SECONDS = 1208, 180 * 5000, (111, 177)
 
-@pytest.fixture(scope="module")
-def paper_spec():
-    cfg, _ = configuration.load(ROOT / "configs" / "paper.yaml")
+
+def spec_of(path):
+    cfg, _ = configuration.load(path)
     return configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
 
 
-def test_rate_is_the_measured_one_at_the_measured_sizes():
-    for atoms, rate in jr.MEASURED_RATE:
-        assert jr.atom_steps_per_second(atoms, 1) == pytest.approx(rate / jr.OUTPUT_COST)
+@pytest.fixture(scope="module")
+def paper_spec():
+    return spec_of(ROOT / "configs" / "paper.yaml")
 
 
-def test_rate_between_and_beyond_the_measurements():
-    (a0, r0), (a1, r1) = jr.MEASURED_RATE
-    middle = jr.atom_steps_per_second(3000, 1) * jr.OUTPUT_COST
-    assert r1 < middle < r0
-    assert jr.atom_steps_per_second(10, 1) == jr.atom_steps_per_second(a0, 1)
-    assert jr.atom_steps_per_second(10**6, 1) == jr.atom_steps_per_second(a1, 1)
-
-
-def test_more_ranks_are_faster_but_not_perfectly():
-    one, two, four = (jr.atom_steps_per_second(10604, r) for r in (1, 2, 4))
-    assert one < two < 2 * one and two < four < 4 * one
-
-
-def test_runtime_has_the_safety_factor_and_start_up():
-    # 100 paper cycles on one rank: 5e6 steps of 10604 atoms, 1.8 h at the bare
-    # measured rate, about 2.2 h with outputs; asked for twice that plus start-up.
-    minutes = jr.runtime_minutes(10604, 5_000_000, 1)
-    expected = 10604 * 5e6 / 8.1e6 * jr.OUTPUT_COST / 60
-    assert minutes == pytest.approx(jr.STARTUP_MINUTES + jr.SAFETY * expected, abs=1)
-    assert 200 < minutes < 400
-
-
-def test_paper_chunk_request(paper_spec):
+def test_scene_atom_counts_are_the_measured_ones(paper_spec):
+    assert jr.spec_atoms(spec_of(ROOT / "config.yaml")) == DEFAULT_ATOMS
     assert jr.spec_atoms(paper_spec) == 10604
+
+
+@pytest.mark.parametrize("atoms", sorted(BARE_RATE))
+def test_rate_at_the_measured_sizes_is_a_little_below_the_measured_one(atoms):
+    # pessimistic (a job killed at its limit loses its chunk), but by less than 10 %
+    measured = BARE_RATE[atoms] / (1 + OUTPUT_COST[atoms])
+    assert 0.9 * measured < jr.atom_steps_per_second(atoms, 1) <= measured
+
+
+def test_rate_between_and_beyond_the_measured_sizes():
+    small, big = (jr.atom_steps_per_second(a, 1) for a in sorted(BARE_RATE))
+    assert big < jr.atom_steps_per_second(3000, 1) < small  # bigger scenes are slower
+    assert jr.atom_steps_per_second(10, 1) == small  # no extrapolation past the data
+    assert jr.atom_steps_per_second(10**6, 1) == big
+
+
+def test_the_default_scenes_loop_time_is_predicted_within_the_measured_range():
+    # 1208 x 9e5 atom-steps at 1.0e7 / 1.15 a second: 125 s
+    seconds = 3600 * jr.engine_hours(DEFAULT_ATOMS, DEFAULT_STEPS, 1)
+    assert seconds == pytest.approx(125.0, abs=0.5)
+    low, high = DEFAULT_LOOP_SECONDS
+    assert low <= seconds <= high
+
+
+def test_the_default_scenes_request_covers_its_slowest_measured_loop():
+    # 5 min start-up + 2 x 125 s = 9.2 min, asked in whole minutes
+    minutes = jr.runtime_minutes(DEFAULT_ATOMS, DEFAULT_STEPS, 1)
+    assert minutes == 10
+    assert 60 * minutes > 2 * DEFAULT_LOOP_SECONDS[1]
+
+
+def test_ranks_speed_up_less_than_measured_and_never_past_linear():
+    atoms = 10604
+    one, two, four, eight = (jr.atom_steps_per_second(atoms, r) for r in (1, 2, 4, 8))
+    assert one < two <= SLOWEST_TWO_RANK_SPEEDUP * one
+    assert two < four < 4 * one and four < eight < 8 * one
+
+
+def test_paper_chunk_is_the_readmes_2_1_hours_asked_as_4_3(paper_spec):
+    # 100 cycles of 50,000 steps of 10604 atoms: 5.30e10 atom-steps at 8.1e6 a second is
+    # 1.82 h bare, 2.09 h with the outputs (x 1.15); 5 min + 2 x 125.5 min = 256 min.
     assert jr.chunk_steps(paper_spec, 0) == 100 * 50_000
+    assert jr.engine_hours(10604, 5_000_000, 1) == pytest.approx(2.1, abs=0.05)
+    one = jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=1440)
+    assert one == 256
+    assert one / 60 == pytest.approx(4.3, abs=0.05)
+
+
+def test_a_retry_asks_for_more_but_never_over_the_limit(paper_spec):
     one = jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=1440)
     assert jr.chunk_minutes(paper_spec, 0, attempt=2, limit_minutes=1440) == 2 * one
     assert jr.chunk_minutes(paper_spec, 0, attempt=9, limit_minutes=1440) == 1440
-    assert 500 < jr.spec_mem_mb(paper_spec) < 4000
+    assert jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=100) == 100
 
 
-def test_a_chunk_over_the_time_limit_names_what_fits(paper_spec):
-    jr.check_chunk_fits(paper_spec, 1440)
-    long = dataclasses.replace(paper_spec, chunk_cycles=2000)
-    with pytest.raises(ValueError, match="execution.chunk_cycles to") as err:
-        jr.check_chunk_fits(long, 1440)
-    fits = int(str(err.value).split("chunk_cycles to ")[1].split()[0])
-    jr.check_chunk_fits(dataclasses.replace(paper_spec, chunk_cycles=fits), 1440)
+def test_request_grows_with_steps_and_atoms_and_starts_at_the_start_up():
+    assert jr.runtime_minutes(10604, 0, 1) == jr.STARTUP_MINUTES  # a run of no steps
+    by_steps = [jr.runtime_minutes(10604, s, 1) for s in (10**3, 10**5, 10**6, 10**7)]
+    by_atoms = [jr.runtime_minutes(a, 10**6, 1) for a in (300, 1208, 5000, 10604, 10**5)]
+    by_ranks = [jr.runtime_minutes(10604, 10**7, r) for r in (1, 2, 4, 8)]
+    assert by_steps == sorted(by_steps) and by_steps[0] < by_steps[-1]
+    assert by_atoms == sorted(by_atoms) and by_atoms[0] < by_atoms[-1]
+    assert by_ranks == sorted(by_ranks, reverse=True) and by_ranks[0] > by_ranks[-1]
+    # the loop part is proportional to the steps: ten times the steps, about ten times
+    big, bigger = (jr.runtime_minutes(10604, s, 1) - jr.STARTUP_MINUTES for s in (10**7, 10**8))
+    assert bigger == pytest.approx(10 * big, rel=0.01)
+
+
+@pytest.mark.parametrize("ranks, fits", [(1, 571), (2, 972), (4, 1944), (8, 3888)])
+def test_the_largest_chunk_under_24_hours_is_the_readmes(paper_spec, ranks, fits):
+    spec = dataclasses.replace(paper_spec, ranks=ranks)
+    with pytest.raises(ValueError, match=f"execution.chunk_cycles to {fits} or less"):
+        jr.check_chunk_fits(dataclasses.replace(spec, chunk_cycles=10 * fits), 1440)
+    jr.check_chunk_fits(dataclasses.replace(spec, chunk_cycles=fits), 1440)
     with pytest.raises(ValueError):
-        jr.check_chunk_fits(dataclasses.replace(paper_spec, chunk_cycles=fits + 1), 1440)
+        jr.check_chunk_fits(dataclasses.replace(spec, chunk_cycles=fits + 1), 1440)
 
 
-def test_memory_grows_with_ranks_and_atoms():
-    assert jr.mem_mb(1000, 1) < jr.mem_mb(10**5, 1) < jr.mem_mb(10**5, 4)
+def test_paper_memory_is_the_readmes_and_covers_each_processes_measured_size(paper_spec):
+    # README: 0.8 GB at one rank and 0.6 GB more per rank; an lmp process with the job's
+    # Python was measured at ~100 MB resident.
+    assert jr.spec_mem_mb(paper_spec) == pytest.approx(800, rel=0.05)
+    by_ranks = [jr.mem_mb(10604, r) for r in range(1, 9)]
+    assert [b - a for a, b in zip(by_ranks, by_ranks[1:])] == [600] * 7
+    assert all(mb > 100 * r for r, mb in enumerate(by_ranks, 1))
+
+
+def test_memory_grows_with_atoms():
+    by_atoms = [jr.mem_mb(a, 1) for a in (300, 1208, 10604, 10**5, 10**6)]
+    assert by_atoms == sorted(by_atoms) and by_atoms[0] < by_atoms[-1]
