@@ -411,6 +411,7 @@ def test_strings_become_numbers_where_the_schema_wants_one():
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_config_overrides_apply_to_the_default_scene(tmp_path):
     """--config without --configfile overrides config.yaml's keys (it used to replace
     the whole config and fail on the missing scene)."""

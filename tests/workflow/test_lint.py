@@ -23,6 +23,7 @@ SNAKEFMT = [sys.executable, "-m", "snakefmt", "--line-length", "100"]
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_snakemake_lint_finds_nothing_but_the_accepted_lint(tmp_path):
     proc = snakemake(tmp_path, "--lint", check=False)
     out = proc.stdout + proc.stderr

@@ -197,6 +197,7 @@ def test_a_reused_pid_is_gone(tmp_path):
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_the_workflows_dry_run_never_clears(tmp_path):
     """The real Snakefile: a dry run is told apart while the Snakefile is read
     (``workflow.dryrun`` is still False then) and leaves a gone owner's locks."""

@@ -58,6 +58,7 @@ def test_profile_selects_the_slurm_executor_and_holds_no_site_value(profile):
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_profile_names_only_rules_of_the_workflow(profile, tmp_path):
     listed = subprocess.run([sys.executable, "-m", "snakemake", "--list-rules", "-s",
                              str(ROOT / "Snakefile"), "--directory", str(tmp_path),
@@ -68,6 +69,7 @@ def test_profile_names_only_rules_of_the_workflow(profile, tmp_path):
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     proc = dry_run(tmp_path)
     assert proc.returncode == 0, proc.stderr[-4000:]
@@ -89,6 +91,7 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_dry_run_with_four_ranks_asks_for_an_mpi_job(tmp_path):
     proc = dry_run(tmp_path, site_config(tmp_path, ranks=4))
     assert proc.returncode == 0, proc.stderr[-4000:]
@@ -99,6 +102,7 @@ def test_dry_run_with_four_ranks_asks_for_an_mpi_job(tmp_path):
 
 
 @pytest.mark.workflow
+@pytest.mark.engine
 def test_a_chunk_over_the_time_limit_stops_the_dry_run(tmp_path):
     proc = dry_run(tmp_path, site_config(tmp_path, chunk_cycles=5000, time_limit_minutes=2880))
     assert proc.returncode != 0
