@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
 
 from analysis.report import provenance
 from analysis.report.claims import evaluate_claims
@@ -108,12 +109,16 @@ def test_error_page_shows_the_scenes_rows_against_the_reference():
     assert "Scene tiny is not in the study" in error_page("tiny", study, "table.csv")
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_every_registered_figure_has_a_rule(tmp_path):
     rules = snakemake(tmp_path, "--list-rules").stdout.split()
     for name in FIGURES:
         assert f"figure_{name}" in rules, name
 
 
+@pytest.mark.workflow
+@pytest.mark.engine
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
     import configuration
     import study

@@ -16,6 +16,8 @@ import yaml
 import layout
 from conftest import ROOT, snakemake
 
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
+
 CONFIG = {
     "scene": "resume",
     "sweep": {"mu": [0.1, 1.0], "seeds": [1], "cycles": 20},

@@ -13,6 +13,8 @@ import study
 from analysis.simulate.protocol import chunk_bounds
 from conftest import snakemake
 
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
+
 
 def runs(cfg):
     """(run, its layout fields: scene, mu, seed) of every run of ``cfg``."""

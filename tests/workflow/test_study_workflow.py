@@ -7,7 +7,9 @@ import pytest
 
 import layout
 from conftest import snakemake
-from test_speed_vs_error import ISSUE_COLUMNS
+from analysis.report.speed_vs_error import COLUMNS
+
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
 STUDY, SCENE = "speed-vs-error-tiny", "tiny"  # configs/tiny.yaml's
 
@@ -29,7 +31,7 @@ def rows(table, knob):
 
 
 def test_the_table_has_every_variant_and_observable(table):
-    assert list(table.columns[:len(ISSUE_COLUMNS)]) == ISSUE_COLUMNS
+    assert list(table.columns) == COLUMNS  # the contract's columns: tests/report/test_speed_vs_error.py
     assert sorted(set(table["knob"])) == ["reference", "samples_per_cycle", "scene"]
     assert len(table) == 3 * 6 and (table["seeds"] == 2).all()
     assert (table["wall_seconds"] > 0).all() and (table["atom_steps_per_second"] > 1e5).all()

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 import pandas as pd
+import pytest
 import xarray as xr
 
 import configuration
@@ -14,6 +15,8 @@ import layout
 import study
 from analysis.report.summary import RUN_KEYS, SCALARS
 from conftest import snakemake
+
+pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
 
 def planned_jobs(workdir, config=None, *args):
