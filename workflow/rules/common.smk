@@ -44,8 +44,11 @@ except EngineError as err:
 # wildcard; scene-level rules (tables, figures, report) are this config's scene's.
 SCENES = study.scene_configs(CFG, workflow.basedir)
 STUDY = study.plan(CFG, workflow.basedir)
-RUNS = {(scene, run.mu_label, str(run.seed)): run
-        for scene, scene_cfg in SCENES.items() for run in configuration.expand_runs(scene_cfg)}
+RUNS = {
+    (scene, run.mu_label, str(run.seed)): run
+    for scene, scene_cfg in SCENES.items()
+    for run in configuration.expand_runs(scene_cfg)
+}
 CONFIG_SHA256 = configuration.config_sha256(SCENES[SCENE])
 GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
 RANKS = CFG["execution"]["ranks"]
@@ -145,29 +148,40 @@ def run_for_script(wildcards, threads):
     is in its rule's other params (trigger and the like) and inputs."""
     cfg = scene_config(wildcards)
     spec = dataclasses.replace(spec_of(wildcards), ranks=threads)
-    return dict(spec=dataclasses.asdict(spec), engine=cfg["engine"], scene=cfg["scene"],
-                config_sha256=configuration.config_sha256(cfg))
+    return dict(
+        spec=dataclasses.asdict(spec),
+        engine=cfg["engine"],
+        scene=cfg["scene"],
+        config_sha256=configuration.config_sha256(cfg),
+    )
 
 
 def scene_setting(section, key, scale=None):
     """Param function: a setting of the job's scene, times another one (section, key)."""
+
     def value(wildcards):
         cfg = scene_config(wildcards)
         return cfg[section][key] * (cfg[scale[0]][scale[1]] if scale else 1)
+
     return value
 
 
 def previous_restart(wildcards):
-    return layout.previous_restart(int(wildcards.chunk), wildcards.scene, wildcards.mu,
-                                   wildcards.seed)
+    return layout.previous_restart(
+        int(wildcards.chunk), wildcards.scene, wildcards.mu, wildcards.seed
+    )
 
 
 def chunk_files(suffix):
     """Input function: one file per chunk of the run, e.g. chunk_files('.strobe.dump')."""
+
     def files(wildcards):
         spec = spec_of(wildcards)
-        return [chunk_file(wildcards, k, suffix)
-                for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))]
+        return [
+            chunk_file(wildcards, k, suffix)
+            for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))
+        ]
+
     return files
 
 
@@ -189,21 +203,35 @@ def maybe_temp(path):
 def window_chunk_files(suffix):
     """Input function: the files of the chunks that overlap the measurement window
     (the only chunks that write contact samples and quarter-cycle frames)."""
+
     def files(wildcards):
         spec = spec_of(wildcards)
         w0, w1 = spec.window
-        return [chunk_file(wildcards, k, suffix)
-                for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
-                if c1 >= w0 and c0 < w1]
+        return [
+            chunk_file(wildcards, k, suffix)
+            for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
+            if c1 >= w0 and c0 < w1
+        ]
+
     return files
 
 
 def prepare_trigger(wildcards):
     """What the preparation depends on (a change re-runs it and everything after)."""
     spec = spec_of(wildcards)
-    return {k: v for k, v in vars(spec).items()
-            if k not in ("cycles", "transient_cycles", "window_cycles",
-                         "samples_per_cycle", "chunk_cycles", "ranks")}
+    return {
+        k: v
+        for k, v in vars(spec).items()
+        if k
+        not in (
+            "cycles",
+            "transient_cycles",
+            "window_cycles",
+            "samples_per_cycle",
+            "chunk_cycles",
+            "ranks",
+        )
+    }
 
 
 def chunk_trigger(wildcards):

@@ -1,5 +1,6 @@
 # Stage 3b: contact states, dynamic constraints, eta, Z, phi, percolation, force PDFs.
 
+
 rule constraint_reduction:
     """Contact states and their cycle averages over the window. It reads only the
     window, so a run extended later does not need its samples again."""
@@ -8,13 +9,13 @@ rule constraint_reduction:
         data=engine_path("scene.data"),
     output:
         run_path("constraints_reduced.nc"),
-    params:
-        eps=scene_setting("analysis", "eps"),
-        run=run_for_script,
     log:
         run_log("constraint_reduction"),
     benchmark:
         benchmark_path("constraint_reduction")
+    params:
+        eps=scene_setting("analysis", "eps"),
+        run=run_for_script,
     script:
         "../scripts/constraint_reduction.py"
 

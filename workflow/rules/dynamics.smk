@@ -8,12 +8,12 @@ rule dynamics:
     output:
         dataset=run_path("dynamics.nc"),
         scalars=run_path("scalars/dynamics.json"),
-    params:
-        overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
     log:
         run_log("dynamics"),
     benchmark:
         benchmark_path("dynamics")
+    params:
+        overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
     script:
         "../scripts/dynamics.py"
 
@@ -26,12 +26,12 @@ rule d2min:
         traj_quarter=run_path("traj_quarter.nc"),
     output:
         run_path("d2min.nc"),
-    params:
-        cutoff=scene_setting("analysis", "d2min_cutoff", scale=("model", "d_small")),
-        reference_frame=0,  # traj.nc starts at the first window cycle
     log:
         run_log("d2min"),
     benchmark:
         benchmark_path("d2min")
+    params:
+        cutoff=scene_setting("analysis", "d2min_cutoff", scale=("model", "d_small")),
+        reference_frame=0,  # traj.nc starts at the first window cycle
     script:
         "../scripts/d2min.py"

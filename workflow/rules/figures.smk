@@ -2,7 +2,9 @@
 # `snakemake --report results/{scene}/report.html` gathers every output marked
 # report() below, with its caption from workflow/report/.
 
+
 report: "../report/workflow.rst"
+
 
 from analysis.report.figures import registry
 
@@ -40,13 +42,13 @@ for _figure in registry.FIGURES.values():
                 subcategory=_figure.subcategory,
             ),
             pdf=figure_path(_figure.name, "pdf"),
-        params:
-            figure=_figure.name,
-            mus=RUN_MUS,
         log:
             scene_log(f"figure_{_figure.name}"),
         benchmark:
             scene_benchmark_path(f"figure_{_figure.name}")
+        params:
+            figure=_figure.name,
+            mus=RUN_MUS,
         script:
             "../scripts/figures_draw.py"
 
@@ -57,8 +59,7 @@ rule claims:
         summary=SUMMARY,
     output:
         table=report_path("claims.csv"),
-        html=report(report_path("claims.html"), caption="../report/claims.rst",
-                    category="Claims"),
+        html=report(report_path("claims.html"), caption="../report/claims.rst", category="Claims"),
     log:
         scene_log("claims"),
     benchmark:
@@ -76,13 +77,16 @@ rule provenance:
         figures=FIGURE_FILES,
         traj=run_paths(run_path("traj.nc")),
     output:
-        report(report_path("provenance.html"), caption="../report/provenance.rst",
-               category="Provenance"),
+        report(
+            report_path("provenance.html"),
+            caption="../report/provenance.rst",
+            category="Provenance",
+        ),
+    log:
+        scene_log("provenance"),
     params:
         config=SCENES[SCENE],
         config_sha256=CONFIG_SHA256,
         git_commit=GIT_COMMIT,
-    log:
-        scene_log("provenance"),
     script:
         "../scripts/figures_report.py"

@@ -12,10 +12,12 @@ TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
 MPI = {"mpi": "mpirun", "cpus_per_task": 1} if RANKS > 1 else {}
 # A chunk asking for more than the scheduler's limit would be killed at every attempt.
 try:
-    job_resources.check_chunk_fits(configuration.run_spec(CFG, next(iter(RUNS.values()))),
-                                   TIME_LIMIT)
+    job_resources.check_chunk_fits(
+        configuration.run_spec(CFG, next(iter(RUNS.values()))), TIME_LIMIT
+    )
 except ValueError as err:
     raise WorkflowError(str(err)) from None
+
 
 rule simulate_prepare:
     """Scene generation, frictionless compaction under P, settling at the run's mu."""
@@ -28,17 +30,17 @@ rule simulate_prepare:
     log:
         engine=engine_path(PREPARE_LOG),
         script=engine_path("prepare.snakemake.log"),
-    params:
-        trigger=prepare_trigger,
-        run=run_for_script,
+    benchmark:
+        benchmark_path("simulate_prepare")
     threads: RANKS
     resources:
+        **MPI,
         tasks=RANKS,
         runtime=lambda wc: job_resources.prepare_minutes(spec_of(wc)),
         mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
-        **MPI,
-    benchmark:
-        benchmark_path("simulate_prepare")
+    params:
+        trigger=prepare_trigger,
+        run=run_for_script,
     script:
         "../scripts/simulate_prepare.py"
 
@@ -67,18 +69,19 @@ rule simulate_chunk:
     log:
         engine=chunk_path(LOG_SUFFIX),
         script=chunk_path(".snakemake.log"),
+    benchmark:
+        chunk_benchmark_path("simulate_chunk")
+    threads: RANKS
+    resources:
+        **MPI,
+        tasks=RANKS,
+        runtime=lambda wc, attempt: job_resources.chunk_minutes(
+            spec_of(wc), int(wc.chunk), attempt, TIME_LIMIT
+        ),
+        mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
     params:
         trigger=chunk_trigger,
         run=run_for_script,
         progress=run_path("progress.json"),
-    threads: RANKS
-    resources:
-        tasks=RANKS,
-        runtime=lambda wc, attempt: job_resources.chunk_minutes(
-            spec_of(wc), int(wc.chunk), attempt, TIME_LIMIT),
-        mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
-        **MPI,
-    benchmark:
-        chunk_benchmark_path("simulate_chunk")
     script:
         "../scripts/simulate_chunk.py"

@@ -10,8 +10,11 @@
 
 if STUDY:
     # (scene, summary.json) of every study run: the table is read by scene
-    STUDY_SUMMARIES = [(scene, path) for scene in STUDY.scenes
-                       for path in run_paths(run_path("summary.json"), scene=scene)]
+    STUDY_SUMMARIES = [
+        (scene, path)
+        for scene in STUDY.scenes
+        for path in run_paths(run_path("summary.json"), scene=scene)
+    ]
 
     rule speed_vs_error:
         """The whole study: every variant's runs, the table and the Pareto figure."""
@@ -24,11 +27,11 @@ if STUDY:
             [path for _, path in STUDY_SUMMARIES],
         output:
             STUDY_TABLE,
+        log:
+            study_log("speed_vs_error_table"),
         params:
             variants=study.table_variants(STUDY),
             scenes=[scene for scene, _ in STUDY_SUMMARIES],  # of each input
-        log:
-            study_log("speed_vs_error_table"),
         script:
             "../scripts/speed_vs_error_table.py"
 
@@ -36,13 +39,14 @@ if STUDY:
         input:
             table=STUDY_TABLE,
         output:
-            png=report(study_pareto("png"), caption="../report/pareto.rst",
-                       category="Speed against error"),
+            png=report(
+                study_pareto("png"), caption="../report/pareto.rst", category="Speed against error"
+            ),
             pdf=study_pareto("pdf"),
-        params:
-            highlight=None,
         log:
             study_log("speed_vs_error_pareto"),
+        params:
+            highlight=None,
         script:
             "../scripts/speed_vs_error_figure.py"
 
@@ -55,14 +59,20 @@ rule scene_error:
     input:
         unpack(measured_table),
     output:
-        html=report(report_path("error.html"), caption="../report/error.rst",
-                    category="Speed against error"),
-        png=report(figure_path("speed_vs_error", "png"),
-                   caption="../report/pareto.rst", category="Speed against error"),
+        html=report(
+            report_path("error.html"),
+            caption="../report/error.rst",
+            category="Speed against error",
+        ),
+        png=report(
+            figure_path("speed_vs_error", "png"),
+            caption="../report/pareto.rst",
+            category="Speed against error",
+        ),
         pdf=figure_path("speed_vs_error", "pdf"),
-    params:
-        highlight=SCENE,
     log:
         scene_log("scene_error"),
+    params:
+        highlight=SCENE,
     script:
         "../scripts/speed_vs_error_figure.py"

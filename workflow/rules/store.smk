@@ -10,12 +10,12 @@ rule store_traj:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("traj.nc"),
-    params:
-        run=run_for_script,
     log:
         run_log("store_traj"),
     benchmark:
         benchmark_path("store_traj")
+    params:
+        run=run_for_script,
     script:
         "../scripts/store_traj.py"
 
@@ -27,12 +27,12 @@ rule store_quarter:
         traj=run_path("traj.nc"),
     output:
         run_path("traj_quarter.nc"),
-    params:
-        run=run_for_script,
     log:
         run_log("store_quarter"),
     benchmark:
         benchmark_path("store_quarter")
+    params:
+        run=run_for_script,
     script:
         "../scripts/store_quarter.py"
 
@@ -45,12 +45,12 @@ rule store_cycle_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("cycle_contacts.nc"),
-    params:
-        run=run_for_script,
     log:
         run_log("store_cycle_contacts"),
     benchmark:
         benchmark_path("store_cycle_contacts")
+    params:
+        run=run_for_script,
     script:
         "../scripts/store_cycle_contacts.py"
 
@@ -63,11 +63,11 @@ rule store_contacts:
         log=engine_path(PREPARE_LOG),
     output:
         run_path("contacts.nc"),
-    params:
-        run=run_for_script,
     log:
         run_log("store_contacts"),
     benchmark:
         benchmark_path("store_contacts")
+    params:
+        run=run_for_script,
     script:
         "../scripts/store_contacts.py"

@@ -11,10 +11,10 @@ rule summary_run:
         chunk_logs=chunk_files(LOG_SUFFIX),
     output:
         run_path("summary.json"),
-    params:
-        run=run_for_script,
     log:
         run_log("summary_run"),
+    params:
+        run=run_for_script,
     script:
         "../scripts/summary_run.py"
 
