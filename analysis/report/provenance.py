@@ -31,22 +31,22 @@ from analysis.report.pages import claims_table, page, table
 BENCHMARK_COLUMNS = ["rule", "jobs", "wall_s_total", "wall_s_max", "cpu_s_total", "max_rss_mb"]
 
 
-def scene_provenance(*, scene: str, results, config: dict, config_sha256: str,
-                     git_commit: str, summary: pd.DataFrame, claims: pd.DataFrame,
-                     traj_paths, figure_paths) -> str:
-    """provenance.html of the scene whose files are under ``results``: its runs'
-    traj.nc files ``traj_paths``, its figures ``figure_paths``, its benchmark files
-    and disk use as they are now."""
-    results = Path(results)
+def scene_provenance(*, scene: str, scene_dir, benchmark_dir, config: dict,
+                     config_sha256: str, git_commit: str, summary: pd.DataFrame,
+                     claims: pd.DataFrame, traj_paths, figure_paths) -> str:
+    """provenance.html of the scene whose files are under ``scene_dir``: its runs'
+    traj.nc files ``traj_paths``, its figures ``figure_paths``, the benchmark files
+    under ``benchmark_dir`` and its disk use, as they are now."""
     figures = figure_files(figure_paths)
     return provenance_page(
-        scene=scene, config=config, config_sha256=config_sha256, git_commit=git_commit,
-        runs=run_provenance(traj_paths, summary), packages=python_packages(),
-        runtimes=benchmark_table(sorted(results.glob("benchmarks/**/*.tsv"))),
-        disk_bytes=disk_usage(results), figures=figures, claims=claims)
+        scene=scene, scene_dir=str(scene_dir), config=config, config_sha256=config_sha256,
+        git_commit=git_commit, runs=run_provenance(traj_paths, summary),
+        packages=python_packages(),
+        runtimes=benchmark_table(sorted(Path(benchmark_dir).glob("**/*.tsv"))),
+        disk_bytes=disk_usage(scene_dir), figures=figures, claims=claims)
 
 
-def provenance_page(*, scene: str, config: dict, config_sha256: str, git_commit: str,
+def provenance_page(*, scene: str, scene_dir: str, config: dict, config_sha256: str, git_commit: str,
                     runs: pd.DataFrame, packages: pd.DataFrame, runtimes: pd.DataFrame,
                     disk_bytes: int, figures: pd.DataFrame, claims: pd.DataFrame,
                     python: str = sys.version.split()[0],
@@ -71,7 +71,7 @@ def provenance_page(*, scene: str, config: dict, config_sha256: str, git_commit:
         ("Claims", claims_table(claims)),
         ("Figures", table(figures)),
         ("Runtimes per rule (Snakemake benchmark files)", table(runtimes)),
-        ("Disk", f"<p>results/{html.escape(scene)}: {_bytes(disk_bytes)} "
+        ("Disk", f"<p>{html.escape(scene_dir)}: {_bytes(disk_bytes)} "
                  f"({disk_bytes} bytes) when this page was written.</p>"),
         ("Python packages", table(packages)),
     ])

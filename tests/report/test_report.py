@@ -28,7 +28,8 @@ def _page(**changes):
                          "config_sha256": [SHA, "0" * 64]})
     figs = pd.DataFrame({"figure": list(FIGURES), "file": [f"{f}.png" for f in FIGURES],
                          "bytes": 1000, "sha256": "ab" * 32})
-    args = dict(scene="tiny", config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
+    args = dict(scene="tiny", scene_dir="results/tiny",
+                config={"scene": "tiny", "sweep": {"mu": [0, 0.1]}},
                 config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
                 packages=provenance.python_packages(),
                 runtimes=provenance.benchmark_table([]), disk_bytes=12_345_678, figures=figs,

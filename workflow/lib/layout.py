@@ -101,8 +101,14 @@ def previous_restart(k: int, scene=None, mu=None, seed=None) -> str:
     return chunk_file(".restart", scene, mu, seed, k - 1)
 
 
+def benchmark_dir(scene=None) -> str:
+    """results/{scene}/benchmarks: the Snakemake benchmark files of the scene's jobs,
+    one directory a rule."""
+    return scene_file("benchmarks", scene)
+
+
 def _benchmark(rule: str, job: str, scene) -> str:
-    return scene_file(f"benchmarks/{rule}/{job}.tsv", scene)
+    return f"{benchmark_dir(scene)}/{rule}/{job}.tsv"
 
 
 def run_benchmark(rule: str, scene=None, mu=None, seed=None) -> str:

@@ -11,6 +11,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 import configuration
 import layout
 import study
+from analysis.report.figures import registry
 from analysis.simulate.engines import EngineError, adapter
 from analysis.simulate.protocol import chunk_bounds
 import locks
@@ -272,3 +273,20 @@ def measured_table(wildcards):
         if os.path.exists(path):
             return {"table": path}
     return {}
+
+
+# The figures' inputs (figures.smk): Snakemake's linter wants no functions beside rules.
+SUMMARY = scene_path("summary.csv")
+RUN_MUS = [float(mu) for mu, _ in scene_runs()]  # aligned with run_paths()
+
+
+def figure_inputs(figure):
+    """The rule's input files: summary.csv and every run's file of each kind the
+    figure reads; contacts.nc only where the scene keeps its contact samples."""
+    inputs = {}
+    for kind in figure.reads:
+        if kind == registry.SUMMARY:
+            inputs[kind] = SUMMARY
+        elif kind != "contacts" or CFG["sampling"]["keep_contact_samples"]:
+            inputs[kind] = run_paths(run_path(f"{kind}.nc"))
+    return inputs

@@ -6,24 +6,6 @@
 report: "../report/workflow.rst"
 
 
-from analysis.report.figures import registry
-
-SUMMARY = scene_path("summary.csv")
-RUN_MUS = [float(mu) for mu, _ in scene_runs()]  # aligned with run_paths()
-
-
-def figure_inputs(figure):
-    """The rule's input files: summary.csv and every run's file of each kind the
-    figure reads; contacts.nc only where the scene keeps its contact samples."""
-    inputs = {}
-    for kind in figure.reads:
-        if kind == registry.SUMMARY:
-            inputs[kind] = SUMMARY
-        elif kind != "contacts" or CFG["sampling"]["keep_contact_samples"]:
-            inputs[kind] = run_paths(run_path(f"{kind}.nc"))
-    return inputs
-
-
 FIGURE_FILES = [figure_path(name, ext) for name in registry.FIGURES for ext in ("png", "pdf")]
 REPORT_FILES = [report_path(name) for name in ("claims.csv", "claims.html", "provenance.html")]
 
@@ -64,6 +46,8 @@ rule claims:
         scene_log("claims"),
     benchmark:
         scene_benchmark_path("claims")
+    params:
+        scene=SCENE,
     script:
         "../scripts/figures_report.py"
 
@@ -85,6 +69,10 @@ rule provenance:
     log:
         scene_log("provenance"),
     params:
+        scene=SCENE,
+        # the directory whose disk use the page reports (a function: not an output prefix)
+        scene_dir=lambda wildcards: layout.scene_dir(SCENE),
+        benchmark_dir=layout.benchmark_dir(SCENE),
         config=SCENES[SCENE],
         config_sha256=CONFIG_SHA256,
         git_commit=GIT_COMMIT,

@@ -2,8 +2,6 @@
 ``analysis.report.pages``) and the provenance (rule ``provenance``: provenance.html,
 ``analysis.report.provenance``)."""
 
-from pathlib import Path
-
 import pandas as pd
 
 from analysis.report.claims import evaluate_claims
@@ -13,16 +11,16 @@ from analysis.store.atomic import atomic_path, write_csv
 from scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input):
-    inp, scene = snakemake.input, snakemake.config.get("scene", "")
+    inp, params = snakemake.input, snakemake.params
     summary = pd.read_csv(inp.summary)
     if snakemake.rule == "claims":
         claims = evaluate_claims(summary)
         write_csv(claims, snakemake.output.table)
-        text, output = claims_page(scene, claims), snakemake.output.html
+        text, output = claims_page(params.scene, claims), snakemake.output.html
     else:
-        params = snakemake.params
         text = scene_provenance(
-            scene=scene, results=Path(inp.summary).parent, config=params.config,
+            scene=params.scene, scene_dir=params.scene_dir, benchmark_dir=params.benchmark_dir,
+            config=params.config,
             config_sha256=params.config_sha256, git_commit=params.git_commit,
             summary=summary, claims=pd.read_csv(inp.claims), traj_paths=inp.traj,
             figure_paths=inp.figures)
