@@ -6,7 +6,7 @@ import math
 import pandas as pd
 
 from analysis.constraints import outputs as constraints
-from analysis.declarations import by_name
+from analysis.declarations import Quantity, by_name
 from analysis.dynamics import outputs as dynamics
 from analysis.simulate import outputs as simulate
 from analysis.store import outputs as store
@@ -17,7 +17,24 @@ _STAGES = (dynamics, constraints, store, simulate)
 SCALARS = tuple(q.name for stage in _STAGES for q in stage.SCALARS)
 # Every scalar a stage declares for summary.json, the extensions included.
 QUANTITIES = by_name(q for stage in _STAGES for q in (*stage.SCALARS, *stage.EXTRA_SCALARS))
-RUN_KEYS = ("mu", "seed", "cycles")
+# The run's keys: summary.csv's first columns.
+RUN_COLUMNS = (
+    Quantity("mu", "1", "friction coefficient"),
+    Quantity("seed", "1", "the run's seed (scene, preparation)"),
+    Quantity("cycles", "cycle", "shear cycles simulated after the preparation"),
+)
+RUN_KEYS = tuple(q.name for q in RUN_COLUMNS)
+
+# The committed column dictionary (docs/summary-columns.md) begins with this.
+HEADER = """# summary.csv: the columns
+
+One row per run. Made from the stages' declarations (`analysis/<stage>/outputs.py`)
+by `python -m analysis.report.summary > docs/summary-columns.md`; a test checks that
+it is current. Undefined values are empty (`null` in summary.json). Units are CF
+(UDUNITS) strings, cgs; time in shear cycles; "1" is a number without units, a count
+or a flag.
+
+"""
 
 
 def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
@@ -52,3 +69,17 @@ def scene_table(records: list[dict]) -> pd.DataFrame:
     table = pd.DataFrame.from_records(records)
     extra = sorted(set(table.columns) - set(RUN_KEYS) - set(SCALARS))
     return table[[*RUN_KEYS, *SCALARS, *extra]].sort_values(["mu", "seed"], kind="stable")
+
+
+def column_dictionary() -> str:
+    """summary.csv's columns as a Markdown table (column, units, meaning) in the
+    table's order: the run's keys, outputs.md's scalars, then the extensions."""
+    extras = sorted(set(QUANTITIES) - set(SCALARS))
+    rows = [*RUN_COLUMNS, *(QUANTITIES[name] for name in (*SCALARS, *extras))]
+    lines = ["| column | units | meaning |", "|---|---|---|"]
+    lines += [f"| `{q.name}` | {q.units} | {q.long_name} |" for q in rows]
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # python -m analysis.report.summary > docs/summary-columns.md
+    print(HEADER + column_dictionary(), end="")

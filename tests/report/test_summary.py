@@ -1,10 +1,12 @@
 """summary.json and summary.csv: the scalars the stages declare, in outputs.md's order."""
 
 import math
+from pathlib import Path
 
 import pytest
 
-from analysis.report.summary import QUANTITIES, RUN_KEYS, SCALARS, run_summary, scene_table
+from analysis.report.summary import (HEADER, QUANTITIES, RUN_KEYS, SCALARS, column_dictionary,
+                                     run_summary, scene_table)
 
 # The contract: outputs.md, "Scalars", spelt out once here so that a change to any
 # stage's declarations that renames, drops or reorders a column fails.
@@ -75,3 +77,19 @@ def test_scene_table_columns_runs_then_contract_then_extras_alphabetically():
     assert list(table.columns) == list(RUN_KEYS) + OUTPUTS_MD_SCALARS + sorted(EXTENSIONS)
     assert list(zip(table.mu, table.seed)) == [(0.1, 1), (0.1, 2), (0.2, 1)]
     assert math.isnan(table["atom_steps_per_second"].iloc[0])   # no engine time
+
+
+def test_the_committed_column_dictionary_is_current():
+    # docs/summary-columns.md is made from the declarations; a scalar added, renamed or
+    # re-described without re-making it fails here (the command is in its header).
+    committed = (Path(__file__).resolve().parents[2] / "docs" / "summary-columns.md").read_text()
+    assert committed == HEADER + column_dictionary()
+
+
+def test_the_column_dictionary_lists_every_column_in_table_order_with_units():
+    rows = [line.split(" | ") for line in column_dictionary().splitlines()[2:]]
+    names = [row[0].strip("| `") for row in rows]
+    assert names == list(RUN_KEYS) + OUTPUTS_MD_SCALARS + sorted(EXTENSIONS)
+    units = dict(zip(names, (row[1] for row in rows)))
+    assert units["tau_qs"] == "cycle" and units["tmsd_1"] == "centimeter^2"
+    assert units["wall_pressure"] == "gram / second^2" and units["cpp"] == "1"
