@@ -411,6 +411,19 @@ def test_strings_become_numbers_where_the_schema_wants_one():
         configuration.validate(raw)
 
 
+
+def test_true_and_false_become_booleans_where_the_schema_wants_one():
+    # --config 'sampling={keep_dumps: true}' hands the nested value over as 'true'.
+    raw = yaml.safe_load(TINY.read_text())
+    raw["sampling"]["keep_dumps"] = "true"
+    raw["sampling"]["keep_contact_samples"] = "False"
+    cfg, _ = configuration.validate(raw)
+    assert cfg["sampling"]["keep_dumps"] is True
+    assert cfg["sampling"]["keep_contact_samples"] is False
+    raw["sampling"]["keep_dumps"] = "yes"  # not YAML 1.2's: refused, the key named
+    with pytest.raises(ConfigError, match=r"sampling.keep_dumps: 'yes' is not of type"):
+        configuration.validate(raw)
+
 @pytest.mark.workflow
 @pytest.mark.engine
 def test_config_overrides_apply_to_the_default_scene(tmp_path):

@@ -81,12 +81,20 @@ def _describe(error: jsonschema.ValidationError) -> str:
     return f"config error at {where}: {error.message} (allowed: {allowed})"
 
 
+# YAML 1.2's spellings of a boolean, as `--config 'sampling={keep_dumps: true}'`
+# leaves them (a string) inside a nested value.
+_BOOLEANS = {"true": True, "false": False}
+
+
 def _coerced(instance, schema: dict):
-    """``instance`` with strings made numbers where the schema wants only a number:
+    """``instance`` with strings made numbers (booleans) where the schema wants only a
+    number (a boolean):
     `--config 'sweep={cycles: 10}'` hands Snakemake's parser a nested value it leaves
     as the string '10'. A string that is no number is left for the schema to refuse,
     and keys that take strings too (mu: "1e-8" keeps its spelling) keep them."""
     kind = schema.get("type")
+    if isinstance(instance, str) and kind == "boolean" and instance.lower() in _BOOLEANS:
+        return _BOOLEANS[instance.lower()]
     if isinstance(instance, str) and kind in ("integer", "number"):
         try:
             value = int(instance) if kind == "integer" else float(instance)
