@@ -311,16 +311,18 @@ def _run_pair_lag_counts(same_key: np.ndarray, start: np.ndarray, stop: np.ndarr
     return np.cumsum(np.cumsum(second, axis=1), axis=1)[:, T:2 * T]
 
 
-def label_persistence(labels: np.ndarray, blocks=None) -> np.ndarray:
-    """Probability that a particle's label at t0 + t equals its label at t0.
+def label_persistence(labels: np.ndarray, blocks=None, returns: bool = False) -> np.ndarray:
+    """Probability that a particle's label has survived from t0 to t0 + t.
 
-    P(t) = < 1[L_i(t0 + t) == L_i(t0)] >_{i, t0} for ``labels`` (T, N) of any integer
-    type; with neighbour-set hashes as labels this is the Voronoi persistence. A label
-    that comes back counts again (the definition compares two frames, not the whole
-    interval). Exact and fast whatever the length of the run: the labels are cut into
-    runs of constant value and the count of equal pairs per lag comes from the run
-    pairs (``_run_pair_lag_counts``); O(N T) plus the number of pairs of runs where a
-    particle returns to an earlier label.
+    Survival (the default, the paper's "is still in the same cell"): P(t) =
+    < 1[L_i(t0) = L_i(t0 + 1) = ... = L_i(t0 + t)] >_{i, t0}. With ``returns`` the
+    label need only be equal at the two ends, < 1[L_i(t0 + t) == L_i(t0)] >, so a label
+    that comes back counts again. ``labels`` (T, N) of any integer type; with
+    neighbour-set hashes as labels this is the Voronoi persistence. Exact and fast
+    whatever the length of the run: the labels are cut into runs of constant value
+    and the count of surviving pairs per lag comes from the runs (each its own key:
+    ``_run_pair_lag_counts``); O(N T), plus, with ``returns``, the number of pairs of
+    runs where a particle returns to an earlier label.
     """
     labels = np.asarray(labels)
     T, N = labels.shape
@@ -335,15 +337,29 @@ def label_persistence(labels: np.ndarray, blocks=None) -> np.ndarray:
     order = np.lexsort((start, value, particle))
     particle, value, start, stop = particle[order], value[order], start[order], stop[order]
     same = np.r_[False, (particle[1:] == particle[:-1]) & (value[1:] == value[:-1])]
+    same &= returns  # survival: a run is never the same key as an earlier one
     equal = _run_pair_lag_counts(same, start, stop, block_of[particle], n_blocks, T)
     members = np.bincount(block_of, minlength=n_blocks)[:, None]
     return _out(equal / (members * (T - np.arange(T))), blocks)
 
 
+def voronoi_hashes(positions: np.ndarray, radii: np.ndarray, mobile: np.ndarray) -> np.ndarray:
+    """(T, n_mobile) hashes of the mobile particles' radical Voronoi neighbour sets.
+
+    ``positions`` (T, n, 2) of all atoms, ``radii`` (n,), ``mobile`` (n,) bool. All atoms,
+    wall particles included, generate the tessellation (``analysis.dynamics.voronoi``);
+    only mobile particles are observed. Sets are compared by 64-bit hashes. Cost: one
+    tessellation per frame, O(T n log n).
+    """
+    return neighbour_set_hashes(np.asarray(positions, dtype=np.float64), radii,
+                                np.flatnonzero(mobile))
+
+
 def voronoi_persistence(positions: np.ndarray, radii: np.ndarray, mobile: np.ndarray,
-                        blocks=None) -> np.ndarray:
+                        blocks=None, returns: bool = False) -> np.ndarray:
     """Voronoi persistence P_vor(t): the fraction of mobile particles whose radical
-    Voronoi neighbour set at t0 + t equals that at t0, averaged over origins.
+    Voronoi neighbour set has not changed from t0 to t0 + t (with ``returns``: is the
+    same at t0 + t as at t0), averaged over origins.
 
     ``positions`` (T, n, 2) of all atoms, ``radii`` (n,), ``mobile`` (n,) bool. All atoms,
     wall particles included, generate the tessellation (``analysis.dynamics.voronoi``); only
@@ -351,22 +367,22 @@ def voronoi_persistence(positions: np.ndarray, radii: np.ndarray, mobile: np.nda
     64-bit hashes. Cost: one tessellation per frame (O(T n log n), the dominant term)
     plus ``label_persistence``.
     """
-    hashes = neighbour_set_hashes(np.asarray(positions, dtype=np.float64), radii,
-                                  np.flatnonzero(mobile))
-    return label_persistence(hashes, blocks)
+    return label_persistence(voronoi_hashes(positions, radii, mobile), blocks, returns)
 
 
 def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frames: int,
-                        atom_blocks=None) -> tuple[np.ndarray, np.ndarray]:
+                        atom_blocks=None, returns: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Contact persistence P_cont(t): of the contacts present at t0, the fraction still
-    present at t0 + t.
+    intact at t0 + t, i.e. present at every frame t0 .. t0 + t (the paper's tau_cont,
+    "the time for a particle to disconnect from a neighbor"). With ``returns``: the
+    fraction present at t0 + t, a contact that broke and re-formed counting again.
 
     Contacts are the records (i, j, frame) given, a pair being the same contact when
     its (i, j) is (the caller selects mobile-mobile pairs). Pooled over origins:
     P_cont(t) = sum_t0 |C(t0) & C(t0 + t)| / sum_t0 |C(t0)| over t0 = 0 .. T-1-t, so every
     contact present at an origin weighs the same (the number of contacts barely changes
-    between frames, and the ratio of sums stays defined when a frame has none). A
-    contact that breaks and re-forms counts as present again. ``atom_blocks`` assigns a
+    between frames, and the ratio of sums stays defined when a frame has none).
+    ``atom_blocks`` assigns a
     contact to the block of its particle i. Exact, in O(C log C) for C records via
     runs of frames per contact (``_run_pair_lag_counts``); the records are sorted as
     one int64 each, so i j n_frames must stay below 9e18. Returns (P_cont, origins):
@@ -389,7 +405,7 @@ def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frame
     first = np.flatnonzero(run_start)
     last = np.r_[first[1:], key.size] - 1
     run_key = key[first]
-    same = np.r_[False, run_key[1:] == run_key[:-1]]
+    same = np.r_[False, run_key[1:] == run_key[:-1]] & returns
     block = block_of[first_atom[first]]
     kept = _run_pair_lag_counts(same, frame[first], frame[last] + 1, block, n_blocks, n_frames)
     present = np.bincount(block_of[first_atom] * n_frames + frame,
@@ -417,7 +433,8 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
     (``voronoi_persistence``, walls as generators), ``p_contact``
     (``contact_persistence`` of the contacts between two mobile particles: the walls
     are a boundary driven by the protocol, not part of the pack's contact network,
-    the convention of the coordination number Z too). Beside them, on dimension
+    the convention of the coordination number Z too); both are survival functions,
+    and ``p_voronoi_again``, ``p_contact_again`` their "present again" readings. Beside them, on dimension
     ``block``, the per-block curves ``<name>_block`` and their weights
     ``n_mobile_block`` (particles) and ``p_contact_origins_block`` (contacts times
     origins), from which ``dynamics_scalars`` bootstraps confidence intervals; blocks
@@ -441,20 +458,25 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
 
     curves = {"tmsd": msd(x, blocks), "rmsd": msd(rotation, blocks)}
     curves["overlap"], chi4 = self_overlap(x, overlap_a, blocks)
-    curves["p_voronoi"] = voronoi_persistence(xy, traj["radius"].values, mobile, blocks)
+    hashes = voronoi_hashes(xy, traj["radius"].values, mobile)
+    curves["p_voronoi"] = label_persistence(hashes, blocks)
     ci, cj = (cycle_contacts[v].values.astype(np.int64) for v in ("i", "j"))
     between_mobile = mobile[ci] & mobile[cj]
-    curves["p_contact"], contact_origins = contact_persistence(
-        ci[between_mobile], cj[between_mobile], cycle_contacts["frame"].values[between_mobile],
-        T, atom_blocks)
+    contacts = (ci[between_mobile], cj[between_mobile],
+                cycle_contacts["frame"].values[between_mobile], T)
+    curves["p_contact"], contact_origins = contact_persistence(*contacts, atom_blocks)
     members = np.bincount(blocks, minlength=n_blocks)
+    # The "present again" readings, secondary curves beside the survival functions.
+    again = {"p_voronoi_again": label_persistence(hashes, returns=True),
+             "p_contact_again": contact_persistence(*contacts, returns=True)[0]}
 
     values, floors = {}, {"tmsd": zero_floor(x), "rmsd": zero_floor(rotation)}
     for name, block_curves in curves.items():
         weights = contact_origins if name == "p_contact" else members
         values[name] = _mean_over_blocks(block_curves, weights)
         values[f"{name}_block"] = block_curves
-    values.update(chi4=chi4, n_mobile_block=members, p_contact_origins_block=contact_origins)
+    values.update(again, chi4=chi4, n_mobile_block=members,
+                  p_contact_origins_block=contact_origins)
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}

@@ -9,8 +9,11 @@ from analysis.statistics import CONFIDENCE
 TMSD = Quantity("tmsd", "centimeter^2", "translational mean squared displacement", ("t",))
 RMSD = Quantity("rmsd", "radian^2", "rotational mean squared displacement", ("t",))
 OVERLAP = Quantity("overlap", "1", "self-overlap Q_s, threshold {overlap_a} cm", ("t",))
-P_VORONOI = Quantity("p_voronoi", "1", "radical Voronoi neighbour-set persistence", ("t",))
-P_CONTACT = Quantity("p_contact", "1", "mobile-mobile contact persistence", ("t",))
+# Persistence as survival (physics.md): still intact at every frame since the origin.
+P_VORONOI = Quantity("p_voronoi", "1", "radical Voronoi neighbour-set persistence: "
+                     "fraction of sets unchanged since the origin", ("t",))
+P_CONTACT = Quantity("p_contact", "1", "mobile-mobile contact persistence: fraction of "
+                     "the origin's contacts intact since the origin", ("t",))
 # The time-correlation functions, each stored also per spatial block (``<name>_block``).
 CURVES = (TMSD, RMSD, OVERLAP, P_VORONOI, P_CONTACT)
 
@@ -22,6 +25,11 @@ def _per_block(curve: Quantity) -> Quantity:
 DYNAMICS_NC = (
     *(q for curve in CURVES for q in (curve, _per_block(curve))),
     Quantity("chi4", "1", "dynamic susceptibility N_mobile Var_t0 Q(t0, t)", ("t",)),
+    # The "present again" readings (equal at the two ends; what came back counts).
+    Quantity("p_voronoi_again", "1", "fraction of neighbour sets equal at the origin and "
+             "at lag t", ("t",)),
+    Quantity("p_contact_again", "1", "fraction of the origin's contacts present at lag t",
+             ("t",)),
     Quantity("n_mobile_block", "1", "mobile particles in the block", ("block",)),
     Quantity("p_contact_origins_block", "1",
              "sum over origins of the contacts present at the origin", ("block", "t")),

@@ -305,20 +305,36 @@ def test_brownian_self_overlap_and_tau_qs(brownian_run):
 
 # ---------------------------------------------------------------- persistence
 
-def _naive_label_persistence(labels):
+def _naive_label_persistence(labels, returns=False):
+    """Direct count over origins: equal at the ends (returns) or at every frame between."""
     T = len(labels)
-    return np.array([np.mean(labels[t:] == labels[:T - t]) for t in range(T)])
+    if returns:
+        return np.array([np.mean(labels[t:] == labels[:T - t]) for t in range(T)])
+    unchanged = [np.all(labels[k:k + t + 1] == labels[k], axis=0) for t in range(T)
+                 for k in range(T - t)]
+    counts = np.cumsum([T - t for t in range(T)])
+    return np.array([np.mean(unchanged[c - (T - t):c]) for t, c in enumerate(counts)])
 
 
-def test_label_persistence_equals_direct_count():
+@pytest.mark.parametrize("returns", [False, True])
+def test_label_persistence_equals_direct_count(returns):
     rng = RNG(8)
-    labels = rng.integers(0, 3, (60, 25)).astype(np.uint64)      # returns to old labels
+    labels = rng.integers(0, 3, (40, 25)).astype(np.uint64)      # returns to old labels
     labels[:, :5] = 7                                              # never changes
-    np.testing.assert_allclose(dy.label_persistence(labels), _naive_label_persistence(labels),
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dy.label_persistence(labels, returns=returns),
+                               _naive_label_persistence(labels, returns), rtol=0, atol=1e-15)
     blocks = np.arange(25) % 4
-    per_block = dy.label_persistence(labels, blocks)
-    np.testing.assert_allclose(per_block[3], _naive_label_persistence(labels[:, 3::4]), atol=1e-15)
+    per_block = dy.label_persistence(labels, blocks, returns=returns)
+    np.testing.assert_allclose(per_block[3], _naive_label_persistence(labels[:, 3::4], returns),
+                               atol=1e-15)
+
+
+def test_survival_never_exceeds_the_present_again_reading():
+    labels = RNG(3).integers(0, 2, (30, 12))
+    survival = dy.label_persistence(labels)
+    again = dy.label_persistence(labels, returns=True)
+    assert (survival <= again + 1e-15).all() and survival[0] == again[0] == 1
+    assert (np.diff(survival) <= 1e-15).all()   # a survival function never rises
 
 
 def test_run_pair_counts_do_not_depend_on_chunking():
@@ -338,24 +354,32 @@ def test_voronoi_persistence_by_hand():
     # Four equal disks, A = (0, 0), B = (2, 0), C = (1, +-h), D = (1, -h): for h = 0.8
     # C-D are neighbours, for h = 1.2 A-B are instead (test_voronoi works both out);
     # every disk's set differs between the two. Frames: near, near, far, near, so per
-    # disk the set sequence is s s f s: P(0) = 1, P(1) = 1/3 (only 0->1 keeps),
-    # P(2) = 1/2 (1->3 keeps, 0->2 not), P(3) = 1 (0->3).
+    # disk the set sequence is s s f s. Survival: P(1) = 1/3 (only 0->1 keeps), P(2) =
+    # 0 (0..2 and 1..3 both pass the far frame), P(3) = 0. Present again: P(1) = 1/3,
+    # P(2) = 1/2 (1->3 equal, 0->2 not), P(3) = 1 (0->3).
     def quad(h):
         return np.array([[0.0, 0.0], [2.0, 0.0], [1.0, h], [1.0, -h]])
     frames = np.stack([quad(0.8), quad(0.8), quad(1.2), quad(0.8)])
     got = dy.voronoi_persistence(frames, np.full(4, 0.5), np.ones(4, bool))
-    np.testing.assert_allclose(got, [1, 1 / 3, 1 / 2, 1], atol=1e-15)
+    np.testing.assert_allclose(got, [1, 1 / 3, 0, 0], atol=1e-15)
+    again = dy.voronoi_persistence(frames, np.full(4, 0.5), np.ones(4, bool), returns=True)
+    np.testing.assert_allclose(again, [1, 1 / 3, 1 / 2, 1], atol=1e-15)
 
 
 def test_contact_persistence_by_hand():
-    # C0 = {01, 12}, C1 = {01, 12, 23}, C2 = {01}, C3 = {01, 23}
-    # t=1: (|C0&C1| + |C1&C2| + |C2&C3|) / (|C0| + |C1| + |C2|) = (2 + 1 + 1) / 6
-    # t=2: (|C0&C2| + |C1&C3|) / (|C0| + |C1|) = (1 + 2) / 5;  t=3: |C0&C3| / |C0| = 1/2
+    # C0 = {01, 12}, C1 = {01, 12, 23}, C2 = {01}, C3 = {01, 23}; 01 is intact
+    # throughout, 12 over frames 0-1, 23 breaks after frame 1 and re-forms at 3.
+    # Survival, intact at every frame t0 .. t0 + t:
+    # t=1: (2 [01, 12] + 1 [01] + 1 [01]) / (|C0| + |C1| + |C2| = 6)
+    # t=2: (1 [01] + 1 [01]) / 5;  t=3: 1 [01] / 2
+    # Present again adds 23 at (1, 3): t=2 (1 + 2) / 5; t=1, 3 as survival.
     rec = np.array([(0, 1, 0), (1, 2, 0), (0, 1, 1), (1, 2, 1), (2, 3, 1), (0, 1, 2),
                     (0, 1, 3), (2, 3, 3), (2, 3, 3)])        # a duplicated record counts once
     p, origins = dy.contact_persistence(rec[:, 0], rec[:, 1], rec[:, 2], 4)
-    np.testing.assert_allclose(p, [1, 4 / 6, 3 / 5, 1 / 2], atol=1e-15)
+    np.testing.assert_allclose(p, [1, 4 / 6, 2 / 5, 1 / 2], atol=1e-15)
     np.testing.assert_array_equal(origins, [8, 6, 5, 2])
+    again, _ = dy.contact_persistence(rec[:, 0], rec[:, 1], rec[:, 2], 4, returns=True)
+    np.testing.assert_allclose(again, [1, 4 / 6, 3 / 5, 1 / 2], atol=1e-15)
 
 
 def test_contact_persistence_equals_direct_count_and_handles_no_contacts():
@@ -364,11 +388,13 @@ def test_contact_persistence_equals_direct_count_and_handles_no_contacts():
     present = rng.random((T, n, n)) < 0.3
     iu = np.triu_indices(n, 1)
     rec = np.array([(a, b, k) for k in range(T) for a, b in zip(*iu) if present[k, a, b]])
-    p, _ = dy.contact_persistence(rec[:, 0], rec[:, 1], rec[:, 2], T)
     up = present[:, iu[0], iu[1]]
-    kept = [sum((up[k] & up[k + t]).sum() for k in range(T - t)) for t in range(T)]
     total = [up[:T - t].sum() for t in range(T)]
-    np.testing.assert_allclose(p, np.array(kept) / total, atol=1e-15)
+    intact = [sum(up[k:k + t + 1].all(axis=0).sum() for k in range(T - t)) for t in range(T)]
+    again = [sum((up[k] & up[k + t]).sum() for k in range(T - t)) for t in range(T)]
+    for returns, kept in ((False, intact), (True, again)):
+        p, _ = dy.contact_persistence(rec[:, 0], rec[:, 1], rec[:, 2], T, returns=returns)
+        np.testing.assert_allclose(p, np.array(kept) / total, atol=1e-15)
     p, origins = dy.contact_persistence([], [], [], 5)
     assert np.isnan(p).all() and (origins == 0).all()
 
