@@ -22,6 +22,7 @@ import scipy.fft
 import xarray as xr
 
 from analysis import statistics
+from analysis.dynamics import aging
 from analysis.declarations import variables
 from analysis.dynamics import outputs
 from analysis.dynamics.voronoi import neighbour_set_hashes
@@ -477,12 +478,14 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         values[f"{name}_block"] = block_curves
     values.update(again, chi4=chi4, n_mobile_block=members,
                   p_contact_origins_block=contact_origins)
+    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, ci, cj,
+                                     cycle_contacts["frame"].values))
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}
     attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
                  first_cycle=float(time[0]) if time.size else float("nan"))
-    coords = {"t": np.arange(T), "block": np.arange(n_blocks)}
+    coords = {"t": np.arange(T), "block": np.arange(n_blocks), "cycle": time}
     return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
                       coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)
 
@@ -503,8 +506,11 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
       to 1/e; ``tau_tmsd``: first rise of the TMSD to ``tmsd_level`` cm^2
       (``statistics.crossing_time_with_ci``), each with ``_lo``, ``_hi`` and
       ``_censored``.
+    - ``steady``, ``drift_<series>``, ``drift_<series>_se``: the aging test of
+      ``aging.steady_state`` on the per-cycle series.
     Confidence intervals: cluster bootstrap over the spatial blocks, ``n_boot``
-    replicates from ``seed``. Values are plain Python floats and bools.
+    replicates from ``seed``. Values are plain Python floats and bools (None for a
+    verdict that cannot be made).
     """
     t = dyn["t"].values
     members = dyn["n_mobile_block"].values
@@ -531,4 +537,13 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                                                n_boot=n_boot, seed=seed)
         out.update({tau: res["tau"], f"{tau}_lo": res["lo"], f"{tau}_hi": res["hi"],
                     f"{tau}_censored": res["censored"]})
-    return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v)) for k, v in out.items()}
+    out.update(aging.steady_state(dyn["cycle"].values,
+                                  {name: dyn[name].values for name in outputs.AGING_SERIES}))
+    return {k: _plain(v) for k, v in out.items()}
+
+
+def _plain(value):
+    """A JSON-ready scalar: bool, None or float."""
+    if value is None or isinstance(value, (bool, np.bool_)):
+        return value if value is None else bool(value)
+    return float(value)

@@ -33,6 +33,15 @@ DYNAMICS_NC = (
     Quantity("n_mobile_block", "1", "mobile particles in the block", ("block",)),
     Quantity("p_contact_origins_block", "1",
              "sum over origins of the contacts present at the origin", ("block", "t")),
+    # The aging test's per-cycle series (analysis.dynamics.aging), at each kept cycle.
+    Quantity("z_cycle", "1", "coordination number Z of the mobile particles at the "
+             "cycle's start", ("cycle",)),
+    Quantity("phi_cycle", "1", "bulk packing fraction at the cycle's start", ("cycle",)),
+    Quantity("tmsd_cycle", "centimeter^2", "one-cycle TMSD from the cycle's start",
+             ("cycle",)),
+    Quantity("contact_survival_cycle", "1", "fraction of the cycle's starting contacts "
+             "present at the next cycle's start", ("cycle",)),
+    Quantity("cycle", "cycle", "time of the kept cycle's start frame", ("cycle",)),
     Quantity("t", "cycle", "time lag", ("t",)),
     Quantity("block", "1", "spatial block of the cluster bootstrap", ("block",)),
 )
@@ -86,10 +95,26 @@ SCALARS = (
     _at_one_cycle(TMSD), _at_one_cycle(RMSD),
     *(q for tau in RELAXATION_TIMES for q in _censorable(tau)),
 )
+AGING_SERIES = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle")
+_SERIES_UNITS = {"z_cycle": "1", "phi_cycle": "1", "tmsd_cycle": "centimeter^2",
+                 "contact_survival_cycle": "1"}
+# Beside the contract: the steady-state verdict and the drifts it rests on.
+STEADY_STATE = (
+    Quantity("steady", "1", "True when every per-cycle series drifts less than its own "
+             "noise over the kept cycles (analysis.dynamics.aging); empty when a series "
+             "is too short to tell"),
+    *(q for name in AGING_SERIES for q in (
+        Quantity(f"drift_{name}", _SERIES_UNITS[name], f"change of {name} over the kept "
+                 f"cycles, from a line through its block means"),
+        Quantity(f"drift_{name}_se", _SERIES_UNITS[name], f"standard error of "
+                 f"drift_{name}, from the block means' scatter about the line"))),
+)
 # Beside the contract: how far each slope's fit reaches, and which curves are zero.
-EXTRA_SCALARS = tuple(
-    q for curve in (TMSD, RMSD) for q in (
+EXTRA_SCALARS = (
+    *(q for curve in (TMSD, RMSD) for q in (
         Quantity(f"{curve.name}_slope_decades", "1",
                  f"decades of lag the fit of {curve.name}_slope spans"),
         Quantity(f"{curve.name}_zero", "1",
-                 f"True for an identically zero {curve.name} curve (its slope is NaN)")))
+                 f"True for an identically zero {curve.name} curve (its slope is NaN)"))),
+    *STEADY_STATE,
+)

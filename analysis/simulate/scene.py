@@ -124,7 +124,6 @@ def build_scene(
     row_height = spacing * np.sqrt(3) / 2
     x_first = 0.5 * d_small + 0.5 * d_big + 0.2
     per_row = int((width - 2 * x_first) // spacing) + 1
-    n_rows = -(-n_mobile // per_row)
     k = np.arange(n_mobile)
     row, col = divmod(k, per_row)
     max_jitter = 0.5 * (spacing - d_big)

@@ -26,14 +26,16 @@ OUTPUTS_MD_SCALARS = [
     "cluster_fraction_gt199", "cluster_xextent_gt199", "cluster_dimension_gt199",
     "wall_pressure", "wall_seconds", "atom_steps_per_second",
 ]
+STEADY_STATE = ["steady"] + [f"drift_{name}{se}" for name in (
+    "z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle") for se in ("", "_se")]
 EXTENSIONS = ["tmsd_slope_decades", "tmsd_zero", "rmsd_slope_decades", "rmsd_zero",
-              "cpu_seconds"]
+              *STEADY_STATE, "cpu_seconds"]
 
 
 def test_the_declared_scalars_are_the_contract_in_its_order():
     assert list(SCALARS) == OUTPUTS_MD_SCALARS
-    assert list(QUANTITIES) == OUTPUTS_MD_SCALARS[:24] + EXTENSIONS[:4] + \
-        OUTPUTS_MD_SCALARS[24:] + EXTENSIONS[4:]
+    assert list(QUANTITIES) == OUTPUTS_MD_SCALARS[:24] + EXTENSIONS[:-1] + \
+        OUTPUTS_MD_SCALARS[24:] + EXTENSIONS[-1:]
 
 
 def test_every_declared_scalar_has_units_and_a_long_name():

@@ -1,0 +1,89 @@
+"""The steady-state (aging) test on series whose answer is known: a straight trend, a
+constant, stationary noise (its false-alarm rate), a short run, and hand-built contact
+lists and trajectories for the per-cycle series."""
+
+import numpy as np
+import pytest
+
+from analysis.dynamics import aging
+
+RNG = np.random.default_rng
+CYCLES = np.arange(40.0, 180.0)   # the default scene's kept cycles
+
+
+def _noise_series(rng, trend=0.0):
+    return {name: rng.normal(0.0, 1.0, CYCLES.size) + trend * (CYCLES - CYCLES[0])
+            for name in aging.AGING_SERIES}
+
+
+def test_a_straight_trend_is_its_change_over_the_run_with_no_error():
+    values = 4.0 - 0.01 * CYCLES            # Z falling by 0.01 a cycle
+    d, se = aging.drift(CYCLES, values)
+    assert d == pytest.approx(-0.01 * (CYCLES[-1] - CYCLES[0]), rel=1e-12)
+    assert se == pytest.approx(0.0, abs=1e-12)
+    verdict = aging.steady_state(CYCLES, {name: values for name in aging.AGING_SERIES})
+    assert verdict["steady"] is False
+
+
+def test_a_constant_series_has_no_drift_and_is_steady():
+    series = {name: np.full(CYCLES.size, 0.84) for name in aging.AGING_SERIES}
+    verdict = aging.steady_state(CYCLES, series)
+    assert verdict["steady"] is True and verdict["drift_phi_cycle"] == 0.0
+
+
+def test_stationary_noise_is_called_unsteady_at_the_designed_rate():
+    # Each series alone: two-sided 99 % -> 1 % false alarms; the run's verdict over four
+    # independent series 1 - 0.99^4 = 3.9 %. Over 3000 runs the binomial standard error
+    # of that rate is 0.35 %, so 2.5 % .. 5.5 % is a 4-sigma band.
+    rng = RNG(11)
+    unsteady = [not aging.steady_state(CYCLES, _noise_series(rng))["steady"]
+                for _ in range(3000)]
+    assert 0.025 < np.mean(unsteady) < 0.055
+
+
+def test_a_drift_of_ten_noise_widths_is_found():
+    # noise sd 1 a cycle; a block of 17 cycles has sd 0.24, so a total change of 10
+    # over the run is ~40 block-mean widths: never missed
+    rng = RNG(12)
+    slope = 10.0 / (CYCLES[-1] - CYCLES[0])
+    found = [aging.steady_state(CYCLES, _noise_series(rng, slope))["steady"] is False
+             for _ in range(200)]
+    assert all(found)
+
+
+def test_a_series_shorter_than_the_blocks_gives_no_verdict():
+    short = {name: np.arange(5.0) for name in aging.AGING_SERIES}
+    verdict = aging.steady_state(np.arange(5.0), short)
+    assert verdict["steady"] is None and np.isnan(verdict["drift_z_cycle"])
+
+
+def test_an_undefined_series_has_no_say():
+    rng = RNG(13)
+    series = _noise_series(rng)
+    series["phi_cycle"] = np.full(CYCLES.size, np.nan)   # a pack without a bulk
+    verdict = aging.steady_state(CYCLES, series)
+    assert verdict["steady"] in (True, False) and np.isnan(verdict["drift_phi_cycle"])
+
+
+def test_contacts_per_frame_by_hand():
+    # frames 0..3: 01 at 0, 1, 3; 12 at 0; 23 at 2, 3 (listed twice at 3)
+    rec = np.array([(0, 1, 0), (1, 2, 0), (0, 1, 1), (2, 3, 2), (0, 1, 3), (2, 3, 3),
+                    (2, 3, 3)])
+    present, kept = aging.contacts_per_frame(rec[:, 0], rec[:, 1], rec[:, 2], 4)
+    np.testing.assert_array_equal(present, [2, 1, 1, 2])
+    np.testing.assert_array_equal(kept, [1, 0, 1, 0])   # 01 0->1; 23 2->3; none after 3
+
+
+def test_cycle_series_of_a_hand_built_run():
+    # three mobile disks moving right at 0.1 cm a cycle between two wall disks; one
+    # mobile-mobile contact (0, 1) at frames 0 and 1, a wall contact (1, 3) ignored
+    T = 4
+    x0 = np.array([[10.0, 10.0], [11.0, 10.0], [12.0, 10.0], [0.0, 0.0], [30.0, 30.0]])
+    xy = np.stack([x0 + np.array([0.1 * k, 0.0]) * [[1], [1], [1], [0], [0]] for k in range(T)])
+    wall = np.array([False, False, False, True, True])
+    rec = np.array([(0, 1, 0), (0, 1, 1), (1, 3, 0)])
+    got = aging.cycle_series(xy, np.full(5, 0.5), wall, rec[:, 0], rec[:, 1], rec[:, 2])
+    np.testing.assert_allclose(got["z_cycle"], [2 / 3, 2 / 3, 0, 0])
+    np.testing.assert_allclose(got["tmsd_cycle"], [0.01, 0.01, 0.01, np.nan])
+    np.testing.assert_allclose(got["contact_survival_cycle"], [1.0, 0.0, np.nan, np.nan])
+    assert np.isnan(got["phi_cycle"]).all()   # three disks have no bulk
