@@ -190,6 +190,11 @@ def crossing_time_with_ci(t, y, block_values, block_weights, level: float, *,
     return out
 
 
+# Flags that hold for a mu only when they hold in every run (the steady-state verdict);
+# every other flag holds when it does in any run (a censored time, a zero curve).
+EVERY_RUN_FLAGS = ("steady",)
+
+
 def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd.DataFrame:
     """Average the per-run rows of each friction value: one row per ``mu``.
 
@@ -203,13 +208,15 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
       any run the mean is a lower bound: ``X_censored`` True, ``X_lo`` = the mean,
       ``X_hi`` NaN (the convention of ``crossing_time_with_ci``).
     - Columns ending in ``_censored`` and boolean columns are flags: True if True in any
-      run.
+      run; those of ``EVERY_RUN_FLAGS`` are True if True in every run, False if False in
+      one, and None when no run says False but one cannot tell (an empty value).
     - Every other numeric column ``Y`` (the scalars of outputs.md, ``cycles`` and any
       column unknown here) gives ``Y`` = mean and ``Y_std`` = sample standard deviation
       (NaN for a single run), skipping NaN.
     - Non-numeric columns are dropped.
     """
-    summary = summary.apply(_nullable_numbers)
+    every_run = {c: summary[c] for c in EVERY_RUN_FLAGS if c in summary.columns}
+    summary = summary.drop(columns=list(every_run)).apply(_nullable_numbers)
     columns = [c for c in summary.columns if c not in ("mu", "seed")]
     with_ci = [c for c in columns if f"{c}_lo" in columns and f"{c}_hi" in columns]
     bounds = {f"{c}_{side}" for c in with_ci for side in ("lo", "hi")}
@@ -218,6 +225,7 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
     rows = []
     for mu, runs in summary.groupby("mu", sort=True):
         row = {"mu": mu, "n_runs": len(runs)}
+        row.update({c: _in_every_run(values.loc[runs.index]) for c, values in every_run.items()})
         for c in columns:
             if c in with_ci:
                 row.update(_ci_over_runs(runs, c, confidence))
@@ -228,6 +236,13 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
                 row[f"{c}_std"] = runs[c].std(ddof=1)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _in_every_run(values: pd.Series):
+    """True if every value is true, False if one is false, else None (undecided)."""
+    if any(not pd.isna(v) and not bool(v) for v in values):
+        return False
+    return None if values.isna().any() else True
 
 
 def _nullable_numbers(column: pd.Series) -> pd.Series:

@@ -213,19 +213,23 @@ def test_aggregate_by_mu_on_the_full_output_contract():
     n = 7
     table = {"mu": [0.0, 0.0, 0.01, 0.01, 0.01, 0.3, 1.0], "seed": np.arange(n),
              "cycles": rng.integers(10, 100, n)}
+    def is_flag(name):
+        return name.endswith(("_censored", "_zero")) or name in st.EVERY_RUN_FLAGS
+
     for name in OUTPUT_SCALARS:
-        flag = name.endswith(("_censored", "_zero"))
-        table[name] = rng.random(n) < 0.3 if flag else rng.random(n)
+        table[name] = rng.random(n) < 0.3 if is_flag(name) else rng.random(n)
     agg = st.aggregate_by_mu(pd.DataFrame(table))
     assert list(agg["mu"]) == [0.0, 0.01, 0.3, 1.0]
     assert list(agg["n_runs"]) == [2, 3, 1, 1]
     with_ci = {"tmsd_slope", "rmsd_slope", *TAUS}
     for name in OUTPUT_SCALARS:
         assert name in agg                       # every contract column survives
-        is_flag = name.endswith(("_censored", "_zero"))
         is_bound = name.endswith(("_lo", "_hi")) and name.rsplit("_", 1)[0] in with_ci
-        assert (f"{name}_std" in agg) == (not (is_flag or is_bound or name in with_ci))
+        assert (f"{name}_std" in agg) == (not (is_flag(name) or is_bound or name in with_ci))
     assert agg["tau_qs_censored"].dtype == bool
+    # steady holds for a mu only if it holds in every run of it
+    runs = pd.DataFrame(table).groupby("mu")["steady"].all()
+    assert agg.set_index("mu")["steady"].tolist() == runs.tolist()
 
 
 def test_aggregate_by_mu_takes_summary_json_records_with_nulls():

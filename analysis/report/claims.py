@@ -38,6 +38,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 import pandas as pd
 
+from analysis.dynamics import aging
 from analysis.dynamics.outputs import TAUS
 from analysis.statistics import aggregate_by_mu
 
@@ -267,6 +268,20 @@ def _taus_reentrant(agg):
     return verdict, "; ".join(f"{e} [{v}]" for v, e in results)
 
 
+def _steady(agg):
+    if "steady" not in agg.columns or agg.empty:
+        return UNDECIDED, "no steady-state verdict in the table"
+    verdict = agg["steady"].to_numpy()
+    mu = agg["mu"].to_numpy()
+    undecided = [m for m, v in zip(mu, verdict) if v is None or pd.isna(v)]
+    unsteady = [m for m, v in zip(mu, verdict) if m not in undecided and not bool(v)]
+    evidence = (f"not steady at mu {', '.join(map(_fmt, unsteady)) or 'none'}; "
+                f"too short to tell at mu {', '.join(map(_fmt, undecided)) or 'none'}")
+    if unsteady:
+        return FAILS, evidence
+    return (UNDECIDED if undecided else HOLDS), evidence
+
+
 class Claim(NamedTuple):
     claim: str
     tolerance: str
@@ -274,6 +289,11 @@ class Claim(NamedTuple):
 
 
 CLAIMS = (
+    Claim("Every run is in steady state over its kept cycles (the paper's premise)",
+          f"no drift of Z, phi, the one-cycle TMSD or the one-cycle contact survival beyond "
+          f"{aging.T_LIMIT:.2f} standard errors of its {aging.BLOCKS} block means "
+          f"(Student t, {aging.CONFIDENCE:.0%}; analysis.dynamics.aging)",
+          _steady),
     Claim("Z-bar falls from about 4 to about 3 across the sweep",
           f"|Z-bar - {Z_START}| <= {Z_TOL} at the smallest mu, |Z-bar - {Z_END}| <= "
           f"{Z_TOL} at the largest; sweep from mu < {PAPER_MU_MIN} to mu > {PAPER_MU_MAX}",

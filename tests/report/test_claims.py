@@ -69,7 +69,8 @@ def paper_like_summary(mu=MU, seeds=(1, 2), noise=0.002, seed=0) -> pd.DataFrame
         rows.append(pd.DataFrame({k: (v if np.ndim(v) else np.repeat(v, mu.size))
                                   for k, v in row.items()}))
     table = pd.concat(rows, ignore_index=True)
-    return table[["mu", "seed", "cycles"] + list(SCALARS)].sort_values(["mu", "seed"])
+    table["steady"] = True
+    return table[["mu", "seed", "cycles", "steady"] + list(SCALARS)].sort_values(["mu", "seed"])
 
 
 def verdicts(table) -> dict:
@@ -107,6 +108,7 @@ def _edit(**columns):
 
 
 VIOLATIONS = {
+    "Every run is in steady": dict(steady=lambda mu, s: mu != 0.1),
     "Z-bar falls": dict(zbar=lambda mu, z: 4.0 + 0 * z),
     "Z-bar decreases": dict(zbar=lambda mu, z: z + np.where(mu == 0.02, 0.4, 0.0)),
     "C-bar rises": dict(cbar=lambda mu, c: 1.0 + 0 * c),
@@ -141,10 +143,26 @@ def test_a_minimum_outside_the_glass_zone_does_not_hold():
     assert verdicts(table)[claim_text("TMSD(t=1)")] == FAILS
 
 
-def test_a_single_mu_decides_nothing():
-    one = paper_like_summary(mu=[0.1])
-    assert set(verdicts(one).values()) == {UNDECIDED}
-    assert set(verdicts(paper_like_summary(mu=[0.0, 1.0])).values()) == {UNDECIDED}
+def test_a_single_mu_decides_nothing_about_the_mu_dependence():
+    # the steady state is each run's own: one mu decides it
+    for mus in ([0.1], [0.0, 1.0]):
+        got = verdicts(paper_like_summary(mu=mus))
+        assert got.pop(claim_text("Every run is in steady")) == HOLDS
+        assert set(got.values()) == {UNDECIDED}
+
+
+def test_one_unsteady_seed_makes_its_mu_unsteady_and_an_undecided_one_cannot_tell():
+    table = paper_like_summary(mu=[0.01, 0.1])
+    steady = claim_text("Every run is in steady")
+    one = table.copy()
+    one["steady"] = ~((one["mu"] == 0.1) & (one["seed"] == 2))
+    result = evaluate_claims(one).set_index("claim").loc[steady]
+    assert result["verdict"] == FAILS and "not steady at mu 0.1" in result["evidence"]
+    assert aggregate_by_mu(one)["steady"].tolist() == [True, False]
+    short = table.astype({"steady": object})
+    short.loc[short["mu"] == 0.1, "steady"] = None   # too short to tell
+    assert verdicts(short)[steady] == UNDECIDED
+    assert aggregate_by_mu(short)["steady"].tolist() == [True, None]
 
 
 def test_missing_or_nan_data_is_not_enough_data():
@@ -152,6 +170,7 @@ def test_missing_or_nan_data_is_not_enough_data():
     for name in ("zbar", "cbar", "cpp", "eta_slide", "eta_lock", "eta_break", "phi",
                  "tmsd_1", "tmsd_slope") + TAUS:
         table[name] = np.nan
+    table["steady"] = None
     assert set(verdicts(table).values()) == {UNDECIDED}
     assert set(verdicts(pd.DataFrame({"mu": [], "seed": []})).values()) == {UNDECIDED}
 

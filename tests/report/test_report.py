@@ -90,8 +90,10 @@ def test_claims_page_colours_each_verdict():
     summary["zbar"] = 4.0
     text = claims_page("tiny", evaluate_claims(summary))
     assert "class='fails'" in text and "class='holds'" in text
-    one = claims_page("tiny", evaluate_claims(paper_like_summary(mu=[0.1])))
-    assert "class='undecided'" in one and "class='holds'" not in one
+    one = paper_like_summary(mu=[0.1])
+    one["steady"] = None   # nothing decidable: every verdict undecided
+    text = claims_page("tiny", evaluate_claims(one))
+    assert "class='undecided'" in text and "class='holds'" not in text
 
 
 def test_error_page_without_a_table_says_how_to_measure_it():
