@@ -32,7 +32,8 @@ from analysis.report.claims import column, flag, glass_zone, per_mu
 from analysis.report.figures.axes import glass_band, log_scale, log_y, mu_axis
 from analysis.report.figures.curves import choose_mus, curve_mus, mean_curve, mu_colours, mu_key
 from analysis.report.figures.maps import strain_map
-from analysis.report.figures.series import centred_censor, legend, missing_note, series
+from analysis.report.figures.series import (centred_censor, legend, missing_note, series,
+                                            unsteady_note)
 from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, TAU_STYLES, empty, has_data,
                                            legend_under, new_figure, note, panel, styled)
 
@@ -77,7 +78,7 @@ def _slopes_panel(ax, agg) -> None:
         empty(ax)
     ax.set_ylabel("long-time slope of log MSD")
     panel(ax, "a")
-    legend(ax, notes)
+    legend(ax, notes + unsteady_note(agg))
 
 
 def _msd_at_one_panel(ax, agg) -> None:
@@ -92,7 +93,7 @@ def _msd_at_one_panel(ax, agg) -> None:
     log_y(ax)
     ax.set_ylabel("MSD($t$ = 1)")
     panel(ax, "b")
-    legend(ax, notes)
+    legend(ax, notes + unsteady_note(agg))
 
 
 def _taus_panel(ax, agg) -> None:
@@ -107,7 +108,8 @@ def _taus_panel(ax, agg) -> None:
     log_y(ax)
     ax.set_ylabel(r"relaxation time $\tau$ (cycles)")
     panel(ax, "c")
-    legend(ax, notes, censored=any(flag(agg, f"{name}_censored").any() for name in TAUS))
+    legend(ax, notes + unsteady_note(agg),
+           censored=any(flag(agg, f"{name}_censored").any() for name in TAUS))
 
 
 def _power_guide(ax, mu, y, exponent=-2.0):

@@ -9,6 +9,7 @@ on a log axis are left out and listed in the legend.
 """
 
 import numpy as np
+import pandas as pd
 from matplotlib.lines import Line2D
 from matplotlib.path import Path as MPath
 
@@ -81,6 +82,19 @@ def missing_note(name: str, missing) -> list[str]:
         return []
     shown = ", ".join(format_mu(m) for m in missing[:3]) + (" ..." if len(missing) > 3 else "")
     return [rf"no {name}: $\mu$ = {shown}"]
+
+
+def unsteady_note(agg) -> list[str]:
+    """A legend line for the mu whose runs are not all in steady state (the per-mu
+    ``steady`` of summary_by_mu, False there; analysis.dynamics.aging)."""
+    if "steady" not in agg.columns:
+        return []
+    unsteady = [m for m, v in zip(agg["mu"], agg["steady"]) if v is not None and not pd.isna(v)
+                and not bool(v)]
+    if not unsteady:
+        return []
+    shown = ", ".join(format_mu(m) for m in unsteady[:3]) + (" ..." if len(unsteady) > 3 else "")
+    return [rf"not steady: $\mu$ = {shown}"]
 
 
 def legend(ax, notes=(), censored=False) -> None:
