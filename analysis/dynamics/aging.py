@@ -62,13 +62,10 @@ def cycle_series(xy: np.ndarray, radius: np.ndarray, wall: np.ndarray, i, j, fra
     """The four per-cycle series of the module docstring, {name: (T,) array}.
 
     ``xy`` (T, n, 2) positions of all atoms at the kept cycles' starts, ``radius`` and
-    ``wall`` (n,) (wall True for wall particles), contact records (i, j, frame) of
-    cycle_contacts.nc (wall contacts are left out here)."""
+    ``wall`` (n,) (wall True for wall particles), and the mobile-mobile contact records
+    (i, j, frame) of cycle_contacts.nc."""
     mobile = ~np.asarray(wall, dtype=bool)
-    i, j, frame = (np.asarray(v, dtype=np.int64) for v in (i, j, frame))
-    between = mobile[i] & mobile[j]
-    n_frames = len(xy)
-    present, kept = contacts_per_frame(i[between], j[between], frame[between], n_frames)
+    present, kept = contacts_per_frame(i, j, frame, len(xy))
     with np.errstate(divide="ignore", invalid="ignore"):
         survival = np.where(present > 0, kept / present, np.nan)
     survival[-1:] = np.nan

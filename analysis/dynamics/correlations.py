@@ -478,8 +478,7 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         values[f"{name}_block"] = block_curves
     values.update(again, chi4=chi4, n_mobile_block=members,
                   p_contact_origins_block=contact_origins)
-    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, ci, cj,
-                                     cycle_contacts["frame"].values))
+    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, *contacts[:3]))
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}

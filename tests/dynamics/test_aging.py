@@ -76,12 +76,12 @@ def test_contacts_per_frame_by_hand():
 
 def test_cycle_series_of_a_hand_built_run():
     # three mobile disks moving right at 0.1 cm a cycle between two wall disks; one
-    # mobile-mobile contact (0, 1) at frames 0 and 1, a wall contact (1, 3) ignored
+    # mobile-mobile contact (0, 1) at frames 0 and 1
     T = 4
     x0 = np.array([[10.0, 10.0], [11.0, 10.0], [12.0, 10.0], [0.0, 0.0], [30.0, 30.0]])
     xy = np.stack([x0 + np.array([0.1 * k, 0.0]) * [[1], [1], [1], [0], [0]] for k in range(T)])
     wall = np.array([False, False, False, True, True])
-    rec = np.array([(0, 1, 0), (0, 1, 1), (1, 3, 0)])
+    rec = np.array([(0, 1, 0), (0, 1, 1)])
     got = aging.cycle_series(xy, np.full(5, 0.5), wall, rec[:, 0], rec[:, 1], rec[:, 2])
     np.testing.assert_allclose(got["z_cycle"], [2 / 3, 2 / 3, 0, 0])
     np.testing.assert_allclose(got["tmsd_cycle"], [0.01, 0.01, 0.01, np.nan])
