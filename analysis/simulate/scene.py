@@ -43,6 +43,7 @@ class Scene:
     xhi: float
     ylo: float
     yhi: float
+    omega: np.ndarray | None = None  # initial angular velocity, rad/s; None: at rest
 
     @property
     def n_atoms(self) -> int:
@@ -106,13 +107,16 @@ def build_scene(
     d_big: float = 1.4,
     small_fraction: float = 2 / 3,
     strain_amplitude: float = 0.05,
+    spin: float = 0.0,
 ) -> Scene:
     """Loose mobile disks inside four amorphous particle walls.
 
     The bottom wall extends beyond the side walls by the shear amplitude gamma0 * H
     plus a margin so that its ends never open a gap; the top wall's end disks overlap
     the side walls (wall-wall pairs do not interact), and the side walls rise above
-    the loose pack so that it is closed during compaction.
+    the loose pack so that it is closed during compaction. The mobile disks spin with
+    Gaussian angular velocities of rms ``spin`` (rad/s); the walls do not. The spins
+    are drawn last, so a seed's positions do not depend on ``spin``.
     """
     if n_mobile <= 0:
         raise ValueError(f"n_mobile must be positive, got {n_mobile}")
@@ -160,8 +164,12 @@ def build_scene(
     # otherwise): its ends at +-reach, moved by up to gamma0 H, where H is at most the
     # loose height (the pivot is measured once the pack is compacted).
     margin = reach + strain_amplitude * side_top + 2 * d_big
+    omega = None
+    if spin > 0:
+        omega = np.zeros(x.size)
+        omega[:n_mobile] = rng.normal(0.0, spin, n_mobile)
     return Scene(
         x=x, y=y, radius=radius, type=atom_type.astype(np.int32), width=width,
         xlo=-margin, xhi=width + margin,
-        ylo=-2 * d_big, yhi=side_top + 4 * d_big,
+        ylo=-2 * d_big, yhi=side_top + 4 * d_big, omega=omega,
     )

@@ -2,7 +2,6 @@
 work re-running when a sweep grows."""
 
 import json
-import math
 
 import numpy as np
 
@@ -71,8 +70,33 @@ def test_frictionless_run_has_one_constraint_per_contact(tiny_run, tiny_config):
     frictionless = table[table["mu"] == 0].iloc[0]
     assert frictionless["cbar"] == 1.0
     assert frictionless["cpp"] == frictionless["zbar"] / 2
-    assert math.isnan(frictionless["rmsd_slope"]), "no torque at mu = 0: RMSD identically 0"
     assert frictionless["eta_lock"] == 0.0
+
+
+def test_frictionless_disks_keep_their_spin(tiny_run, tiny_config):
+    # No torque acts at mu = 0, so every disk turns at the angular velocity it was
+    # created with: theta_i(t) = omega_i t exactly, RMSD(t) = <omega^2> (t T)^2, a slope
+    # of 2 with no noise. The only error is the cycle means of omega printed at %.12g
+    # and summed over cycles, far below 1e-9 relative.
+    scene = tiny_config["scene"]
+    table = pd.read_csv(tiny_run / layout.scene_file("summary.csv", scene))
+    frictionless = table[table["mu"] == 0].iloc[0]
+    data = tiny_run / layout.engine_dir(scene, "0", 1) / "scene.data"
+    omega = spins_in_data_file(data)[:tiny_config["model"]["n_mobile"]]
+    spec = configuration.run_spec(study.host_config(tiny_config),
+                                  configuration.expand_runs(tiny_config)[0])
+    assert np.sqrt(np.mean(omega**2)) == pytest.approx(spec.strain_rate / 2, rel=0.2)
+    assert frictionless["rmsd_slope"] == pytest.approx(2.0, abs=1e-9)
+    assert frictionless["rmsd_1"] == pytest.approx(np.mean(omega**2) * spec.period**2,
+                                                   rel=1e-9)
+
+
+def spins_in_data_file(path) -> np.ndarray:
+    """omega_z of every atom, in id order, from a data file's Velocities section."""
+    lines = path.read_text().splitlines()
+    start = lines.index("Velocities") + 2
+    rows = np.loadtxt(lines[start:])
+    return rows[np.argsort(rows[:, 0]), 6]
 
 
 def test_finished_workflow_has_nothing_to_do(tiny_run):

@@ -380,12 +380,19 @@ def run_spec(cfg: dict, run: Run) -> RunSpec:
         pressure=protocol["pressure"], strain_amplitude=protocol["strain_amplitude"],
         strain_rate=protocol["strain_rate"], timestep=protocol["timestep"],
         compaction_time=protocol["compaction_time"], settle_time=protocol["settle_time"],
-        compaction_mu=protocol["compaction_mu"], spin=protocol["spin"],
+        compaction_mu=protocol["compaction_mu"], spin=preparation_spin(protocol),
         transient_cycles=sampling["transient_cycles"],
         window_cycles=sampling["window_cycles"],
         samples_per_cycle=sampling["samples_per_cycle"],
         chunk_cycles=execution["chunk_cycles"], ranks=execution["ranks"],
     )
+
+
+def preparation_spin(protocol: dict) -> float:
+    """The rms angular velocity (rad/s) the disks are created with: ``protocol.spin``,
+    or when that is unset half the strain rate, the mean shear flow's rotation rate."""
+    spin = protocol.get("spin")
+    return 0.5 * protocol["strain_rate"] if spin is None else float(spin)
 
 
 def config_sha256(cfg: dict) -> str:

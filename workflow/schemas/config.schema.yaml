@@ -73,7 +73,7 @@ properties:
       compaction_time: {type: number, exclusiveMinimum: 0, default: 1.0, description: "s of frictionless compaction"}
       settle_time: {type: number, exclusiveMinimum: 0, default: 0.2, description: "s at the run's mu before the shear"}
       compaction_mu: {type: number, minimum: 0, default: 0.0}
-      spin: {type: number, minimum: 0, default: 0.0, description: "rms angular velocity (rad/s) given to the disks before the shear; 0 leaves them at rest, so at mu = 0 the RMSD is identically 0"}
+      spin: {type: number, minimum: 0, description: "rms angular velocity (rad/s, Gaussian, seed-determined) the disks are created with; the frictionless compaction keeps it, friction damps it once the run starts. Unset: half the strain rate, the rotation rate of the mean shear flow (so that at mu = 0, where no torque acts, the disks rotate slowly and ballistically, as the paper reports); 0: at rest, and the RMSD at mu = 0 is identically 0"}
       allow_unstable_timestep: {type: boolean, default: false, description: "run even if the timestep guard refuses (for stability studies)"}
   sampling:
     type: object

@@ -1,6 +1,7 @@
 """LAMMPS adapter: the data file and inputs the templates need, and how to run the
 Debian ``lmp`` binary so that its errors reach the caller."""
 
+import itertools
 import math
 import os
 import re
@@ -31,7 +32,10 @@ def write_data(scene: Scene, path) -> None:
     """Write ``scene`` as a LAMMPS ``atom_style sphere`` data file.
 
     The density column is a placeholder (1.0): LAMMPS would turn it into a *sphere*
-    mass; the template sets disk masses with ``set ... density/disc`` instead.
+    mass; the template sets disk masses with ``set ... density/disc`` instead. A
+    spinning scene gets a Velocities section (vx vy vz wx wy wz): the spins are then
+    fixed by the seed alone, where an atom-style ``normal()`` in the input would draw
+    from one stream per MPI rank and change with the rank count.
     """
     ids = np.arange(1, scene.n_atoms + 1)
     rows = np.column_stack([ids, scene.type, 2 * scene.radius, np.ones(scene.n_atoms),
@@ -46,6 +50,11 @@ def write_data(scene: Scene, path) -> None:
     with open(path, "w") as fh:
         fh.write(header + "\n")
         np.savetxt(fh, rows, fmt=["%d", "%d", "%.12g", "%.1f", "%.12g", "%.12g", "%.1f"])
+        if scene.omega is not None:
+            zero = np.zeros(scene.n_atoms)
+            fh.write("\nVelocities\n\n")
+            np.savetxt(fh, np.column_stack([ids, zero, zero, zero, zero, zero, scene.omega]),
+                       fmt=["%d"] + ["%.1f"] * 5 + ["%.17g"])
 
 
 def _common(spec: RunSpec, scene_width: float) -> dict:
@@ -311,7 +320,9 @@ def atom_types(data_file) -> np.ndarray:
         for line in fh:
             if line.startswith("Atoms"):
                 break
-        rows = np.loadtxt(fh, usecols=(0, 1), dtype=np.int64, ndmin=2)
+        # The section's rows: from its first non-blank line to the next blank one.
+        section = itertools.takewhile(str.strip, itertools.dropwhile(lambda s: not s.strip(), fh))
+        rows = np.loadtxt(section, usecols=(0, 1), dtype=np.int64, ndmin=2)
     types = np.empty(rows.shape[0], dtype=np.int64)
     types[rows[:, 0] - 1] = rows[:, 1]
     return types

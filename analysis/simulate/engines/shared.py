@@ -89,7 +89,7 @@ def prepare(workdir, spec, template_dir, names: dict, *, write_data, params, ren
     kinetic energy per disk)."""
     workdir = Path(workdir)
     scene = build_scene(spec.n_mobile, spec.seed, spec.d_small, spec.d_big,
-                        spec.small_fraction, spec.strain_amplitude)
+                        spec.small_fraction, spec.strain_amplitude, spec.spin)
     write_data(scene, workdir / names["data"])
     p = params(spec, scene.width, names)
     p.data_file = names["data"]
