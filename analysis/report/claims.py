@@ -40,12 +40,11 @@ import pandas as pd
 
 from analysis.dynamics import aging
 from analysis.dynamics.outputs import TAUS
-from analysis.statistics import aggregate_by_mu
+from analysis.report.tables import GLASS_SLOPE, column, flag, glass_zone, per_mu
 
 HOLDS, FAILS, UNDECIDED = "holds", "does not hold", "not enough data"
 MIN_MU = 3
 PAPER_MU_MIN, PAPER_MU_MAX = 0.02, 0.2
-GLASS_SLOPE = 0.2
 Z_START, Z_END, Z_TOL = 4.0, 3.0, 0.5
 C_START, C_START_TOL, C_END_MIN = 1.0, 0.1, 1.5
 MEAN_FIELD_TOL = 0.05
@@ -53,41 +52,6 @@ TMSD1_FACTOR = 2.0
 ETA_BREAK_LOW = 0.1
 REENTRANT_FACTOR = 2.0
 FLOOR_ETA, FLOOR_PHI, FLOOR_Z = 0.02, 0.005, 0.05
-
-
-def per_mu(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per mu, sorted: ``table`` itself if it is already aggregated (has
-    ``n_runs``), else ``aggregate_by_mu(table)``."""
-    if table.empty:
-        return pd.DataFrame({"mu": []})
-    agg = table if "n_runs" in table.columns else aggregate_by_mu(table)
-    return agg.sort_values("mu", kind="stable").reset_index(drop=True)
-
-
-def column(agg: pd.DataFrame, name: str) -> np.ndarray:
-    """A column as floats, all NaN if the table lacks it."""
-    if name not in agg.columns:
-        return np.full(len(agg), np.nan)
-    return pd.to_numeric(agg[name], errors="coerce").to_numpy(dtype=float)
-
-
-def flag(agg: pd.DataFrame, name: str) -> np.ndarray:
-    """A boolean column, all False if the table lacks it."""
-    if name not in agg.columns:
-        return np.zeros(len(agg), dtype=bool)
-    return agg[name].fillna(False).astype(bool).to_numpy()
-
-
-def glass_zone(agg: pd.DataFrame, threshold: float = GLASS_SLOPE):
-    """(mu_min, mu_max) of the glass zone, or None if no mu has a long-time TMSD
-    slope near 0 (module docstring). ``agg`` is one row per mu."""
-    mu = column(agg, "mu")
-    slope, hi = column(agg, "tmsd_slope"), column(agg, "tmsd_slope_hi")
-    bound = np.where(np.isfinite(hi), hi, slope)
-    glassy = np.isfinite(bound) & (bound < threshold)
-    if not glassy.any():
-        return None
-    return float(mu[glassy].min()), float(mu[glassy].max())
 
 
 def _fmt(x) -> str:

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from analysis.dynamics.outputs import TAUS
-from analysis.report.claims import column, glass_zone, per_mu
+from analysis.report.tables import column, glass_zone, per_mu
 from analysis.report.figures.axes import format_mu, glass_band, log_scale, log_y, mu_axis
 from analysis.report.figures.curves import curve_mus, mean_curve, mu_colours, mu_key
 from analysis.report.figures.series import centred_censor, legend, missing_note, series

@@ -24,7 +24,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.collections import EllipseCollection, LineCollection
 from matplotlib.figure import Figure
 
-from analysis.report.claims import glass_zone, per_mu
+from analysis.report.tables import glass_zone, per_mu
 from analysis.report.figures.axes import format_mu
 from analysis.report.figures.curves import choose_mus
 from analysis.report.figures.style import (D2MIN_CMAP, DISK_GREY, DOUBLE_MM, OKABE_ITO,

@@ -28,7 +28,7 @@ from matplotlib.lines import Line2D
 
 from analysis.constraints.percolation import CONTACT_CLASSES
 from analysis.dynamics.outputs import TAUS
-from analysis.report.claims import column, flag, glass_zone, per_mu
+from analysis.report.tables import column, flag, glass_zone, per_mu
 from analysis.report.figures.axes import glass_band, log_scale, log_y, mu_axis
 from analysis.report.figures.curves import choose_mus, curve_mus, mean_curve, mu_colours, mu_key
 from analysis.report.figures.maps import strain_map

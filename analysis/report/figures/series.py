@@ -13,7 +13,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 from matplotlib.path import Path as MPath
 
-from analysis.report.claims import column, flag
+from analysis.report.tables import column, flag
 from analysis.report.figures.axes import format_mu
 from analysis.report.figures.style import has_data, legend_under
 

@@ -1,0 +1,45 @@
+"""The per-mu view of a scene's summary that the claims, the fits and the figures
+share: one row per mu, its columns as floats or flags, and the glass zone."""
+
+import numpy as np
+import pandas as pd
+
+from analysis.statistics import aggregate_by_mu
+
+GLASS_SLOPE = 0.2  # the glass zone: upper 95% bound of the long-time TMSD slope below this
+
+
+def per_mu(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per mu, sorted: ``table`` itself if it is already aggregated (has
+    ``n_runs``), else ``aggregate_by_mu(table)``."""
+    if table.empty:
+        return pd.DataFrame({"mu": []})
+    agg = table if "n_runs" in table.columns else aggregate_by_mu(table)
+    return agg.sort_values("mu", kind="stable").reset_index(drop=True)
+
+
+def column(agg: pd.DataFrame, name: str) -> np.ndarray:
+    """A column as floats, all NaN if the table lacks it."""
+    if name not in agg.columns:
+        return np.full(len(agg), np.nan)
+    return pd.to_numeric(agg[name], errors="coerce").to_numpy(dtype=float)
+
+
+def flag(agg: pd.DataFrame, name: str) -> np.ndarray:
+    """A boolean column, all False if the table lacks it."""
+    if name not in agg.columns:
+        return np.zeros(len(agg), dtype=bool)
+    return agg[name].fillna(False).astype(bool).to_numpy()
+
+
+def glass_zone(agg: pd.DataFrame, threshold: float = GLASS_SLOPE):
+    """(mu_min, mu_max) of the glass zone, or None if no mu has a long-time TMSD
+    slope near 0: the upper end of its 95% interval (the slope itself where a run
+    gives none) below ``threshold``. ``agg`` is one row per mu."""
+    mu = column(agg, "mu")
+    slope, hi = column(agg, "tmsd_slope"), column(agg, "tmsd_slope_hi")
+    bound = np.where(np.isfinite(hi), hi, slope)
+    glassy = np.isfinite(bound) & (bound < threshold)
+    if not glassy.any():
+        return None
+    return float(mu[glassy].min()), float(mu[glassy].max())
