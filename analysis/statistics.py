@@ -20,10 +20,11 @@ variability of the particles within the run; the run-to-run variability enters t
 """
 
 from collections.abc import Iterator
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from scipy import optimize, special, stats
 
 CONFIDENCE = 0.95
 N_BOOT = 1000
@@ -278,3 +279,85 @@ def _ci_over_runs(runs: pd.DataFrame, c: str, confidence: float) -> dict:
     else:
         lo = hi = float("nan")
     return {c: mean, f"{c}_lo": lo, f"{c}_hi": hi}
+
+
+# ---------------------------------------------------- line fits with lower bounds
+class LineFit(NamedTuple):
+    """y = intercept + slope x, fitted with lower bounds (``censored_line_fit``)."""
+
+    intercept: float
+    slope: float
+    slope_lo: float      # profile-likelihood interval; -inf / inf where unbounded
+    slope_hi: float
+    scatter: float       # the scatter beyond the points' own errors (sigma_x)
+    n_points: int
+    n_censored: int
+
+
+def censored_line_fit(x, y, censored, errors=None, *,
+                      confidence: float = CONFIDENCE) -> LineFit | None:
+    """Maximum-likelihood straight line through points of which some are lower bounds.
+
+    Each point is y_i = a + b x_i + e_i with Gaussian e_i of variance s_i^2 + sigma^2:
+    ``errors`` s_i are the points' own standard errors (0 if None) and sigma, fitted,
+    is the scatter beyond them (seed-to-seed variation the s_i do not hold). An exact
+    point enters with its density, a ``censored`` one (the truth is >= y_i: a
+    relaxation time that outlasted its run) with the probability of lying above
+    (a Tobit likelihood). The interval of the slope is where the profile
+    log-likelihood is within (k/2) ln(1 + t^2 / (k - 2)) of its maximum, k the number
+    of exact points and t the Student quantile with k - 2 degrees of freedom: with no
+    bounds and no s_i that is exactly the textbook t interval of a least-squares slope
+    (the chi^2 calibration would be too narrow for so few points), and it follows the
+    likelihood's own shape where bounds make it lopsided. Needs three exact points;
+    else None.
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    censored = np.asarray(censored, dtype=bool)
+    s2 = np.zeros_like(x) if errors is None else np.nan_to_num(np.asarray(errors, float)) ** 2
+    exact = ~censored
+    if exact.sum() < 3 or np.ptp(x[exact]) == 0:
+        return None
+    # A floor on sigma keeps points that lie exactly on a line (no s_i) from making the
+    # likelihood unbounded; 1e-6 is far below any scatter a measured time has. Bounded
+    # so that a scatter the s_i already explain stops at the floor.
+    floor = 1e-6 * max(np.ptp(y), 1.0)
+    log_sigma_bounds = (np.log(floor), np.log(10 * np.ptp(y) + floor))
+
+    def nll(a, b, log_sigma):  # log_ndtr(-z): the log of the normal survival, stably
+        sd = np.sqrt(s2 + np.exp(2 * log_sigma))
+        z = (y - a - b * x) / sd
+        return (0.5 * z[exact] ** 2 + np.log(sd[exact])).sum() \
+            - special.log_ndtr(-z[censored]).sum()
+
+    def minimise(f, start, bounds):
+        return optimize.minimize(f, start, method="Nelder-Mead", bounds=bounds,
+                                 options=dict(xatol=1e-9, fatol=1e-12, maxiter=4000))
+
+    def best_given_slope(b, start):
+        return minimise(lambda p: nll(p[0], b, p[1]), start, [(None, None), log_sigma_bounds]).fun
+
+    slope0, a0 = np.polyfit(x[exact], y[exact], 1)
+    spread = np.std(y[exact] - a0 - slope0 * x[exact])
+    start = np.array([a0, slope0, np.clip(np.log(spread + floor), *log_sigma_bounds)])
+    best = minimise(lambda p: nll(*p), start, [(None, None), (None, None), log_sigma_bounds])
+    a, b, log_sigma = best.x
+    k = int(exact.sum())
+    t = stats.t.ppf((1 + confidence) / 2, k - 2)
+    limit = best.fun + 0.5 * k * np.log1p(t**2 / (k - 2))
+    lo, hi = (_profile_edge(lambda s: best_given_slope(s, [a, log_sigma]) - limit, b,
+                            direction, np.ptp(y) / np.ptp(x[exact]) + abs(b))
+              for direction in (-1, 1))
+    return LineFit(float(a), float(b), lo, hi, float(np.exp(log_sigma)),
+                   int(x.size), int(censored.sum()))
+
+
+def _profile_edge(excess, centre: float, direction: int, scale: float) -> float:
+    """Where ``excess`` (the profile likelihood above its limit, < 0 at ``centre``)
+    crosses 0 on the ``direction`` side, or +-inf if it does not within 2^10 ``scale``."""
+    step = scale
+    for _ in range(10):
+        edge = centre + direction * step
+        if excess(edge) > 0:
+            return float(optimize.brentq(excess, *sorted((centre, edge)), xtol=1e-7 * scale))
+        step *= 2
+    return direction * float("inf")

@@ -259,3 +259,49 @@ def test_aggregate_by_mu_takes_a_bound_that_no_run_has():
     agg = st.aggregate_by_mu(pd.DataFrame.from_records(records))
     assert agg["tau_cont"].iloc[0] == 6.0 and agg["tau_cont_lo"].iloc[0] == 5.0
     assert np.isnan(agg["tau_cont_hi"].iloc[0]) and np.isnan(agg["tau_cont"].iloc[1])
+
+
+# ------------------------------------------------------------ censored_line_fit
+def _line(n=10, slope=2.0, noise=0.3, seed=5):
+    rng = np.random.default_rng(seed)
+    x = np.linspace(0, 3, n)
+    return x, 1.0 + slope * x + rng.normal(0, noise, n)
+
+
+def test_censored_line_fit_without_bounds_is_least_squares_with_its_t_interval():
+    x, y = _line()
+    fit = st.censored_line_fit(x, y, np.zeros(x.size, bool))
+    ols = sps.linregress(x, y)
+    half = sps.t.ppf(0.975, x.size - 2) * ols.stderr
+    # Nelder-Mead to 1e-10 and the 1e-6 sigma floor: agreement to 1e-6 relative.
+    np.testing.assert_allclose([fit.slope, fit.intercept], [ols.slope, ols.intercept], rtol=1e-6)
+    np.testing.assert_allclose([fit.slope_lo, fit.slope_hi],
+                               [ols.slope - half, ols.slope + half], rtol=1e-6)
+    assert fit.n_points == 10 and fit.n_censored == 0
+
+
+def test_a_bound_the_line_already_satisfies_changes_nothing():
+    x, y = _line()
+    censored = np.zeros(x.size, bool)
+    censored[-1] = True
+    low = y.copy()
+    low[-1] -= 10.0  # a lower bound 30 sigma below the line: its probability is 1
+    with_bound = st.censored_line_fit(x, low, censored)
+    without = st.censored_line_fit(x[:-1], y[:-1], censored[:-1])
+    np.testing.assert_allclose(with_bound.slope, without.slope, rtol=1e-6)
+
+
+def test_a_bound_above_the_line_pulls_it_up():
+    x, y = _line()
+    censored = np.zeros(x.size, bool)
+    censored[-1] = True
+    high = y.copy()
+    high[-1] += 3.0  # the last point is at least 10 sigma above the others' line
+    fit = st.censored_line_fit(x, high, censored)
+    assert fit.slope > st.censored_line_fit(x[:-1], y[:-1], censored[:-1]).slope
+
+
+def test_censored_line_fit_needs_three_exact_points():
+    x, y = _line(n=4)
+    assert st.censored_line_fit(x, y, np.array([0, 0, 1, 1], bool)) is None
+    assert st.censored_line_fit(np.ones(4), y, np.zeros(4, bool)) is None

@@ -31,6 +31,19 @@ Choices where the paper is qualitative:
   its largest value over the interior mu exceeds, by a factor ``REENTRANT_FACTOR`` =
   2, an uncensored value on each side (a censored side value cannot be shown
   smaller). The claim holds when every time that can be decided is re-entrant.
+- **The two branches** (``analysis.report.fits``): below mu_min the fitted growth
+  rate b of tau = A exp(b mu), above mu_max the exponent a of A (mu - mu_max)^-a, each
+  with its 95% profile-likelihood interval from the runs' own errors and their
+  seed-to-seed scatter; the claim holds when the paper's value lies in the interval
+  (for a, widened by how far a moves when mu_max goes to the middle of its grid
+  interval). Fewer than three uncensored runs on a branch decide nothing.
+- **C^pp's maximum** is inside the zone when the mu of the largest C^pp lies between
+  the grid points that bound mu_min and mu_max, and C^pp at both ends of the sweep
+  is below it by more than twice their combined seed-to-seed spread.
+- **C^pp predicts tau**: the concordance (Harrell's C) of C^pp and each relaxation
+  time across mu, a censored time comparable only with smaller exact times; it holds
+  when C > 0.5 and a one-sided permutation test (C^pp shuffled over mu,
+  ``N_PERMUTATIONS``) gives p < 0.05.
 """
 
 from typing import Callable, NamedTuple
@@ -40,6 +53,7 @@ import pandas as pd
 
 from analysis.dynamics import aging
 from analysis.dynamics.outputs import TAUS
+from analysis.report import fits
 from analysis.report.tables import GLASS_SLOPE, column, flag, glass_zone, per_mu
 
 HOLDS, FAILS, UNDECIDED = "holds", "does not hold", "not enough data"
@@ -52,6 +66,7 @@ TMSD1_FACTOR = 2.0
 ETA_BREAK_LOW = 0.1
 REENTRANT_FACTOR = 2.0
 FLOOR_ETA, FLOOR_PHI, FLOOR_Z = 0.02, 0.005, 0.05
+N_PERMUTATIONS, P_VALUE = 10_000, 0.05
 
 
 def _fmt(x) -> str:
@@ -132,17 +147,21 @@ def _trend(name, direction, floor, label=None):
 
 
 def _mean_field(agg):
-    mu, (cpp, z, c), _ = _finite(agg, "cpp", "zbar", "cbar")
+    mu, (cpp, z, c), keep = _finite(agg, "cpp", "zbar", "cbar")
     if mu.size < MIN_MU:
         return UNDECIDED, f"{mu.size} mu with C^pp, Z-bar and C-bar"
     with np.errstate(divide="ignore", invalid="ignore"):
         dev = np.abs(cpp - z * c / 2.0) / cpp
     k = int(np.nanargmax(dev)) if np.isfinite(dev).any() else 0
     ok = bool(np.all(dev <= MEAN_FIELD_TOL))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        swing = np.abs(column(agg, "z_gammamax") - column(agg, "z_gamma0"))[keep] / z
+    premise = (f"; the SI's premise Z(t) ~ Z-bar: |Z(gamma0) - Z(0)| / Z-bar up to "
+               f"{_fmt(100 * np.nanmax(swing))}%" if np.isfinite(swing).any() else "")
     return (HOLDS if ok else FAILS), \
         f"largest |C^pp - Z-bar C-bar / 2| / C^pp = {_fmt(100 * dev[k])}% at " \
         f"mu = {_fmt(mu[k])} (C^pp = {_fmt(cpp[k])}, Z-bar C-bar / 2 = " \
-        f"{_fmt(z[k] * c[k] / 2)})"
+        f"{_fmt(z[k] * c[k] / 2)}){premise}"
 
 
 def _tmsd1_minimum(agg):
@@ -246,10 +265,87 @@ def _steady(agg):
     return (UNDECIDED if undecided else HOLDS), evidence
 
 
+def _branch(quantity, label):
+    """Claim evaluator: the fitted parameter ``quantity`` of ``fits.fits_table`` (the
+    growth rate below mu_min, the decay exponent above mu_max) against the paper's."""
+
+    def evaluate(agg, table):
+        rows = table[table["quantity"] == quantity]
+        if table.empty:
+            return UNDECIDED, "no glass zone: mu_min and mu_max undefined"
+        if rows.empty:
+            return UNDECIDED, f"fewer than 3 uncensored mu {label} for any time"
+        results = []
+        for row in rows.itertuples():
+            spread = 0.0 if np.isnan(row.edge_spread) else row.edge_spread
+            ok = row.lo - spread <= row.paper <= row.hi + spread
+            results.append(f"{row.tau}: {_fmt(row.value)} [{_fmt(row.lo - spread)}, "
+                           f"{_fmt(row.hi + spread)}] from {row.n_runs} runs "
+                           f"({row.n_censored} censored) [{HOLDS if ok else FAILS}]")
+        verdict = FAILS if any(r.endswith(f"[{FAILS}]") for r in results) else HOLDS
+        return verdict, f"paper {_fmt(rows['paper'].iloc[0])}; " + "; ".join(results)
+    return evaluate
+
+
+def _cpp_peak_in_zone(agg):
+    mu, (cpp,), keep = _finite(agg, "cpp")
+    edges = fits.zone_edges(agg)
+    if mu.size < MIN_MU or edges is None:
+        return UNDECIDED, f"C^pp at mu {_pairs(mu, cpp)}; " + \
+            ("no glass zone" if edges is None else f"needs >= {MIN_MU} mu")
+    s = _std(agg, "cpp", keep)
+    k = int(np.argmax(cpp))
+    lower = edges["mu_min"][1] if np.isfinite(edges["mu_min"][1]) else -np.inf
+    upper = edges["mu_max"][2] if np.isfinite(edges["mu_max"][2]) else np.inf
+    inside = lower < mu[k] < upper
+    ends_lower = all(cpp[k] - cpp[e] > 2 * np.hypot(s[k], s[e]) for e in (0, -1))
+    return (HOLDS if inside and ends_lower else FAILS), \
+        f"C^pp max {_fmt(cpp[k])} at mu = {_fmt(mu[k])}; {_fmt(cpp[0])} at mu = " \
+        f"{_fmt(mu[0])}, {_fmt(cpp[-1])} at mu = {_fmt(mu[-1])}; the zone's edges lie in " \
+        f"({_fmt(lower)}, {_fmt(upper)})"
+
+
+def concordance(score, time, censored) -> tuple[np.ndarray, int]:
+    """Harrell's C of ``score`` against ``time`` with lower bounds: over the pairs whose
+    order of time is known (both exact and different, or a bound above an exact time),
+    the fraction where the larger time has the larger score (ties in score count
+    half). ``score`` may hold several rows (one C each, the permutations). Returns
+    (C, number of such pairs); NaN with none."""
+    score, time = np.atleast_2d(np.asarray(score, float)), np.asarray(time, float)
+    censored = np.asarray(censored, bool)
+    longer, shorter = np.nonzero((time[:, None] > time[None, :]) & ~censored[None, :])
+    if not longer.size:
+        return np.full(score.shape[0], np.nan), 0
+    d = np.sign(score[:, longer] - score[:, shorter])
+    return ((d > 0).sum(axis=1) + 0.5 * (d == 0).sum(axis=1)) / longer.size, int(longer.size)
+
+
+def _cpp_predicts(agg, tau, rng):
+    mu, (cpp, value), keep = _finite(agg, "cpp", tau)
+    censored = flag(agg, f"{tau}_censored")[keep]
+    (c,), pairs = concordance(cpp, value, censored)
+    if mu.size < MIN_MU or pairs < MIN_MU:
+        return UNDECIDED, f"{tau}: {mu.size} mu, {pairs} comparable pairs"
+    shuffled, _ = concordance(rng.permuted(np.tile(cpp, (N_PERMUTATIONS, 1)), axis=1),
+                              value, censored)
+    p = float((1 + (shuffled >= c).sum()) / (1 + N_PERMUTATIONS))
+    verdict = HOLDS if c > 0.5 and p < P_VALUE else FAILS
+    return verdict, f"{tau}: C = {_fmt(c)} over {pairs} pairs of {mu.size} mu, p = {_fmt(p)}"
+
+
+def _cpp_predicts_taus(agg):
+    rng = np.random.default_rng(0)  # the permutations: fixed, so a table gives one verdict
+    results = [_cpp_predicts(agg, tau, rng) for tau in TAUS]
+    decided = [v for v, _ in results if v != UNDECIDED]
+    verdict = (UNDECIDED if not decided else FAILS if FAILS in decided else HOLDS)
+    return verdict, "; ".join(f"{e} [{v}]" for v, e in results)
+
+
 class Claim(NamedTuple):
     claim: str
     tolerance: str
-    evaluate: Callable[[pd.DataFrame], tuple[str, str]]
+    evaluate: Callable[..., tuple[str, str]]
+    uses_fits: bool = False  # evaluate(agg, fits_table) instead of evaluate(agg)
 
 
 CLAIMS = (
@@ -292,17 +388,34 @@ CLAIMS = (
     Claim("Relaxation times are non-monotonic in mu (re-entrant)",
           f"interior maximum >= {REENTRANT_FACTOR:g} x an uncensored value on each side, "
           f"for every decidable time of {', '.join(TAUS)}", _taus_reentrant),
+    Claim(f"Below mu_min tau grows exponentially, ln tau rising "
+          f"{fits.PAPER_GROWTH_RATE:g} per unit mu",
+          "the paper's rate inside the 95% profile-likelihood interval of the fitted rate "
+          "(censored times as lower bounds), for every time with a fit",
+          _branch("growth_rate", "below mu_min"), uses_fits=True),
+    Claim(f"Above mu_max tau falls as (mu - mu_max)^-{fits.PAPER_DECAY_EXPONENT:g}",
+          "the paper's exponent inside the 95% profile-likelihood interval of the fitted "
+          "one, widened by its shift when mu_max moves to the middle of its grid interval",
+          _branch("decay_exponent", "above mu_max"), uses_fits=True),
+    Claim("C^pp is non-monotonic with its maximum inside the glass zone",
+          "largest C^pp at a mu between the grid points bounding mu_min and mu_max; both "
+          "ends of the sweep below it by more than 2 sigma", _cpp_peak_in_zone),
+    Claim("C^pp predicts the relaxation time (larger C^pp, slower relaxation)",
+          f"concordance C > 0.5 across mu, censored times as lower bounds, one-sided "
+          f"permutation p < {P_VALUE} ({N_PERMUTATIONS} shuffles), for every decidable "
+          f"time of {', '.join(TAUS)}", _cpp_predicts_taus),
 )
 
 
 def evaluate_claims(table: pd.DataFrame) -> pd.DataFrame:
     """The claims table: columns claim, verdict, evidence, tolerance, one row per
     ``CLAIMS`` entry, evaluated on ``table`` (summary.csv rows or their
-    ``aggregate_by_mu``)."""
-    agg = per_mu(table)
+    ``aggregate_by_mu``; the fitted branches are best from the rows, each run a point
+    with its own error, where an aggregate gives only the means)."""
+    agg, fitted = per_mu(table), fits.fits_table(table)
     rows = []
     for claim in CLAIMS:
-        verdict, evidence = claim.evaluate(agg)
+        verdict, evidence = claim.evaluate(agg, fitted) if claim.uses_fits else claim.evaluate(agg)
         rows.append(dict(claim=claim.claim, verdict=verdict, evidence=evidence,
                          tolerance=claim.tolerance))
     return pd.DataFrame(rows, columns=["claim", "verdict", "evidence", "tolerance"])

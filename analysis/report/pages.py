@@ -51,14 +51,25 @@ def claims_table(claims: pd.DataFrame) -> str:
     return f"<table><tr>{head}</tr>\n" + "\n".join(rows) + "\n</table>"
 
 
-def claims_page(scene: str, claims: pd.DataFrame) -> str:
-    """claims.html: how many claims hold, and the table."""
+def claims_page(scene: str, claims: pd.DataFrame, fits: pd.DataFrame) -> str:
+    """claims.html: how many claims hold, the table, and the fits of the relaxation
+    branches (``analysis.report.fits``) beside the paper's values."""
     counts = claims["verdict"].value_counts()
     summary = ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICT_CLASS)
+    fitted = (table(fits) if len(fits) else
+              "<p>No glass zone in this scene: mu_min and mu_max, and so the branches, "
+              "are undefined.</p>")
     return page(f"Claims of the paper on scene {scene}", [
         ("Verdicts", f"<p>{html.escape(summary)}. Each verdict is computed from this "
                      "scene's summary.csv (analysis/report/claims.py); the tolerance column says "
-                     "what counts.</p>\n" + claims_table(claims))])
+                     "what counts.</p>\n" + claims_table(claims)),
+        ("Fits of the relaxation branches (fits.csv)",
+         "<p>mu_min, mu_max: the glass zone's edges, lo..hi the grid interval that holds "
+         "each. growth_rate: b of tau = A exp(b mu) below mu_min; decay_exponent: a of "
+         "tau = A (mu - mu_max)^-a above it; lo..hi their 95% profile-likelihood "
+         "intervals, with censored times as lower bounds (analysis/report/fits.py); "
+         "edge_spread: how far a moves with mu_max at the middle of its interval.</p>\n"
+         + fitted)])
 
 
 def error_page(scene: str, study: pd.DataFrame | None, source: str) -> str:

@@ -37,7 +37,9 @@ def paper_like_summary(mu=MU, seeds=(1, 2), noise=0.002, seed=0) -> pd.DataFrame
         slope = np.where(glass, 0.05, 1.0) + jitter(np.zeros(mu.size), 0.01)
         tmsd_1 = np.exp(jitter(np.log(np.where(glass, 1e-4 * (1 + 10 * np.abs(mu - 0.1)),
                                                np.where(mu < 0.02, 0.1, 0.05))), 0.05))
-        tau = np.where(glass, 500.0, np.where(mu < 0.02, 5.0, 3.0)) * (1 + jitter(0 * mu, 0.02))
+        with np.errstate(divide="ignore", over="ignore"):  # the paper's laws: exp(200 mu), (mu - 0.2)^-3
+            flanks = np.where(mu < 0.02, 5.0 * np.exp(200 * mu), 0.3 * np.abs(mu - 0.2) ** -3.0)
+        tau = np.where(glass, 500.0, flanks) * (1 + jitter(0 * mu, 0.02))
         row = {
             "mu": mu, "seed": s, "cycles": 1000,
             "tmsd_slope": slope, "tmsd_slope_lo": slope - 0.05, "tmsd_slope_hi": slope + 0.05,
@@ -94,9 +96,14 @@ def test_every_claim_holds_on_a_paper_like_sweep():
 
 
 def test_summary_and_its_aggregate_give_the_same_table():
+    # but for the fitted branches: from the rows each run is a point, from the
+    # aggregate each mu's mean
     summary = paper_like_summary()
-    pd.testing.assert_frame_equal(evaluate_claims(summary),
-                                  evaluate_claims(aggregate_by_mu(summary)))
+    fitted = [c.claim for c in claims.CLAIMS if c.uses_fits]
+    by_run, by_mu = (evaluate_claims(t).set_index("claim")
+                     for t in (summary, aggregate_by_mu(summary)))
+    pd.testing.assert_frame_equal(by_run.drop(fitted), by_mu.drop(fitted))
+    assert (by_run.loc[fitted, "verdict"] == by_mu.loc[fitted, "verdict"]).all()
 
 
 def _edit(**columns):
@@ -123,6 +130,16 @@ VIOLATIONS = {
     "phi decreases": dict(phi=lambda mu, p: 0.80 + 0.03 * mu / (mu + 0.1)),
     "Relaxation times": {name: (lambda mu, t: 1.0 + 0 * t) for name in TAUS}
     | {f"{name}_censored": (lambda mu, c: np.zeros_like(c, dtype=bool)) for name in TAUS},
+    # half the paper's rate below mu_min; a slower power law above mu_max
+    "Below mu_min": {name: (lambda mu, t: np.where(mu < 0.02, t * np.exp(-100 * mu), t))
+                     for name in TAUS},
+    "Above mu_max": {name: (lambda mu, t: np.where(mu > 0.2, t * np.abs(mu - 0.2) ** 1.5, t))
+                     for name in TAUS},
+    # the maximum of C^pp at the smallest mu, falling from there (tau unchanged)
+    "C^pp is non": dict(cpp=lambda mu, c: 4.0 - 0.1 * np.log10(mu + 1e-5)),
+    # C^pp against the times: largest where they are shortest
+    "C^pp predicts": dict(cpp=lambda mu, c: 3.0 + 0.5 * (np.abs(mu - 0.07) < 0.06)
+                          - 0.5 * np.where((mu < 0.02) | (mu > 0.2), 0.0, 1.0)),
 }
 
 
@@ -132,7 +149,11 @@ def test_a_violated_claim_does_not_hold_and_only_it(start):
     assert got.pop(claim_text(start)) == FAILS
     # the other claims are untouched by the edit, except those built on the same data
     related = {"Z-bar falls": ["Z-bar decreases", "C^pp ~"], "Z-bar decreases": ["C^pp ~"],
-               "C-bar rises": ["C^pp ~"], "A glass zone": ["TMSD(t=1)"]}
+               "C-bar rises": ["C^pp ~"],
+               "A glass zone": ["TMSD(t=1)", "Below mu_min", "Above mu_max", "C^pp is non"],
+               "Relaxation times": ["Below mu_min", "Above mu_max", "C^pp predicts"],
+               "C^pp is non": ["C^pp ~", "C^pp predicts"],
+               "C^pp predicts": ["C^pp ~", "C^pp is non"]}
     for other in related.get(start, []):
         got.pop(claim_text(other))
     assert set(got.values()) == {HOLDS}, got
@@ -215,3 +236,18 @@ def test_glass_zone_uses_the_upper_bound_of_the_slope():
     assert claims.glass_zone(agg) == (0.1, 0.1)
     assert claims.glass_zone(agg.assign(tmsd_slope_hi=np.nan)) == (0.1, 0.2)
     assert claims.glass_zone(agg.assign(tmsd_slope=1.0, tmsd_slope_hi=1.1)) is None
+
+
+def test_concordance_counts_only_pairs_whose_order_is_known():
+    score = np.array([1.0, 2.0, 3.0, 4.0])
+    # exact 10 and 20; bounds >= 30 and >= 5: the bound 30 outlasts both exact times,
+    # the bound 5 outlasts nothing known, and two bounds are never ordered
+    time = np.array([10.0, 30.0, 20.0, 5.0])
+    censored = np.array([False, True, False, True])
+    (c,), pairs = claims.concordance(score, time, censored)
+    # known: 30 > 10, 30 > 20, 20 > 10: scores 2 > 1 yes, 2 > 3 no, 3 > 1 yes
+    assert pairs == 3 and c == pytest.approx(2 / 3)
+    (c,), _ = claims.concordance(np.ones(4), time, censored)
+    assert c == 0.5  # ties in score count half
+    (c,), pairs = claims.concordance(score, time, np.ones(4, bool))
+    assert pairs == 0 and np.isnan(c)

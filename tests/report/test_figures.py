@@ -26,6 +26,8 @@ from analysis.report.figures import extended, maps, paper, snapshot, style
 from analysis.report.figures.axes import format_mu, mu_axis
 from analysis.report.figures.inputs import FigureInputs
 from analysis.report.figures.registry import FIGURES, SUMMARY
+from analysis.report.figures.style import TAU_STYLES
+from analysis.report.fits import fits_table
 from conftest import ROOT
 from test_claims import paper_like_summary
 
@@ -571,3 +573,22 @@ def test_tiny_scene_files(tiny_run, tmp_path):
     runs = tiny_runs(results)
     assert len(runs) == 3
     assert_written(draw_all(pd.read_csv(results / "summary.csv"), runs), tmp_path)
+
+
+def test_fig1_insets_draw_the_fitted_branches():
+    # The dashed line of tau_cont in each inset is the fit of fits.csv, point by point
+    # (the full paper-like sweep: three mu above the zone for the power law).
+    summary = paper_like_summary()
+    fig, fitted = paper.fig1(summary), fits_table(summary).set_index(["quantity", "tau"])
+    colour = TAU_STYLES["tau_cont"][0]
+    for title, quantity, law in (
+            (r"small $\mu$", "growth_rate", lambda x, a, p: p * np.exp(a * x)),
+            (r"$\mu > \mu_{\max}$", "decay_exponent", lambda x, a, p: p * x ** -a)):
+        ax = panel_axes(fig, "c", title)
+        (line,) = [ln for ln in ax.get_lines()
+                   if ln.get_linestyle() == "--" and ln.get_color() == colour]
+        row = fitted.loc[(quantity, "tau_cont")]
+        x, y = line.get_data()
+        np.testing.assert_allclose(y, law(np.asarray(x), row["value"], row["prefactor"]),
+                                   rtol=1e-12)
+        assert any("paper" in t.get_text() for t in ax.texts)

@@ -12,6 +12,7 @@ import pytest
 
 from analysis.report import provenance
 from analysis.report.claims import evaluate_claims
+from analysis.report.fits import fits_table
 from analysis.report.figures.registry import FIGURES
 from analysis.report.pages import claims_page, error_page
 from analysis.report.speed_vs_error import error_table
@@ -88,12 +89,16 @@ def test_benchmark_table_sums_per_rule(tmp_path):
 def test_claims_page_colours_each_verdict():
     summary = paper_like_summary()
     summary["zbar"] = 4.0
-    text = claims_page("tiny", evaluate_claims(summary))
+    text = claims_page("tiny", evaluate_claims(summary), fits_table(summary))
     assert "class='fails'" in text and "class='holds'" in text
     one = paper_like_summary(mu=[0.1])
     one["steady"] = None   # nothing decidable: every verdict undecided
-    text = claims_page("tiny", evaluate_claims(one))
+    text = claims_page("tiny", evaluate_claims(one), fits_table(one))
     assert "class='undecided'" in text and "class='holds'" not in text
+    assert "<td>mu_min</td>" in text  # the fits: the zone's edges even with one mu
+    caged_nowhere = one.assign(tmsd_slope=1.0, tmsd_slope_lo=0.9, tmsd_slope_hi=1.1)
+    text = claims_page("tiny", evaluate_claims(caged_nowhere), fits_table(caged_nowhere))
+    assert "No glass zone in this scene" in text
 
 
 def test_error_page_without_a_table_says_how_to_measure_it():

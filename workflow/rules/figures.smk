@@ -7,7 +7,9 @@ report: "../report/workflow.rst"
 
 
 FIGURE_FILES = [figure_path(name, ext) for name in registry.FIGURES for ext in ("png", "pdf")]
-REPORT_FILES = [report_path(name) for name in ("claims.csv", "claims.html", "provenance.html")]
+REPORT_FILES = [
+    report_path(name) for name in ("claims.csv", "fits.csv", "claims.html", "provenance.html")
+]
 
 for _figure in registry.FIGURES.values():
 
@@ -36,11 +38,13 @@ for _figure in registry.FIGURES.values():
 
 
 rule claims:
-    """The paper's qualitative claims evaluated on this scene's summary."""
+    """The paper's claims evaluated on this scene's summary, with the fits of the
+    relaxation branches that the headline claims test."""
     input:
         summary=SUMMARY,
     output:
         table=report_path("claims.csv"),
+        fits=report_path("fits.csv"),
         html=report(report_path("claims.html"), caption="../report/claims.rst", category="Claims"),
     log:
         scene_log("claims"),

@@ -1,10 +1,11 @@
-"""The report's tables: the claims (rule ``claims``: claims.csv and claims.html,
-``analysis.report.pages``) and the provenance (rule ``provenance``: provenance.html,
+"""The report's tables: the claims and the fits they test (rule ``claims``: claims.csv,
+fits.csv and claims.html, ``analysis.report.pages``) and the provenance (rule ``provenance``: provenance.html,
 ``analysis.report.provenance``)."""
 
 import pandas as pd
 
 from analysis.report.claims import evaluate_claims
+from analysis.report.fits import fits_table
 from analysis.report.pages import claims_page
 from analysis.report.provenance import scene_provenance
 from analysis.store.atomic import atomic_path, write_csv
@@ -14,9 +15,10 @@ with script_log(snakemake.log[0], snakemake.input):
     inp, params = snakemake.input, snakemake.params
     summary = pd.read_csv(inp.summary)
     if snakemake.rule == "claims":
-        claims = evaluate_claims(summary)
+        claims, fits = evaluate_claims(summary), fits_table(summary)
         write_csv(claims, snakemake.output.table)
-        text, output = claims_page(params.scene, claims), snakemake.output.html
+        write_csv(fits, snakemake.output.fits)
+        text, output = claims_page(params.scene, claims, fits), snakemake.output.html
     else:
         text = scene_provenance(
             scene=params.scene, scene_dir=params.scene_dir, benchmark_dir=params.benchmark_dir,

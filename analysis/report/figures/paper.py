@@ -28,7 +28,6 @@ from matplotlib.lines import Line2D
 
 from analysis.constraints.percolation import CONTACT_CLASSES
 from analysis.dynamics.outputs import TAUS
-from analysis.report.tables import column, flag, glass_zone, per_mu
 from analysis.report.figures.axes import glass_band, log_scale, log_y, mu_axis
 from analysis.report.figures.curves import choose_mus, curve_mus, mean_curve, mu_colours, mu_key
 from analysis.report.figures.maps import strain_map
@@ -36,6 +35,8 @@ from analysis.report.figures.series import (centred_censor, legend, missing_note
                                             unsteady_note)
 from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, TAU_STYLES, empty, has_data,
                                            legend_under, new_figure, note, panel, styled)
+from analysis.report.fits import fits_table
+from analysis.report.tables import column, flag, glass_zone, per_mu
 
 PDF_MU = 6            # Fig. 2c: at most this many mu, spread over the sweep
 ZOOM = (3.0, 5.0)     # Fig. 2c inset: C-bar^i range around the chain peak at 4
@@ -59,7 +60,7 @@ def fig1(summary: pd.DataFrame) -> Figure:
     for key in "abc":
         glass_band(axd[key], zone)
         mu_axis(axd[key], mu)
-    _tau_insets(axd["l"], axd["r"], agg, zone)
+    _tau_insets(axd["l"], axd["r"], agg, zone, fits_table(summary))
     return fig
 
 
@@ -130,9 +131,10 @@ def _power_guide(ax, mu, y, exponent=-2.0):
                 textcoords="offset points", color="0.4", ha="left", va="bottom")
 
 
-def _tau_insets(left, right, agg, zone):
+def _tau_insets(left, right, agg, zone, fitted):
     """The paper's insets of Fig. 1c as two small panels: log tau vs linear mu up to
-    mu_min (exp(200 mu) guides, grey), and tau vs mu - mu_max above mu_max (slope -3)."""
+    mu_min (exp(200 mu) guides, grey), and tau vs mu - mu_max above mu_max (slope -3),
+    each with the scene's fitted branches (``fitted``: ``fits.fits_table``) dashed."""
     mu = column(agg, "mu")
     panel(left, "c", r"small $\mu$")
     panel(right, "c", r"$\mu > \mu_{\max}$")
@@ -156,6 +158,7 @@ def _tau_insets(left, right, agg, zone):
             ax.set_yticks([])
             continue
         _inset_guides(ax, guide)
+        _fitted_branches(ax, fitted, "growth_rate" if guide == "exp" else "decay_exponent")
     left.set_xlabel(r"$\mu$")
     right.set_xlabel(r"$\mu - \mu_{\max}$")
 
@@ -181,6 +184,30 @@ def _inset_guides(ax, guide: str) -> None:
         x = np.geomspace(*xlim, 20)
         ax.plot(x, y0 * (x / np.sqrt(xlim[0] * xlim[1])) ** -3.0, color="0.6", lw=0.6,
                 zorder=0.5)
+
+
+def _fitted_branches(ax, fitted, quantity: str) -> None:
+    """Each time's fitted branch ``quantity`` across the inset, dashed in its colour,
+    and in the corner the first fitted time's parameter (95% interval) beside the
+    paper's (every time's is in fits.csv: four would hide the data)."""
+    rows = fitted[fitted["quantity"] == quantity]
+    lo, hi = ax.get_xlim()
+    symbol = "b" if quantity == "growth_rate" else "a"
+    lines = []
+    for row in rows.itertuples():
+        c, _, label = TAU_STYLES[row.tau]
+        if quantity == "growth_rate":
+            x = np.linspace(lo, min(hi, row.edge), 30)
+            ax.plot(x, row.prefactor * np.exp(row.value * x), color=c, lw=0.7, ls="--")
+        else:
+            x = np.geomspace(lo, hi, 30)
+            ax.plot(x, row.prefactor * x ** -row.value, color=c, lw=0.7, ls="--")
+        lines.append(f"{label}: {symbol} = {row.value:.3g} [{row.lo:.3g}, {row.hi:.3g}]")
+    if lines:
+        paper = rows["paper"].iloc[0]
+        y, va = (0.97, "top") if quantity == "growth_rate" else (0.03, "bottom")  # the free corner
+        ax.text(0.03, y, f"{lines[0]}\npaper: {symbol} = {paper:g}", transform=ax.transAxes,
+                ha="left", va=va, fontsize=4.5, color="0.2")
 
 
 # ------------------------------------------------------------------ figure 2

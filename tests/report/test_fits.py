@@ -1,0 +1,75 @@
+"""The relaxation branches fitted on hand-built sweeps with known laws."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.report.fits import fits_table, zone_edges
+
+BELOW = [0.0, 0.001, 0.003, 0.01]
+ZONE = [0.03, 0.1]
+ABOVE = [0.5, 1.0, 2.0, 5.0, 10.0]
+
+
+def sweep(rate=150.0, exponent=1.5, noise=0.02, censor_above=None, seed=0):
+    """Two runs per mu: tau = 30 exp(rate mu) below the zone, censored at 500 inside
+    (TMSD slope 0), 5 (mu - 0.1)^-exponent above; ln tau scattered by ``noise``."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for mu in BELOW + ZONE + ABOVE:
+        for run in (1, 2):
+            inside = mu in ZONE
+            tau = 500.0 if inside else (30 * np.exp(rate * mu) if mu < 0.03
+                                        else 5 * (mu - 0.1) ** -exponent)
+            tau *= 1.0 if inside else np.exp(rng.normal(0, noise))
+            censored = inside or (censor_above is not None and tau > censor_above)
+            tau = min(tau, censor_above) if censor_above and not inside else tau
+            rows.append(dict(mu=mu, seed=run, tmsd_slope=0.0 if inside else 1.0,
+                             tmsd_slope_lo=np.nan, tmsd_slope_hi=np.nan,
+                             tau_cont=tau, tau_cont_lo=tau * (1 if censored else 0.95),
+                             tau_cont_hi=np.nan if censored else tau * 1.05,
+                             tau_cont_censored=censored))
+    return pd.DataFrame(rows)
+
+
+def row(table, quantity, tau=None):
+    rows = table[(table["quantity"] == quantity) & ((table["tau"] == tau) if tau else True)]
+    assert len(rows) == 1, (quantity, tau)
+    return rows.iloc[0]
+
+
+def test_zone_edges_lie_between_the_grid_points_around_the_zone():
+    edges = zone_edges(sweep())
+    assert edges["mu_min"] == (0.03, 0.01, 0.03)
+    assert edges["mu_max"] == (0.1, 0.1, 0.5)
+
+
+def test_no_zone_no_fits():
+    table = sweep().assign(tmsd_slope=1.0)
+    assert zone_edges(table) is None and fits_table(table).empty
+
+
+def test_both_laws_are_recovered_within_their_intervals():
+    # 8 and 10 points with 2% scatter in ln tau: the slopes are known to a few %.
+    fits = fits_table(sweep())
+    growth, decay = row(fits, "growth_rate", "tau_cont"), row(fits, "decay_exponent", "tau_cont")
+    assert growth["lo"] < 150 < growth["hi"] and growth["value"] == pytest.approx(150, rel=0.05)
+    assert growth["prefactor"] == pytest.approx(30, rel=0.05)
+    assert decay["lo"] < 1.5 < decay["hi"] and decay["value"] == pytest.approx(1.5, rel=0.05)
+    assert decay["prefactor"] == pytest.approx(5, rel=0.05)
+    assert (growth["paper"], decay["paper"]) == (200.0, 3.0)
+    assert growth["n_runs"] == 8 and decay["n_runs"] == 10 and growth["n_censored"] == 0
+    assert decay["edge_spread"] > 0  # moving mu_max into its interval moves the exponent
+    assert row(fits, "mu_min")["paper"] == 0.02
+
+
+def test_censored_times_are_bounds_not_values():
+    # tau above 15 cycles is censored at 15: both runs at mu = 0.5 (about 20). Taken
+    # as values they would flatten the law; as bounds the fit still finds an exponent near 1.5 with a wider interval.
+    fits = fits_table(sweep(censor_above=15.0))
+    decay = row(fits, "decay_exponent", "tau_cont")
+    assert decay["n_censored"] >= 2
+    assert decay["lo"] < 1.5 < decay["hi"]
+    values_only = sweep(censor_above=15.0).assign(tau_cont_censored=lambda t: t["mu"].isin(ZONE))
+    naive = row(fits_table(values_only), "decay_exponent", "tau_cont")
+    assert naive["value"] < decay["value"]
