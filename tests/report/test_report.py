@@ -34,7 +34,12 @@ def _page(**changes):
                 config_sha256=SHA, git_commit="abc123-dirty", runs=runs,
                 packages=provenance.python_packages(),
                 runtimes=provenance.benchmark_table([]), disk_bytes=12_345_678, figures=figs,
-                claims=evaluate_claims(paper_like_summary()))
+                claims=evaluate_claims(paper_like_summary()),
+                machine=pd.DataFrame({"what": ["CPU"], "value": ["Test CPU 9000"]}),
+                checksums=pd.DataFrame({"file": ["summary.csv"], "bytes": [10],
+                                        "xxh128": ["cd" * 16], "source": ["computed"]}),
+                inputs=pd.DataFrame(columns=["file", "bytes", "xxh128", "source"]),
+                shown_inputs={"mu0/seed1/prepare.in": "units cgs"}, profile="cores: 2")
     args.update(changes)
     return provenance.provenance_page(**args)
 
@@ -50,6 +55,39 @@ def test_provenance_names_hash_engine_and_every_figure():
     # the second run was made with another config: flagged
     assert text.count("<td>True</td>") == 1 and text.count("<td>False</td>") == 1
     assert "Z-bar falls" in text
+    for shown in ("Test CPU 9000", "cd" * 16, "units cgs", "cores: 2"):
+        assert shown in text
+
+
+def test_checksums_take_the_recorded_digest_and_hash_the_rest(tmp_path):
+    from analysis.store import digests
+    (tmp_path / "runs" / "mu0" / "seed1").mkdir(parents=True)
+    stored = tmp_path / "runs" / "mu0" / "seed1" / "traj.nc"
+    stored.write_bytes(b"netcdf bytes")
+    digests.record(stored)
+    stored.write_bytes(b"changed after")  # the record keeps what the writer wrote
+    (tmp_path / "summary.csv").write_text("mu,seed\n0,1\n")
+    (tmp_path / "runs" / "mu0" / "seed1" / "engine").mkdir()
+    (tmp_path / "runs" / "mu0" / "seed1" / "engine" / "chunk0000.restart").write_bytes(b"x")
+    table = provenance.result_checksums(tmp_path).set_index("file")
+    assert list(table.index) == ["runs/mu0/seed1/traj.nc", "summary.csv"]  # no engine files
+    assert table.loc["runs/mu0/seed1/traj.nc", "source"] == "recorded"
+    assert table.loc["runs/mu0/seed1/traj.nc", "xxh128"] != digests.digest(stored)
+    assert table.loc["summary.csv", "xxh128"] == digests.digest(tmp_path / "summary.csv")
+
+
+def test_machine_names_the_cpu_and_the_engine_packages(tmp_path, monkeypatch):
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nmodel name\t: Test CPU @ 2.0GHz\n")
+    assert provenance.cpu_model(info) == "Test CPU @ 2.0GHz"
+    # (dpkg-query on an engine's name would count as starting it: the fast tier's guard)
+    monkeypatch.setattr(provenance, "debian_version", lambda name: f"v-{name}")
+    table = provenance.machine().set_index("what")["value"]
+    assert table["Debian lammps"] == "v-lammps" and table["Debian openmpi-bin"] == "v-openmpi-bin"
+    assert "CPU" in table.index
+    monkeypatch.undo()
+    assert provenance.debian_version("no-such-package-here") in ("not installed",
+                                                                  "unknown (no dpkg-query)")
 
 
 def test_provenance_escapes_what_it_shows():

@@ -44,7 +44,7 @@ rule claims:
         summary=SUMMARY,
     output:
         table=report_path("claims.csv"),
-        fits=report_path("fits.csv"),
+        fits=report(report_path("fits.csv"), caption="../report/fits.rst", category="Tables"),
         html=report(report_path("claims.html"), caption="../report/claims.rst", category="Claims"),
     log:
         scene_log("claims"),

@@ -23,8 +23,12 @@ rule summary_scene:
     input:
         run_paths(run_path("summary.json")),
     output:
-        runs=scene_path("summary.csv"),
-        by_mu=scene_path("summary_by_mu.csv"),
+        runs=report(scene_path("summary.csv"), caption="../report/summary.rst", category="Tables"),
+        by_mu=report(
+            scene_path("summary_by_mu.csv"),
+            caption="../report/summary_by_mu.rst",
+            category="Tables",
+        ),
     log:
         scene_log("summary_scene"),
     script:
