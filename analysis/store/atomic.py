@@ -63,10 +63,18 @@ def write_json(path, obj) -> None:
         tmp.write_text(json.dumps(_strict(obj), indent=1, allow_nan=False) + "\n")
 
 
+# Lossless compression of the analysis files' numeric arrays (byte shuffle, zlib 1):
+# the default scene's constraints.nc to 0.33 of its bytes, dynamics.nc to 0.77.
+COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True}
+
+
 def write_netcdf(dataset, path) -> None:
-    """An xarray Dataset, atomically."""
+    """An xarray Dataset as netCDF-4, atomically, its numeric arrays compressed
+    (``COMPRESSION``; strings and scalars as they are)."""
+    encoding = {name: COMPRESSION for name, var in dataset.variables.items()
+                if var.ndim and var.dtype.kind in "biuf"}
     with atomic_path(path) as tmp:
-        dataset.to_netcdf(tmp)
+        dataset.to_netcdf(tmp, format="NETCDF4", encoding=encoding)
 
 
 def write_csv(table, path) -> None:

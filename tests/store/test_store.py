@@ -480,6 +480,33 @@ def test_contacts_layout_and_streaming_iterator(run):
         assert blocks[-1].stop == ds.sizes["sample"]
 
 
+def test_contact_records_are_stored_compressed_and_read_back_exactly(run):
+    # The round trips above compare every value with the dumps' text; here the
+    # compression itself: shuffle + zlib on every record variable of both files.
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    for name in ("contacts.nc", "cycle_contacts.nc"):
+        with netCDF4.Dataset(out / name) as ds:
+            for var in ("i", "j", "fn", "ft"):
+                filters = ds[var].filters()
+                assert filters["zlib"] and filters["shuffle"] and filters["complevel"] == 1
+
+
+def test_analysis_files_are_compressed_and_read_back_identically(tmp_path):
+    from analysis.store.atomic import write_netcdf
+    rng = np.random.default_rng(0)
+    ds = xr.Dataset({"curve": (("t",), rng.normal(size=500)),
+                     "count": (("atom",), rng.integers(0, 9, 300).astype(np.int32)),
+                     "label": ((), "scalar text")},
+                    coords={"t": np.arange(500)}, attrs={"mu": 0.1})
+    write_netcdf(ds, tmp_path / "packed.nc")
+    ds.to_netcdf(tmp_path / "plain.nc")
+    with xr.open_dataset(tmp_path / "packed.nc") as packed, \
+            xr.open_dataset(tmp_path / "plain.nc") as plain:
+        xr.testing.assert_identical(packed.load(), plain.load())
+        assert packed["curve"].encoding["zlib"] and packed["count"].encoding["shuffle"]
+
+
 def test_streamed_samples_reduce_as_contacts_nc_does(run):
     # the reduction of a scene without contacts.nc, straight from the dumps, gives
     # the constraints of one that keeps the file
