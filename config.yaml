@@ -2,7 +2,7 @@
 # has 10^4) at the paper's contact law, pressure, strain amplitude and 100 contact
 # samples a cycle; the drive is 5x faster than the paper's (inertial number 1.8e-3,
 # still quasi-static) and the timestep 2x the paper's (t_c / 6.4). Chosen from the
-# speed-against-error study below (README, "Speed against error"): those two knobs
+# speed-against-error study below (docs/speed-vs-error.md): those two knobs
 # buy 4.4x and 1.9x for a C-bar shift of +0.4% and nothing beyond the noise, while
 # fewer contact samples would buy nothing and bias eta_lock by +58% (40 a cycle).
 # Eight mu values from 0 to 1, 180 cycles. About 11 minutes on two cores.

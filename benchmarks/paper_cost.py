@@ -1,7 +1,7 @@
 """What configs/paper.yaml costs: engine core-hours per mu and in total, the longest
 run's wall time, and disk per run, from the measured throughput and MPI speed-up
-(workflow/lib/job_resources.py) and the measured bytes per output (README, "Cost and
-disk budget"). Prints the README's tables.
+(workflow/lib/job_resources.py) and the measured bytes per output (docs/cost.md).
+Prints the tables of docs/cluster.md.
 
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
       [--speedup2 1.85]

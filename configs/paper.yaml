@@ -1,7 +1,7 @@
 # The paper's sweep: Extended Data Table I, paper scene (N = 10^4, every Methods
 # parameter at its default, see workflow/schemas/config.schema.yaml). Each listed
 # cycle count is one run with its own random initial packing (seeds 1..71 in table
-# order). Cycles are the table's values x 10^4. Cluster work: see README,
+# order). Cycles are the table's values x 10^4. Cluster work: see docs/cluster.md,
 # "Running the paper's sweep".
 scene: paper
 sweep:

@@ -1,5 +1,5 @@
 # The tiny scene (configs/tiny.yaml) on LIGGGHTS: the same 200 disks, drive, sampling
-# and sweep, for the cross-validation of the two engines (README: LAMMPS and LIGGGHTS).
+# and sweep, for the cross-validation of the two engines (docs/engines.md).
 scene: tiny-liggghts
 engine: liggghts
 sweep:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 # The engines lose or blow up atoms above about t_c / 3 (engine-notes.md: stable to
 # 1.6e-4 s; benchmarks/stability.py: lost atoms at t_c / 3.6 at mu = 0 and 10);
-# refusing beyond t_c / 4 keeps a margin. The speed-against-error study (README)
+# refusing beyond t_c / 4 keeps a margin. The speed-against-error study (docs/speed-vs-error.md)
 # found no observable moved beyond its noise up to t_c / 6.4 and the first
 # significant shifts (phi +0.9%, C-bar +0.35%) at t_c / 5.1 and t_c / 4.1: we warn
 # above t_c / 6.

@@ -22,7 +22,7 @@ TINY_LIGGGHTS = ROOT / "configs" / "tiny-liggghts.yaml"
 
 # Seed-to-seed standard deviation of one run's Z-bar and phi on the tiny scene: the
 # largest over mu = 0, 0.1, 1 and both engines, 4 seeds each
-# (benchmarks/compare_engines.py; README, LAMMPS and LIGGGHTS).
+# (benchmarks/compare_engines.py; docs/engines.md).
 SEED_SD = {"zbar": 0.083, "phi": 0.0143}
 
 
@@ -217,7 +217,7 @@ def test_tiny_scene_agrees_between_engines(tiny_liggghts_run, tiny_run):
 def test_tiny_scene_agrees_between_engines_over_seeds(tmp_path):
     # Four seeds per engine: the means of Z-bar and phi per mu agree within three
     # standard errors of their difference, from the spread measured here. C-bar and
-    # the etas are not compared: the Coulomb caps differ (README), which this run
+    # the etas are not compared: the Coulomb caps differ (docs/engines.md), which this run
     # shows as contact samples over the cap on LIGGGHTS and none on LAMMPS.
     seeds = [1, 2, 3, 4]
     tables = {}

@@ -182,13 +182,13 @@ def test_samples_per_cycle_must_include_maximal_strain():
         configuration.validate(with_value(("sampling", "samples_per_cycle"), 30))
 
 
-def test_readme_documents_every_config_key():
-    readme = (ROOT / "README.md").read_text()
+def test_the_config_page_documents_every_config_key():
+    readme = (ROOT / "docs" / "config.md").read_text()
     schema = configuration.load_schema()
     for section, sub in schema["properties"].items():
         keys = [f"{section}.{k}" for k in sub.get("properties", {})] or [section]
         for key in keys:
-            assert f"`{key}`" in readme, f"README's key table lacks {key}"
+            assert f"`{key}`" in readme, f"docs/config.md's key table lacks {key}"
 
 
 def test_a_pack_still_moving_after_preparation_is_refused():

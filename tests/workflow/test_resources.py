@@ -1,7 +1,7 @@
 """Engine jobs' scheduler requests (workflow/lib/job_resources.py) against facts found
-without its formula: the measured throughput and wall times (README, "Cost and disk
-budget"), the figures the README quotes for the paper's scene, values worked out by hand,
-and how a request must move with atoms, steps and ranks."""
+without its formula: the measured throughput and wall times (docs/cost.md), the
+figures docs/cluster.md quotes for the paper's scene, values worked out by hand, and
+how a request must move with atoms, steps and ranks."""
 
 import dataclasses
 
@@ -11,7 +11,7 @@ import configuration
 import job_resources as jr
 from conftest import ROOT
 
-# Measured (README, "Cost and disk budget"; benchmarks/bench_engine.py --big): one rank,
+# Measured (docs/cost.md; benchmarks/bench_engine.py --big): one rank,
 # atom-steps per second of the bare loop and the rendered chunk's extra cost.
 BARE_RATE = {1208: 1.0e7, 10604: 8.1e6}  # N = 1000 and N = 10^4 mobile disks, with walls
 OUTPUT_COST = {1208: 0.107, 10604: 0.074}  # +10.7 % and +7.4 % on a quiet machine
@@ -113,7 +113,7 @@ def test_the_largest_chunk_under_24_hours_is_the_readmes(paper_spec, ranks, fits
 
 
 def test_paper_memory_is_the_readmes_and_covers_each_processes_measured_size(paper_spec):
-    # README: 0.8 GB at one rank and 0.6 GB more per rank; an lmp process with the job's
+    # docs/cluster.md: 0.8 GB at one rank and 0.6 GB more per rank; an lmp process with the job's
     # Python was measured at ~100 MB resident.
     assert jr.spec_mem_mb(paper_spec) == pytest.approx(800, rel=0.05)
     by_ranks = [jr.mem_mb(10604, r) for r in range(1, 9)]

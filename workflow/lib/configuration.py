@@ -2,7 +2,7 @@
 
 Every problem is reported with the key it concerns and what is allowed, before any
 job runs. Defaults live in the schema (workflow/schemas/config.schema.yaml), the
-single source of truth that the README's table of keys is written from.
+single source of truth that docs/config.md's table of keys is written from.
 """
 
 import copy

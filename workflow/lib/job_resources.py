@@ -1,5 +1,5 @@
 """What an engine job asks a scheduler for: wall minutes and memory, from the run's
-scene and this project's measured engine throughput (README, "Cost and disk budget").
+scene and this project's measured engine throughput (docs/cost.md).
 
 The estimate is deliberately pessimistic (SAFETY): a job killed at its time limit
 loses its whole chunk, one asking too much only waits a little longer in the queue.

@@ -11,7 +11,7 @@ the LAMMPS adapter; what differs is here and in templates/liggghts/:
   output, after the run;
 - errors raised through MPI_Abort never reach a redirected stdout unless the binary
   runs unbuffered (``stdbuf -o0 -e0``).
-Two differences of the physics stay (README, LAMMPS and LIGGGHTS): the Coulomb cap acts
+Two differences of the physics stay (docs/engines.md): the Coulomb cap acts
 on the spring part only, and the torque arm of a contact force is R - delta/2, not R.
 
 Contact samples are not what ``compute pair/gran/local`` reports: a dump evaluates it

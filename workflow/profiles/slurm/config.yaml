@@ -1,8 +1,8 @@
 # SLURM profile (snakemake-executor-plugin-slurm). From the repository root:
 #   export SHEAR_SLURM_ACCOUNT=... SHEAR_SLURM_PARTITION=...   # the site's; "" = its default
 #   .venv/bin/snakemake --profile workflow/profiles/slurm --configfile configs/paper.yaml
-# profiles/default (rerun triggers, rerun-incomplete) applies as well. See the README,
-# "Running the paper's sweep".
+# profiles/default (rerun triggers, rerun-incomplete) applies as well. See
+# docs/cluster.md, "Running the paper's sweep".
 executor: slurm
 # Each run is a chain of chunks, so at most one job per run is queued at a time.
 jobs: 100
