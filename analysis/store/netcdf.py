@@ -68,12 +68,16 @@ import numpy as np
 
 from analysis.store import atomic
 from analysis.store.dumps import DumpError, read_ave_time, read_frame, read_sequence
-from analysis.simulate.scene import WALL_TYPES
+from analysis.simulate.scene import BIG, BOTTOM, SIDE, SMALL, TOP, WALL_TYPES
 
 REQUIRED_ATTRS = ("mu", "seed", "scene", "engine", "engine_version", "config_sha256",
                   "git_commit", "pressure", "strain_amplitude", "strain_rate", "timestep",
                   "n_mobile")
 PROGRAM = "frictional-disk shear workflow, analysis.store.netcdf"
+CF_CONVENTIONS = "CF-1.8"  # of every file but traj.nc, whose Conventions is AMBER's
+ATOM_INDEX_DOC = "atom index, 0-based: the engine's atom id - 1 (every file's i, j)"
+ATOM_TYPES = {SMALL: "small_disk", BIG: "big_disk", BOTTOM: "bottom_wall", TOP: "top_wall",
+              SIDE: "side_wall"}  # the CF flags of variable type
 TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
 RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
 RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB float64)
@@ -179,7 +183,7 @@ def _traj_layout(ds, n_atoms: int) -> None:
         rotation=("f8", ("frame", "atom"), "radian",
                   "rotation angle integrated from the mean angular velocity, 0 at the "
                   "first stroboscopic frame"),
-        ncontacts=("i4", ("frame", "atom"), None, "number of contacts"),
+        ncontacts=("i4", ("frame", "atom"), "1", "number of contacts"),
     )
     for name, (dtype, dims, units, long_name) in per_frame.items():
         var = _variable(ds, name, dtype, dims, units, long_name)
@@ -188,10 +192,16 @@ def _traj_layout(ds, n_atoms: int) -> None:
 
 
 def _static_variables(ds, radius, mass, atom_type, wall) -> None:
+    # The atom index as a coordinate, so that every per-run file merges on it.
+    index = _variable(ds, "atom", "i4", ("atom",), "1", ATOM_INDEX_DOC)
+    index[:] = np.arange(len(radius), dtype=np.int32)
     _variable(ds, "radius", "f8", ("atom",), "centimeter", "disk radius")[:] = radius
     _variable(ds, "mass", "f8", ("atom",), "gram", "disk mass")[:] = mass
-    _variable(ds, "type", "i4", ("atom",), None, "engine atom type")[:] = atom_type
-    var = _variable(ds, "wall", "i1", ("atom",), None, "1 for wall particles, 0 mobile")
+    var = _variable(ds, "type", "i4", ("atom",), "1", "engine atom type")
+    var.flag_values, var.flag_meanings = np.array(list(ATOM_TYPES), "i4"), " ".join(ATOM_TYPES.values())
+    var[:] = atom_type
+    var = _variable(ds, "wall", "i1", ("atom",), "1", "1 for wall particles, 0 mobile")
+    var.flag_values, var.flag_meanings = np.array([0, 1], "i1"), "mobile wall"
     var[:] = wall
 
 
@@ -449,12 +459,12 @@ def _record_layout(ds, index_name: str, index_doc: str) -> None:
     grow with the file up to that size."""
     ds.createDimension("record", None)
     variables = dict(
-        i=("i4", None, "atom index of the first disk (i < j)"),
-        j=("i4", None, "atom index of the second disk"),
+        i=("i4", "1", "atom index of the first disk (i < j)"),
+        j=("i4", "1", "atom index of the second disk"),
         fn=("f8", "dyn", "magnitude of the normal contact force, damping included"),
         ft=("f8", "dyn", "magnitude of the tangential contact force"),
     )
-    variables[index_name] = ("i4", None, index_doc)
+    variables[index_name] = ("i4", "1", index_doc)
     for name, (dtype, units, doc) in variables.items():
         var = _variable(ds, name, dtype, ("record",), units, doc,
                         chunksizes=(RECORD_CHUNK,), **RECORD_COMPRESSION)
@@ -497,6 +507,7 @@ def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
     steps = range(0 if transient == 0 else P, cycles * P + 1, P)
     with _atomic_dataset(out, RECORD_FORMAT) as ds:
         _global_attrs(ds, attrs, "contacts at every stroboscopic frame of traj.nc",
+                      Conventions=CF_CONVENTIONS,
                       steps_per_cycle=P, transient_cycles=transient, first_cycle=transient)
         _record_layout(ds, "frame", "index into traj.nc's frame dim (t = first_cycle + "
                                     "frame)")
@@ -516,6 +527,7 @@ def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],
     steps = sample_steps(P, samples_per_cycle, window)
     with _atomic_dataset(out, RECORD_FORMAT) as ds:
         _global_attrs(ds, attrs, "contact samples over the measurement window",
+                      Conventions=CF_CONVENTIONS,
                       steps_per_cycle=P, samples_per_cycle=samples_per_cycle,
                       window_first_cycle=window[0], window_last_cycle=window[1])
         ds.createDimension("sample", len(steps))

@@ -449,10 +449,19 @@ def test_extra_variables_and_attributes_of_the_contract(run):
         assert traj.rotation.units == "radian"
         for key, value in ATTRS.items():
             assert traj.attrs[key] == value, key
+        # issue 18: an atom coordinate to merge on, CF flags for the categories, and
+        # units and a long name on every variable that holds numbers
+        np.testing.assert_array_equal(traj.atom.values, np.arange(r.n_atoms))
+        assert traj.wall.flag_meanings == "mobile wall"
+        assert list(traj.type.flag_values) == [1, 2, 3, 4, 5]
+        assert traj.type.flag_meanings.split()[0] == "small_disk"
+        numeric = [v for v in traj.variables if traj[v].dtype.kind in "biuf"]
+        assert all("units" in traj[v].attrs and "long_name" in traj[v].attrs for v in numeric)
     for name in ("cycle_contacts.nc", "contacts.nc"):
         with xr.open_dataset(out / name) as ds:
             assert {k: ds.attrs[k] for k in ATTRS} == ATTRS
             assert ds.fn.units == ds.ft.units == "dyn"
+            assert ds.attrs["Conventions"] == "CF-1.8" and ds.i.units == "1"
 
 
 def test_contacts_layout_and_streaming_iterator(run):

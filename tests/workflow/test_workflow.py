@@ -128,3 +128,26 @@ def test_friction_extremes_run_through_the_whole_chain(tiny_config, tmp_path):
     tiny_mu, big_mu = table.loc[1e-8], table.loc[10.0]
     assert 1.0 <= tiny_mu["cbar"] < 1.05 and tiny_mu["eta_lock"] < 0.02
     assert big_mu["cbar"] > 1.95 and big_mu["phi"] > 0.8
+
+
+def test_a_runs_files_merge_on_atom_and_runs_stack(tiny_run, tiny_config):
+    # issue 18: traj.nc (every atom), d2min.nc (every atom) and constraints.nc (the
+    # mobile ones) of one run merge; the dynamics files of every run stack with mu
+    scene = tiny_config["scene"]
+    one = [tiny_run / layout.run_file(name, scene, "0.1", 1)
+           for name in ("traj.nc", "d2min.nc", "constraints.nc")]
+    with xr.open_dataset(one[0]) as traj, xr.open_dataset(one[1]) as d2min, \
+            xr.open_dataset(one[2]) as constraints:
+        merged = xr.merge([traj[["radius", "wall"]], d2min[["d2min_cycle"]],
+                           constraints[["cbar_particle"]]], join="outer")
+        n_mobile = tiny_config["model"]["n_mobile"]
+        assert merged.sizes["atom"] == traj.sizes["atom"]
+        assert np.isnan(merged.cbar_particle.values[:, n_mobile:]).all()
+        assert (merged.wall.values[:n_mobile] == 0).all()
+        for ds in (d2min, constraints):
+            assert ds.attrs["config_sha256"] == traj.attrs["config_sha256"]
+            assert ds.attrs["Conventions"] == "CF-1.8"
+    runs = [xr.load_dataset(tiny_run / layout.run_file("dynamics.nc", scene, run.mu_label, run.seed))
+            for run in configuration.expand_runs(tiny_config)]
+    stacked = xr.combine_nested(runs, concat_dim="run")
+    assert sorted(stacked.mu.values) == sorted(tiny_config["sweep"]["mu"])

@@ -5,10 +5,12 @@ import xarray as xr
 from analysis.constraints import reduction
 from scripting import script_log
 from analysis.store.atomic import write_json, write_netcdf
+from analysis.store.identity import stamped
 
 with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.reduced) as reduced, \
             xr.open_dataset(snakemake.input.traj) as traj:
         dataset = reduction.constraints_dataset(reduced.load(), traj)
-    write_netcdf(dataset, snakemake.output.dataset)
+        run = traj.attrs
+    write_netcdf(stamped(dataset, run), snakemake.output.dataset)
     write_json(snakemake.output.scalars, reduction.constraints_scalars(dataset))

@@ -5,10 +5,12 @@ import xarray as xr
 from analysis.dynamics.d2min import d2min_dataset
 from scripting import script_log
 from analysis.store.atomic import write_netcdf
+from analysis.store.identity import stamped
 
 with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.traj) as traj, \
             xr.open_dataset(snakemake.input.traj_quarter) as quarter:
         dataset = d2min_dataset(traj, quarter, snakemake.params.reference_frame,
                                 snakemake.params.cutoff)
-    write_netcdf(dataset, snakemake.output[0])
+        run = traj.attrs
+    write_netcdf(stamped(dataset, run), snakemake.output[0])
