@@ -62,3 +62,15 @@ def test_the_pareto_figure_and_the_scenes_error_page(study_run):
     page = (study_run / error_page).read_text()
     assert layout.study_table(STUDY) in page and "eta_lock" in page
     assert (study_run / layout.figure_file("speed_vs_error", "png", SCENE)).exists()
+
+
+def test_a_scenes_error_page_does_not_pull_the_study_into_its_dag(study_run):
+    # The page reads the study's table when there is one, as a param: were the table
+    # an input, any change upstream of the study (a template, a script) would re-run
+    # its hour of runs with the scene's default target. --forceall lists every job
+    # of the target's DAG, whatever is done.
+    proc = snakemake(study_run, "--dry-run", "--quiet", "rules", "--forceall",
+                     layout.report_file("error.html", SCENE))
+    planned = {line.split()[0] for line in proc.stdout.splitlines()
+               if len(line.split()) == 2 and line.split()[1].isdigit()}
+    assert planned - {"total"} == {"scene_error"}

@@ -14,6 +14,7 @@ import study
 from analysis.report.figures import registry
 from analysis.simulate.engines import EngineError, adapter
 from analysis.simulate.protocol import chunk_bounds
+from analysis.store import digests
 import locks
 from scripting import git_commit
 
@@ -266,13 +267,21 @@ def study_log(rule_name):
     return layout.study_log(rule_name, STUDY_NAME)
 
 
-def measured_table(wildcards):
+def measured_table():
     """The study table this scene's error is read from: a run one, else the
-    committed one, else none (the page then says how to measure it)."""
+    committed one, else "" (the page then says how to measure it). A param, not an
+    input: as an input it would pull the study's hour of runs into every scene's DAG
+    whenever the code they depend on changes."""
     for path in (STUDY_TABLE, os.path.join(workflow.basedir, layout.COMMITTED_TABLE)):
         if os.path.exists(path):
-            return {"table": path}
-    return {}
+            return path
+    return ""
+
+
+def measured_table_digest(wildcards):
+    """The table's digest: a new table re-runs the scene's error page (params trigger)."""
+    path = measured_table()
+    return digests.digest(path) if path else ""
 
 
 # The figures' inputs (figures.smk): Snakemake's linter wants no functions beside rules.

@@ -56,8 +56,6 @@ ERROR_FILES = [report_path("error.html"), figure_path("speed_vs_error", "png")]
 
 rule scene_error:
     """This scene's knob combination against the reference (the rows knob = scene)."""
-    input:
-        unpack(measured_table),
     output:
         html=report(
             report_path("error.html"),
@@ -74,5 +72,7 @@ rule scene_error:
         scene_log("scene_error"),
     params:
         highlight=SCENE,
+        table=lambda wildcards: measured_table(),
+        table_digest=measured_table_digest,
     script:
         "../scripts/speed_vs_error_figure.py"

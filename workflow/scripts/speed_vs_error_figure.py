@@ -19,14 +19,15 @@ def shown(path) -> str:
 
 
 with script_log(snakemake.log[0], snakemake.input) as log:
-    inp, out = snakemake.input, snakemake.output
-    study = pd.read_csv(inp.table) if "table" in inp.keys() else None
-    highlight = snakemake.params.highlight
+    inp, out, params = snakemake.input, snakemake.output, snakemake.params
+    table = inp.table if "table" in inp.keys() else params.get("table", "")
+    study = pd.read_csv(table) if table else None
+    highlight = params.highlight
     fig = (pareto(study, highlight) if study is not None
            else not_measured("no speed-against-error table yet"))
     save(fig, Path(out.png).with_suffix(""))
     if "html" in out.keys():
-        source = shown(inp.table) if study is not None else ""
+        source = shown(table) if study is not None else ""
         with atomic_path(out.html) as tmp:
             tmp.write_text(error_page(highlight, study, source))
     log.info("written: %s", ", ".join(map(str, out)))
