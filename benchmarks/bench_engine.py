@@ -23,7 +23,7 @@ from pathlib import Path
 
 from analysis.simulate.engines import lammps
 from analysis.simulate.protocol import RunSpec
-from scripting import TEMPLATE_ROOT
+from shear_workflow.scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
 

@@ -22,7 +22,7 @@ from pathlib import Path
 from analysis.simulate.engines import lammps, shared
 from analysis.simulate.protocol import RunSpec
 from analysis.simulate.scene import box_width
-from scripting import TEMPLATE_ROOT
+from shear_workflow.scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
 SAMPLER_START = "# ---- Contact records at force time"

@@ -43,7 +43,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-import layout  # noqa: E402
+from shear_workflow import layout  # noqa: E402
 from analysis.store.dumps import read_blocks  # noqa: E402
 from analysis.simulate.engines import lammps  # noqa: E402
 

@@ -28,7 +28,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-import layout
+from shear_workflow import layout
 from analysis.constraints import reduction
 from analysis.constraints.states import EPS
 from analysis.simulate.engines import adapter

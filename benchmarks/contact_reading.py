@@ -32,13 +32,13 @@ import xarray as xr
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow/lib"))
 
-import configuration  # noqa: E402
+from shear_workflow import configuration  # noqa: E402
 from analysis.constraints import reduction, states  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps, shared  # noqa: E402
 from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
 from analysis.simulate.scene import WALL_TYPES, box_width  # noqa: E402
-import layout  # noqa: E402
+from shear_workflow import layout  # noqa: E402
 
 TEMPLATES = ROOT / "templates/lammps"
 SCALARS = ("cbar", "cpp", "eta_break", "eta_slide", "eta_lock", "cluster_fraction_le1",

@@ -1,6 +1,6 @@
 """What configs/paper.yaml costs: engine core-hours per mu and in total, the longest
 run's wall time, and disk per run, from the measured throughput and MPI speed-up
-(workflow/lib/job_resources.py) and the measured bytes per output (docs/cost.md).
+(workflow/lib/shear_workflow/job_resources.py) and the measured bytes per output (docs/cost.md).
 Prints the tables of docs/cluster.md.
 
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
@@ -10,8 +10,8 @@ Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
 import argparse
 from collections import defaultdict
 
-import configuration
-import job_resources as jr
+from shear_workflow import configuration
+from shear_workflow import job_resources as jr
 from analysis.simulate.protocol import chunk_bounds
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N

@@ -16,7 +16,7 @@ import xarray as xr
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "lib"))
 
-import layout  # noqa: E402
+from shear_workflow import layout  # noqa: E402
 from analysis.dynamics import correlations as dy  # noqa: E402
 from analysis.statistics import crossing_time  # noqa: E402
 

@@ -51,7 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
-import layout
+from shear_workflow import layout
 
 ROOT = Path(__file__).resolve().parent.parent
 WORK = ROOT / "benchmarks" / "run_splitting" / "work"

@@ -16,7 +16,7 @@ import tempfile
 from analysis.simulate.engines import lammps
 from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
                                hertz_contact_time)
-from scripting import TEMPLATE_ROOT
+from shear_workflow.scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
 LADDER = (4e-5, 8e-5, 1.2e-4, 1.4e-4, 1.6e-4, 1.8e-4, 2.0e-4, 2.5e-4)

@@ -47,7 +47,7 @@ def tiny_run(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def tiny_config():
-    import configuration
+    from shear_workflow import configuration
     cfg, _ = configuration.load(TINY)
     return cfg
 

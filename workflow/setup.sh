@@ -28,7 +28,17 @@ if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; th
   echo "$want" > "$stamp"
 fi
 
-# Make the project's own packages importable from every script, test and benchmark
-# (the analysis library and the workflow's config module), wherever the clone is.
+# The project's own packages (analysis, shear_workflow; pyproject.toml), installed
+# editable so that scripts, tests and benchmarks run this clone's code, and again
+# whenever pyproject.toml changed or the clone moved. An older set-up's .pth goes.
 site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
-printf '%s\n%s\n' "$PWD" "$PWD/workflow/lib" > "$site/shear_cell_workflow.pth"
+rm -f "$site/shear_cell_workflow.pth"
+project_stamp=.venv/.project.sha256
+project=$( (sha256sum pyproject.toml; echo "$PWD") | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$project_stamp" 2>/dev/null)" != "$project" ]; then
+  if ! .venv/bin/pip install -q --no-deps -e . > .venv/project-install.log 2>&1; then
+    cat .venv/project-install.log >&2
+    exit 1
+  fi
+  .venv/bin/python -c 'import analysis, shear_workflow' && echo "$project" > "$project_stamp"
+fi

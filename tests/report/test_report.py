@@ -166,8 +166,8 @@ def test_every_registered_figure_has_a_rule(tmp_path):
 @pytest.mark.workflow
 @pytest.mark.engine
 def test_the_snakemake_report_of_the_tiny_scene(tiny_run):
-    import configuration
-    import study
+    from shear_workflow import configuration
+    from shear_workflow import study
     cfg, _ = configuration.load(TINY)
     sha = configuration.config_sha256(study.host_config(cfg))
     target = tiny_run / "results" / "tiny" / "report.html"

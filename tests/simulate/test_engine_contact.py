@@ -6,7 +6,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from analysis.simulate.engines import lammps
-from scripting import TEMPLATE_ROOT
+from shear_workflow.scripting import TEMPLATE_ROOT
 
 pytestmark = pytest.mark.engine
 

@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-import configuration
-import layout
+from shear_workflow import configuration
+from shear_workflow import layout
 from analysis.simulate.engines import EngineError, lammps, liggghts
 from conftest import ROOT, TINY, snakemake
-from scripting import TEMPLATE_ROOT
+from shear_workflow.scripting import TEMPLATE_ROOT
 from test_engine_contact import (DT, SPIN_PROBE, assert_disk_mass_and_inertia,
                                  hertz_collision, read_dump)
 

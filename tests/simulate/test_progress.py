@@ -63,7 +63,7 @@ def test_a_long_eta_reads_in_days():
 def test_status_json_lists_every_run(tmp_path, capsys):
     import json
 
-    import status
+    from shear_workflow import status
     from conftest import TINY
     assert status.main([str(TINY), "--results", str(tmp_path), "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-import configuration
+from shear_workflow import configuration
 from analysis.simulate.engines.lammps import atom_types, write_data
 from analysis.simulate.scene import build_scene
 

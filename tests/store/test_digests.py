@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import xxhash
 
-import layout
+from shear_workflow import layout
 from analysis.store import atomic, digests, netcdf
 from conftest import snakemake
 

@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-import configuration
-import job_resources
-import layout
-import study
+from shear_workflow import configuration
+from shear_workflow import job_resources
+from shear_workflow import layout
+from shear_workflow import study
 from conftest import TINY, snakemake
-from configuration import ConfigError
+from shear_workflow.configuration import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 

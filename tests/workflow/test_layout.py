@@ -1,7 +1,7 @@
-"""The results layout as workflow/lib/layout.py spells it: the paths of
+"""The results layout as workflow/lib/shear_workflow/layout.py spells it: the paths of
 docs/outputs.md, and wildcards where a field is left out."""
 
-import layout
+from shear_workflow import layout
 
 
 def test_a_runs_files_are_where_the_output_contract_says():

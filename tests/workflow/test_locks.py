@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-import locks
+from shear_workflow import locks
 from conftest import ROOT, TINY
 
 LIB = ROOT / "workflow" / "lib"
@@ -21,7 +21,7 @@ LIB = ROOT / "workflow" / "lib"
 SNAKEFILE = f"""
 import sys
 sys.path.insert(0, {str(LIB)!r})
-import locks
+from shear_workflow import locks
 locks.guard(workflow, logger)
 
 rule all:

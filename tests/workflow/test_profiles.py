@@ -1,6 +1,6 @@
 """The SLURM profile without a cluster: it parses, selects the slurm executor, names
 only rules the workflow has, and a dry run of the paper's scene plans one run's jobs
-with the resources workflow/lib/job_resources.py derives."""
+with the resources workflow/lib/shear_workflow/job_resources.py derives."""
 
 import os
 import re
@@ -10,9 +10,9 @@ import sys
 import pytest
 import yaml
 
-import configuration
-import job_resources
-import layout
+from shear_workflow import configuration
+from shear_workflow import job_resources
+from shear_workflow import layout
 from analysis.simulate.engines import shared
 from conftest import ROOT
 

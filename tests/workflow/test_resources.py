@@ -1,4 +1,4 @@
-"""Engine jobs' scheduler requests (workflow/lib/job_resources.py) against facts found
+"""Engine jobs' scheduler requests (workflow/lib/shear_workflow/job_resources.py) against facts found
 without its formula: the measured throughput and wall times (docs/cost.md), the
 figures docs/cluster.md quotes for the paper's scene, values worked out by hand, and
 how a request must move with atoms, steps and ranks."""
@@ -7,8 +7,8 @@ import dataclasses
 
 import pytest
 
-import configuration
-import job_resources as jr
+from shear_workflow import configuration
+from shear_workflow import job_resources as jr
 from conftest import ROOT
 
 # Measured (docs/cost.md; benchmarks/bench_engine.py --big): one rank,

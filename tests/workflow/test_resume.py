@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 import yaml
 
-import layout
+from shear_workflow import layout
 from conftest import ROOT, snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.engine]
@@ -52,7 +52,7 @@ def chunks_named(proc, mu):
 
 
 def status(workdir, config):
-    proc = subprocess.run([sys.executable, "-m", "status", str(config), "--results",
+    proc = subprocess.run([sys.executable, "-m", "shear_workflow.status", str(config), "--results",
                            str(workdir / layout.RESULTS)], capture_output=True, text=True,
                           check=True)
     return {line.split()[0]: line.split()[2] for line in proc.stdout.splitlines()[2:-1]}

@@ -7,9 +7,9 @@ import pytest
 import xarray as xr
 import yaml
 
-import configuration
-import layout
-import study
+from shear_workflow import configuration
+from shear_workflow import layout
+from shear_workflow import study
 from analysis.simulate.protocol import chunk_bounds
 from conftest import snakemake
 

@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 import yaml
 
-import layout
+from shear_workflow import layout
 from conftest import ROOT, TINY, snakemake
 
 pytestmark = [pytest.mark.slurm, pytest.mark.workflow, pytest.mark.engine]

@@ -1,14 +1,14 @@
 """The speed-against-error study planned from a config's speed_vs_error section
-(workflow/lib/study.py): which scenes it runs, and its errors at the door."""
+(workflow/lib/shear_workflow/study.py): which scenes it runs, and its errors at the door."""
 
 import copy
 
 import pytest
 import yaml
 
-import configuration
-import study
-from configuration import ConfigError
+from shear_workflow import configuration
+from shear_workflow import study
+from shear_workflow.configuration import ConfigError
 from conftest import ROOT, TINY
 
 

@@ -5,7 +5,7 @@ contact samples), on real LAMMPS runs."""
 import pandas as pd
 import pytest
 
-import layout
+from shear_workflow import layout
 from conftest import snakemake
 from analysis.report.speed_vs_error import COLUMNS
 

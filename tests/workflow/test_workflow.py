@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-import configuration
-import layout
-import study
+from shear_workflow import configuration
+from shear_workflow import layout
+from shear_workflow import study
 from analysis.report.summary import RUN_KEYS, SCALARS
 from conftest import snakemake
 

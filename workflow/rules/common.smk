@@ -1,5 +1,5 @@
 # Config validation, sweep expansion and the helpers that give the rules every path
-# they use, built from workflow/lib/layout.py (the one spelling of the layout).
+# they use, built from workflow/lib/shear_workflow/layout.py (the one spelling of the layout).
 import dataclasses
 import os
 import sys
@@ -8,15 +8,15 @@ from pathlib import Path
 sys.path.insert(0, str(Path(workflow.basedir)))
 sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 
-import configuration
-import layout
-import study
+from shear_workflow import configuration
+from shear_workflow import layout
+from shear_workflow import study
 from analysis.report.figures import registry
 from analysis.simulate.engines import EngineError, adapter
 from analysis.simulate.protocol import chunk_bounds
 from analysis.store import digests
-import locks
-from scripting import git_commit
+from shear_workflow import locks
+from shear_workflow.scripting import git_commit
 
 # A killed run left its locks: re-running the same command must resume, not fail;
 # locks whose owner may be alive stay, with who holds them and how to unlock by hand.
@@ -138,7 +138,7 @@ def spec_of(wildcards):
 
 def run_for_script(wildcards, threads):
     """Param ``run`` of a run's jobs: what their script needs of the run, from the
-    config validated and the study planned here, once (workflow/lib/scripting.py's
+    config validated and the study planned here, once (workflow/lib/shear_workflow/scripting.py's
     job_run reads it): the RunSpec as a dict, its ranks the cores Snakemake gave the
     job (it may give fewer than execution.ranks), the engine, the scene and the
     scene's config hash (a provenance attribute of the netCDF files).

@@ -2,7 +2,7 @@
 # chunks. A killed chunk loses only itself: every finished chunk is the output of its
 # own job, which Snakemake never deletes when a later job fails.
 
-import job_resources
+from shear_workflow import job_resources
 
 TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
 # `mpi` marks an MPI job for the SLURM executor (the engine adapter picks the launcher).

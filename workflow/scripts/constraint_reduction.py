@@ -7,7 +7,7 @@ from analysis.constraints import reduction
 
 from analysis.store import netcdf
 from analysis.simulate.scene import WALL_TYPES
-from scripting import job_run, script_log
+from shear_workflow.scripting import job_run, script_log
 from analysis.store.atomic import write_netcdf
 
 with script_log(snakemake.log[0], snakemake.input):

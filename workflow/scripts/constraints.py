@@ -3,7 +3,7 @@
 import xarray as xr
 
 from analysis.constraints import reduction
-from scripting import script_log
+from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
 

@@ -11,7 +11,7 @@ import pandas as pd
 from analysis.report.figures.inputs import FigureInputs
 from analysis.report.figures.registry import FIGURES, SUMMARY
 from analysis.report.figures.style import save
-from scripting import script_log
+from shear_workflow.scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input) as log:
     inp, figure = snakemake.input, FIGURES[snakemake.params.figure]

@@ -9,7 +9,7 @@ from analysis.report.fits import fits_table
 from analysis.report.pages import claims_page
 from analysis.report.provenance import scene_provenance
 from analysis.store.atomic import atomic_path, write_csv
-from scripting import script_log
+from shear_workflow.scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input):
     inp, params = snakemake.input, snakemake.params

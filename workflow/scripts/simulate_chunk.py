@@ -8,7 +8,7 @@ from pathlib import Path
 
 from analysis.store import digests
 from analysis.simulate.protocol import chunk_bounds
-from scripting import ChunkProgress, engine_templates, job_run, script_log
+from shear_workflow.scripting import ChunkProgress, engine_templates, job_run, script_log
 
 KEPT_GZIPPED = ("strobe", "quarter")
 

@@ -4,7 +4,7 @@ to rest (thin: the work is in analysis/)."""
 from pathlib import Path
 
 from analysis.store import digests
-from scripting import engine_templates, job_run, script_log
+from shear_workflow.scripting import engine_templates, job_run, script_log
 
 with script_log(snakemake.log.script, snakemake.input):
     spec, engine = job_run(snakemake)

@@ -9,7 +9,7 @@ from analysis.report.figures.pareto import not_measured, pareto
 from analysis.report.figures.style import save
 from analysis.report.pages import error_page
 from analysis.store.atomic import atomic_path
-from scripting import ROOT, script_log
+from shear_workflow.scripting import ROOT, script_log
 
 
 def shown(path) -> str:

@@ -6,7 +6,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.report.speed_vs_error import error_table
-from scripting import script_log
+from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_csv
 
 with script_log(snakemake.log[0], snakemake.input):

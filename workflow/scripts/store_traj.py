@@ -1,7 +1,7 @@
 """Engine dumps -> traj.nc (thin: analysis.store.netcdf does the work)."""
 
 from analysis.store import netcdf
-from scripting import job_run, script_log, store_attrs
+from shear_workflow.scripting import job_run, script_log, store_attrs
 
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)

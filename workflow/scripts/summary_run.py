@@ -5,7 +5,7 @@ from pathlib import Path
 
 from analysis.store import netcdf
 from analysis.report.summary import run_summary
-from scripting import job_run, script_log
+from shear_workflow.scripting import job_run, script_log
 from analysis.store.atomic import write_json
 
 with script_log(snakemake.log[0], snakemake.input):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from analysis.statistics import aggregate_by_mu
 from analysis.report.summary import scene_table
-from scripting import script_log
+from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_csv
 
 with script_log(snakemake.log[0], snakemake.input):

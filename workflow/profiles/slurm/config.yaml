@@ -9,7 +9,7 @@ jobs: 100
 # Outputs written on a compute node show up late on a shared filesystem.
 latency-wait: 120
 # A chunk lost with its node is redone from the previous restart, asking for more time
-# (workflow/lib/job_resources.py), never over execution.time_limit_minutes.
+# (workflow/lib/shear_workflow/job_resources.py), never over execution.time_limit_minutes.
 retries: 1
 
 # The engine rules set their own runtime and mem_mb from the scene; these are for the

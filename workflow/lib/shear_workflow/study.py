@@ -12,7 +12,7 @@ import copy
 from dataclasses import dataclass
 from pathlib import Path
 
-import configuration
+from shear_workflow import configuration
 
 # knob -> (config section, key)
 KNOBS = {

@@ -1,7 +1,7 @@
 """Print the state of every run of a scene: done / running / waiting / failed, with
 progress and ETA.
 
-    .venv/bin/python -m status [CONFIG] [--results DIR] [--json]
+    .venv/bin/python -m shear_workflow.status [CONFIG] [--results DIR] [--json]
 
 CONFIG defaults to config.yaml; DIR to ./results. Reads only files, so it works while
 Snakemake runs (or after it was killed) and on a cluster's login node. ``--json``
@@ -18,8 +18,8 @@ import sys
 import time
 from pathlib import Path
 
-import configuration
-import layout
+from shear_workflow import configuration
+from shear_workflow import layout
 from analysis.simulate.progress import progress_table, run_state
 from analysis.simulate.protocol import chunk_bounds
 

@@ -17,7 +17,7 @@ from analysis.simulate.protocol import RunSpec
 from analysis.store import digests
 from analysis.store.atomic import write_json
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 TEMPLATE_ROOT = ROOT / "templates"
 
 

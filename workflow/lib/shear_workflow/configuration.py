@@ -22,7 +22,7 @@ from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, Ru
                                hertz_contact_time, protocol_steps, cycle_period)
 from analysis.simulate.scene import build_scene
 
-SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 
 
 class ConfigError(ValueError):

@@ -1,7 +1,7 @@
 """Where the workflow's files live: the one spelling of the results layout
 (docs/outputs.md), for the rules (workflow/rules/common.smk builds every path it
 gives them from here) and for whatever reads results without Snakemake
-(python -m status, benchmarks/, tests/).
+(python -m shear_workflow.status, benchmarks/, tests/).
 
 A path is relative to the directory the workflow runs in (Snakemake's
 --directory), or to ``results`` where a tool keeps its results elsewhere. A field
