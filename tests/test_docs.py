@@ -24,3 +24,11 @@ def test_the_readme_stays_a_five_minute_read():
     # The brief: the two commands, what comes out, how to change a sweep, how to go
     # to a cluster, the limits; the rest lives under docs/.
     assert len((ROOT / "README.md").read_text().splitlines()) <= 200
+
+
+def test_ci_runs_exactly_the_readmes_test_command():
+    readme = (ROOT / "README.md").read_text()
+    (command,) = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
+                  if line.startswith("bash ")]
+    assert f"\n{command}\n" in readme
+    assert command.endswith(".venv/bin/python -m pytest")

@@ -1,12 +1,21 @@
 #!/usr/bin/env bash
 # Idempotent set-up on Debian 12 as root: the engines from Debian, a pinned .venv.
 # Everything the workflow and the tests need is installed here and nowhere else.
+# Usage: bash workflow/setup.sh [--tests]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # python3-lammps and python3-numpy: LAMMPS's embedded Python runs the force-time
 # contact sampler (templates/lammps/contact_sampler.py.j2).
 apt_packages=(lammps python3-lammps python3-numpy liggghts openmpi-bin python3-venv)
+# --tests: also what the tests alone need, Debian's Chromium and its driver (the report
+# opened in a real browser, tests/report/test_browser.py).
+if [ "${1:-}" = "--tests" ]; then
+  apt_packages+=(chromium chromium-driver)
+elif [ -n "${1:-}" ]; then
+  echo "setup: unknown option $1 (the only one is --tests)" >&2
+  exit 2
+fi
 missing=()
 for pkg in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
