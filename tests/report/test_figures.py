@@ -283,13 +283,16 @@ def test_figure_inputs_open_a_path_only_when_it_is_read(tmp_path):
 
 
 # ------------------------------------------------------- what is drawn: Main
-def test_fig1_names_the_mu_whose_runs_are_not_steady(paper_summary):
+def test_the_mu_whose_runs_are_not_steady_are_named_in_figs_1_2_and_ed(paper_summary):
     # one seed of mu = 0.1 drifted: every panel of Fig. 1 says so; a steady sweep says nothing
     summary = paper_summary.copy()
     assert not any("not steady" in t for t in legend_texts(paper.fig1(summary)))
     summary["steady"] = ~((summary["mu"] == 0.1) & (summary["seed"] == 2))
     texts = legend_texts(paper.fig1(summary))
     assert texts.count(r"not steady: $\mu$ = 0.1") == 3
+    # and Fig. 2 (its eta panel) and the Extended Data times over tau_cont
+    for fig in (paper.fig2(summary, {}), extended.ed_structure(summary)):
+        assert legend_texts(fig).count(r"not steady: $\mu$ = 0.1") == 1
 
 
 def test_fig1_plots_the_summarys_slopes_msd_and_relaxation_times(paper_figures, paper_summary):

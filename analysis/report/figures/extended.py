@@ -13,7 +13,8 @@ from analysis.dynamics.outputs import TAUS
 from analysis.report.tables import column, glass_zone, per_mu
 from analysis.report.figures.axes import format_mu, glass_band, log_scale, log_y, mu_axis
 from analysis.report.figures.curves import curve_mus, mean_curve, mu_colours, mu_key
-from analysis.report.figures.series import centred_censor, legend, missing_note, series
+from analysis.report.figures.series import (centred_censor, legend, missing_note, series,
+                                            unsteady_note)
 from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, SINGLE_MM, TAU_STYLES, empty,
                                            has_data, new_figure, panel, styled)
 
@@ -183,7 +184,7 @@ def _tau_ratio_panel(ax, agg) -> None:
     log_y(ax)
     ax.set_ylabel(r"$\tau / \tau_{\rm cont}$")
     panel(ax, "c")
-    legend(ax, notes)
+    legend(ax, notes + unsteady_note(agg))
 
 
 @styled

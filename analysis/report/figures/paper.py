@@ -274,7 +274,7 @@ def _eta_panel(ax, agg) -> None:
     ax.set_ylim(-0.03, 1.03)
     ax.set_ylabel("probability per cycle")
     panel(ax, "b")
-    legend(ax)
+    legend(ax, unsteady_note(agg))
 
 
 def _cbar_particle_pdf(fig, ax, zoom, constraints):
