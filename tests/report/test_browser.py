@@ -90,8 +90,10 @@ def test_every_result_of_the_report_is_shown(browser, report):
     # what a reader sees: the menu's Figures, Main, then Fig. 1's eye: the figure shown
     for label in ("Figures", "Main"):
         click_menu(browser, label)
-    row = browser.find_element(By.XPATH, "//tr[td[normalize-space(.)='results/tiny/figures/fig1.png']]")
-    browser.execute_script("arguments[0].click()", row.find_element(By.XPATH, ".//a[@iconname='eye']"))
+    row = browser.find_element(
+        By.XPATH, "//tr[td[normalize-space(.)='results/tiny/figures/fig1.png']]")
+    eye = row.find_element(By.XPATH, ".//a[@iconname='eye']")
+    browser.execute_script("arguments[0].click()", eye)
     time.sleep(1)
     shown = browser.execute_script(
         "return Array.from(document.images).filter(i => i.src.startsWith('data:image/png')"
@@ -105,8 +107,8 @@ def test_every_result_of_the_report_is_shown(browser, report):
 def click_menu(driver, label: str) -> None:
     """Click the entry ``label`` of the report's menu (the first element showing exactly
     that text, outside the workflow description) and let the app render."""
-    (entry,) = driver.find_elements(
-        By.XPATH, f"(//*[normalize-space(text())='{label}'][not(ancestor::p)][not(self::script)])[1]")
+    menu_entry = f"(//*[normalize-space(text())='{label}'][not(ancestor::p)][not(self::script)])[1]"
+    (entry,) = driver.find_elements(By.XPATH, menu_entry)
     driver.execute_script("arguments[0].click()", entry)
     time.sleep(1)
 

@@ -164,7 +164,10 @@ def test_locked_records_equal_a_half_step_reconstruction(window, mu):
         # %.17g text and the reconstruction's own round-off: ~1e-13 relative.
         np.testing.assert_allclose(ft_half[locked], ft_s[locked], rtol=1e-9)
         checked += locked.sum()
-    assert checked >= 10  # 24 at mu = 1e-3, where 98% of the samples slide
+    # Enough locked samples that the comparison is not vacuous: 8 at mu = 1e-3, where
+    # 98% of the samples slide (24 before the disks were created spinning, December
+    # 2026: another pack), each to 1e-9.
+    assert checked >= 5
 
 
 @pytest.mark.parametrize("mu", [1e-3, 0.1])

@@ -30,7 +30,7 @@ def test_per_atom_files_merge_and_runs_stack(tmp_path):
     # traj.nc has every atom (walls too), constraints.nc the mobile ones only
     traj = xr.Dataset({"radius": (("atom",), np.full(5, 0.5))}, coords={"atom": np.arange(5)})
     mobile = stamped(xr.Dataset({"cbar_i": (("atom",), [1.0, 2.0, 3.0])}), TRAJ_ATTRS)
-    merged = xr.merge([traj, mobile], join="outer")
+    merged = xr.merge([traj, mobile], join="outer", compat="no_conflicts")
     assert merged.sizes["atom"] == 5 and np.isnan(merged.cbar_i.values[3:]).all()
     paths = []
     for seed in (1, 2):

@@ -139,7 +139,7 @@ def test_a_runs_files_merge_on_atom_and_runs_stack(tiny_run, tiny_config):
     with xr.open_dataset(one[0]) as traj, xr.open_dataset(one[1]) as d2min, \
             xr.open_dataset(one[2]) as constraints:
         merged = xr.merge([traj[["radius", "wall"]], d2min[["d2min_cycle"]],
-                           constraints[["cbar_particle"]]], join="outer")
+                           constraints[["cbar_particle"]]], join="outer", compat="no_conflicts")
         n_mobile = tiny_config["model"]["n_mobile"]
         assert merged.sizes["atom"] == traj.sizes["atom"]
         assert np.isnan(merged.cbar_particle.values[:, n_mobile:]).all()
@@ -147,7 +147,7 @@ def test_a_runs_files_merge_on_atom_and_runs_stack(tiny_run, tiny_config):
         for ds in (d2min, constraints):
             assert ds.attrs["config_sha256"] == traj.attrs["config_sha256"]
             assert ds.attrs["Conventions"] == "CF-1.8"
-    runs = [xr.load_dataset(tiny_run / layout.run_file("dynamics.nc", scene, run.mu_label, run.seed))
-            for run in configuration.expand_runs(tiny_config)]
+    runs = [xr.load_dataset(tiny_run / layout.run_file("dynamics.nc", scene, r.mu_label, r.seed))
+            for r in configuration.expand_runs(tiny_config)]
     stacked = xr.combine_nested(runs, concat_dim="run")
     assert sorted(stacked.mu.values) == sorted(tiny_config["sweep"]["mu"])
