@@ -270,19 +270,18 @@ def _branch(quantity, label):
     growth rate below mu_min, the decay exponent above mu_max) against the paper's."""
 
     def evaluate(agg, table):
-        rows = table[table["quantity"] == quantity]
         if table.empty:
             return UNDECIDED, "no glass zone: mu_min and mu_max undefined"
+        rows = table[table["quantity"] == quantity]
         if rows.empty:
             return UNDECIDED, f"fewer than 3 uncensored mu {label} for any time"
-        results = []
-        for row in rows.itertuples():
-            spread = 0.0 if np.isnan(row.edge_spread) else row.edge_spread
-            ok = row.lo - spread <= row.paper <= row.hi + spread
-            results.append(f"{row.tau}: {_fmt(row.value)} [{_fmt(row.lo - spread)}, "
-                           f"{_fmt(row.hi + spread)}] from {row.n_runs} runs "
-                           f"({row.n_censored} censored) [{HOLDS if ok else FAILS}]")
-        verdict = FAILS if any(r.endswith(f"[{FAILS}]") for r in results) else HOLDS
+        spread = rows["edge_spread"].fillna(0.0)
+        lo, hi = rows["lo"] - spread, rows["hi"] + spread
+        ok = (lo <= rows["paper"]) & (rows["paper"] <= hi)
+        results = [f"{r.tau}: {_fmt(r.value)} [{_fmt(a)}, {_fmt(b)}] from {r.n_runs} runs "
+                   f"({r.n_censored} censored) [{HOLDS if good else FAILS}]"
+                   for r, a, b, good in zip(rows.itertuples(), lo, hi, ok)]
+        verdict = HOLDS if ok.all() else FAILS
         return verdict, f"paper {_fmt(rows['paper'].iloc[0])}; " + "; ".join(results)
     return evaluate
 

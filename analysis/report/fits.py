@@ -96,22 +96,7 @@ def _row(quantity, tau, value, lo, hi, paper, fit, edge, mu) -> dict:
 def fits_table(table: pd.DataFrame) -> pd.DataFrame:
     """The scene's fits (module docstring): the zone edges, then per time of ``TAUS``
     the growth rate below mu_min and the decay exponent above mu_max, where the data
-    hold three exact points; ``table`` is summary.csv (one row per run).
-
-    Memoised on the table's content: the claims and Fig. 1 ask for the same fits, and
-    each takes about 0.1 s of likelihood profiles."""
-    key = (tuple(table.columns), tuple(pd.util.hash_pandas_object(table, index=False)))
-    if key not in _FITTED:
-        if len(_FITTED) >= 32:
-            _FITTED.pop(next(iter(_FITTED)))
-        _FITTED[key] = _fits_table(table)
-    return _FITTED[key].copy()
-
-
-_FITTED: dict = {}
-
-
-def _fits_table(table: pd.DataFrame) -> pd.DataFrame:
+    hold three exact points; ``table`` is summary.csv (one row per run)."""
     edges = zone_edges(table)
     rows = []
     if edges is not None:

@@ -66,7 +66,7 @@ def scene_provenance(*, scene: str, scene_dir, benchmark_dir, config: dict,
         runtimes=benchmark_table(sorted(Path(benchmark_dir).glob("**/*.tsv"))),
         disk_bytes=disk_usage(scene_dir), figures=figures, claims=claims,
         machine=machine(), checksums=result_checksums(scene_dir),
-        inputs=checksums(inputs, scene_dir), shown_inputs=first_inputs(inputs),
+        inputs=file_checksums(inputs, scene_dir), shown_inputs=first_inputs(inputs),
         profile=PROFILE.read_text() if PROFILE.exists() else "(no profile)")
 
 
@@ -146,10 +146,10 @@ def result_checksums(scene_dir) -> pd.DataFrame:
     """Checksums of the scene's result files (``RESULT_FILES``)."""
     root = Path(scene_dir)
     paths = sorted({p for pattern in RESULT_FILES for p in root.glob(pattern) if p.is_file()})
-    return checksums(paths, root)
+    return file_checksums(paths, root)
 
 
-def checksums(paths, root) -> pd.DataFrame:
+def file_checksums(paths, root) -> pd.DataFrame:
     """file (relative to ``root``), bytes, xxh128 and its source of each path: the
     digest recorded beside the file when there is one, else computed now."""
     rows = []
