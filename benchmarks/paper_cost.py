@@ -1,7 +1,7 @@
 """What configs/paper.yaml costs: engine core-hours per mu and in total, the longest
-run's wall time, and disk per run, from the measured throughput and MPI speed-up
-(workflow/lib/shear_workflow/job_resources.py) and the measured bytes per output (docs/cost.md).
-Prints the tables of docs/cluster.md.
+run's wall time, the engine jobs planned, and disk per run, from the measured
+throughput and MPI speed-up (workflow/lib/shear_workflow/job_resources.py) and the
+measured bytes per output (docs/cost.md). Prints the tables of docs/cluster.md.
 
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
       [--speedup2 1.85]
@@ -51,6 +51,10 @@ def sweep(cfg) -> dict:
         row["cycles"] += run.cycles
         row["hours"] += jr.engine_hours(atoms, steps, 1)
         row["longest"] = max(row["longest"], jr.engine_hours(atoms, steps, 1))
+        wall = jr.engine_hours(atoms, steps, spec.ranks)
+        row["core_hours"] += wall * spec.ranks
+        row["longest_wall"] = max(row["longest_wall"], wall)
+        row["jobs"] += len(jr.run_jobs(spec, cfg["execution"]["time_limit_minutes"]))
         row["disk"] += disk["dumps"] + disk["netcdf"] + disk["contacts_nc"]
         row["temporary"] = max(row["temporary"], disk["temporary"])
     return rows
@@ -77,6 +81,13 @@ def main() -> None:
     longest = max(r["longest"] for r in rows.values())
     print(f"\nlongest run: {longest / 24:,.0f} days on one rank, "
           f"{longest / 24 / args.speedup2:,.0f} days on two (its chunks run one after another)")
+    ranks = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0]).ranks
+    print(f"as configured ({ranks} ranks a run, parallel efficiency "
+          f"{jr.MPI_EFFICIENCY if ranks > 1 else 1:g} assumed): "
+          f"{sum(r['core_hours'] for r in rows.values()):,.0f} core-hours, longest run "
+          f"{max(r['longest_wall'] for r in rows.values()) / 24:,.0f} days, "
+          f"{sum(r['jobs'] for r in rows.values()):,.0f} engine jobs under "
+          f"{cfg['execution']['time_limit_minutes']} min")
     print(f"temporary contact-sample dumps: up to "
           f"{max(r['temporary'] for r in rows.values()) / 1e9:.0f} GB per run until its analyses")
     one = next(iter(configuration.expand_runs(cfg)))

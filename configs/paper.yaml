@@ -57,4 +57,8 @@ sampling:
   samples_per_cycle: 100    # "we divided the cycle into 100 equal intervals"
   keep_contact_samples: false  # 700 x 100 samples x 2e4 contacts: reduce while streaming
 execution:
-  chunk_cycles: 100         # about 1.7 h of engine time per job on one core
+  chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
+  # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take
+  # two years of wall time, one engine job after another, and the sweep 21,347 engine
+  # jobs; at eight, 115 days and 3,629 jobs of up to 62 chunks (docs/cluster.md).
+  ranks: 8

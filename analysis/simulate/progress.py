@@ -40,7 +40,7 @@ def run_state(record: dict | None, finished: bool, now: float, alive=None,
               stale_seconds: float = STALE_SECONDS) -> str:
     """done / running / waiting / failed for the table.
 
-    ``finished``: the run's last chunk has completed (its restart file exists).
+    ``finished``: the run's last chunk has completed (it left its record).
     ``alive(record)``: True or False when the writing process can be checked (same
     host), None when it cannot; then the heartbeat's age decides.
     """

@@ -102,8 +102,49 @@ def chunk_bounds(cycles: int, chunk_cycles: int) -> list[tuple[int, int]]:
     run extended to more cycles keeps every chunk it had except the last one, which
     may grow; a finished full chunk is never re-planned.
     """
-    starts = range(0, cycles, chunk_cycles)
-    return [(c0, min(c0 + chunk_cycles, cycles)) for c0 in starts]
+    return [chunk_span(cycles, chunk_cycles, k) for k in range(-(-cycles // chunk_cycles))]
+
+
+def chunk_span(cycles: int, chunk_cycles: int, k: int) -> tuple[int, int]:
+    """Cycle range [c0, c1) of chunk ``k`` (chunk_bounds(...)[k], without the list: a
+    planner asks for one chunk of a run of thousands)."""
+    c0 = k * chunk_cycles
+    return c0, min(c0 + chunk_cycles, cycles)
+
+
+def writes_window(chunk: tuple[int, int], window: tuple[int, int]) -> bool:
+    """Whether a chunk [c0, c1) writes window outputs (contact samples, quarter frames):
+    the chunk that ends where the window starts writes its first sample (see
+    window_outputs)."""
+    (c0, c1), (w0, w1) = chunk, window
+    return c1 >= w0 and c0 < w1
+
+
+def engine_jobs(cycles: int, chunk_cycles: int, window: tuple[int, int],
+                chunks_per_job: int) -> list[tuple[int, int]]:
+    """Chunk ranges [first, last] (inclusive) of a run's engine jobs, in order.
+
+    Each chunk that writes window outputs is a job of its own: its contact samples
+    are the job's (temporary) output, so a window job is never re-run for a later
+    chunk's sake. The chunks before and after the window are grouped
+    ``chunks_per_job`` at a time, counted from the first chunk of their stretch, so
+    that a run extended to more cycles keeps every job it had but the last (which
+    grows) and the chunks it had, as chunk_bounds does.
+    """
+    bounds = chunk_bounds(cycles, chunk_cycles)
+    jobs, k = [], 0
+    while k < len(bounds):
+        if writes_window(bounds[k], window):
+            jobs.append((k, k))
+            k += 1
+            continue
+        end = k
+        while end < len(bounds) and not writes_window(bounds[end], window):
+            end += 1
+        jobs += [(first, min(first + chunks_per_job, end) - 1)
+                 for first in range(k, end, chunks_per_job)]
+        k = end
+    return jobs
 
 
 def window_outputs(chunk: tuple[int, int], window: tuple[int, int], steps: Steps):

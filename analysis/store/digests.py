@@ -60,9 +60,11 @@ def record(path, name=None) -> None:
         tmp.unlink(missing_ok=True)
 
 
-def verify(path) -> None:
+def verify(path, on_damage=None) -> None:
     """Check ``path`` against its recorded digest, if it has one; on a mismatch move
-    it aside and raise DamagedFile naming it and what to do."""
+    it aside and raise DamagedFile naming it and what to do: by default, make it
+    again with Snakemake's --force; ``on_damage()``, called first, may do what
+    re-making the file takes and return the sentence that says so instead."""
     path = Path(path)
     sidecar = digest_path(path)
     if not sidecar.exists() or not path.is_file():
@@ -74,11 +76,12 @@ def verify(path) -> None:
     aside = path.with_name(path.name + ".damaged")
     os.replace(path, aside)
     sidecar.unlink()
+    remedy = on_damage() if on_damage else (
+        f"Make it again from its inputs with your snakemake command plus `--force {path}`, "
+        "then run your command as usual to bring what is made from it up to date.")
     raise DamagedFile(
         f"{path} is damaged: its digest is {found[:16]}..., not the {want[:16]}... "
-        f"recorded when it was written. It was moved to {aside.name}. Make it again from "
-        f"its inputs with your snakemake command plus `--force {path}`, then run your "
-        "command as usual to bring what is made from it up to date.")
+        f"recorded when it was written. It was moved to {aside.name}. {remedy}")
 
 
 def verify_all(paths) -> None:

@@ -373,7 +373,8 @@ def test_no_value_of_any_key_ends_in_a_traceback():
                 for run in configuration.expand_runs(scene):
                     spec = configuration.run_spec(scene, run)
                     job_resources.prepare_minutes(spec)
-                    job_resources.chunk_minutes(spec, 0, 1, 1440)
+                    job_resources.job_minutes(spec, 0, 0, 1, 1440)
+                    job_resources.run_jobs(spec, 1440)
                     job_resources.spec_mem_mb(spec)
 
 

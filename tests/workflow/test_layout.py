@@ -10,6 +10,10 @@ def test_a_runs_files_are_where_the_output_contract_says():
             == "results/tiny/runs/mu0/seed2/engine/prepare.in")
     assert (layout.chunk_file(".restart", "tiny", "1.0", 1, 3)
             == "results/tiny/runs/mu1.0/seed1/engine/chunk0003.restart")
+    assert (layout.chunk_record(3, "tiny", "1.0", 1)
+            == "results/tiny/runs/mu1.0/seed1/engine/chunk0003.done.json")
+    assert (layout.shear_job_file(".json", "tiny", "1.0", 1, 1, 9)
+            == "results/tiny/runs/mu1.0/seed1/engine/shear0001-0009.json")
     assert (layout.run_log("dynamics", "tiny", "0", 1)
             == "results/tiny/runs/mu0/seed1/logs/dynamics.log")
 
@@ -18,6 +22,8 @@ def test_a_field_left_out_is_the_rules_wildcard():
     assert layout.run_file("traj.nc") == "results/{scene}/runs/mu{mu}/seed{seed}/traj.nc"
     assert (layout.chunk_file(".in")
             == "results/{scene}/runs/mu{mu}/seed{seed}/engine/chunk{chunk}.in")
+    assert (layout.shear_job_file(".samples.contacts") == "results/{scene}/runs/mu{mu}/"
+            "seed{seed}/engine/shear{first}-{last}.samples.contacts")
     assert layout.run_file("scalars/{part}.json").endswith("/seed{seed}/scalars/{part}.json")
 
 
@@ -28,8 +34,8 @@ def test_scene_files_and_benchmarks():
     assert layout.scene_log("claims", "tiny") == "results/tiny/logs/claims.log"
     assert (layout.run_benchmark("dynamics", "tiny", "0.1", 1)
             == "results/tiny/benchmarks/dynamics/mu0.1_seed1.tsv")
-    assert (layout.chunk_benchmark("simulate_chunk", "tiny", "0.1", 1, 2)
-            == "results/tiny/benchmarks/simulate_chunk/mu0.1_seed1_chunk0002.tsv")
+    assert (layout.shear_job_benchmark("simulate_shear", "tiny", "0.1", 1, 2, 4)
+            == "results/tiny/benchmarks/simulate_shear/mu0.1_seed1_chunks0002-0004.tsv")
     assert layout.scene_benchmark("claims", "tiny") == "results/tiny/benchmarks/claims/scene.tsv"
 
 

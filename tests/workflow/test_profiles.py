@@ -77,35 +77,40 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     planned = jobs(proc.stdout + proc.stderr)
     counts = {rule: sum(j["rule"] == rule for j in planned) for rule in
               {j["rule"] for j in planned}}
-    assert counts["simulate_prepare"] == 1 and counts["simulate_chunk"] == 600
+    # 600 chunks at eight ranks: 99 before the window in jobs of 62 (2), the 8 window
+    # chunks alone, 493 after in jobs of 62 (8); test_resources.py works the 62 out
+    assert counts["simulate_prepare"] == 1 and counts["simulate_shear"] == 2 + 8 + 8
     assert (proc.stdout + proc.stderr).count("Group job run_analysis") == 1
-    chunk = next(j for j in planned if j["rule"] == "simulate_chunk")
     cfg, _ = configuration.load(PAPER)
     spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
-    assert chunk["runtime"] == str(job_resources.chunk_minutes(spec, 0, 1, 1440))
-    assert 60 < int(chunk["runtime"]) < 1440
+    asked = sorted(int(j["runtime"]) for j in planned if j["rule"] == "simulate_shear")
+    # a job of 62 chunks fills the day; a window chunk alone asks for twice its time
+    assert asked[-1] == job_resources.job_minutes(spec, 0, 61, 1, 1440) == 1435
+    assert asked[0] == job_resources.job_minutes(spec, 99, 99, 1, 1440) == 42
+    chunk = next(j for j in planned if j["rule"] == "simulate_shear")
     assert chunk["mem_mb"] == str(job_resources.spec_mem_mb(spec))
-    assert chunk["tasks"] == "1"
-    assert "mpi" not in chunk  # the executor rejects mpi with one task
+    assert chunk["mpi"] == "mpirun" and chunk["tasks"] == "8"
+    assert chunk["cpus_per_task"] == "1"  # eight cores, not 64
     assert chunk["slurm_account"] == "dummy_account"
     assert chunk["slurm_partition"] == "dummy_partition"
 
 
 @pytest.mark.workflow
 @pytest.mark.engine
-def test_dry_run_with_four_ranks_asks_for_an_mpi_job(tmp_path):
-    proc = dry_run(tmp_path, site_config(tmp_path, ranks=4))
+def test_dry_run_with_one_rank_asks_for_a_plain_job(tmp_path):
+    proc = dry_run(tmp_path, site_config(tmp_path, ranks=1))
     assert proc.returncode == 0, proc.stderr[-4000:]
-    chunk = next(j for j in jobs(proc.stdout) if j["rule"] == "simulate_chunk")
-    assert chunk["mpi"] == "mpirun" and chunk["tasks"] == "4"
-    assert chunk["cpus_per_task"] == "1"  # four cores, not sixteen
-    assert int(chunk["runtime"]) < 200
+    planned = [j for j in jobs(proc.stdout) if j["rule"] == "simulate_shear"]
+    assert len(planned) == 11 + 8 + 55  # jobs of 9 chunks (test_resources.py)
+    assert planned[0]["tasks"] == "1"
+    assert "mpi" not in planned[0]  # the executor rejects mpi with one task
 
 
 @pytest.mark.workflow
 @pytest.mark.engine
 def test_a_chunk_over_the_time_limit_stops_the_dry_run(tmp_path):
-    proc = dry_run(tmp_path, site_config(tmp_path, chunk_cycles=5000, time_limit_minutes=2880))
+    proc = dry_run(tmp_path, site_config(tmp_path, chunk_cycles=5000, time_limit_minutes=2880,
+                                         ranks=1))
     assert proc.returncode != 0
     assert "set execution.chunk_cycles to" in proc.stdout + proc.stderr
 
@@ -139,3 +144,28 @@ def test_the_executor_refuses_mpi_with_one_task_and_places_one_core_per_rank():
     mpi_job = submit_command(4, tasks=4, mpi="mpirun", cpus_per_task=1, runtime=60)
     assert "--ntasks=4" in mpi_job and "--cpus-per-task=1" in mpi_job
     assert "--ntasks=1" in submit_command(1, tasks=1, runtime=60)
+
+
+def paper_jobs_by_hand(cycles: int) -> int:
+    """Engine jobs of one paper run at eight ranks under 24 h: 100-cycle chunks, 62 to a
+    job (test_resources.py); chunks 0-98 before the window (2 jobs), the window's
+    chunks 99-106 alone (8), the rest, from chunk 107, 62 at a time."""
+    return 2 + 8 + -(-(cycles // 100 - 107) // 62)
+
+
+@pytest.mark.workflow
+@pytest.mark.engine
+def test_the_shipped_paper_config_plans_its_table(tmp_path):
+    cfg, _ = configuration.load(PAPER)
+    table = [c for cycles in cfg["sweep"]["runs"].values() for c in cycles]
+    assert len(table) == 71 and sum(table) == 18_730_000  # Extended Data Table I x 10^4
+    assert paper_jobs_by_hand(60_000) == 18 and paper_jobs_by_hand(900_000) == 154
+    cmd = [sys.executable, "-m", "snakemake", "-n", "--quiet", "rules", "-s",
+           str(ROOT / "Snakefile"), "--directory", str(tmp_path), "--configfile", str(PAPER)]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", proc.stdout + proc.stderr, re.M))
+    assert int(counts["simulate_prepare"]) == 71
+    assert int(counts["simulate_shear"]) == sum(map(paper_jobs_by_hand, table)) == 3629
+    for rule in ("store_traj", "dynamics", "constraints", "summary_run"):
+        assert int(counts[rule]) == 71, rule

@@ -28,7 +28,8 @@ def spec_of(path):
 
 @pytest.fixture(scope="module")
 def paper_spec():
-    return spec_of(ROOT / "configs" / "paper.yaml")
+    """The paper's scene on one rank (the figures docs/cluster.md gives per rank)."""
+    return dataclasses.replace(spec_of(ROOT / "configs" / "paper.yaml"), ranks=1)
 
 
 def test_scene_atom_counts_are_the_measured_ones(paper_spec):
@@ -38,7 +39,7 @@ def test_scene_atom_counts_are_the_measured_ones(paper_spec):
 
 @pytest.mark.parametrize("atoms", sorted(BARE_RATE))
 def test_rate_at_the_measured_sizes_is_a_little_below_the_measured_one(atoms):
-    # pessimistic (a job killed at its limit loses its chunk), but by less than 10 %
+    # pessimistic (a job killed at its limit loses its running chunk), but by less than 10 %
     measured = BARE_RATE[atoms] / (1 + OUTPUT_COST[atoms])
     assert 0.9 * measured < jr.atom_steps_per_second(atoms, 1) <= measured
 
@@ -77,16 +78,39 @@ def test_paper_chunk_is_the_readmes_2_1_hours_asked_as_4_3(paper_spec):
     # 1.82 h bare, 2.09 h with the outputs (x 1.15); 5 min + 2 x 125.5 min = 256 min.
     assert jr.chunk_steps(paper_spec, 0) == 100 * 50_000
     assert jr.engine_hours(10604, 5_000_000, 1) == pytest.approx(2.1, abs=0.05)
-    one = jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=1440)
+    one = jr.job_minutes(paper_spec, 0, 0, attempt=1, limit_minutes=1440)
     assert one == 256
     assert one / 60 == pytest.approx(4.3, abs=0.05)
 
 
+def test_a_paper_job_fills_24_hours_with_as_many_chunks_as_fit(paper_spec):
+    # 1435 minutes after start-up over 1.25 x 125.5 min a chunk: 9.1, so 9 chunks,
+    # asked as 5 + 1.25 x 9 x 125.5 = 1417 min; the lone chunk asks for 2 x its time.
+    assert jr.chunks_per_job(paper_spec, 1440) == 9
+    assert jr.job_minutes(paper_spec, 1, 9, attempt=1, limit_minutes=1440) == 1417
+    # at two ranks (0.85 x 2 faster): 1435 / (1.25 x 73.8) = 15.5
+    assert jr.chunks_per_job(dataclasses.replace(paper_spec, ranks=2), 1440) == 15
+    # a limit below one chunk's expected time still runs one chunk a job
+    assert jr.chunks_per_job(paper_spec, 60) == 1
+
+
 def test_a_retry_asks_for_more_but_never_over_the_limit(paper_spec):
-    one = jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=1440)
-    assert jr.chunk_minutes(paper_spec, 0, attempt=2, limit_minutes=1440) == 2 * one
-    assert jr.chunk_minutes(paper_spec, 0, attempt=9, limit_minutes=1440) == 1440
-    assert jr.chunk_minutes(paper_spec, 0, attempt=1, limit_minutes=100) == 100
+    one = jr.job_minutes(paper_spec, 0, 0, attempt=1, limit_minutes=1440)
+    assert jr.job_minutes(paper_spec, 0, 0, attempt=2, limit_minutes=1440) == 2 * one
+    assert jr.job_minutes(paper_spec, 0, 0, attempt=9, limit_minutes=1440) == 1440
+    assert jr.job_minutes(paper_spec, 0, 0, attempt=1, limit_minutes=100) == 100
+    assert jr.job_minutes(paper_spec, 1, 9, attempt=2, limit_minutes=1440) == 1440
+
+
+def test_the_paper_runs_jobs_are_the_window_alone_and_the_rest_nine_chunks_each(paper_spec):
+    # 60000 cycles in 600 chunks of 100; the window, cycles 10000 to 10700, is written
+    # by chunks 99 (its first sample, at cycle 10000) to 106, each a job of its own.
+    jobs = jr.run_jobs(paper_spec, 1440)
+    assert jobs[:3] == [(0, 8), (9, 17), (18, 26)]
+    assert jobs[10:20] == [(90, 98), *((k, k) for k in range(99, 107)), (107, 115)]
+    assert jobs[-1] == (593, 599)
+    # 99 chunks before the window in 11 jobs, 8 window jobs, 493 chunks after in 55
+    assert len(jobs) == 11 + 8 + 55
 
 
 def test_request_grows_with_steps_and_atoms_and_starts_at_the_start_up():

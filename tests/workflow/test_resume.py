@@ -1,8 +1,11 @@
 """Long runs survive being killed: SIGKILL of the whole Snakemake process group mid-chunk,
-then the same command again, resumes from the last finished chunk; extending a run
-reuses its chunks; the status table tells which runs are done, running or failed."""
+in the middle of a multi-chunk engine job, then the same command again, resumes from
+the last finished chunk; extending a run reuses its chunks; the status table tells
+which runs are done, running or failed. (tests/workflow/test_shear_job.py has the
+bookkeeping case by case, with a stand-in engine.)"""
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -43,12 +46,20 @@ def chunk_file(workdir, mu, k, suffix):
     return workdir / layout.chunk_file(suffix, CONFIG["scene"], mu, 1, k)
 
 
-def chunks_named(proc, mu):
-    """The chunk wildcards of the simulate_chunk jobs of run ``mu`` that Snakemake
+def jobs_named(proc, mu):
+    """The chunks 'first-last' of the simulate_shear jobs of run ``mu`` that Snakemake
     reported running (or, in a dry run, planning)."""
     lines = (proc.stdout + proc.stderr).splitlines()
-    return sorted({line.split("chunk=")[1].split(",")[0].strip() for line in lines
-                   if "wildcards:" in line and f"mu={mu}," in line and "chunk=" in line})
+    found = set()
+    for line in lines:
+        if "wildcards:" in line and f"mu={mu}," in line and "first=" in line:
+            fields = dict(kv.strip().split("=") for kv in line.split("wildcards:")[1].split(","))
+            found.add(f"{fields['first']}-{fields['last']}")
+    return sorted(found)
+
+
+def job_log(workdir, mu, job):
+    return (engine_dir(workdir, mu) / f"shear{job}.snakemake.log").read_text()
 
 
 def status(workdir, config):
@@ -104,6 +115,8 @@ def test_status_after_the_kill(killed):
 
 def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
     workdir, config, finished = killed
+    # Chunk 0 writes the window (cycles 2 to 5) and is a job of its own; chunks 1 to 3
+    # are one job, killed while it ran chunk 2.
     assert set(finished) == {engine_dir(workdir, "0.1") / "prepared.restart",
                              chunk_file(workdir, "0.1", 0, ".restart"),
                              chunk_file(workdir, "0.1", 1, ".restart")}
@@ -111,11 +124,13 @@ def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
     # Finished chunks were not redone: their restart files are untouched ...
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, path.name
-    # ... and the resumed run ran exactly the remaining chunks of mu = 0.1.
-    assert chunks_named(proc, "0.1") == ["0002", "0003"]
+    # ... the killed job ran again and went on from its last finished chunk ...
+    assert jobs_named(proc, "0.1") == ["0001-0003"]
+    assert "chunk 1: finished before, kept" in job_log(workdir, "0.1", "0001-0003")
     for mu in ("0.1", "1.0"):
         run = layout.run_file("traj.nc", CONFIG["scene"], mu, 1)
         with xr.open_dataset(workdir / run) as got, xr.open_dataset(reference / run) as want:
+            # ... with no cycle lost or doubled
             np.testing.assert_array_equal(got["time"].values, np.arange(2, 21))
             np.testing.assert_array_equal(got["time"].values, want["time"].values)
             # The engine is deterministic from a restart: the redone chunk is the same.
@@ -124,8 +139,18 @@ def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
 
 
 def test_extending_a_run_reuses_its_chunks(reference, tmp_path):
+    workdir = tmp_path / "extended"
+    shutil.copytree(reference, workdir)  # copy2: the finished chunks keep their mtimes
+    finished = {p: p.stat().st_mtime_ns for p in engine_dir(workdir, "0.1").glob("*.restart")}
     longer = write_config(tmp_path / "longer.yaml", cycles=28)
-    proc = snakemake(reference, "--dry-run", config=longer)
-    # Chunks [0, 5) .. [15, 20) are finished and unchanged; [20, 25) and [25, 28) are new.
+    proc = snakemake(workdir, config=longer)
+    # Chunks [0, 5) .. [15, 20) are finished and unchanged; [20, 25) and [25, 28) are
+    # new, run by the grown last job, which keeps the chunks it shares with the old one.
     for mu in ("0.1", "1.0"):
-        assert chunks_named(proc, mu) == ["0004", "0005"]
+        assert jobs_named(proc, mu) == ["0001-0005"]
+        log = job_log(workdir, mu, "0001-0005")
+        assert all(f"chunk {k}: finished before, kept" in log for k in (1, 2, 3))
+        with xr.open_dataset(workdir / layout.run_file("traj.nc", CONFIG["scene"], mu, 1)) as traj:
+            np.testing.assert_array_equal(traj["time"].values, np.arange(2, 29))
+    for path, mtime in finished.items():
+        assert path.stat().st_mtime_ns == mtime, path.name

@@ -175,7 +175,7 @@ def test_tiny_scene_through_slurm_equals_a_local_run(cluster, tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr[-6000:]
 
-    chunks = [job for job in slurm_jobs() if "simulate_chunk" in job.get("Comment", "")]
+    chunks = [job for job in slurm_jobs() if "simulate_shear" in job.get("Comment", "")]
     assert chunks and all(job["NumTasks"] == "2" and job["JobState"] == "COMPLETED"
                           for job in chunks), chunks
     assert "on 2 procs" in (workdir / engine_log).read_text()

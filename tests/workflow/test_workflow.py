@@ -60,7 +60,7 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
 def test_raw_dumps_are_removed_after_conversion(tiny_run, tiny_config):
     engine = tiny_run / layout.engine_dir(tiny_config["scene"], "0", 1)
     assert not list(engine.glob("chunk*.dump")), "dumps are temp() unless keep_dumps"
-    assert not list(engine.glob("chunk*.samples.contacts")), "samples too"
+    assert not list(engine.glob("*.samples.contacts")), "samples too"
     assert not list(engine.glob("*.rank*")), "the ranks' record files are joined and removed"
     assert list(engine.glob("chunk*.restart")), "restarts stay, for resuming and extending"
 
@@ -108,9 +108,10 @@ def test_adding_a_mu_runs_only_the_new_run(tiny_run, tiny_config, tmp_path):
     grown = tmp_path / "grown.yaml"
     grown.write_text(json.dumps(cfg))
     jobs = planned_jobs(tiny_run, grown)
-    n_chunks = -(-tiny_config["sweep"]["cycles"] // tiny_config["execution"]["chunk_cycles"])
+    # 10 cycles in chunks of 5: chunk 0 writes the window (cycles 2 to 5) and is a job of
+    # its own, chunk 1 the other job
     assert jobs["simulate_prepare"] == 1
-    assert jobs["simulate_chunk"] == n_chunks
+    assert jobs["simulate_shear"] == 2
     assert jobs["summary_run"] == 1 and jobs["summary_scene"] == 1
 
 

@@ -1,6 +1,7 @@
 # Config validation, sweep expansion and the helpers that give the rules every path
 # they use, built from workflow/lib/shear_workflow/layout.py (the one spelling of the layout).
 import dataclasses
+import functools
 import os
 import sys
 from pathlib import Path
@@ -13,7 +14,8 @@ from shear_workflow import layout
 from shear_workflow import study
 from analysis.report.figures import registry
 from analysis.simulate.engines import EngineError, adapter
-from analysis.simulate.protocol import chunk_bounds
+from shear_workflow import job_resources
+from analysis.simulate.protocol import chunk_span, writes_window
 from analysis.store import digests
 from shear_workflow import locks
 from shear_workflow.scripting import git_commit
@@ -59,7 +61,8 @@ LOG_SUFFIX = f".log.{CFG['engine']}"
 PREPARE_LOG = f"log.prepare.{CFG['engine']}"
 
 
-# A run's paths are patterns in its wildcards scene, mu and seed (and chunk).
+# A run's paths are patterns in its wildcards scene, mu and seed (and an engine job's
+# chunks first and last).
 
 
 def scene_path(name, scene=SCENE):
@@ -99,13 +102,10 @@ def engine_path(name):
     return layout.engine_file(name)
 
 
-def chunk_path(suffix):
-    """A file of one shear chunk (wildcard chunk, four digits): engine/chunk{chunk}<suffix>."""
-    return layout.chunk_file(suffix)
-
-
-def chunk_file(wildcards, k, suffix):
-    return layout.chunk_file(suffix, wildcards.scene, wildcards.mu, wildcards.seed, k)
+def shear_job_path(suffix):
+    """A file of one engine job (wildcards first and last, its chunks, four digits
+    each): engine/shear{first}-{last}<suffix>."""
+    return layout.shear_job_file(suffix)
 
 
 def benchmark_path(rule_name):
@@ -113,15 +113,16 @@ def benchmark_path(rule_name):
     return layout.run_benchmark(rule_name)
 
 
-def chunk_benchmark_path(rule_name):
-    return layout.chunk_benchmark(rule_name)
+def shear_job_benchmark_path(rule_name):
+    return layout.shear_job_benchmark(rule_name)
 
 
 wildcard_constraints:
     scene=r"[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)?",
     mu=r"[0-9.eE+-]+",
     seed=r"\d+",
-    chunk=r"\d{4}",
+    first=r"\d{4}",
+    last=r"\d{4}",
 
 
 def run_of(wildcards):
@@ -133,7 +134,25 @@ def scene_config(wildcards):
 
 
 def spec_of(wildcards):
-    return configuration.run_spec(scene_config(wildcards), run_of(wildcards))
+    return _spec(wildcards.scene, wildcards.mu, wildcards.seed)
+
+
+@functools.lru_cache(maxsize=None)
+def _spec(scene, mu, seed):
+    # Every job's input, param and resource functions ask for it: the paper's sweep
+    # plans thousands of jobs, so it is built once per run.
+    return configuration.run_spec(SCENES[scene], RUNS[(scene, mu, seed)])
+
+
+@functools.lru_cache(maxsize=None)
+def _jobs(scene, mu, seed):
+    limit = SCENES[scene]["execution"]["time_limit_minutes"]
+    return job_resources.run_jobs(_spec(scene, mu, seed), limit)
+
+
+def engine_jobs(wildcards):
+    """The run's engine jobs: [(first chunk, last chunk), ...]."""
+    return _jobs(wildcards.scene, wildcards.mu, wildcards.seed)
 
 
 def run_for_script(wildcards, threads):
@@ -168,23 +187,30 @@ def scene_setting(section, key, scale=None):
     return value
 
 
-def previous_restart(wildcards):
-    return layout.previous_restart(
-        int(wildcards.chunk), wildcards.scene, wildcards.mu, wildcards.seed
-    )
+def _job_file(wildcards, job, suffix):
+    first, last = job
+    return layout.shear_job_file(suffix, wildcards.scene, wildcards.mu, wildcards.seed, first, last)
 
 
-def chunk_files(suffix):
-    """Input function: one file per chunk of the run, e.g. chunk_files('.strobe.dump')."""
+def previous_job(wildcards):
+    """What an engine job starts from: the preparation's restart for the first job,
+    the previous job's manifest (its chunks finished) after."""
+    jobs = engine_jobs(wildcards)
+    job = (int(wildcards.first), int(wildcards.last))
+    if job not in jobs:
+        raise WorkflowError(
+            f"engine job chunks {wildcards.first}-{wildcards.last} is not "
+            f"one of run mu={wildcards.mu} seed={wildcards.seed}'s: {jobs}"
+        )
+    index = jobs.index(job)
+    if index == 0:
+        return layout.engine_file("prepared.restart", wildcards.scene, wildcards.mu, wildcards.seed)
+    return _job_file(wildcards, jobs[index - 1], ".json")
 
-    def files(wildcards):
-        spec = spec_of(wildcards)
-        return [
-            chunk_file(wildcards, k, suffix)
-            for k in range(len(chunk_bounds(spec.cycles, spec.chunk_cycles)))
-        ]
 
-    return files
+def shear_manifests(wildcards):
+    """Input function: the manifests of every engine job of the run, in order."""
+    return [_job_file(wildcards, job, ".json") for job in engine_jobs(wildcards)]
 
 
 def scene_runs(scene=SCENE):
@@ -202,20 +228,14 @@ def maybe_temp(path):
     return path if CFG["sampling"]["keep_dumps"] else temp(path)
 
 
-def window_chunk_files(suffix):
-    """Input function: the files of the chunks that overlap the measurement window
-    (the only chunks that write contact samples and quarter-cycle frames)."""
-
-    def files(wildcards):
-        spec = spec_of(wildcards)
-        w0, w1 = spec.window
-        return [
-            chunk_file(wildcards, k, suffix)
-            for k, (c0, c1) in enumerate(chunk_bounds(spec.cycles, spec.chunk_cycles))
-            if c1 >= w0 and c0 < w1
-        ]
-
-    return files
+def window_samples(wildcards):
+    """Input function: the contact samples of the run's window jobs (one chunk each)."""
+    spec = spec_of(wildcards)
+    return [
+        _job_file(wildcards, job, ".samples.contacts")
+        for job in engine_jobs(wildcards)
+        if writes_window(chunk_span(spec.cycles, spec.chunk_cycles, job[0]), spec.window)
+    ]
 
 
 def prepare_trigger(wildcards):
@@ -236,13 +256,18 @@ def prepare_trigger(wildcards):
     }
 
 
-def chunk_trigger(wildcards):
-    """What one chunk depends on: not the run's total length, so that extending a
-    run re-runs only its last, partial chunk."""
+def shear_trigger(wildcards):
+    """What an engine job depends on: the run's settings but not its total length
+    (extending a run re-runs only its last job, which keeps its finished chunks) or
+    its ranks, and the job's chunks' cycles. The settings alone are what each chunk's
+    record holds (shear_job.py)."""
     spec = spec_of(wildcards)
-    bounds = chunk_bounds(spec.cycles, spec.chunk_cycles)[int(wildcards.chunk)]
-    trigger = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks")}
-    return dict(trigger, bounds=list(bounds))
+    settings = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks")}
+    chunks = range(int(wildcards.first), int(wildcards.last) + 1)
+    return dict(
+        settings=settings,
+        cycles=[list(chunk_span(spec.cycles, spec.chunk_cycles, k)) for k in chunks],
+    )
 
 
 def constraint_samples(wildcards):
@@ -250,7 +275,7 @@ def constraint_samples(wildcards):
     reduced while streaming."""
     if scene_config(wildcards)["sampling"]["keep_contact_samples"]:
         return {"contacts": run_path("contacts.nc").format(**wildcards)}
-    return {"samples": window_chunk_files(".samples.contacts")(wildcards)}
+    return {"samples": window_samples(wildcards)}
 
 
 # The speed-against-error study's results, and the table a scene's error page reads.

@@ -1,6 +1,9 @@
 # Stage 1: one engine run per (mu, seed), prepared once and sheared in restartable
-# chunks. A killed chunk loses only itself: every finished chunk is the output of its
-# own job, which Snakemake never deletes when a later job fails.
+# chunks, as few long engine jobs: each runs as many chunks as fit the scheduler's
+# time limit (job_resources.run_jobs), and each chunk of the measurement window is a
+# job of its own (its contact samples are its temporary output). A killed job loses
+# only its running chunk: every finished chunk leaves its restart and a record, which
+# the job's re-run finds (workflow/lib/shear_workflow/shear_job.py).
 
 from shear_workflow import job_resources
 
@@ -11,6 +14,7 @@ TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
 # (cpus_per_task; the executor's default would give every rank `threads` cores).
 MPI = {"mpi": "mpirun", "cpus_per_task": 1} if RANKS > 1 else {}
 # A chunk asking for more than the scheduler's limit would be killed at every attempt.
+# Checked on one run: every run of a scene has the same chunk size and atom count.
 try:
     job_resources.check_chunk_fits(
         configuration.run_spec(CFG, next(iter(RUNS.values()))), TIME_LIMIT
@@ -45,43 +49,38 @@ rule simulate_prepare:
         "../scripts/simulate_prepare.py"
 
 
-rule simulate_chunk:
-    """One restartable stretch of cyclic shear at constant pressure.
+rule simulate_shear:
+    """Chunks first..last of one run's cyclic shear at constant pressure, one after
+    another, each from the previous one's restart.
 
-    The per-cycle frames are kept gzipped (a fifth of their size, smaller than the
-    netCDF they become) and the per-cycle contacts as they come (record files of
-    exact float64 on LAMMPS): a run extended later rebuilds its trajectory from them
-    without re-running the engine. The contact samples, read only by window-only
-    rules, are temporary. A ``.contacts`` file is whatever the engine's adapter
-    writes: a record file or a text dump local (analysis.store.dumps reads both)."""
+    Every chunk keeps its files (engine/chunk{k}.*): the per-cycle frames gzipped,
+    the per-cycle contacts as they come (record files of exact float64 on LAMMPS),
+    its restart; a run extended later goes on from them without re-running the
+    engine. The job's outputs are its manifest, which later jobs read the chunks'
+    files from, and its contact samples: those of its one chunk for a window job
+    (read only by window-only rules, so temporary), empty for the others."""
     input:
-        restart=previous_restart,
+        previous=previous_job,
         geometry=engine_path("geometry.json"),
     output:
-        restart=chunk_path(".restart"),
-        strobe=chunk_path(".strobe.dump.gz"),
-        cycle_contacts=chunk_path(".cycle.contacts"),
-        quarter=chunk_path(".quarter.dump.gz"),
-        samples=maybe_temp(chunk_path(".samples.contacts")),
-        wall=chunk_path(".wall.dat"),
-        drive=chunk_path(".drive.dat"),
-        input=chunk_path(".in"),
+        manifest=shear_job_path(".json"),
+        samples=maybe_temp(shear_job_path(".samples.contacts")),
     log:
-        engine=chunk_path(LOG_SUFFIX),
-        script=chunk_path(".snakemake.log"),
+        script=shear_job_path(".snakemake.log"),
     benchmark:
-        chunk_benchmark_path("simulate_chunk")
+        shear_job_benchmark_path("simulate_shear")
     threads: RANKS
     resources:
         **MPI,
         tasks=RANKS,
-        runtime=lambda wc, attempt: job_resources.chunk_minutes(
-            spec_of(wc), int(wc.chunk), attempt, TIME_LIMIT
+        runtime=lambda wc, attempt: job_resources.job_minutes(
+            spec_of(wc), int(wc.first), int(wc.last), attempt, TIME_LIMIT
         ),
         mem_mb=lambda wc: job_resources.spec_mem_mb(spec_of(wc)),
     params:
-        trigger=chunk_trigger,
+        trigger=shear_trigger,
         run=run_for_script,
         progress=run_path("progress.json"),
+        log_suffix=LOG_SUFFIX,
     script:
-        "../scripts/simulate_chunk.py"
+        "../scripts/simulate_shear.py"

@@ -1,12 +1,13 @@
 # Stage 2: the engine's text dumps of every chunk -> the netCDF files of the output
-# contract. After this stage nothing knows which engine ran.
+# contract. After this stage nothing knows which engine ran. The chunks' files are
+# read from the run's engine-job manifests (shear_job.chunk_paths).
 
 
 rule store_traj:
     """Stroboscopic frames at gamma = 0 of the kept cycles (AMBER convention)."""
     input:
         initial=engine_path("initial_atoms.dump"),
-        strobe=chunk_files(".strobe.dump.gz"),
+        jobs=shear_manifests,
         log=engine_path(PREPARE_LOG),
     output:
         run_path("traj.nc"),
@@ -23,7 +24,7 @@ rule store_traj:
 rule store_quarter:
     """Frames at maximal strain, a quarter cycle after each window frame."""
     input:
-        quarter=window_chunk_files(".quarter.dump.gz"),
+        jobs=shear_manifests,
         traj=run_path("traj.nc"),
     output:
         run_path("traj_quarter.nc"),
@@ -40,7 +41,7 @@ rule store_quarter:
 rule store_cycle_contacts:
     """The contact list at every frame of traj.nc."""
     input:
-        contacts=chunk_files(".cycle.contacts"),
+        jobs=shear_manifests,
         data=engine_path("scene.data"),
         log=engine_path(PREPARE_LOG),
     output:
@@ -58,7 +59,7 @@ rule store_cycle_contacts:
 rule store_contacts:
     """The intra-cycle contact samples of the measurement window (scenes that keep them)."""
     input:
-        samples=window_chunk_files(".samples.contacts"),
+        samples=window_samples,
         data=engine_path("scene.data"),
         log=engine_path(PREPARE_LOG),
     output:

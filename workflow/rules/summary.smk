@@ -6,9 +6,8 @@ SCALAR_PARTS = ["constraints", "dynamics"]
 rule summary_run:
     input:
         parts=expand(run_path("scalars/{part}.json"), part=SCALAR_PARTS, allow_missing=True),
-        wall=chunk_files(".wall.dat"),
+        jobs=shear_manifests,
         prepare_log=engine_path(PREPARE_LOG),
-        chunk_logs=chunk_files(LOG_SUFFIX),
     output:
         run_path("summary.json"),
     log:

@@ -90,9 +90,9 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable engine job"}
+      chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable chunk: the most a killed engine job loses"}
       ranks: {type: integer, minimum: 1, default: 1, description: "MPI ranks per engine job"}
-      time_limit_minutes: {type: integer, minimum: 10, default: 1440, description: "the scheduler's wall-time limit per job; a chunk asking for more stops the workflow before it runs"}
+      time_limit_minutes: {type: integer, minimum: 10, default: 1440, description: "the scheduler's wall-time limit per job: an engine job runs as many chunks as fit it; a chunk asking for more stops the workflow before it runs"}
   analysis:
     type: object
     additionalProperties: false

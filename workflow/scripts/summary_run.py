@@ -5,6 +5,7 @@ from pathlib import Path
 
 from analysis.store import netcdf
 from analysis.report.summary import run_summary
+from shear_workflow.shear_job import chunk_inputs
 from shear_workflow.scripting import job_run, script_log
 from analysis.store.atomic import write_json
 
@@ -12,9 +13,10 @@ with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)
     parts = [json.loads(Path(p).read_text()) for p in snakemake.input.parts]
     logs = [Path(p).read_text() for p in [snakemake.input.prepare_log,
-                                          *snakemake.input.chunk_logs]]
+                                          *chunk_inputs(snakemake.input.jobs, "log")]]
     seconds, atom_steps = map(sum, zip(*map(engine.loop_times, logs)))
-    pressure = netcdf.wall_pressure(snakemake.input.wall, steps_per_cycle=spec.steps.per_cycle,
+    wall = chunk_inputs(snakemake.input.jobs, "wall")
+    pressure = netcdf.wall_pressure(wall, steps_per_cycle=spec.steps.per_cycle,
                                    samples_per_cycle=spec.samples_per_cycle,
                                    transient=spec.transient_cycles, cycles=spec.cycles)
     record = run_summary(dict(mu=spec.mu, seed=spec.seed, cycles=spec.cycles), parts,

@@ -1,14 +1,18 @@
-"""What an engine job asks a scheduler for: wall minutes and memory, from the run's
-scene and this project's measured engine throughput (docs/cost.md).
+"""What an engine job asks a scheduler for, and how many chunks it runs: wall
+minutes and memory, from the run's scene and this project's measured engine
+throughput (docs/cost.md).
 
-The estimate is deliberately pessimistic (SAFETY): a job killed at its time limit
-loses its whole chunk, one asking too much only waits a little longer in the queue.
+An engine job runs consecutive chunks, writing a restart after each, so a job killed
+at its time limit loses only the chunk it was running; its retry goes on from there.
+So a job is filled to the limit at the expected rate with a modest margin
+(JOB_MARGIN), while one chunk alone is asked for pessimistically (SAFETY): losing a
+one-chunk job loses all of it, asking too much only waits a little longer in the queue.
 """
 
 import functools
 import math
 
-from analysis.simulate.protocol import RunSpec, chunk_bounds
+from analysis.simulate.protocol import RunSpec, chunk_span, engine_jobs
 from analysis.simulate.scene import build_scene
 
 # One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
@@ -22,6 +26,7 @@ OUTPUT_COST = 1.15
 # are not measured here, so assume less.
 MPI_EFFICIENCY = 0.85
 SAFETY = 2.0
+JOB_MARGIN = 1.25
 STARTUP_MINUTES = 5  # Python, the restart file, the gzip of the dumps
 RANK_MB = 300  # one lmp process (measured ~100 MB resident with the job's Python)
 ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, generous
@@ -68,7 +73,7 @@ def prepare_steps(spec: RunSpec) -> int:
 
 
 def chunk_steps(spec: RunSpec, chunk: int) -> int:
-    c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
+    c0, c1 = chunk_span(spec.cycles, spec.chunk_cycles, chunk)
     return (c1 - c0) * spec.steps.per_cycle
 
 
@@ -76,10 +81,30 @@ def prepare_minutes(spec: RunSpec) -> int:
     return runtime_minutes(spec_atoms(spec), prepare_steps(spec), spec.ranks)
 
 
-def chunk_minutes(spec: RunSpec, chunk: int, attempt: int, limit_minutes: int) -> int:
-    """A chunk's time request; a retry (a node lost, a slow node) asks for more, never
-    over the limit."""
-    asked = runtime_minutes(spec_atoms(spec), chunk_steps(spec, chunk), spec.ranks)
+def chunks_per_job(spec: RunSpec, limit_minutes: int) -> int:
+    """Full chunks of ``spec`` that one engine job runs: as many as fit the time limit
+    at the expected rate, times JOB_MARGIN, after start-up (at least one)."""
+    full = spec.chunk_cycles * spec.steps.per_cycle
+    minutes = 60 * engine_hours(spec_atoms(spec), full, spec.ranks)
+    return max(1, math.floor((limit_minutes - STARTUP_MINUTES) / (JOB_MARGIN * minutes)))
+
+
+def run_jobs(spec: RunSpec, limit_minutes: int) -> list[tuple[int, int]]:
+    """The chunk ranges [first, last] of the run's engine jobs (protocol.engine_jobs)."""
+    return engine_jobs(spec.cycles, spec.chunk_cycles, spec.window,
+                       chunks_per_job(spec, limit_minutes))
+
+
+def job_minutes(spec: RunSpec, first: int, last: int, attempt: int,
+                limit_minutes: int) -> int:
+    """The time request of the engine job of chunks first..last: its chunks at the
+    expected rate times JOB_MARGIN, and never less than one chunk asked for with
+    SAFETY. A retry (a node lost, a slow node) asks for more, never over the limit."""
+    atoms = spec_atoms(spec)
+    steps = [chunk_steps(spec, k) for k in range(first, last + 1)]
+    expected = 60 * engine_hours(atoms, sum(steps), spec.ranks)
+    asked = max(math.ceil(STARTUP_MINUTES + JOB_MARGIN * expected),
+                runtime_minutes(atoms, max(steps), spec.ranks))
     return min(limit_minutes, attempt * asked)
 
 

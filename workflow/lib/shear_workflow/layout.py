@@ -5,10 +5,11 @@ gives them from here) and for whatever reads results without Snakemake
 
 A path is relative to the directory the workflow runs in (Snakemake's
 --directory), or to ``results`` where a tool keeps its results elsewhere. A field
-left out stays a wildcard ("{scene}", "{mu}", "{seed}", "{chunk}"), so the rules
-take their patterns from the same functions that give a tool one run's files.
+left out stays a wildcard ("{scene}", "{mu}", "{seed}", "{first}", "{last}"), so the
+rules take their patterns from the same functions that give a tool one run's files.
 ``mu`` is the mu label as the config writes it (``configuration.Run.mu_label``),
-``chunk`` a chunk's index.
+``chunk``, ``first`` and ``last`` chunk indices (an engine job runs chunks first to
+last; its own files carry both, each chunk's files its own index).
 """
 
 RESULTS = "results"
@@ -22,8 +23,8 @@ def _field(name: str, value) -> str:
     return "{" + name + "}" if value is None else str(value)
 
 
-def _chunk(k) -> str:
-    return _field("chunk", None) if k is None else chunk_name(k)
+def _chunk(k, field="chunk") -> str:
+    return _field(field, None) if k is None else chunk_name(k)
 
 
 def _run_job(mu, seed) -> str:
@@ -93,7 +94,21 @@ def chunk_file(suffix: str, scene=None, mu=None, seed=None, chunk=None, *,
     return engine_file(f"chunk{_chunk(chunk)}{suffix}", scene, mu, seed, results=results)
 
 
-def previous_restart(k: int, scene=None, mu=None, seed=None) -> str:
+def chunk_record(k: int, scene=None, mu=None, seed=None, *, results=RESULTS) -> str:
+    """The record a finished chunk leaves (engine/chunk{k}.done.json): what it ran and
+    from which restart. A chunk without one is not finished."""
+    return chunk_file(".done.json", scene, mu, seed, k, results=results)
+
+
+def shear_job_file(suffix: str, scene=None, mu=None, seed=None, first=None, last=None, *,
+                   results=RESULTS) -> str:
+    """A file of the engine job that runs chunks first..last: engine/shear{first}-{last}<suffix>
+    (its manifest .json, the contact samples of a window job, its script log)."""
+    return engine_file(f"shear{_chunk(first, 'first')}-{_chunk(last, 'last')}{suffix}",
+                       scene, mu, seed, results=results)
+
+
+def previous_restart(k: int, scene=None, mu=None, seed=None, *, results=RESULTS) -> str:
     """The restart chunk ``k`` starts from: the preparation's for the first chunk,
     the previous chunk's after."""
     if k == 0:
@@ -116,9 +131,11 @@ def run_benchmark(rule: str, scene=None, mu=None, seed=None) -> str:
     return _benchmark(rule, _run_job(mu, seed), scene)
 
 
-def chunk_benchmark(rule: str, scene=None, mu=None, seed=None, chunk=None) -> str:
-    """The Snakemake benchmark file of a chunk's job of ``rule``."""
-    return _benchmark(rule, f"{_run_job(mu, seed)}_chunk{_chunk(chunk)}", scene)
+def shear_job_benchmark(rule: str, scene=None, mu=None, seed=None, first=None,
+                        last=None) -> str:
+    """The Snakemake benchmark file of the engine job of chunks first..last."""
+    job = f"{_run_job(mu, seed)}_chunks{_chunk(first, 'first')}-{_chunk(last, 'last')}"
+    return _benchmark(rule, job, scene)
 
 
 def scene_benchmark(rule: str, scene=None) -> str:

@@ -44,7 +44,7 @@ def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     for run in configuration.expand_runs(cfg):
         where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed, results=results)
         last = len(chunk_bounds(run.cycles, cfg["execution"]["chunk_cycles"])) - 1
-        finished = Path(layout.chunk_file(".restart", chunk=last, **where)).exists()
+        finished = Path(layout.chunk_record(last, **where)).exists()
         path = Path(layout.run_file("progress.json", **where))
         record = json.loads(path.read_text()) if path.exists() else None
         row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=run.cycles)

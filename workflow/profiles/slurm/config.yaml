@@ -4,12 +4,13 @@
 # profiles/default (rerun triggers, rerun-incomplete) applies as well. See
 # docs/cluster.md, "Running the paper's sweep".
 executor: slurm
-# Each run is a chain of chunks, so at most one job per run is queued at a time.
+# Each run is a chain of engine jobs, so at most one job per run is queued at a time.
 jobs: 100
 # Outputs written on a compute node show up late on a shared filesystem.
 latency-wait: 120
-# A chunk lost with its node is redone from the previous restart, asking for more time
-# (workflow/lib/shear_workflow/job_resources.py), never over execution.time_limit_minutes.
+# An engine job killed at its limit or lost with its node goes on from its last finished
+# chunk, asking for more time (workflow/lib/shear_workflow/job_resources.py), never over
+# execution.time_limit_minutes.
 retries: 1
 
 # The engine rules set their own runtime and mem_mb from the scene; these are for the

@@ -1,0 +1,182 @@
+"""An engine job's chunk bookkeeping (workflow/lib/shear_workflow/shear_job.py) with a
+stand-in engine that writes each chunk's files as text naming the chunk and its cycles:
+which chunks a job runs, which it keeps, and what a killed, extended, re-configured or
+damaged run does. The real engine's resume is tests/workflow/test_resume.py."""
+
+import gzip
+import json
+import logging
+
+import pytest
+
+from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
+from analysis.store import digests
+from shear_workflow import shear_job
+from shear_workflow.shear_job import ShearJob
+
+SETTINGS = {"timestep": 5e-5}
+LOG = logging.getLogger("test")
+
+
+def spec(cycles=20):
+    # chunks of 5 cycles; the window, cycles 2 to 5, is written by chunk 0 alone
+    return RunSpec(mu=0.1, seed=1, cycles=cycles, n_mobile=200, d_small=1.0, d_big=1.4,
+                   small_fraction=2 / 3, density=1.0, kn=2e8, gamma_n=11900.0,
+                   pressure=98100.0, strain_amplitude=0.05, strain_rate=1.0, timestep=5e-5,
+                   compaction_time=0.4, settle_time=0.05, compaction_mu=0.0, spin=0.0,
+                   transient_cycles=2, window_cycles=3, samples_per_cycle=20,
+                   chunk_cycles=5)
+
+
+class StandInEngine:
+    """Writes every output of a chunk as one line: the chunk, its cycles, and the restart
+    it started from; ``fail_at`` makes the run of that chunk die half-way."""
+
+    class EngineError(RuntimeError):
+        pass
+
+    def __init__(self, fail_at=None):
+        self.ran, self.fail_at = [], fail_at
+
+    def run_chunk(self, workdir, spec, templates, chunk, geometry, names, on_step=None):
+        c0, c1 = chunk_bounds(spec.cycles, spec.chunk_cycles)[chunk]
+        start = (workdir / names["previous_restart"]).read_text().strip()
+        line = f"chunk {chunk} cycles {c0}-{c1} from [{start}]\n"
+        if chunk == self.fail_at:
+            (workdir / names["strobe"]).write_text("half a chunk")
+            raise self.EngineError("killed")
+        self.ran.append(chunk)
+        for key in ("restart", "strobe", "cycle_contacts", "quarter", "wall", "drive",
+                    "input", "log"):
+            (workdir / names[key]).write_text(line)
+        (workdir / names["samples"]).write_text(line if c1 >= 2 and c0 < 5 else "")
+
+
+@pytest.fixture
+def engine_dir(tmp_path):
+    (tmp_path / "prepared.restart").write_text("prepared")
+    digests.record(tmp_path / "prepared.restart")
+    return tmp_path
+
+
+def run_job(engine_dir, spec, job, engine, settings=SETTINGS):
+    """Run one engine job as simulate_shear.py does; return its manifest's path."""
+    first, last = job
+    manifest = engine_dir / f"shear{first:04d}-{last:04d}.json"
+    samples = engine_dir / f"shear{first:04d}-{last:04d}.samples.contacts"
+    records = ShearJob(engine_dir, spec, engine, first, last, settings, ".log.stand-in").run(
+        None, {}, samples, engine_dir / "progress.json", LOG)
+    shear_job.write_manifest(manifest, first, last, records)
+    return manifest
+
+
+def run_all(engine_dir, spec, engine, settings=SETTINGS):
+    return [run_job(engine_dir, spec, job, engine, settings)
+            for job in engine_jobs(spec.cycles, spec.chunk_cycles, spec.window, 3)]
+
+
+def strobe_lines(manifests):
+    return [gzip.open(p, "rt").read() for p in shear_job.chunk_inputs(manifests, "strobe")]
+
+
+def test_jobs_run_every_chunk_once_in_order_each_from_the_restart_before(engine_dir):
+    engine = StandInEngine()
+    manifests = run_all(engine_dir, spec(), engine)
+    assert [m.name for m in manifests] == ["shear0000-0000.json", "shear0001-0003.json"]
+    assert engine.ran == [0, 1, 2, 3]
+    assert strobe_lines(manifests) == [
+        "chunk 0 cycles 0-5 from [prepared]\n",
+        "chunk 1 cycles 5-10 from [chunk 0 cycles 0-5 from [prepared]]\n",
+        "chunk 2 cycles 10-15 from [chunk 1 cycles 5-10 from [chunk 0 cycles 0-5 from "
+        "[prepared]]]\n",
+        "chunk 3 cycles 15-20 from [chunk 2 cycles 10-15 from [chunk 1 cycles 5-10 from "
+        "[chunk 0 cycles 0-5 from [prepared]]]]\n"]
+    assert shear_job.chunk_paths(manifests, "quarter", window_only=True) == [
+        str(engine_dir / "chunk0000.quarter.dump.gz")]
+
+
+def test_a_killed_job_loses_only_its_running_chunk(engine_dir):
+    s = spec()
+    run_job(engine_dir, s, (0, 0), StandInEngine())
+    with pytest.raises(StandInEngine.EngineError):
+        run_job(engine_dir, s, (1, 3), StandInEngine(fail_at=3))
+    assert not (engine_dir / "shear0001-0003.json").exists()
+    assert not (engine_dir / "chunk0003.done.json").exists()
+    kept = {k: (engine_dir / f"chunk{k:04d}.restart").stat().st_mtime_ns for k in (1, 2)}
+    resumed = StandInEngine()
+    manifest = run_job(engine_dir, s, (1, 3), resumed)
+    assert resumed.ran == [3]  # chunks 1 and 2 were finished: not redone
+    for k, mtime in kept.items():
+        assert (engine_dir / f"chunk{k:04d}.restart").stat().st_mtime_ns == mtime
+    again = engine_dir / "again"
+    again.mkdir()
+    (again / "prepared.restart").write_text("prepared")
+    assert strobe_lines([engine_dir / "shear0000-0000.json", manifest]) == strobe_lines(
+        run_all(again, s, StandInEngine()))  # the same as a run never killed
+
+
+def test_extending_a_run_runs_only_its_new_and_grown_chunks(engine_dir):
+    run_all(engine_dir, spec(cycles=18), StandInEngine())  # chunk 3 is cycles 15 to 18
+    longer = StandInEngine()
+    manifests = run_all(engine_dir, spec(cycles=28), longer)
+    assert [m.name for m in manifests] == ["shear0000-0000.json", "shear0001-0003.json",
+                                           "shear0004-0005.json"]
+    assert longer.ran == [3, 4, 5]
+    assert [line.split(" from")[0] for line in strobe_lines(manifests)] == [
+        "chunk 0 cycles 0-5", "chunk 1 cycles 5-10", "chunk 2 cycles 10-15",
+        "chunk 3 cycles 15-20", "chunk 4 cycles 20-25", "chunk 5 cycles 25-28"]
+
+
+def test_a_rerun_chunk_removes_the_manifests_that_listed_it(engine_dir):
+    run_all(engine_dir, spec(cycles=18), StandInEngine())
+    stale = engine_dir / "shear0001-0003.json"  # lists chunk 3 as cycles 15 to 18
+    # A longer run whose jobs are grouped otherwise (more ranks, say) runs chunk 3 anew:
+    # a shorter run asked for again must not find a manifest that still claims it.
+    engine = StandInEngine()
+    run_job(engine_dir, spec(cycles=28), (3, 5), engine)
+    assert engine.ran == [3, 4, 5]
+    assert not stale.exists()
+    assert json.loads((engine_dir / "shear0000-0000.json").read_text())["chunks"][0][
+        "cycles"] == [0, 5]  # untouched
+
+
+def test_changed_settings_rerun_every_chunk(engine_dir):
+    run_all(engine_dir, spec(), StandInEngine())
+    engine = StandInEngine()
+    run_all(engine_dir, spec(), engine, settings={"timestep": 4e-5})
+    assert engine.ran == [0, 1, 2, 3]
+
+
+def test_a_chunk_rerun_from_a_different_restart_reruns_those_after_it(engine_dir):
+    run_all(engine_dir, spec(), StandInEngine())
+    (engine_dir / "prepared.restart").write_text("prepared again")  # a new preparation
+    digests.record(engine_dir / "prepared.restart")
+    engine = StandInEngine()
+    run_all(engine_dir, spec(), engine)
+    assert engine.ran == [0, 1, 2, 3]
+
+
+def test_a_window_chunk_whose_samples_are_gone_is_run_again(engine_dir):
+    run_all(engine_dir, spec(), StandInEngine())
+    (engine_dir / "shear0000-0000.samples.contacts").unlink()  # temporary, consumed
+    engine = StandInEngine()
+    run_all(engine_dir, spec(), engine)
+    assert engine.ran == [0]  # its restart is the same, so chunks 1 to 3 stay finished
+
+
+def test_a_damaged_chunk_file_names_itself_and_makes_its_job_run_again(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    (engine_dir / "chunk0002.strobe.dump.gz").write_text("flipped bits")
+    with pytest.raises(digests.DamagedFile, match="chunk0002.strobe.dump.gz is damaged.*"
+                       "Chunk 2's record and the engine-job manifest"):
+        shear_job.chunk_inputs(manifests, "strobe")
+    assert not manifests[1].exists() and not (engine_dir / "chunk0002.done.json").exists()
+    engine = StandInEngine()
+    run_job(engine_dir, spec(), (1, 3), engine)
+    assert engine.ran == [2]
+
+
+def test_manifests_with_a_gap_are_refused(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    with pytest.raises(ValueError, match="do not hold consecutive chunks: chunk 1"):
+        shear_job.chunk_paths(manifests[1:], "strobe")

@@ -1,0 +1,224 @@
+"""One engine job: chunks first..last of a run, one after another.
+
+Each chunk leaves its files under its own name (engine/chunk{k}.*), their digests, and
+last a record of what it ran (engine/chunk{k}.done.json: its cycles, the settings it
+depends on and the digest of the restart it started from). A chunk with a record that
+still matches is finished and never run again, so:
+
+- a job killed mid-way (SIGKILL, time limit, node lost) loses only its running chunk:
+  its re-run, with the same command or as Snakemake's retry, starts from the last
+  finished chunk's restart;
+- a run extended to more cycles gets a new last job, which finds the chunks it shares
+  with the old one finished and runs only the rest;
+- a changed setting (a params trigger) invalidates every record, and a chunk re-run
+  from a restart that differs invalidates those after it.
+
+The job's own output is its manifest (engine/shear{first}-{last}.json, the records of
+its chunks, written when all are finished), which is what Snakemake tracks and later
+jobs read; and its contact samples, which only a job of one window chunk has.
+"""
+
+import gzip
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+from analysis.simulate.protocol import chunk_bounds, writes_window
+from analysis.store import digests
+from analysis.store.atomic import write_json
+from shear_workflow import layout
+from shear_workflow.scripting import ChunkProgress
+
+# The files a chunk keeps, by the engine adapter's output key. The per-cycle frames
+# are kept gzipped (a fifth of their size); the contact records as they come.
+CHUNK_SUFFIXES = {"restart": ".restart", "strobe": ".strobe.dump.gz",
+                  "cycle_contacts": ".cycle.contacts", "quarter": ".quarter.dump.gz",
+                  "wall": ".wall.dat", "drive": ".drive.dat"}
+GZIPPED = ("strobe", "quarter")
+
+
+def trigger_digest(trigger: dict) -> str:
+    """A short, stable digest of a chunk's settings (a params trigger, JSON-able)."""
+    text = json.dumps(trigger, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def recorded_digest(path: Path) -> str:
+    """The digest recorded beside ``path`` when it was written ('' if none)."""
+    sidecar = digests.digest_path(path)
+    return sidecar.read_text().split()[0] if sidecar.exists() else ""
+
+
+class ShearJob:
+    """The chunks first..last of one run, in its engine directory ``engine_dir``."""
+
+    def __init__(self, engine_dir, spec, engine, first: int, last: int, trigger: dict,
+                 log_suffix: str):
+        self.dir, self.spec, self.engine = Path(engine_dir), spec, engine
+        self.log_suffix = log_suffix  # the engine's logs carry its name (.log.lammps)
+        self.first, self.last = first, last
+        self.trigger = trigger_digest(trigger)
+        self.bounds = chunk_bounds(spec.cycles, spec.chunk_cycles)
+
+    # -- names -------------------------------------------------------------------
+
+    def _chunk_name(self, k: int, suffix: str) -> str:
+        return f"chunk{layout.chunk_name(k)}{suffix}"
+
+    def files(self, k: int) -> dict:
+        """Output key -> file name (in the engine directory) of chunk ``k``'s kept files:
+        its outputs, its rendered input and the engine's log."""
+        suffixes = dict(CHUNK_SUFFIXES, input=".in", log=self.log_suffix)
+        return {key: self._chunk_name(k, suffix) for key, suffix in suffixes.items()}
+
+    def previous_restart(self, k: int) -> Path:
+        return self.dir / ("prepared.restart" if k == 0 else self._chunk_name(k - 1, ".restart"))
+
+    def record_path(self, k: int) -> Path:
+        return self.dir / self._chunk_name(k, ".done.json")
+
+    def in_window(self, k: int) -> bool:
+        return writes_window(self.bounds[k], self.spec.window)
+
+    # -- what is finished ----------------------------------------------------------
+
+    def expected_record(self, k: int) -> dict:
+        return {"chunk": k, "cycles": list(self.bounds[k]), "trigger": self.trigger,
+                "previous_restart": recorded_digest(self.previous_restart(k)),
+                "window": self.in_window(k), "files": self.files(k)}
+
+    def finished(self, k: int, samples: Path | None) -> bool:
+        """Whether chunk ``k`` is finished as this job would run it: its record matches
+        and its files (and, for a window chunk, its samples) are there."""
+        path = self.record_path(k)
+        if not path.exists() or json.loads(path.read_text()) != self.expected_record(k):
+            return False
+        kept = [self.dir / name for name in self.files(k).values()]
+        if samples is not None and self.in_window(k):
+            kept.append(samples)
+        return all(p.exists() and digests.digest_path(p).exists() for p in kept)
+
+    # -- running -------------------------------------------------------------------
+
+    def run(self, templates, geometry: dict, samples: Path, progress_path, log) -> list[dict]:
+        """Run every chunk of the job that is not finished; return their records."""
+        records = []
+        for k in range(self.first, self.last + 1):
+            if self.finished(k, samples):
+                log.info("chunk %d: finished before, kept", k)
+            else:
+                log.info("chunk %d: cycles %d to %d", k, *self.bounds[k])
+                self._run_chunk(k, templates, geometry, samples, progress_path)
+            records.append(json.loads(self.record_path(k).read_text()))
+        return records
+
+    def _run_chunk(self, k, templates, geometry, samples: Path, progress_path):
+        # Unfinished until its record is rewritten; and no other job's manifest (one of a
+        # shorter run, say) may go on listing what this chunk is about to overwrite.
+        invalidate(self.dir, k)
+        if k > self.first:
+            _verify_chunk_file(self.dir, k - 1, self.previous_restart(k))
+        else:
+            digests.verify(self.previous_restart(k))
+        kept = self.files(k)
+        names = {key: name.removesuffix(".gz") for key, name in kept.items()}
+        names.update(samples=samples.name, previous_restart=self.previous_restart(k).name)
+        first_cycle, last_cycle = self.bounds[k]
+        progress = ChunkProgress(progress_path, self.spec, k, first_cycle)
+        progress.write(first_cycle, "running")
+        try:
+            self.engine.run_chunk(self.dir, self.spec, templates, k, geometry, names,
+                                  on_step=progress.on_step)
+        except self.engine.EngineError as err:
+            progress.write(first_cycle, "failed", str(err))
+            raise
+        # An engine that had nothing to write (no contacts, a chunk outside the window)
+        # leaves an empty file, not a missing one.
+        for name in (samples.name, names["cycle_contacts"], *(names[k] for k in GZIPPED)):
+            (self.dir / name).touch()
+        for key in GZIPPED:
+            _gzip_into_place(self.dir / names[key], self.dir / kept[key])
+        for name in kept.values():  # what later jobs read is checked before they do
+            digests.record(self.dir / name)
+        if self.in_window(k):
+            digests.record(samples)
+        write_json(self.record_path(k), self.expected_record(k))
+        progress.write(last_cycle, "done")
+
+
+def job_manifests(engine_dir) -> dict[Path, range]:
+    """Every job manifest in a run's engine directory, with the chunks it holds."""
+    found = {}
+    for path in Path(engine_dir).glob("shear*-*.json"):
+        first, _, last = path.stem.removeprefix("shear").partition("-")
+        if first.isdigit() and last.isdigit():
+            found[path] = range(int(first), int(last) + 1)
+    return found
+
+
+def invalidate(engine_dir, k: int) -> None:
+    """Make chunk ``k`` unfinished: remove its record and the manifests that list it, so
+    that Snakemake re-runs the job holding it and what was made from that."""
+    (Path(engine_dir) / f"chunk{layout.chunk_name(k)}.done.json").unlink(missing_ok=True)
+    for manifest, chunks in job_manifests(engine_dir).items():
+        if k in chunks:
+            manifest.unlink(missing_ok=True)
+
+
+def _verify_chunk_file(engine_dir, k: int, path) -> None:
+    """digests.verify for a file of chunk ``k``; a damaged one also makes the chunk
+    unfinished, so that the same command re-runs it (from the restart before it)."""
+
+    def rerun_chunk():
+        invalidate(engine_dir, k)
+        return (f"Chunk {k}'s record and the engine-job manifest that lists it were "
+                "removed: your snakemake command, run again, re-runs that chunk and what "
+                "is made from it.")
+
+    digests.verify(path, on_damage=rerun_chunk)
+
+
+def _gzip_into_place(raw: Path, target: Path) -> None:
+    tmp = target.with_name(f".{target.name}.part")
+    with open(raw, "rb") as src, gzip.open(tmp, "wb", compresslevel=1) as dst:
+        shutil.copyfileobj(src, dst, length=1 << 20)
+    tmp.replace(target)
+    raw.unlink()
+
+
+def write_manifest(path, first: int, last: int, records: list[dict]) -> None:
+    write_json(path, {"first": first, "last": last, "chunks": records})
+
+
+def manifest_chunks(manifests) -> list[dict]:
+    """The chunk records of a run's job manifests, in chunk order; ValueError unless
+    they cover the run's cycles from 0 without gap or overlap (no cycle lost or doubled)."""
+    records = sorted((r for m in manifests for r in json.loads(Path(m).read_text())["chunks"]),
+                     key=lambda r: r["chunk"])
+    cycle = 0
+    for index, record in enumerate(records):
+        c0, c1 = record["cycles"]
+        if record["chunk"] != index or c0 != cycle:
+            raise ValueError(f"the job manifests {[str(m) for m in manifests]} do not hold "
+                             f"consecutive chunks: chunk {record['chunk']} (cycles {c0} to "
+                             f"{c1}) follows cycle {cycle}")
+        cycle = c1
+    return records
+
+
+def chunk_paths(manifests, key: str, *, window_only: bool = False) -> list[str]:
+    """The files ``key`` (e.g. "strobe") of a run's chunks, from its job manifests;
+    ``window_only``: of the chunks that write window outputs only."""
+    engine_dir = Path(manifests[0]).parent
+    return [str(engine_dir / r["files"][key]) for r in manifest_chunks(manifests)
+            if r["window"] or not window_only]
+
+
+def chunk_inputs(manifests, key: str, *, window_only: bool = False) -> list[str]:
+    """chunk_paths, each checked against its recorded digest before a job reads it."""
+    paths = chunk_paths(manifests, key, window_only=window_only)
+    records = [r for r in manifest_chunks(manifests) if r["window"] or not window_only]
+    for path, record in zip(paths, records):
+        _verify_chunk_file(Path(path).parent, record["chunk"], path)
+    return paths
