@@ -114,3 +114,13 @@ def steady_state(cycle: np.ndarray, series: dict) -> dict:
             verdicts.append(None if np.isnan(d) else abs(d) <= T_LIMIT * se)
     out["steady"] = None if None in verdicts else bool(all(verdicts))
     return out
+
+
+def extension_verdict(scalars: dict, until) -> dict:
+    """Whether a self-extending run has what it goes on for (config extension.until):
+    ``steady`` the aging test passes (steady_state's verdict True: a verdict that
+    cannot be made yet is not a pass), ``tau_*`` that relaxation time is measured
+    within the run (not censored). Returns {"met": bool, "checks": {name: bool}}."""
+    checks = {name: (scalars["steady"] is True if name == "steady"
+                     else scalars[f"{name}_censored"] is False) for name in until}
+    return {"met": all(checks.values()), "checks": checks}

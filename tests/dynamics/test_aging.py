@@ -87,3 +87,14 @@ def test_cycle_series_of_a_hand_built_run():
     np.testing.assert_allclose(got["tmsd_cycle"], [0.01, 0.01, 0.01, np.nan])
     np.testing.assert_allclose(got["contact_survival_cycle"], [1.0, 0.0, np.nan, np.nan])
     assert np.isnan(got["phi_cycle"]).all()   # three disks have no bulk
+
+
+def test_an_extension_verdict_needs_every_criterion():
+    scalars = {"steady": True, "tau_cont_censored": False, "tau_tmsd_censored": True}
+    assert aging.extension_verdict(scalars, ["steady", "tau_cont"]) == {
+        "met": True, "checks": {"steady": True, "tau_cont": True}}
+    verdict = aging.extension_verdict(scalars, ["steady", "tau_tmsd"])
+    assert not verdict["met"] and verdict["checks"]["tau_tmsd"] is False
+    # an aging test that cannot decide yet (too few cycles) is no pass
+    assert not aging.extension_verdict(dict(scalars, steady=None), ["steady"])["met"]
+    assert aging.extension_verdict(scalars, [])["met"]  # nothing asked: met at once

@@ -95,6 +95,19 @@ def test_run_shorter_than_transient_plus_window_is_refused():
         configuration.validate(with_value(("sweep", "cycles"), 4))
 
 
+def test_a_self_extending_run_is_planned_to_its_cap_and_stops_by_its_rule():
+    cfg, _ = configuration.validate(with_value(("extension", "max_cycles"), 30))
+    run = configuration.expand_runs(cfg)[0]
+    assert configuration.run_spec(cfg, run).cycles == 30
+    assert configuration.stop_rule(cfg, run) == {
+        "min_cycles": 10, "until": ["steady", "tau_tmsd", "tau_cont"]}
+    fixed, _ = configuration.validate(tiny())
+    assert configuration.stop_rule(fixed, configuration.expand_runs(fixed)[0]) is None
+    with pytest.raises(ConfigError, match=r"extension\.max_cycles: 8 is below the 10 cycles "
+                       r"of the run mu=0 seed=1"):
+        configuration.validate(with_value(("extension", "max_cycles"), 8))
+
+
 def test_grid_and_table_cannot_be_mixed():
     cfg = tiny()
     cfg["sweep"]["runs"] = {"0.1": [10]}

@@ -10,8 +10,6 @@ def test_a_runs_files_are_where_the_output_contract_says():
             == "results/tiny/runs/mu0/seed2/engine/prepare.in")
     assert (layout.chunk_file(".restart", "tiny", "1.0", 1, 3)
             == "results/tiny/runs/mu1.0/seed1/engine/chunk0003.restart")
-    assert (layout.chunk_record(3, "tiny", "1.0", 1)
-            == "results/tiny/runs/mu1.0/seed1/engine/chunk0003.done.json")
     assert (layout.shear_job_file(".json", "tiny", "1.0", 1, 1, 9)
             == "results/tiny/runs/mu1.0/seed1/engine/shear0001-0009.json")
     assert (layout.run_log("dynamics", "tiny", "0", 1)

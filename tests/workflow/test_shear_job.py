@@ -180,3 +180,66 @@ def test_manifests_with_a_gap_are_refused(engine_dir):
     manifests = run_all(engine_dir, spec(), StandInEngine())
     with pytest.raises(ValueError, match="do not hold consecutive chunks: chunk 1"):
         shear_job.chunk_paths(manifests[1:], "strobe")
+
+
+class Assessor:
+    """A stand-in assessment: the criteria hold from chunk ``met_from`` on (never if
+    None); it counts its calls."""
+
+    def __init__(self, met_from=None):
+        self.met_from, self.calls = met_from, []
+
+    def __call__(self, job, k):
+        self.calls.append(k)
+        met = self.met_from is not None and k >= self.met_from
+        return {"met": met, "checks": {"steady": met}}
+
+
+def run_extending(engine_dir, assess, min_cycles=10, cap=40, until=("steady",)):
+    """A run of at least ``min_cycles``, planned up to ``cap`` (chunks of 5, jobs of 3)."""
+    s = spec(cycles=cap)
+    stop = shear_job.StopRule(min_cycles, until, assess)
+    manifests = []
+    for first, last in engine_jobs(s.cycles, s.chunk_cycles, s.window, 3):
+        manifest = engine_dir / f"shear{first:04d}-{last:04d}.json"
+        samples = engine_dir / f"shear{first:04d}-{last:04d}.samples.contacts"
+        records = ShearJob(engine_dir, s, StandInEngine(), first, last, SETTINGS,
+                           ".log.stand-in").run(None, {}, samples, engine_dir / "p.json", LOG,
+                                                stop=stop)
+        shear_job.write_manifest(manifest, first, last, records)
+        manifests.append(manifest)
+    return manifests
+
+
+def test_an_extending_run_stops_where_its_criteria_first_hold(engine_dir):
+    assess = Assessor(met_from=4)
+    manifests = run_extending(engine_dir, assess)
+    # assessed before each chunk from cycle 10 on: chunks 2, 3, 4; met before chunk 4
+    assert assess.calls == [2, 3, 4]
+    assert shear_job.run_cycles(manifests) == 20
+    assert [len(json.loads(m.read_text())["chunks"]) for m in manifests] == [1, 3, 0, 0]
+
+
+def test_an_extending_run_that_never_meets_its_criteria_stops_at_the_cap(engine_dir):
+    assess = Assessor(met_from=None)
+    manifests = run_extending(engine_dir, assess)
+    assert assess.calls == [2, 3, 4, 5, 6, 7]
+    assert shear_job.run_cycles(manifests) == 40
+
+
+def test_an_extending_run_is_never_shorter_than_its_cycles(engine_dir):
+    assess = Assessor(met_from=0)  # met from the start
+    manifests = run_extending(engine_dir, assess, min_cycles=12)
+    assert assess.calls == [3]  # the first chunk boundary at or after cycle 12 is 15
+    assert shear_job.run_cycles(manifests) == 15
+
+
+def test_verdicts_are_kept_so_a_rerun_does_not_assess_again(engine_dir):
+    run_extending(engine_dir, Assessor(met_from=4))
+    again = Assessor(met_from=4)
+    manifests = run_extending(engine_dir, again)
+    assert again.calls == [] and shear_job.run_cycles(manifests) == 20
+    # new criteria are a new question: assessed anew, the chunks kept
+    other = Assessor(met_from=6)
+    manifests = run_extending(engine_dir, other, until=("steady", "tau_cont"))
+    assert other.calls == [2, 3, 4, 5, 6] and shear_job.run_cycles(manifests) == 30

@@ -256,6 +256,20 @@ def prepare_trigger(wildcards):
     }
 
 
+def stop_rule(wildcards):
+    """When a self-extending run stops (configuration.stop_rule) and the self-overlap
+    threshold its assessment uses (cm); None for a fixed length, so that analysis
+    settings never re-run a fixed run's engine jobs, and for a job whose chunks all
+    start before the run's shortest length."""
+    cfg = scene_config(wildcards)
+    policy = configuration.stop_rule(cfg, run_of(wildcards))
+    spec = spec_of(wildcards)
+    last_start = chunk_span(spec.cycles, spec.chunk_cycles, int(wildcards.last))[0]
+    if policy is None or last_start < policy["min_cycles"]:
+        return None  # a job the rule cannot stop: new criteria must not re-run it
+    return dict(policy, overlap_a=cfg["analysis"]["overlap_a"] * cfg["model"]["d_small"])
+
+
 def shear_trigger(wildcards):
     """What an engine job depends on: the run's settings but not its total length
     (extending a run re-runs only its last job, which keeps its finished chunks) or

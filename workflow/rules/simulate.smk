@@ -62,6 +62,10 @@ rule simulate_shear:
     input:
         previous=previous_job,
         geometry=engine_path("geometry.json"),
+        # read only to assess a self-extending run (and for its provenance)
+        initial=engine_path("initial_atoms.dump"),
+        data=engine_path("scene.data"),
+        log=engine_path(PREPARE_LOG),
     output:
         manifest=shear_job_path(".json"),
         samples=maybe_temp(shear_job_path(".samples.contacts")),
@@ -82,5 +86,6 @@ rule simulate_shear:
         run=run_for_script,
         progress=run_path("progress.json"),
         log_suffix=LOG_SUFFIX,
+        stop=stop_rule,
     script:
         "../scripts/simulate_shear.py"

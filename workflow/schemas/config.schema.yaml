@@ -93,6 +93,22 @@ properties:
       chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable chunk: the most a killed engine job loses"}
       ranks: {type: integer, minimum: 1, default: 1, description: "MPI ranks per engine job"}
       time_limit_minutes: {type: integer, minimum: 10, default: 1440, description: "the scheduler's wall-time limit per job: an engine job runs as many chunks as fit it; a chunk asking for more stops the workflow before it runs"}
+  extension:
+    description: >
+      Runs that extend themselves: with max_cycles set, a run goes on past its
+      `cycles`, a chunk at a time, until the criteria in `until` hold or it reaches
+      max_cycles. `cycles` is then the shortest a run may be.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_cycles: {type: integer, minimum: 0, default: 0, description: "the longest a run may grow (0: every run is exactly its cycles long)"}
+      until:
+        type: array
+        uniqueItems: true
+        items: {enum: [steady, tau_tmsd, tau_cont, tau_vor, tau_qs]}
+        default: [steady, tau_tmsd, tau_cont]
+        description: "steady: the aging test passes; tau_*: that relaxation time is measured, not censored"
   analysis:
     type: object
     additionalProperties: false

@@ -286,7 +286,12 @@ def _check_sampling(cfg: dict) -> None:
     except ValueError as err:
         raise ConfigError(f"config error at protocol.timestep / protocol.strain_rate / "
                           f"sampling.samples_per_cycle: {err}") from None
+    cap = cfg["extension"]["max_cycles"]
     for run in expand_runs(cfg):
+        if cap and cap < run.cycles:
+            raise ConfigError(
+                f"config error at extension.max_cycles: {cap} is below the {run.cycles} "
+                f"cycles of the run mu={run.mu_label} seed={run.seed}, the shortest it may be")
         needed = sampling["transient_cycles"] + sampling["window_cycles"]
         if run.cycles < needed:
             raise ConfigError(
@@ -312,16 +317,17 @@ def _check_sizes(cfg: dict) -> None:
                 f"counts ({MAX_STEPS})")
     per_cycle = round(cycle_period(protocol["strain_amplitude"], protocol["strain_rate"]) / dt)
     for run in expand_runs(cfg):
-        if run.cycles * per_cycle > MAX_STEPS:
+        cycles = planned_cycles(cfg, run)
+        if cycles * per_cycle > MAX_STEPS:
             raise ConfigError(
                 f"config error at sweep: the run mu={run.mu_label} seed={run.seed} of "
-                f"{run.cycles} cycles is {run.cycles * per_cycle:.3g} timesteps, more "
+                f"{cycles} cycles is {cycles * per_cycle:.3g} timesteps, more "
                 f"than an engine counts ({MAX_STEPS})")
-        chunks = -(-run.cycles // execution["chunk_cycles"])
+        chunks = -(-cycles // execution["chunk_cycles"])
         if chunks > MAX_CHUNKS:
             raise ConfigError(
                 f"config error at execution.chunk_cycles: the run mu={run.mu_label} "
-                f"seed={run.seed} of {run.cycles} cycles would be {chunks} chunks of "
+                f"seed={run.seed} of {cycles} cycles would be {chunks} chunks of "
                 f"{execution['chunk_cycles']} cycles, more than {MAX_CHUNKS} jobs; "
                 "raise execution.chunk_cycles")
 
@@ -369,11 +375,27 @@ def expand_runs(cfg: dict) -> list[Run]:
             for mu in sweep["mu"] for seed in sweep.get("seeds", [1])]
 
 
+def planned_cycles(cfg: dict, run: Run) -> int:
+    """The cycles a run is planned for: its own, or with extension.max_cycles set the
+    cap it may grow to (it stops where extension.until holds: stop_rule)."""
+    return max(run.cycles, cfg["extension"]["max_cycles"])
+
+
+def stop_rule(cfg: dict, run: Run) -> dict | None:
+    """When a self-extending run stops: {"min_cycles": its cycles, "until": [...]};
+    None for a run of fixed length."""
+    extension = cfg["extension"]
+    if not extension["max_cycles"]:
+        return None
+    return {"min_cycles": run.cycles, "until": list(extension["until"])}
+
+
 def run_spec(cfg: dict, run: Run) -> RunSpec:
+    """The run's RunSpec; its cycles are the planned ones (planned_cycles)."""
     model, protocol, sampling, execution = (cfg[k] for k in
                                             ("model", "protocol", "sampling", "execution"))
     return RunSpec(
-        mu=run.mu, seed=run.seed, cycles=run.cycles,
+        mu=run.mu, seed=run.seed, cycles=planned_cycles(cfg, run),
         n_mobile=model["n_mobile"], d_small=model["d_small"], d_big=model["d_big"],
         small_fraction=model["small_fraction"], density=model["density"],
         kn=model["kn"], gamma_n=model["gamma_n"],

@@ -94,12 +94,6 @@ def chunk_file(suffix: str, scene=None, mu=None, seed=None, chunk=None, *,
     return engine_file(f"chunk{_chunk(chunk)}{suffix}", scene, mu, seed, results=results)
 
 
-def chunk_record(k: int, scene=None, mu=None, seed=None, *, results=RESULTS) -> str:
-    """The record a finished chunk leaves (engine/chunk{k}.done.json): what it ran and
-    from which restart. A chunk without one is not finished."""
-    return chunk_file(".done.json", scene, mu, seed, k, results=results)
-
-
 def shear_job_file(suffix: str, scene=None, mu=None, seed=None, first=None, last=None, *,
                    results=RESULTS) -> str:
     """A file of the engine job that runs chunks first..last: engine/shear{first}-{last}<suffix>

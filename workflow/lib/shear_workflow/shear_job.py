@@ -101,10 +101,24 @@ class ShearJob:
 
     # -- running -------------------------------------------------------------------
 
-    def run(self, templates, geometry: dict, samples: Path, progress_path, log) -> list[dict]:
-        """Run every chunk of the job that is not finished; return their records."""
+    def run(self, templates, geometry: dict, samples: Path, progress_path, log,
+            stop=None) -> list[dict]:
+        """Run every chunk of the job that is not finished; return their records.
+
+        ``stop`` (a StopRule) makes a self-extending run end early: before each chunk
+        that starts at or after its shortest length, the run so far is assessed, and
+        where the criteria hold no chunk from there on runs, in this job or a later one.
+        """
         records = []
+        stopped = stop.stop_point(self) if stop else None
         for k in range(self.first, self.last + 1):
+            if stopped is not None and k >= stopped:
+                log.info("chunk %d: not run, the run stopped at cycle %d", k,
+                         self.bounds[stopped][0])
+                break
+            if stop and stop.applies(self, k) and stop.verdict(self, k, log)["met"]:
+                log.info("chunk %d: not run, the run has what it was extended for", k)
+                break
             if self.finished(k, samples):
                 log.info("chunk %d: finished before, kept", k)
             else:
@@ -179,6 +193,56 @@ def _verify_chunk_file(engine_dir, k: int, path) -> None:
     digests.verify(path, on_damage=rerun_chunk)
 
 
+class StopRule:
+    """When a self-extending run stops (config extension; configuration.stop_rule):
+    at the first chunk boundary at or after ``min_cycles`` where ``assess(job, k)``,
+    the criteria on the run's chunks before chunk k, says "met".
+
+    Each verdict is kept beside the chunk it precedes (chunk{k}.verdict.json) with what
+    it was made from (the criteria, the digest of the restart chunk k would start
+    from), so a re-run or a later job reads it instead of assessing again, and a run
+    that changed before k (or new criteria) is assessed anew."""
+
+    def __init__(self, min_cycles: int, until, assess):
+        self.min_cycles, self.until, self.assess = min_cycles, list(until), assess
+
+    def applies(self, job: ShearJob, k: int) -> bool:
+        return k > 0 and job.bounds[k][0] >= self.min_cycles
+
+    def _path(self, job: ShearJob, k: int) -> Path:
+        return job.dir / job._chunk_name(k, ".verdict.json")
+
+    def _key(self, job: ShearJob, k: int) -> dict:
+        return {"until": self.until, "previous_restart": recorded_digest(job.previous_restart(k))}
+
+    def kept_verdict(self, job: ShearJob, k: int) -> dict | None:
+        path = self._path(job, k)
+        if not path.exists():
+            return None
+        kept = json.loads(path.read_text())
+        return kept if {key: kept.get(key) for key in ("until", "previous_restart")} == \
+            self._key(job, k) else None
+
+    def verdict(self, job: ShearJob, k: int, log) -> dict:
+        kept = self.kept_verdict(job, k)
+        if kept is None:
+            kept = dict(self.assess(job, k), cycles=job.bounds[k][0], **self._key(job, k))
+            write_json(self._path(job, k), kept)
+        log.info("at cycle %d: %s", kept["cycles"],
+                 ", ".join(f"{name} {'yes' if ok else 'no'}" for name, ok in kept["checks"].items()))
+        return kept
+
+    def stop_point(self, job: ShearJob) -> int | None:
+        """The chunk before which the run stopped, from the verdicts kept (None if it
+        has not)."""
+        for k in range(1, job.first + 1):
+            if self.applies(job, k):
+                kept = self.kept_verdict(job, k)
+                if kept is not None and kept["met"]:
+                    return k
+        return None
+
+
 def _gzip_into_place(raw: Path, target: Path) -> None:
     tmp = target.with_name(f".{target.name}.part")
     with open(raw, "rb") as src, gzip.open(tmp, "wb", compresslevel=1) as dst:
@@ -205,6 +269,11 @@ def manifest_chunks(manifests) -> list[dict]:
                              f"{c1}) follows cycle {cycle}")
         cycle = c1
     return records
+
+
+def run_cycles(manifests) -> int:
+    """The cycles the run's chunks hold: its length, which a self-extending run decides."""
+    return manifest_chunks(manifests)[-1]["cycles"][1]
 
 
 def chunk_paths(manifests, key: str, *, window_only: bool = False) -> list[str]:

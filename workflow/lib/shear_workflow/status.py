@@ -21,7 +21,8 @@ from pathlib import Path
 from shear_workflow import configuration
 from shear_workflow import layout
 from analysis.simulate.progress import progress_table, run_state
-from analysis.simulate.protocol import chunk_bounds
+from shear_workflow import job_resources
+from shear_workflow.shear_job import run_cycles
 
 
 def process_alive(record: dict):
@@ -41,16 +42,22 @@ def process_alive(record: dict):
 
 def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     rows = []
+    limit = cfg["execution"]["time_limit_minutes"]
     for run in configuration.expand_runs(cfg):
         where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed, results=results)
-        last = len(chunk_bounds(run.cycles, cfg["execution"]["chunk_cycles"])) - 1
-        finished = Path(layout.chunk_record(last, **where)).exists()
+        spec = configuration.run_spec(cfg, run)
+        # done once its last engine job wrote its manifest (a self-extending run that
+        # stopped early has written its later jobs' manifests, empty, too)
+        manifests = [Path(layout.shear_job_file(".json", cfg["scene"], run.mu_label, run.seed,
+                                                first, last, results=results))
+                     for first, last in job_resources.run_jobs(spec, limit)]
+        finished = manifests[-1].exists()
         path = Path(layout.run_file("progress.json", **where))
         record = json.loads(path.read_text()) if path.exists() else None
-        row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=run.cycles)
+        row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=spec.cycles)
         row["state"] = run_state(record, finished, now, alive=process_alive)
         if finished:
-            row["cycles_done"] = float(run.cycles)
+            row["cycles_done"] = float(run_cycles(manifests))
         rows.append(row)
     return rows
 
