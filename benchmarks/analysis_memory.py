@@ -1,0 +1,708 @@
+"""Peak memory and wall time of the per-run dynamics and constraint analyses against
+the number of frames, on synthetic run files written to disk by the project's own
+netCDF layout code; the fitted scaling and its extrapolation to the paper's 9e5-frame
+runs (issue 16, item 3: peak <= 4 GB for 10^4 disks and 9e5 frames).
+
+    .venv/bin/python benchmarks/analysis_memory.py [--frames 500 1000 2000]
+        [--atoms 10000] [--dir D] [--keep] [--limit-gb 20] [--breakdown T] [--streamed]
+
+Per size T (frames) one directory holds
+- ``traj.nc``: T stroboscopic frames (netCDF-3, frame-major, the AMBER layout of
+  ``analysis.store.netcdf``: ``_traj_layout``, ``_static_variables``, ``_FrameWriter``),
+- ``cycle_contacts.nc``: the contacts at every frame (``_record_layout``,
+  ``_write_records``: netCDF-4, zlib, 2^15-record chunks),
+- ``contacts.nc``: the intra-cycle samples of a window of W = T / 100 cycles at
+  S = 100 samples a cycle, i.e. W S + 1 ~ T contact frames, laid out as
+  ``write_contacts`` does.
+The writers are fed arrays instead of parsed engine dumps: dump text for 10^4 atoms x
+8000 frames would take longer to write and parse than the analyses take to run.
+
+Synthetic physics, so that the analyses take their normal paths: N mobile disks
+(2:1 small:big, d_s = 1 cm, d_b = 1.4 cm) on a jittered triangular lattice at the
+paper's 120 cm width and packing fraction ~0.84, closed by four rows of wall disks.
+Mobile disks random-walk, D = 2.5e-4 cm^2/cycle (TMSD(1) = 1e-3 cm^2, the glass
+zone's one-cycle TMSD; the self-overlap decays at ~90 cycles), and rotate by a random
+walk of 0.1 rad a cycle. Contacts are the Delaunay edges of the first frame (~3 per
+atom, wall-wall edges dropped), each a two-state Markov chain: at the stroboscopic
+frames on -> off with probability 0.02 a cycle and off -> on 0.04 (2/3 present: Z ~ 4,
+~2 contacts per disk per frame, lifetime 50 cycles); in the intra-cycle samples 2e-3
+and 4e-3 a sample (lifetime 5 cycles, eta_break ~ 0.2), a touching contact sliding
+(|Ft| = mu |Fn|) at 1/6 of the samples. Forces |Fn| exponential, mean 1e4 dyn.
+
+Each analysis runs in its own subprocess, as its workflow script does:
+- dynamics: ``workflow/scripts/dynamics.py`` (traj.nc and cycle_contacts.nc opened and
+  loaded whole, ``correlations.dynamics_dataset``, ``dynamics_scalars``, written);
+- reduction: ``workflow/scripts/constraint_reduction.py``'s contacts.nc branch
+  (``reduction.reduce_contacts`` over the lazily opened contacts.nc);
+- constraints: ``workflow/scripts/constraints.py`` (``constraints_dataset`` of the
+  reduction and the lazily opened traj.nc).
+Peak memory: the child's own peak resident set (VmHWM at its end, interpreter and
+libraries included; the baseline after the imports is printed separately). Not
+``ru_maxrss``: Linux carries the parent's high-water mark over the exec into it, so a
+small child of a parent that has generated gigabytes reports the parent's peak
+(``ru_maxrss`` from ``os.wait4`` is the fallback for a child killed before reporting). Wall time: the child's, imports included. A watchdog kills a child whose
+resident set exceeds ``--limit-gb`` (the machine's RAM bounds the sizes), and the
+size is reported as killed.
+
+Scaling: peak and time are fitted by least squares in log-log over the sizes
+(exponent), and the peak also as baseline + a T + b T^2 (the dynamics analysis holds
+two (T, T) int32 arrays in the self-overlap), both extrapolated to 9e5 frames; the
+constraint analysis reads only its window (the paper's: 700 cycles, 70001 samples),
+so it is extrapolated to that and to 9e5 samples.
+
+``--breakdown T`` runs ``dynamics_dataset``'s steps one by one in a child on the
+size-T files, resetting the peak resident set (``/proc/self/clear_refs``) between
+steps, and prints each step's peak above the memory held before it.
+``--streamed`` adds two prototypes of a bounded dynamics analysis, each checked against
+the in-memory function on the same files: the TMSD and RMSD by reading traj.nc atom
+block by atom block (every frame of 1000 atoms at a time; ``correlations.msd``), and
+the contact survival p_contact in one pass over cycle_contacts.nc from run-length
+histograms (``correlations.contact_persistence``), with their peaks and times.
+
+Prints figures, asserts nothing. Default: four sizes, about 15 minutes on two cores,
+~10 GB of disk at the largest size (each size's files are removed after it unless
+``--keep``), peak ~12 GB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+WIDTH = 120.0          # cm, the paper's box at 10^4 disks
+D_SMALL, D_BIG = 1.0, 1.4
+PHI = 0.84
+D_DIFF = 2.5e-4        # cm^2 / cycle: TMSD(1) = 4 D = 1e-3 cm^2
+ROT_STEP = 0.1         # rad / cycle, rms
+FRAME_OFF, FRAME_ON = 0.02, 0.04      # per stroboscopic frame
+SAMPLE_OFF, SAMPLE_ON = 2e-3, 4e-3    # per intra-cycle sample
+SLIDE = 1 / 6
+FN_MEAN = 1e4          # dyn
+S = 100                # samples per cycle
+MU = 0.3
+OVERLAP_A = 0.3        # cm, 0.3 d_s
+TRANSIENT = 1000       # traj.nc starts here (cycles)
+PAPER_FRAMES = 900_000
+PAPER_WINDOW = 700
+BLOCK_FRAMES = 50      # frames generated at a time
+ATTRS = dict(mu=MU, seed=1, scene="analysis-memory", engine="synthetic",
+             engine_version="none", config_sha256="0" * 64, git_commit="bench",
+             pressure=98100.0, strain_amplitude=0.05, strain_rate=0.1, timestep=8e-5)
+
+
+# ------------------------------------------------------------------ synthetic run
+
+def pack(n_mobile: int, rng):
+    """Positions, radii, types and wall flags of a dense pack in four wall rows."""
+    from analysis.simulate.scene import BIG, BOTTOM, SIDE, SMALL, TOP
+    width = WIDTH * np.sqrt(n_mobile / 1e4)
+    small = rng.permutation(np.arange(n_mobile) < round(2 * n_mobile / 3))
+    mean_area = np.pi / 4 * (2 / 3 * D_SMALL ** 2 + 1 / 3 * D_BIG ** 2)
+    height = n_mobile * mean_area / (PHI * width)
+    a = np.sqrt(width * height / n_mobile / (np.sqrt(3) / 2))
+    per_row = int(np.ceil(width / a))
+    k = np.arange(n_mobile)
+    row, col = divmod(k, per_row)
+    x = (col + 0.5 * (row % 2) + 0.25) * a
+    y = (row + 0.5) * a * np.sqrt(3) / 2
+    x, y = x + rng.uniform(-0.1, 0.1, n_mobile) * a, y + rng.uniform(-0.1, 0.1, n_mobile) * a
+    height = y.max() + 0.5 * a
+    step = 0.85 * D_SMALL
+    bottom = np.arange(-D_BIG, width + D_BIG, step)
+    side = np.arange(0.0, height + D_BIG, step)
+    wx = np.concatenate([bottom, bottom, np.full(side.size, -D_BIG), np.full(side.size, width + D_BIG)])
+    wy = np.concatenate([np.full(bottom.size, -D_BIG), np.full(bottom.size, height + D_BIG), side, side])
+    types = np.concatenate([np.where(small, SMALL, BIG), np.full(bottom.size, BOTTOM),
+                            np.full(bottom.size, TOP), np.full(2 * side.size, SIDE)])
+    radius = np.concatenate([np.where(small, D_SMALL / 2, D_BIG / 2), np.full(wx.size, D_SMALL / 2)])
+    xy = np.column_stack([np.r_[x, wx], np.r_[y, wy]])
+    wall = np.r_[np.zeros(n_mobile, bool), np.ones(wx.size, bool)]
+    return xy, radius, types.astype(np.int32), wall
+
+
+def contact_pairs(xy, wall):
+    """Delaunay edges of the first frame (i < j), wall-wall edges dropped."""
+    from scipy.spatial import Delaunay
+    tri = Delaunay(xy).simplices
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]), axis=1)
+    e = np.unique(e, axis=0)
+    return e[~(wall[e[:, 0]] & wall[e[:, 1]])].astype(np.int32)
+
+
+class Markov:
+    """Two-state chains, one per contact slot, stepped in vectorised blocks."""
+
+    def __init__(self, n, off, on, rng):
+        self.off, self.on, self.rng = off, on, rng
+        self.state = rng.random(n) < on / (on + off)
+
+    def steps(self, k):
+        out = np.empty((k, self.state.size), bool)
+        for s in range(k):
+            u = self.rng.random(self.state.size)
+            self.state = np.where(self.state, u >= self.off, u < self.on)
+            out[s] = self.state
+        return out
+
+
+def records(present, pairs, first, rng, slide=None):
+    """ContactFrames of the frames first .. first + len(present) - 1."""
+    from analysis.store.netcdf import ContactFrames
+    frame, slot = np.nonzero(present)
+    n = slot.size
+    fn = rng.exponential(FN_MEAN, n)
+    if slide is None:
+        ft = MU * fn * rng.uniform(0, 1, n)
+    else:
+        ft = np.where(rng.random(n) < slide, MU * fn, MU * fn * rng.uniform(0, 0.9, n))
+    return ContactFrames(start=first, stop=first + len(present),
+                         frame=frame.astype(np.int32) + first, i=pairs[slot, 0],
+                         j=pairs[slot, 1], fn=fn, ft=ft)
+
+
+def write_run(out: Path, n_mobile: int, n_frames: int, window: int, seed: int = 0):
+    """traj.nc, cycle_contacts.nc and contacts.nc of a synthetic run in ``out``."""
+    from analysis.store import netcdf as nc
+    rng = np.random.default_rng(seed)
+    xy0, radius, types, wall = pack(n_mobile, rng)
+    n = xy0.shape[0]
+    pairs = contact_pairs(xy0, wall)
+    attrs = dict(ATTRS, n_mobile=n_mobile)
+    mobile = ~wall
+    lo, hi = xy0.min(axis=0) - 5, xy0.max(axis=0) + 5
+    box = np.array([[lo[0], hi[0]], [lo[1], hi[1]], [-0.5, 0.5]])
+    mass = np.pi * radius ** 2
+    chains = Markov(len(pairs), FRAME_OFF, FRAME_ON, rng)
+
+    def contact_blocks(sink):
+        xy, theta = xy0.copy(), np.zeros(n)
+        for f0 in range(0, n_frames, BLOCK_FRAMES):
+            k = min(BLOCK_FRAMES, n_frames - f0)
+            steps = rng.normal(0, np.sqrt(2 * D_DIFF), (k, n_mobile, 2))
+            rot = rng.normal(0, ROT_STEP, (k, n_mobile))
+            if f0 == 0:
+                steps[0], rot[0] = 0, 0
+            frames = np.broadcast_to(xy, (k, n, 2)).copy()
+            frames[:, mobile] += np.cumsum(steps, axis=0)
+            angles = np.broadcast_to(theta, (k, n)).copy()
+            angles[:, mobile] += np.cumsum(rot, axis=0)
+            xy, theta = frames[-1].copy(), angles[-1].copy()
+            present = chains.steps(k)
+            block = records(present, pairs, f0, rng)
+            nct = np.zeros((k, n), np.int32)
+            for f in range(k):
+                on = pairs[present[f]]
+                nct[f] = np.bincount(on.ravel(), minlength=n)
+            sink.add(TRANSIENT + f0 + np.arange(k), np.broadcast_to(box, (k, 3, 2)),
+                     frames[..., 0], frames[..., 1], nct, angles)
+            yield block
+
+    with nc._atomic_dataset(out / "traj.nc", nc.TRAJ_FORMAT) as ds, \
+            nc._atomic_dataset(out / "cycle_contacts.nc", nc.RECORD_FORMAT) as cc:
+        nc._global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
+                         **nc._amber_attrs(attrs), steps_per_cycle=1,
+                         transient_cycles=TRANSIENT, period=10.0)
+        nc._traj_layout(ds, n)
+        nc._static_variables(ds, radius, mass, types, wall)
+        nc._global_attrs(cc, attrs, "contacts at every stroboscopic frame of traj.nc",
+                         Conventions=nc.CF_CONVENTIONS, steps_per_cycle=1,
+                         transient_cycles=TRANSIENT, first_cycle=TRANSIENT)
+        nc._record_layout(cc, "frame", "index into traj.nc's frame dim")
+        writer = nc._FrameWriter(ds, n, 1)
+        nc._write_records(cc, contact_blocks(writer), "frame")
+        writer.flush()
+
+    # contacts.nc: the window = the first `window` cycles of traj.nc, S samples a cycle
+    n_samples = window * S + 1
+    cycle = TRANSIENT + np.arange(n_samples) / S
+    samples = Markov(len(pairs), SAMPLE_OFF, SAMPLE_ON, rng)
+
+    def sample_blocks():
+        for s0 in range(0, n_samples, S):
+            k = min(S, n_samples - s0)
+            yield records(samples.steps(k), pairs, s0, rng, slide=SLIDE)
+
+    with nc._atomic_dataset(out / "contacts.nc", nc.RECORD_FORMAT) as ds:
+        nc._global_attrs(ds, attrs, "contact samples over the measurement window",
+                         Conventions=nc.CF_CONVENTIONS, steps_per_cycle=S,
+                         samples_per_cycle=S, window_first_cycle=TRANSIENT,
+                         window_last_cycle=TRANSIENT + window)
+        ds.createDimension("sample", n_samples)
+        nc._variable(ds, "cycle", "f8", ("sample",), "cycle", "time of the sample")[:] = cycle
+        strain = nc._variable(ds, "strain", "f8", ("sample",), "1", "shear strain")
+        strain[:] = 0.05 * np.sin(2 * np.pi * cycle)
+        strain.coordinates = "cycle"
+        nc._record_layout(ds, "sample", "index into the sample dim")
+        nc._write_records(ds, sample_blocks(), "sample")
+    return n, len(pairs)
+
+
+# ------------------------------------------------------------------ children
+
+def _rss_kb(field="VmRSS"):
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    return 0
+
+
+def child_dynamics(d: Path):
+    import xarray as xr
+    from analysis.dynamics import correlations
+    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.store.identity import stamped
+    base = _rss_kb("VmHWM")
+    t = time.perf_counter()
+    with xr.open_dataset(d / "traj.nc") as traj, \
+            xr.open_dataset(d / "cycle_contacts.nc") as cycle_contacts:
+        dataset = correlations.dynamics_dataset(traj.load(), cycle_contacts.load(), OVERLAP_A)
+        run = traj.attrs
+    write_netcdf(stamped(dataset, run), d / "dynamics.nc")
+    write_json(d / "dynamics.json", correlations.dynamics_scalars(dataset))
+    return dict(baseline_kb=base, seconds=time.perf_counter() - t)
+
+
+def child_reduction(d: Path):
+    import xarray as xr
+    from analysis.constraints import reduction
+    from analysis.constraints.states import EPS
+    from analysis.store.atomic import write_netcdf
+    base = _rss_kb("VmHWM")
+    t = time.perf_counter()
+    with xr.open_dataset(d / "traj.nc") as traj:
+        wall = traj["wall"].values.astype(bool)
+    with xr.open_dataset(d / "contacts.nc") as samples:
+        reduced = reduction.reduce_contacts(samples, wall, MU, S, EPS)
+    write_netcdf(reduced, d / "constraints_reduced.nc")
+    return dict(baseline_kb=base, seconds=time.perf_counter() - t)
+
+
+def child_constraints(d: Path):
+    import xarray as xr
+    from analysis.constraints import reduction
+    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.store.identity import stamped
+    base = _rss_kb("VmHWM")
+    t = time.perf_counter()
+    with xr.open_dataset(d / "constraints_reduced.nc") as reduced, \
+            xr.open_dataset(d / "traj.nc") as traj:
+        dataset = reduction.constraints_dataset(reduced.load(), traj)
+        run = traj.attrs
+    write_netcdf(stamped(dataset, run), d / "constraints.nc")
+    write_json(d / "constraints.json", reduction.constraints_scalars(dataset))
+    return dict(baseline_kb=base, seconds=time.perf_counter() - t)
+
+
+class Stages:
+    """Peak resident set of each step above the resident set before it."""
+
+    def __init__(self):
+        self.rows = []
+
+    def __call__(self, label, fn, *args, **kwargs):
+        Path("/proc/self/clear_refs").write_text("5")   # reset VmHWM to the current RSS
+        before, t = _rss_kb(), time.perf_counter()
+        out = fn(*args, **kwargs)
+        self.rows.append(dict(step=label, seconds=time.perf_counter() - t,
+                              before_mb=before / 1024, peak_mb=_rss_kb("VmHWM") / 1024,
+                              after_mb=_rss_kb() / 1024))
+        return out
+
+
+def child_breakdown(d: Path):
+    """dynamics_dataset's steps one by one (same calls, same order)."""
+    import xarray as xr
+    from analysis.dynamics import aging
+    from analysis.dynamics import correlations as c
+    st = Stages()
+    traj = st("open + load traj.nc", lambda: xr.open_dataset(d / "traj.nc").load())
+    cyc = st("open + load cycle_contacts.nc",
+             lambda: xr.open_dataset(d / "cycle_contacts.nc").load())
+    mobile = np.asarray(traj["wall"].values) == 0
+    xy = traj["coordinates"].values[:, :, :2]
+    x = st("x = xy[:, mobile] (copy)", lambda: xy[:, mobile])
+    rotation = st("rotation[:, mobile] (copy)", lambda: traj["rotation"].values[:, mobile])
+    blocks = c.spatial_blocks(x[0])
+    atom_blocks = np.zeros(mobile.size, dtype=np.int64)
+    atom_blocks[mobile] = blocks
+    st("msd(x) TMSD", c.msd, x, blocks)
+    st("msd(rotation) RMSD", c.msd, rotation, blocks)
+    st("self_overlap + chi4", c.self_overlap, x, OVERLAP_A, blocks)
+    hashes = st("voronoi_hashes (T x N uint64)", c.voronoi_hashes, xy,
+                traj["radius"].values, mobile)
+    st("label_persistence", c.label_persistence, hashes, blocks)
+    st("label_persistence returns", c.label_persistence, hashes, returns=True)
+
+    def contact_arrays():
+        ci, cj = (cyc[v].values.astype(np.int64) for v in ("i", "j"))
+        keep = mobile[ci] & mobile[cj]
+        return ci[keep], cj[keep], cyc["frame"].values[keep], len(x)
+    contacts = st("contact records int64 + mobile mask", contact_arrays)
+    st("contact_persistence", c.contact_persistence, *contacts, atom_blocks)
+    st("contact_persistence returns", c.contact_persistence, *contacts, returns=True)
+    # aging.cycle_series, its three parts
+    st("aging: contacts_per_frame", aging.contacts_per_frame, *contacts)
+    radius = traj["radius"].values
+    st("aging: bulk phi, frame by frame",
+       lambda: [aging._bulk_phi(f, radius, ~mobile) for f in xy])
+    st("aging: one_cycle_tmsd", aging.one_cycle_tmsd, xy[:, mobile])
+    return dict(stages=st.rows, records=int(cyc.sizes["record"]), frames=len(x))
+
+
+def streamed_msd(path: Path, atoms_per_block: int = 1000):
+    """Prototype: TMSD and RMSD of the mobile disks from traj.nc, atom block by atom
+    block (each block: every frame of its atoms), the same sums as correlations.msd:
+    per block the squared norms summed over its particles (T,) and the power spectra
+    summed (nfft/2+1,), so memory is O(T atoms_per_block) whatever the run's length."""
+    import netCDF4
+    import scipy.fft
+    from analysis.dynamics import correlations as c
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        mobile = np.flatnonzero(ds["wall"][:] == 0)
+        T = ds.dimensions["frame"].size
+        first = ds["coordinates"][0][mobile, :2]
+        labels = c.spatial_blocks(first)
+        nb = int(labels.max()) + 1
+        nfft = scipy.fft.next_fast_len(2 * T - 1, real=True)
+        acc = {k: (np.zeros((T, nb)), np.zeros((nfft // 2 + 1, nb))) for k in ("tmsd", "rmsd")}
+        read = 0.0
+        for a in range(0, mobile.size, atoms_per_block):
+            idx = mobile[a:a + atoms_per_block]
+            t0 = time.perf_counter()
+            lo, hi = idx[0], idx[-1] + 1          # mobile atoms come first: contiguous
+            xyz = ds["coordinates"][:, lo:hi, :2]
+            rot = ds["rotation"][:, lo:hi][:, :, None]
+            read += time.perf_counter() - t0
+            members = np.eye(nb)[labels[a:a + atoms_per_block]]
+            for key, part in (("tmsd", xyz), ("rmsd", rot)):
+                part = part - part[:1]
+                sq, pw = acc[key]
+                sq += np.einsum("tnd,tnd->tn", part, part) @ members
+                spec = scipy.fft.rfft(part, n=nfft, axis=0)
+                pw += (spec.real ** 2 + spec.imag ** 2).sum(axis=2) @ members
+    out = {}
+    lag = np.arange(T)
+    counts = np.bincount(labels, minlength=nb)[:, None] * (T - lag)[None, :]
+    for key, (sq, pw) in acc.items():
+        cum = np.concatenate([np.zeros((1, nb)), np.cumsum(sq, axis=0)])
+        s1 = cum[T] - cum[lag] + cum[T - lag]
+        s2 = scipy.fft.irfft(pw, n=nfft, axis=0)[:T]
+        total = np.maximum(s1 - 2.0 * s2, 0.0)
+        total[0] = 0.0
+        out[key] = total.T / counts
+    return out, read
+
+
+def streamed_contact_survival(path, mobile, atom_blocks, read=1 << 20):
+    """Prototype: p_contact (survival) from cycle_contacts.nc in one pass over its
+    records (grouped by frame), exact: a contact run of L frames adds L - t frame pairs
+    at lag t < L, so the per-block histogram of run lengths, two reverse cumulative
+    sums, gives kept(t); the origins are cumulative sums of the per-frame counts.
+    Memory: the current frame's contacts, their run starts and (n_blocks, T) counts."""
+    import netCDF4
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        n_rec = ds.dimensions["record"].size
+        n_atoms = mobile.size
+        nb = int(atom_blocks.max()) + 1
+        frames_last = int(ds["frame"][n_rec - 1])
+        T = frames_last + 1
+        hist = np.zeros((nb, T + 1), np.int64)     # run lengths 1..T
+        present = np.zeros((nb, T), np.int64)
+        prev_keys = np.zeros(0, np.int64)
+        prev_start = np.zeros(0, np.int64)
+        pending = None
+        cur_frame = 0
+
+        def close(keys, starts, stop):
+            L = stop - starts
+            b = atom_blocks[keys // n_atoms]
+            np.add.at(hist, (b, L), 1)
+
+        def step(frame, keys):
+            nonlocal prev_keys, prev_start
+            keys = np.unique(keys)
+            pos = np.searchsorted(prev_keys, keys)
+            pos = np.minimum(pos, max(prev_keys.size - 1, 0))
+            cont = (prev_keys.size > 0) & (prev_keys[pos] == keys) if prev_keys.size else np.zeros(keys.size, bool)
+            # runs that ended: in prev, not continued, or a gap (prev frame != frame-1)
+            kept_prev = np.zeros(prev_keys.size, bool)
+            kept_prev[pos[cont]] = True
+            close(prev_keys[~kept_prev], prev_start[~kept_prev], frame)
+            starts = np.full(keys.size, frame, np.int64)
+            starts[cont] = prev_start[pos[cont]]
+            prev_keys, prev_start = keys, starts
+            b = atom_blocks[keys // n_atoms]
+            present[:, frame] = np.bincount(b, minlength=nb)
+
+        buf_f, buf_k = [], []
+        for a in range(0, n_rec, read):
+            f = ds["frame"][a:a + read].astype(np.int64)
+            i = ds["i"][a:a + read].astype(np.int64)
+            j = ds["j"][a:a + read].astype(np.int64)
+            keep = mobile[i] & mobile[j]
+            f, k = f[keep], i[keep] * n_atoms + j[keep]
+            buf_f.append(f)
+            buf_k.append(k)
+            f, k = np.concatenate(buf_f), np.concatenate(buf_k)
+            last = f[-1] if f.size else -1
+            done = f < last
+            cuts = np.flatnonzero(np.diff(f[done])) + 1
+            for ff, kk in zip(np.split(f[done], cuts), np.split(k[done], cuts)):
+                if ff.size:
+                    for empty in range(cur_frame, int(ff[0])):
+                        step(empty, np.zeros(0, np.int64))
+                    step(int(ff[0]), kk)
+                    cur_frame = int(ff[0]) + 1
+            buf_f, buf_k = [f[~done]], [k[~done]]
+        f, k = np.concatenate(buf_f), np.concatenate(buf_k)
+        if f.size:
+            step(int(f[0]), k)
+            cur_frame = int(f[0]) + 1
+        close(prev_keys, prev_start, T)
+    # kept(t) = sum_{L > t} (L - t) H[L]
+    L = np.arange(T + 1)
+    rc0 = np.cumsum(hist[:, ::-1], axis=1)[:, ::-1]            # sum_{L' >= L} H
+    rc1 = np.cumsum((hist * L)[:, ::-1], axis=1)[:, ::-1]      # sum_{L' >= L} L' H
+    t = np.arange(T)
+    kept = rc1[:, t + 1] - t * rc0[:, t + 1]
+    cum = np.concatenate([np.zeros((nb, 1), np.int64), np.cumsum(present, axis=1)], axis=1)
+    origins = cum[:, T - t]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(origins > 0, kept / origins, np.nan), origins
+
+
+def child_streamed(d: Path):
+    import netCDF4  # noqa: F401  (imports in the baseline, as in the other children)
+    import scipy.fft  # noqa: F401
+    from analysis.dynamics import correlations  # noqa: F401
+    base = _rss_kb("VmHWM")
+    t = time.perf_counter()
+    curves, read = streamed_msd(d / "traj.nc")
+    seconds = time.perf_counter() - t
+    peak = _rss_kb("VmHWM")
+    import xarray as xr
+    from analysis.dynamics import correlations as c
+    with xr.open_dataset(d / "traj.nc") as traj:   # reference: the in-memory msd
+        mobile = traj["wall"].values == 0
+        x = traj["coordinates"].values[:, mobile, :2]
+        rot = traj["rotation"].values[:, mobile]
+    blocks = c.spatial_blocks(x[0])
+    atom_blocks = np.zeros(mobile.size, np.int64)
+    atom_blocks[mobile] = blocks
+    Path("/proc/self/clear_refs").write_text("5")
+    before, t = _rss_kb(), time.perf_counter()
+    p_contact, origins = streamed_contact_survival(d / "cycle_contacts.nc", mobile, atom_blocks)
+    contact_seconds, contact_peak = time.perf_counter() - t, _rss_kb("VmHWM") - before
+    with xr.open_dataset(d / "cycle_contacts.nc") as cc:
+        ci, cj = cc["i"].values.astype(np.int64), cc["j"].values.astype(np.int64)
+        keep = mobile[ci] & mobile[cj]
+        ref, ref_origins = c.contact_persistence(ci[keep], cj[keep], cc["frame"].values[keep],
+                                                 len(x), atom_blocks)
+    contact_error = float(np.nanmax(np.abs(p_contact - ref)))
+    contact_same_origins = bool((origins == ref_origins).all())
+    err = {k: float(np.max(np.abs(curves[k] - c.msd(v, blocks))
+                           / np.maximum(np.abs(c.msd(v, blocks)), 1e-300)))
+           for k, v in (("tmsd", x), ("rmsd", rot))}
+    return dict(baseline_kb=base, seconds=seconds, read_seconds=read,
+                streamed_peak_kb=peak, max_rel_error=err, contact_seconds=contact_seconds,
+                contact_peak_above_kb=contact_peak, contact_max_abs_error=contact_error,
+                contact_same_origins=contact_same_origins)
+
+
+CHILDREN = dict(dynamics=child_dynamics, reduction=child_reduction,
+                constraints=child_constraints, breakdown=child_breakdown,
+                streamed=child_streamed)
+
+
+# ------------------------------------------------------------------ parent
+
+def run_child(kind: str, d: Path, limit_kb: int) -> dict:
+    """Run a child; its own ru_maxrss (os.wait4), wall time, and what it reports."""
+    result = d / f"{kind}.result.json"
+    result.unlink(missing_ok=True)
+    t = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, __file__, "--child", kind, str(d)],
+                            stdout=sys.stderr)
+    killed = []
+
+    def watch():
+        status = Path(f"/proc/{proc.pid}/status")
+        while proc.returncode is None:
+            try:
+                rss = next(int(l.split()[1]) for l in status.read_text().splitlines()
+                           if l.startswith("VmRSS:"))
+            except (OSError, StopIteration):
+                return
+            if rss > limit_kb:
+                killed.append(rss)
+                os.kill(proc.pid, signal.SIGKILL)
+                return
+            time.sleep(0.2)
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.perf_counter() - t
+    out = dict(kind=kind, maxrss_mb=usage.ru_maxrss / 1024, wall=wall,
+               cpu=usage.ru_utime + usage.ru_stime, rc=proc.returncode, killed=bool(killed))
+    if result.exists():
+        out.update(json.loads(result.read_text()))
+        # ru_maxrss also counts the parent's peak at the exec (the kernel carries the
+        # old image's high-water mark over); the child's own VmHWM does not.
+        out["maxrss_mb"] = out["peak_kb"] / 1024
+    return out
+
+
+def fit_power(x, y):
+    """(exponent, prefactor) of y = A x^b by least squares in log-log."""
+    b, a = np.polyfit(np.log(x), np.log(y), 1)
+    return float(b), float(np.exp(a))
+
+
+def report(label, sizes, rows, target, unit_name, quadratic=0):
+    if not rows:
+        return
+    ok = [(n, r) for n, r in zip(sizes, rows) if r["rc"] == 0]
+    print(f"\n{label}")
+    print(f"  {unit_name:>8} {'peak RSS MB':>12} {'above base MB':>13} {'wall s':>8} {'cpu s':>8}")
+    for n, r in zip(sizes, rows):
+        base = r.get("baseline_kb", 0) / 1024
+        state = "" if r["rc"] == 0 else ("  KILLED at the memory limit" if r["killed"]
+                                         else f"  FAILED rc={r['rc']}")
+        print(f"  {n:>8} {r['maxrss_mb']:>12.0f} {r['maxrss_mb'] - base:>13.0f} "
+              f"{r['wall']:>8.1f} {r['cpu']:>8.1f}{state}")
+    if len(ok) < 2:
+        return
+    n = np.array([o[0] for o in ok], float)
+    peak = np.array([o[1]["maxrss_mb"] for o in ok])
+    base = np.array([o[1].get("baseline_kb", 0) / 1024 for o in ok])
+    wall = np.array([o[1]["wall"] for o in ok])
+    bm, _ = fit_power(n, peak)
+    bx, ax = fit_power(n, np.maximum(peak - base, 1.0))
+    bt, at = fit_power(n, wall)
+    bc, ac = fit_power(n, np.array([o[1]["cpu"] for o in ok]))
+    bm2 = fit_power(n[-2:], np.maximum(peak - base, 1.0)[-2:])[0]
+    bt2 = fit_power(n[-2:], wall[-2:])[0]
+    print(f"  exponent, peak RSS: {bm:.2f} (all sizes); above the baseline: {bx:.2f} "
+          f"(all), {bm2:.2f} (largest two); wall time: {bt:.2f} (all), {bt2:.2f} (largest two); "
+          f"cpu time: {bc:.2f}")
+    c1, c0 = np.polyfit(n, peak, 1)
+    print(f"  linear fit: peak = {c0:.0f} MB + {c1 * 1e3:.1f} MB per 1000 {unit_name}")
+    for tgt, name in target:
+        mem = base.mean() + ax * tgt ** bx
+        line = c0 + c1 * tgt + quadratic * tgt * tgt / 2 ** 20
+        print(f"  extrapolated to {name} = {tgt:.0e}: peak {mem / 1024:.3g} GB (power law "
+              f"above baseline), {line / 1024:.3g} GB (linear fit"
+              + (f" + the self-overlap's two (T, T) int32 arrays, {quadratic:g} T^2 bytes"
+                 if quadratic else "") + f"); wall {at * tgt ** bt / 3600:.3g} h, cpu "
+              f"{ac * tgt ** bc / 3600:.3g} h")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, nargs="+", default=[500, 1000, 2000])
+    parser.add_argument("--atoms", type=int, default=10_000, help="mobile disks")
+    parser.add_argument("--dir", type=Path, default=None, help="scratch (default: a temp dir "
+                        "beside the repository, on /work)")
+    parser.add_argument("--keep", action="store_true", help="keep each size's files")
+    parser.add_argument("--limit-gb", type=float, default=20.0,
+                        help="kill a child whose resident set exceeds this")
+    parser.add_argument("--breakdown", type=int, default=None, metavar="T",
+                        help="also break the dynamics peak down by step at size T")
+    parser.add_argument("--streamed", action="store_true",
+                        help="also run the atom-block streamed MSD prototype")
+    parser.add_argument("--analyses", nargs="+", default=["dynamics", "reduction",
+                        "constraints"], help="which analyses to run")
+    parser.add_argument("--child", nargs=2, metavar=("KIND", "DIR"), help=argparse.SUPPRESS)
+    opts = parser.parse_args()
+    if opts.child:
+        kind, d = opts.child
+        d = Path(d)
+        out = CHILDREN[kind](d)
+        out["peak_kb"] = _rss_kb("VmHWM")   # this process image's own peak
+        (d / f"{kind}.result.json").write_text(json.dumps(out))
+        return
+
+    scratch = opts.dir or Path(tempfile.mkdtemp(prefix="analysis-memory-", dir=ROOT.parent))
+    scratch.mkdir(parents=True, exist_ok=True)
+    limit_kb = int(opts.limit_gb * 2 ** 20)
+    print(f"analysis memory benchmark: {opts.atoms} mobile disks, frames {opts.frames}, "
+          f"window W = frames / {S} cycles at S = {S}; scratch {scratch}; "
+          f"{os.cpu_count()} cores, numpy {np.__version__}", flush=True)
+    rows = {k: [] for k in ("dynamics", "reduction", "constraints")}
+    extra = {}
+    for T in opts.frames:
+        d = scratch / f"T{T}"
+        d.mkdir(exist_ok=True)
+        window = max(1, T // S)
+        t = time.perf_counter()
+        n_atoms, n_pairs = write_run(d, opts.atoms, T, window)
+        sizes = {p.name: p.stat().st_size / 2 ** 30 for p in d.glob("*.nc")}
+        print(f"T = {T}: wrote {n_atoms} atoms, {n_pairs} contact slots, W = {window} in "
+              f"{time.perf_counter() - t:.0f} s; " + ", ".join(
+                  f"{k} {v:.2f} GB" for k, v in sorted(sizes.items())), flush=True)
+        for kind in opts.analyses:
+            r = run_child(kind, d, limit_kb)
+            rows[kind].append(r)
+            print(f"  {kind:12s} peak {r['maxrss_mb']:8.0f} MB  wall {r['wall']:7.1f} s"
+                  f"  rc {r['rc']}{'  KILLED' if r['killed'] else ''}", flush=True)
+        if opts.breakdown == T:
+            extra["breakdown"] = (T, run_child("breakdown", d, limit_kb))
+        if opts.streamed:
+            extra.setdefault("streamed", []).append((T, run_child("streamed", d, limit_kb)))
+        if not opts.keep:
+            shutil.rmtree(d)
+
+    windows = [max(1, T // S) * S + 1 for T in opts.frames]
+    report("dynamics (traj.nc + cycle_contacts.nc -> dynamics.nc), against traj frames T",
+           opts.frames, rows["dynamics"], [(PAPER_FRAMES, "T")], "frames", quadratic=8)
+    report("constraint reduction (contacts.nc -> constraints_reduced.nc), against window "
+           "samples W S + 1", windows, rows["reduction"],
+           [(PAPER_WINDOW * S + 1, "the paper's window, samples"),
+            (PAPER_FRAMES, "samples")], "samples")
+    report("constraints (constraints_reduced.nc + traj.nc -> constraints.nc), against "
+           "window samples (traj.nc of T = samples - 1 frames, read lazily)", windows,
+           rows["constraints"], [(PAPER_WINDOW * S + 1, "the paper's window, samples"),
+                                 (PAPER_FRAMES, "samples")], "samples")
+    if "breakdown" in extra:
+        T, r = extra["breakdown"]
+        print(f"\ndynamics_dataset step by step at T = {T} ({r.get('records', 0):.3g} "
+              f"contact records): peak of each step above the RSS before it")
+        for s in r.get("stages", []):
+            print(f"  {s['step']:38s} before {s['before_mb']:7.0f} MB  peak +"
+                  f"{s['peak_mb'] - s['before_mb']:7.0f} MB  held after {s['after_mb']:7.0f} MB"
+                  f"  {s['seconds']:7.1f} s")
+    for T, r in extra.get("streamed", []):
+        print(f"\nstreamed TMSD+RMSD prototype, T = {T}: peak {r.get('streamed_peak_kb', 0) / 1024:.0f}"
+              f" MB (baseline {r.get('baseline_kb', 0) / 1024:.0f} MB), {r.get('seconds', 0):.1f} s "
+              f"of which reading atom blocks {r.get('read_seconds', 0):.1f} s; max relative "
+              f"difference from correlations.msd {r.get('max_rel_error')}")
+        print(f"streamed p_contact prototype (one pass over cycle_contacts.nc, run-length "
+              f"histograms), T = {T}: {r.get('contact_seconds', 0):.1f} s, peak "
+              f"+{r.get('contact_peak_above_kb', 0) / 1024:.0f} MB above the RSS before it; max |difference| "
+              f"from correlations.contact_persistence {r.get('contact_max_abs_error')}, "
+              f"origins identical: {r.get('contact_same_origins')}")
+
+
+if __name__ == "__main__":
+    main()
