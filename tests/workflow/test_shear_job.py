@@ -243,3 +243,15 @@ def test_verdicts_are_kept_so_a_rerun_does_not_assess_again(engine_dir):
     other = Assessor(met_from=6)
     manifests = run_extending(engine_dir, other, until=("steady", "tau_cont"))
     assert other.calls == [2, 3, 4, 5, 6] and shear_job.run_cycles(manifests) == 30
+
+
+def test_a_damaged_restart_of_an_earlier_job_makes_that_job_run_again(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    (engine_dir / "chunk0000.restart").write_text("flipped bits")
+    (engine_dir / "chunk0001.done.json").unlink()  # chunk 1 must run from it again
+    with pytest.raises(digests.DamagedFile, match="Chunk 0's record"):
+        run_job(engine_dir, spec(), (1, 3), StandInEngine())
+    assert not manifests[0].exists()  # so the next invocation re-runs the window job
+    engine = StandInEngine()
+    run_all(engine_dir, spec(), engine)
+    assert engine.ran == [0, 1]  # chunk 0's new restart is the same: 2 and 3 are kept

@@ -131,7 +131,7 @@ class ShearJob:
         # Unfinished until its record is rewritten; and no other job's manifest (one of a
         # shorter run, say) may go on listing what this chunk is about to overwrite.
         invalidate(self.dir, k)
-        if k > self.first:
+        if k > 0:  # a damaged restart makes its chunk (in this job or before) run again
             _verify_chunk_file(self.dir, k - 1, self.previous_restart(k))
         else:
             digests.verify(self.previous_restart(k))
