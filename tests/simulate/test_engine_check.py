@@ -5,7 +5,7 @@ import shutil
 
 import pytest
 
-from analysis.simulate.engines import EngineError, lammps, liggghts
+from analysis.simulate.engines import EngineError, lammps, liggghts, shared
 
 
 def fake_lammps(tmp_path, packages, version="29 Sep 2021 - Update 2", python_ok=True):
@@ -58,3 +58,18 @@ def test_a_missing_executable_names_the_variable(engine, variable, monkeypatch):
 @pytest.mark.engine
 def test_debians_lammps_passes():
     assert lammps.check_installation() == []
+
+
+def test_one_rank_runs_as_a_singleton_outside_any_srun_step(monkeypatch):
+    # A SLURM group job's analysis runs in an srun step; a one-rank `lmp` started
+    # with that step's variables tried to join its PMI and printed nothing, so the
+    # installation check found no packages (tests/workflow/test_slurm.py).
+    for name in ("SLURM_STEP_ID", "SLURM_JOB_ID", "PMIX_RANK", "PMI_FD", "OMPI_MCA_x"):
+        monkeypatch.setenv(name, "1")
+    monkeypatch.setenv("PYTHONPATH", "/caller")
+    one = shared.engine_env()
+    assert not [k for k in one if k.startswith(("SLURM_", "PMIX_", "PMI_", "OMPI_"))]
+    assert "PYTHONPATH" not in one and one["OMP_NUM_THREADS"] == "1"
+    several = shared.engine_env(ranks=4)  # srun, their launcher, needs the allocation
+    assert several["SLURM_JOB_ID"] == "1" and several["PMIX_RANK"] == "1"
+    assert "PYTHONPATH" not in several

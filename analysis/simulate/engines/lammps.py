@@ -204,7 +204,8 @@ def run(input_file, log_file, ranks: int = 1, cwd=None, on_step=None,
     so a caller can report progress during a long chunk.
     """
     shared.run_process(command(input_file, log_file, ranks), "LAMMPS", _ERROR, input_file,
-                       log_file, cwd=cwd, on_step=on_step, poll_seconds=poll_seconds)
+                       log_file, cwd=cwd, on_step=on_step, poll_seconds=poll_seconds,
+                       ranks=ranks)
 
 # What the templates dump, as {common name: LAMMPS column}. The store reads dumps
 # through these maps, so after it nothing knows which engine wrote them.
@@ -228,7 +229,8 @@ def check_installation() -> list[str]:
     if path is None:
         raise EngineError(f"LAMMPS: no executable {BINARY!r} on PATH (install Debian's "
                           "lammps, or set SHEAR_LAMMPS to the LAMMPS to use)")
-    help_text = subprocess.run([path, "-h"], capture_output=True, text=True).stdout
+    help_text = subprocess.run([path, "-h"], capture_output=True, text=True,
+                               env=shared.engine_env()).stdout
     packages = (help_text.split("Installed packages:")[1].split("List of")[0].split()
                 if "Installed packages:" in help_text else [])
     missing = [p for p in REQUIRED_PACKAGES if p not in packages]

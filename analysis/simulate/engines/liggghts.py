@@ -146,7 +146,8 @@ def run(input_file, log_file, ranks: int = 1, cwd=None, on_step=None,
         poll_seconds: float = 5.0) -> None:
     """Run LIGGGHTS; raise EngineError with the engine's own error lines on failure."""
     shared.run_process(command(input_file, log_file, ranks), "LIGGGHTS", _ERROR, input_file,
-                       log_file, cwd=cwd, on_step=on_step, poll_seconds=poll_seconds)
+                       log_file, cwd=cwd, on_step=on_step, poll_seconds=poll_seconds,
+                       ranks=ranks)
 
 
 # Thermo rows of the templates: step time ke y_top wall_pressure ke_per_atom.

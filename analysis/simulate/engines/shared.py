@@ -43,17 +43,27 @@ def mpi_launcher(ranks: int) -> list[str]:
             "--bind-to", "none"]
 
 
-def engine_env() -> dict:
+# What makes an MPI-built engine take itself for a rank of a parallel launch: inside
+# an srun step (a SLURM group job's analysis runs in one) a plain `lmp` started with
+# these tries to join the step's PMI, fails and prints nothing.
+LAUNCH_VARIABLES = ("SLURM_", "PMIX_", "PMI_", "OMPI_")
+
+
+def engine_env(ranks: int = 1) -> dict:
     """The environment an engine runs in: one OpenMP thread per rank, and no
     PYTHONPATH or PYTHONHOME, so that the engine's embedded Python (the LAMMPS contact
-    sampler) finds Debian's numpy and lammps modules, not the caller's."""
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    sampler) finds Debian's numpy and lammps modules, not the caller's. One rank runs
+    as an MPI singleton, without the launch variables of an enclosing srun step;
+    several keep them, since their launcher (srun in an allocation) needs them."""
+    dropped = ("PYTHONPATH", "PYTHONHOME")
+    env = {k: v for k, v in os.environ.items() if k not in dropped
+           and (ranks > 1 or not k.startswith(LAUNCH_VARIABLES))}
     env["OMP_NUM_THREADS"] = "1"
     return env
 
 
 def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log_file,
-                cwd=None, on_step=None, poll_seconds: float = 5.0) -> str:
+                cwd=None, on_step=None, poll_seconds: float = 5.0, ranks: int = 1) -> str:
     """Run the engine command ``cmd``; return its log text, or raise EngineError with
     the lines of the log and output that match ``errors`` (those starting with ERROR
     fail the run, as does a non-zero exit code).
@@ -62,7 +72,7 @@ def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log
     so a caller can report progress during a long chunk.
     """
     log = Path(cwd or ".", log_file)
-    with subprocess.Popen(cmd, cwd=cwd, env=engine_env(), stdout=subprocess.PIPE,
+    with subprocess.Popen(cmd, cwd=cwd, env=engine_env(ranks), stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True) as proc:
         while True:
             try:
