@@ -52,8 +52,12 @@ def contacts_per_frame(i, j, frame, n_frames: int) -> tuple[np.ndarray, np.ndarr
     width = int(max(i.max(), j.max())) + 1
     code = np.unique((i * width + j) * n_frames + frame)
     at = code % n_frames
-    # the next frame of the same pair: code + 1, unless this is the last frame
-    kept = np.isin(code + 1, code) & (at < n_frames - 1)
+    # The same pair at the next frame is code + 1, unless this is the last frame; the
+    # codes are sorted and unique, so it can only be the next code (no np.isin: its
+    # sort of both arrays was this analysis's largest step in time and memory).
+    kept = np.zeros(code.size, dtype=bool)
+    kept[:-1] = np.diff(code) == 1
+    kept &= at < n_frames - 1
     return (np.bincount(at, minlength=n_frames),
             np.bincount(at, weights=kept, minlength=n_frames).astype(np.int64))
 

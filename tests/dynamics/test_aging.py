@@ -98,3 +98,15 @@ def test_an_extension_verdict_needs_every_criterion():
     # an aging test that cannot decide yet (too few cycles) is no pass
     assert not aging.extension_verdict(dict(scalars, steady=None), ["steady"])["met"]
     assert aging.extension_verdict(scalars, [])["met"]  # nothing asked: met at once
+
+
+def test_contacts_kept_to_the_next_frame_match_a_set_intersection():
+    # random histories of 40 pairs over 30 frames, against Python sets frame by frame
+    rng = np.random.default_rng(3)
+    present = rng.random((30, 40)) < 0.6
+    pairs = rng.choice(200, size=(40, 2), replace=False)
+    frame, p = np.nonzero(present)
+    got_present, got_kept = aging.contacts_per_frame(pairs[p, 0], pairs[p, 1], frame, 30)
+    sets = [set(np.flatnonzero(row)) for row in present]
+    assert list(got_present) == [len(s) for s in sets]
+    assert list(got_kept) == [len(a & b) for a, b in zip(sets, sets[1:])] + [0]
