@@ -256,7 +256,7 @@ def prepare_trigger(wildcards):
     }
 
 
-def stop_rule(wildcards):
+def stop_policy(wildcards):
     """When a self-extending run stops (configuration.stop_rule) and the self-overlap
     threshold its assessment uses (cm); None for a fixed length, so that analysis
     settings never re-run a fixed run's engine jobs, and for a job whose chunks all
@@ -266,7 +266,7 @@ def stop_rule(wildcards):
     spec = spec_of(wildcards)
     last_start = chunk_span(spec.cycles, spec.chunk_cycles, int(wildcards.last))[0]
     if policy is None or last_start < policy["min_cycles"]:
-        return None  # a job the rule cannot stop: new criteria must not re-run it
+        return None  # a job that cannot stop early; new criteria must not re-run it
     return dict(policy, overlap_a=cfg["analysis"]["overlap_a"] * cfg["model"]["d_small"])
 
 

@@ -86,6 +86,6 @@ rule simulate_shear:
         run=run_for_script,
         progress=run_path("progress.json"),
         log_suffix=LOG_SUFFIX,
-        stop=stop_rule,
+        stop=stop_policy,
     script:
         "../scripts/simulate_shear.py"
