@@ -122,17 +122,21 @@ def test_a_damaged_store_fails_the_rerun_and_the_next_one_rebuilds_it(tiny_run, 
 @pytest.mark.engine
 def test_a_truncated_chunk_file_is_named_and_made_again(tiny_run, tmp_path):
     """A kept per-cycle file of a finished chunk cut short: named by the store job that
-    reads it; forcing it re-runs that chunk (deterministic from its restart), the
-    command as usual then everything after it, to the same summary."""
+    reads it, which removes the chunk's record and its engine job's manifest; the same
+    command then re-runs that chunk (deterministic from its restart) and everything
+    after it, to the same summary."""
     work = tmp_path / "work"
     shutil.copytree(tiny_run, work, symlinks=True)
     summary = work / layout.scene_file("summary.csv", "tiny")
     before = pd.read_csv(summary)
     strobe = work / layout.chunk_file(".strobe.dump.gz", "tiny", "0.1", 1, 0)
     strobe.write_bytes(strobe.read_bytes()[:-100])
-    first = snakemake(work, check=False)  # newer now: store_traj runs again, and checks it
+    # A chunk's files are no Snakemake inputs (its job's manifest is): the damage shows
+    # when a job reads them, here the store, made to run again.
+    first = snakemake(work, "--forcerun", "store_traj", check=False)
     assert first.returncode != 0 and f"{strobe.name} is damaged" in first.stderr
-    snakemake(work, "--force", str(strobe.relative_to(work)))
+    assert "Chunk 0's record and the engine-job manifest" in first.stderr
+    assert not (work / layout.shear_job_file(".json", "tiny", "0.1", 1, 0, 0)).exists()
     snakemake(work)
     timing = ["wall_seconds", "atom_steps_per_second", "cpu_seconds"]  # the engine ran again
     after = pd.read_csv(summary)
