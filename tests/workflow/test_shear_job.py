@@ -6,13 +6,15 @@ damaged run does. The real engine's resume is tests/workflow/test_resume.py."""
 import gzip
 import json
 import logging
+from pathlib import Path
 
 import pytest
 
 from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
 from analysis.store import digests
-from shear_workflow import shear_job
+from shear_workflow import configuration, job_resources, layout, shear_job, status
 from shear_workflow.shear_job import ShearJob
+from conftest import TINY
 
 SETTINGS = {"timestep": 5e-5}
 LOG = logging.getLogger("test")
@@ -255,3 +257,22 @@ def test_a_damaged_restart_of_an_earlier_job_makes_that_job_run_again(engine_dir
     engine = StandInEngine()
     run_all(engine_dir, spec(), engine)
     assert engine.ran == [0, 1]  # chunk 0's new restart is the same: 2 and 3 are kept
+
+
+def test_the_status_table_shows_a_run_that_stopped_early_as_done_at_its_length(tmp_path):
+    cfg, _ = configuration.load(TINY)
+    cfg = dict(cfg, sweep=dict(cfg["sweep"], mu=[0.1]), extension={"max_cycles": 25,
+                                                                    "until": ["steady"]})
+    cfg, _ = configuration.validate(cfg)
+    run = configuration.expand_runs(cfg)[0]
+    jobs = job_resources.run_jobs(configuration.run_spec(cfg, run), 1440)
+    assert jobs == [(0, 0), (1, 4)]  # planned to the cap: chunks of 5 up to 25 cycles
+    engine = Path(layout.engine_dir("tiny", "0.1", 1, results=tmp_path))
+    engine.mkdir(parents=True)
+    for (first, last), chunks in zip(jobs, ([(0, 5)], [(5, 10), (10, 15)])):
+        records = [{"chunk": k, "cycles": list(c), "window": k == 0, "files": {}}
+                   for k, c in enumerate(chunks, start=first)]
+        shear_job.write_manifest(engine / f"shear{first:04d}-{last:04d}.json", first, last,
+                                 records)
+    (row,) = status.run_rows(cfg, tmp_path, now=0.0)
+    assert row["state"] == "done" and row["cycles_done"] == 15 == row["cycles_planned"]

@@ -56,8 +56,9 @@ def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
         record = json.loads(path.read_text()) if path.exists() else None
         row = dict(record or {}, mu=run.mu_label, seed=run.seed, cycles_planned=spec.cycles)
         row["state"] = run_state(record, finished, now, alive=process_alive)
-        if finished:
+        if finished:  # a self-extending run that stopped early is done at its length
             row["cycles_done"] = float(run_cycles(manifests))
+            row["cycles_planned"] = int(row["cycles_done"])
         rows.append(row)
     return rows
 
