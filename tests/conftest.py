@@ -14,6 +14,15 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "configs" / "tiny.yaml"
+# A small real scene in chunks of 5 cycles, whose window (cycles 2 to 5) chunk 0 alone
+# writes: the multi-chunk tests' runs (resume, extension) add scene and sweep to it.
+SMALL_CHUNKED_SCENE = {
+    "model": {"n_mobile": 200},
+    "protocol": {"strain_rate": 1.0, "timestep": 5.0e-5, "compaction_time": 0.4,
+                 "settle_time": 0.05},
+    "sampling": {"transient_cycles": 2, "window_cycles": 3, "samples_per_cycle": 20},
+    "execution": {"chunk_cycles": 5},
+}
 
 # The tiers a test is put in by hand; a test in none of them is fast.
 TIERS = frozenset({"engine", "workflow", "slow", "slurm"})

@@ -12,21 +12,14 @@ import xarray as xr
 import yaml
 
 from shear_workflow import layout
-from conftest import snakemake
+from conftest import SMALL_CHUNKED_SCENE, snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
 CAP = 25
-CONFIG = {
-    "scene": "extension",
-    "sweep": {"mu": [0, 1.0], "seeds": [1], "cycles": 10},
-    "model": {"n_mobile": 200},
-    "protocol": {"strain_rate": 1.0, "timestep": 5.0e-5, "compaction_time": 0.4,
-                 "settle_time": 0.05},
-    "sampling": {"transient_cycles": 2, "window_cycles": 3, "samples_per_cycle": 20},
-    "execution": {"chunk_cycles": 5},
-    "extension": {"max_cycles": CAP, "until": ["steady"]},
-}
+CONFIG = dict(SMALL_CHUNKED_SCENE, scene="extension",
+              sweep={"mu": [0, 1.0], "seeds": [1], "cycles": 10},
+              extension={"max_cycles": CAP, "until": ["steady"]})
 SUMMARY = layout.scene_file("summary.csv", CONFIG["scene"])
 
 

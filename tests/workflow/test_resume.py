@@ -17,19 +17,12 @@ import xarray as xr
 import yaml
 
 from shear_workflow import layout
-from conftest import ROOT, snakemake
+from conftest import ROOT, SMALL_CHUNKED_SCENE, snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
-CONFIG = {
-    "scene": "resume",
-    "sweep": {"mu": [0.1, 1.0], "seeds": [1], "cycles": 20},
-    "model": {"n_mobile": 200},
-    "protocol": {"strain_rate": 1.0, "timestep": 5.0e-5, "compaction_time": 0.4,
-                 "settle_time": 0.05},
-    "sampling": {"transient_cycles": 2, "window_cycles": 3, "samples_per_cycle": 20},
-    "execution": {"chunk_cycles": 5},
-}
+CONFIG = dict(SMALL_CHUNKED_SCENE, scene="resume",
+              sweep={"mu": [0.1, 1.0], "seeds": [1], "cycles": 20})
 
 
 def write_config(path, **sweep):

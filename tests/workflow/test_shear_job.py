@@ -64,8 +64,8 @@ def engine_dir(tmp_path):
 def run_job(engine_dir, spec, job, engine, settings=SETTINGS):
     """Run one engine job as simulate_shear.py does; return its manifest's path."""
     first, last = job
-    manifest = engine_dir / f"shear{first:04d}-{last:04d}.json"
-    samples = engine_dir / f"shear{first:04d}-{last:04d}.samples.contacts"
+    manifest = engine_dir / layout.shear_job_basename(".json", first, last)
+    samples = engine_dir / layout.shear_job_basename(".samples.contacts", first, last)
     records = ShearJob(engine_dir, spec, engine, first, last, settings, ".log.stand-in").run(
         None, {}, samples, engine_dir / "progress.json", LOG)
     shear_job.write_manifest(manifest, first, last, records)
@@ -203,8 +203,8 @@ def run_extending(engine_dir, assess, min_cycles=10, cap=40, until=("steady",)):
     stop = shear_job.StopRule(min_cycles, until, assess)
     manifests = []
     for first, last in engine_jobs(s.cycles, s.chunk_cycles, s.window, 3):
-        manifest = engine_dir / f"shear{first:04d}-{last:04d}.json"
-        samples = engine_dir / f"shear{first:04d}-{last:04d}.samples.contacts"
+        manifest = engine_dir / layout.shear_job_basename(".json", first, last)
+        samples = engine_dir / layout.shear_job_basename(".samples.contacts", first, last)
         records = ShearJob(engine_dir, s, StandInEngine(), first, last, SETTINGS,
                            ".log.stand-in").run(None, {}, samples, engine_dir / "p.json", LOG,
                                                 stop=stop)
@@ -272,7 +272,7 @@ def test_the_status_table_shows_a_run_that_stopped_early_as_done_at_its_length(t
     for (first, last), chunks in zip(jobs, ([(0, 5)], [(5, 10), (10, 15)])):
         records = [{"chunk": k, "cycles": list(c), "window": k == 0, "files": {}}
                    for k, c in enumerate(chunks, start=first)]
-        shear_job.write_manifest(engine / f"shear{first:04d}-{last:04d}.json", first, last,
-                                 records)
+        shear_job.write_manifest(engine / layout.shear_job_basename(".json", first, last),
+                                 first, last, records)
     (row,) = status.run_rows(cfg, tmp_path, now=0.0)
     assert row["state"] == "done" and row["cycles_done"] == 15 == row["cycles_planned"]

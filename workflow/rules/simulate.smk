@@ -5,8 +5,6 @@
 # only its running chunk: every finished chunk leaves its restart and a record, which
 # the job's re-run finds (workflow/lib/shear_workflow/shear_job.py).
 
-from shear_workflow import job_resources
-
 TIME_LIMIT = CFG["execution"]["time_limit_minutes"]
 # `mpi` marks an MPI job for the SLURM executor (the engine adapter picks the launcher).
 # A one-rank job must not carry it at all: the executor refuses mpi with one task, and

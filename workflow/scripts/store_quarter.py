@@ -7,6 +7,7 @@ from shear_workflow.scripting import job_run, script_log
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)
     quarter = chunk_inputs(snakemake.input.jobs, "quarter", window_only=True)
-    netcdf.write_traj_quarter(snakemake.output[0], quarter, snakemake.input.traj, columns=engine.QUARTER_COLUMNS,
+    netcdf.write_traj_quarter(snakemake.output[0], quarter, snakemake.input.traj,
+                             columns=engine.QUARTER_COLUMNS,
                              steps_per_cycle=spec.steps.per_cycle, window=spec.window,
                              period=spec.period)

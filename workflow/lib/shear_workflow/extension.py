@@ -11,7 +11,7 @@ import xarray as xr
 
 from analysis.dynamics import aging, correlations
 from analysis.dynamics.outputs import TAUS
-from analysis.store import netcdf
+from shear_workflow.scripting import store_cycle_contacts, store_traj
 
 # The verdict needs the taus' censoring and the aging test, not their intervals: a few
 # bootstrap replicates keep an assessment a few seconds on the default scene.
@@ -26,18 +26,10 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
         cycles = job.bounds[k - 1][1]
         with tempfile.TemporaryDirectory(dir=job.dir, prefix=".assess.") as tmp:
             traj_path, contacts_path = Path(tmp) / "traj.nc", Path(tmp) / "cycle_contacts.nc"
-            netcdf.write_traj(traj_path, initial, [job.dir / f["strobe"] for f in files],
-                              static_columns=engine.STATIC_COLUMNS,
-                              strobe_columns=engine.STROBE_COLUMNS,
-                              steps_per_cycle=spec.steps.per_cycle,
-                              transient=spec.transient_cycles, cycles=cycles,
-                              period=spec.period, attrs=attrs)
-            netcdf.write_cycle_contacts(contacts_path,
-                                        [job.dir / f["cycle_contacts"] for f in files],
-                                        columns=engine.CONTACT_COLUMNS,
-                                        steps_per_cycle=spec.steps.per_cycle,
-                                        transient=spec.transient_cycles, cycles=cycles,
-                                        n_atoms=engine.atom_count(data), attrs=attrs)
+            store_traj(traj_path, initial, [job.dir / f["strobe"] for f in files], spec,
+                       engine, cycles, attrs)
+            store_cycle_contacts(contacts_path, [job.dir / f["cycle_contacts"] for f in files],
+                                 spec, engine, cycles, data, attrs)
             with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as cc:
                 dynamics = correlations.dynamics_dataset(traj.load(), cc.load(), overlap_a)
         scalars = correlations.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)

@@ -12,6 +12,8 @@ rules take their patterns from the same functions that give a tool one run's fil
 last; its own files carry both, each chunk's files its own index).
 """
 
+import re
+
 RESULTS = "results"
 # The default study's table as committed, relative to the repository (not to the
 # directory the workflow runs in): every scene's error page reads it until a study
@@ -88,26 +90,50 @@ def engine_file(name: str, scene=None, mu=None, seed=None, *, results=RESULTS) -
     return f"{engine_dir(scene, mu, seed, results=results)}/{name}"
 
 
+def chunk_basename(suffix: str, chunk=None) -> str:
+    """The name of a shear chunk's file in its engine directory: chunk{chunk}<suffix>."""
+    return f"chunk{_chunk(chunk)}{suffix}"
+
+
 def chunk_file(suffix: str, scene=None, mu=None, seed=None, chunk=None, *,
                results=RESULTS) -> str:
     """A file of one shear chunk: engine/chunk{chunk}<suffix>, e.g. chunk0003.restart."""
-    return engine_file(f"chunk{_chunk(chunk)}{suffix}", scene, mu, seed, results=results)
+    return engine_file(chunk_basename(suffix, chunk), scene, mu, seed, results=results)
+
+
+SHEAR_JOB_GLOB = "shear*-*"  # every engine job's files: shear_job_basename's names
+_SHEAR_JOB = re.compile(r"shear(\d{4})-(\d{4})\.")
+
+
+def shear_job_basename(suffix: str, first=None, last=None) -> str:
+    """The name of an engine job's file in its engine directory: shear{first}-{last}<suffix>."""
+    return f"shear{_chunk(first, 'first')}-{_chunk(last, 'last')}{suffix}"
+
+
+def shear_job_chunks(name: str) -> range | None:
+    """The chunks of the engine job whose file is ``name`` (shear_job_basename's
+    inverse), None for another name."""
+    match = _SHEAR_JOB.match(name)
+    return range(int(match[1]), int(match[2]) + 1) if match else None
 
 
 def shear_job_file(suffix: str, scene=None, mu=None, seed=None, first=None, last=None, *,
                    results=RESULTS) -> str:
     """A file of the engine job that runs chunks first..last: engine/shear{first}-{last}<suffix>
     (its manifest .json, the contact samples of a window job, its script log)."""
-    return engine_file(f"shear{_chunk(first, 'first')}-{_chunk(last, 'last')}{suffix}",
-                       scene, mu, seed, results=results)
+    return engine_file(shear_job_basename(suffix, first, last), scene, mu, seed,
+                       results=results)
+
+
+def previous_restart_basename(k: int) -> str:
+    """The restart chunk ``k`` starts from, in its engine directory: the preparation's
+    for the first chunk, the previous chunk's after."""
+    return "prepared.restart" if k == 0 else chunk_basename(".restart", k - 1)
 
 
 def previous_restart(k: int, scene=None, mu=None, seed=None, *, results=RESULTS) -> str:
-    """The restart chunk ``k`` starts from: the preparation's for the first chunk,
-    the previous chunk's after."""
-    if k == 0:
-        return engine_file("prepared.restart", scene, mu, seed)
-    return chunk_file(".restart", scene, mu, seed, k - 1)
+    """previous_restart_basename's file, under results."""
+    return engine_file(previous_restart_basename(k), scene, mu, seed, results=results)
 
 
 def benchmark_dir(scene=None) -> str:

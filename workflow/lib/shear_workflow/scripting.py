@@ -14,7 +14,7 @@ from pathlib import Path
 from analysis.simulate.engines import adapter
 from analysis.simulate.progress import progress_record
 from analysis.simulate.protocol import RunSpec
-from analysis.store import digests
+from analysis.store import digests, netcdf
 from analysis.store.atomic import write_json
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -93,3 +93,21 @@ def store_attrs(smk) -> dict:
                 strain_rate=spec.strain_rate, timestep=spec.timestep,
                 n_mobile=spec.n_mobile,
                 engine_version=engine.engine_version(Path(smk.input.log).read_text()))
+
+
+def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict) -> None:
+    """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps:
+    what the store rule writes and a self-extending run's assessment stores alike."""
+    netcdf.write_traj(out, initial, strobe, static_columns=engine.STATIC_COLUMNS,
+                      strobe_columns=engine.STROBE_COLUMNS,
+                      steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
+                      cycles=cycles, period=spec.period, attrs=attrs)
+
+
+def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict) -> None:
+    """cycle_contacts.nc of a run's first ``cycles`` cycles from its chunks' contact
+    records (``data``: the run's scene data file, for the atom count); as store_traj."""
+    netcdf.write_cycle_contacts(out, records, columns=engine.CONTACT_COLUMNS,
+                                steps_per_cycle=spec.steps.per_cycle,
+                                transient=spec.transient_cycles, cycles=cycles,
+                                n_atoms=engine.atom_count(data), attrs=attrs)

@@ -63,20 +63,17 @@ class ShearJob:
 
     # -- names -------------------------------------------------------------------
 
-    def _chunk_name(self, k: int, suffix: str) -> str:
-        return f"chunk{layout.chunk_name(k)}{suffix}"
-
     def files(self, k: int) -> dict:
         """Output key -> file name (in the engine directory) of chunk ``k``'s kept files:
         its outputs, its rendered input and the engine's log."""
         suffixes = dict(CHUNK_SUFFIXES, input=".in", log=self.log_suffix)
-        return {key: self._chunk_name(k, suffix) for key, suffix in suffixes.items()}
+        return {key: layout.chunk_basename(suffix, k) for key, suffix in suffixes.items()}
 
     def previous_restart(self, k: int) -> Path:
-        return self.dir / ("prepared.restart" if k == 0 else self._chunk_name(k - 1, ".restart"))
+        return self.dir / layout.previous_restart_basename(k)
 
     def record_path(self, k: int) -> Path:
-        return self.dir / self._chunk_name(k, ".done.json")
+        return self.dir / layout.chunk_basename(".done.json", k)
 
     def in_window(self, k: int) -> bool:
         return writes_window(self.bounds[k], self.spec.window)
@@ -88,14 +85,14 @@ class ShearJob:
                 "previous_restart": recorded_digest(self.previous_restart(k)),
                 "window": self.in_window(k), "files": self.files(k)}
 
-    def finished(self, k: int, samples: Path | None) -> bool:
+    def finished(self, k: int, samples: Path) -> bool:
         """Whether chunk ``k`` is finished as this job would run it: its record matches
         and its files (and, for a window chunk, its samples) are there."""
         path = self.record_path(k)
         if not path.exists() or json.loads(path.read_text()) != self.expected_record(k):
             return False
         kept = [self.dir / name for name in self.files(k).values()]
-        if samples is not None and self.in_window(k):
+        if self.in_window(k):
             kept.append(samples)
         return all(p.exists() and digests.digest_path(p).exists() for p in kept)
 
@@ -163,18 +160,15 @@ class ShearJob:
 
 def job_manifests(engine_dir) -> dict[Path, range]:
     """Every job manifest in a run's engine directory, with the chunks it holds."""
-    found = {}
-    for path in Path(engine_dir).glob("shear*-*.json"):
-        first, _, last = path.stem.removeprefix("shear").partition("-")
-        if first.isdigit() and last.isdigit():
-            found[path] = range(int(first), int(last) + 1)
-    return found
+    manifests = Path(engine_dir).glob(f"{layout.SHEAR_JOB_GLOB}.json")
+    return {path: chunks for path in manifests
+            if (chunks := layout.shear_job_chunks(path.name)) is not None}
 
 
 def invalidate(engine_dir, k: int) -> None:
     """Make chunk ``k`` unfinished: remove its record and the manifests that list it, so
     that Snakemake re-runs the job holding it and what was made from that."""
-    (Path(engine_dir) / f"chunk{layout.chunk_name(k)}.done.json").unlink(missing_ok=True)
+    (Path(engine_dir) / layout.chunk_basename(".done.json", k)).unlink(missing_ok=True)
     for manifest, chunks in job_manifests(engine_dir).items():
         if k in chunks:
             manifest.unlink(missing_ok=True)
@@ -210,7 +204,7 @@ class StopRule:
         return k > 0 and job.bounds[k][0] >= self.min_cycles
 
     def _path(self, job: ShearJob, k: int) -> Path:
-        return job.dir / job._chunk_name(k, ".verdict.json")
+        return job.dir / layout.chunk_basename(".verdict.json", k)
 
     def _key(self, job: ShearJob, k: int) -> dict:
         return {"until": self.until, "previous_restart": recorded_digest(job.previous_restart(k))}
@@ -220,16 +214,16 @@ class StopRule:
         if not path.exists():
             return None
         kept = json.loads(path.read_text())
-        return kept if {key: kept.get(key) for key in ("until", "previous_restart")} == \
-            self._key(job, k) else None
+        key = self._key(job, k)
+        return kept if {name: kept.get(name) for name in key} == key else None
 
     def verdict(self, job: ShearJob, k: int, log) -> dict:
         kept = self.kept_verdict(job, k)
         if kept is None:
             kept = dict(self.assess(job, k), cycles=job.bounds[k][0], **self._key(job, k))
             write_json(self._path(job, k), kept)
-        log.info("at cycle %d: %s", kept["cycles"],
-                 ", ".join(f"{name} {'yes' if ok else 'no'}" for name, ok in kept["checks"].items()))
+        checks = (f"{name} {'yes' if ok else 'no'}" for name, ok in kept["checks"].items())
+        log.info("at cycle %d: %s", kept["cycles"], ", ".join(checks))
         return kept
 
     def stop_point(self, job: ShearJob) -> int | None:
@@ -279,15 +273,18 @@ def run_cycles(manifests) -> int:
 def chunk_paths(manifests, key: str, *, window_only: bool = False) -> list[str]:
     """The files ``key`` (e.g. "strobe") of a run's chunks, from its job manifests;
     ``window_only``: of the chunks that write window outputs only."""
-    engine_dir = Path(manifests[0]).parent
-    return [str(engine_dir / r["files"][key]) for r in manifest_chunks(manifests)
-            if r["window"] or not window_only]
+    return [path for _, path in _chunk_files(manifests, key, window_only)]
 
 
 def chunk_inputs(manifests, key: str, *, window_only: bool = False) -> list[str]:
     """chunk_paths, each checked against its recorded digest before a job reads it."""
-    paths = chunk_paths(manifests, key, window_only=window_only)
-    records = [r for r in manifest_chunks(manifests) if r["window"] or not window_only]
-    for path, record in zip(paths, records):
-        _verify_chunk_file(Path(path).parent, record["chunk"], path)
-    return paths
+    found = _chunk_files(manifests, key, window_only)
+    for k, path in found:
+        _verify_chunk_file(Path(path).parent, k, path)
+    return [path for _, path in found]
+
+
+def _chunk_files(manifests, key: str, window_only: bool) -> list[tuple[int, str]]:
+    engine_dir = Path(manifests[0]).parent
+    return [(r["chunk"], str(engine_dir / r["files"][key])) for r in manifest_chunks(manifests)
+            if r["window"] or not window_only]
