@@ -113,7 +113,9 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
     The fit is ordinary least squares of log y on log t at ``log_spaced_lags`` over the
     last ``decades`` decades of lag (fewer if the run is shorter); the interval is the
     percentile interval of the same fit on cluster-bootstrap replicates of the curve
-    (module docstring). ``t`` are the integer lags of ``y`` (0 .. T-1).
+    (module docstring). ``t`` are the increasing integer lags of ``y`` from 0: every
+    lag 0 .. T-1, or a sparser grid (the banded lags of a long run), where each point
+    of the fit's grid takes the first stored lag at or above it.
 
     A curve that never exceeds ``zero_floor`` at lags >= 1 is identically zero (e.g. the
     RMSD at mu = 0): its slope is undefined and is returned as NaN with ``zero`` True,
@@ -126,7 +128,11 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
     out = dict(slope=float("nan"), lo=float("nan"), hi=float("nan"), decades=used, zero=zero)
     if zero or lags.size < 2:
         return out
-    idx = np.searchsorted(t, lags)
+    idx = np.unique(np.searchsorted(t, lags))
+    lags = t[idx]
+    out["decades"] = float(np.log10(lags[-1] / lags[0])) if lags.size > 1 else 0.0
+    if lags.size < 2:
+        return out
     out["slope"] = float(loglog_slope(lags, y[idx]))
     values = np.asarray(block_values, dtype=np.float64)[:, idx]
     weights = np.asarray(block_weights, dtype=np.float64)
@@ -143,8 +149,9 @@ def crossing_time(t, y, level: float, rising: bool = False) -> tuple[np.ndarray,
     Falling curves (``rising`` False, persistence functions at 1/e) cross at the first
     lag with y <= level, rising ones (the TMSD at 0.1 d_s^2) at the first with
     y >= level. The time is interpolated linearly in t and y between that lag and the
-    one before (lags are one cycle apart, finer than any difference between linear and
-    logarithmic interpolation that matters for tau). A curve that never reaches the
+    one before (lags one cycle apart are finer than any difference between linear and
+    logarithmic interpolation that matters for tau; on a banded grid the neighbours
+    are 1/16 to 1/32 of the lag apart). A curve that never reaches the
     level is **censored**: the time returned is the longest lag ``t[-1]``, a lower bound,
     never an extrapolation. A curve that is NaN at lag 0 (no data) gives NaN, not
     censored. Returns (tau, censored), arrays of the shape of ``y`` without its last axis.

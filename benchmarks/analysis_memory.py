@@ -4,7 +4,8 @@ netCDF layout code; the fitted scaling and its extrapolation to the paper's 9e5-
 runs (issue 16, item 3: peak <= 4 GB for 10^4 disks and 9e5 frames).
 
     .venv/bin/python benchmarks/analysis_memory.py [--frames 500 1000 2000]
-        [--atoms 10000] [--dir D] [--keep] [--limit-gb 20] [--breakdown T] [--streamed]
+        [--atoms 10000] [--dir D] [--keep] [--limit-gb 20] [--breakdown T]
+        [--analyses dynamics banded reduction constraints]
 
 Per size T (frames) one directory holds
 - ``traj.nc``: T stroboscopic frames (netCDF-3, frame-major, the AMBER layout of
@@ -53,11 +54,11 @@ so it is extrapolated to that and to 9e5 samples.
 ``--breakdown T`` runs ``dynamics_dataset``'s steps one by one in a child on the
 size-T files, resetting the peak resident set (``/proc/self/clear_refs``) between
 steps, and prints each step's peak above the memory held before it.
-``--streamed`` adds two prototypes of a bounded dynamics analysis, each checked against
-the in-memory function on the same files: the TMSD and RMSD by reading traj.nc atom
-block by atom block (every frame of 1000 atoms at a time; ``correlations.msd``), and
-the contact survival p_contact in one pass over cycle_contacts.nc from run-length
-histograms (``correlations.contact_persistence``), with their peaks and times.
+``banded`` is the dynamics analysis streamed on the banded lag grid
+(``analysis.dynamics.streaming``, config ``analysis.lag_grid: banded``), run as the
+script runs it; with ``dynamics`` beside it, their slopes and relaxation times are
+printed side by side at each size. Its peak does not grow with T but for a few
+(n_blocks, T) integer arrays, so it is extrapolated to 9e5 frames by the same fits.
 
 Prints figures, asserts nothing. Default: four sizes, about 15 minutes on two cores,
 ~10 GB of disk at the largest size (each size's files are removed after it unless
@@ -361,176 +362,41 @@ def child_breakdown(d: Path):
     st("aging: contacts_per_frame", aging.contacts_per_frame, *contacts)
     radius = traj["radius"].values
     st("aging: bulk phi, frame by frame",
-       lambda: [aging._bulk_phi(f, radius, ~mobile) for f in xy])
+       lambda: [aging.bulk_phi(f, radius, ~mobile) for f in xy])
     st("aging: one_cycle_tmsd", aging.one_cycle_tmsd, xy[:, mobile])
     return dict(stages=st.rows, records=int(cyc.sizes["record"]), frames=len(x))
 
 
-def streamed_msd(path: Path, atoms_per_block: int = 1000):
-    """Prototype: TMSD and RMSD of the mobile disks from traj.nc, atom block by atom
-    block (each block: every frame of its atoms), the same sums as correlations.msd:
-    per block the squared norms summed over its particles (T,) and the power spectra
-    summed (nfft/2+1,), so memory is O(T atoms_per_block) whatever the run's length."""
-    import netCDF4
-    import scipy.fft
-    from analysis.dynamics import correlations as c
-    with netCDF4.Dataset(path) as ds:
-        ds.set_auto_mask(False)
-        mobile = np.flatnonzero(ds["wall"][:] == 0)
-        T = ds.dimensions["frame"].size
-        first = ds["coordinates"][0][mobile, :2]
-        labels = c.spatial_blocks(first)
-        nb = int(labels.max()) + 1
-        nfft = scipy.fft.next_fast_len(2 * T - 1, real=True)
-        acc = {k: (np.zeros((T, nb)), np.zeros((nfft // 2 + 1, nb))) for k in ("tmsd", "rmsd")}
-        read = 0.0
-        for a in range(0, mobile.size, atoms_per_block):
-            idx = mobile[a:a + atoms_per_block]
-            t0 = time.perf_counter()
-            lo, hi = idx[0], idx[-1] + 1          # mobile atoms come first: contiguous
-            xyz = ds["coordinates"][:, lo:hi, :2]
-            rot = ds["rotation"][:, lo:hi][:, :, None]
-            read += time.perf_counter() - t0
-            members = np.eye(nb)[labels[a:a + atoms_per_block]]
-            for key, part in (("tmsd", xyz), ("rmsd", rot)):
-                part = part - part[:1]
-                sq, pw = acc[key]
-                sq += np.einsum("tnd,tnd->tn", part, part) @ members
-                spec = scipy.fft.rfft(part, n=nfft, axis=0)
-                pw += (spec.real ** 2 + spec.imag ** 2).sum(axis=2) @ members
-    out = {}
-    lag = np.arange(T)
-    counts = np.bincount(labels, minlength=nb)[:, None] * (T - lag)[None, :]
-    for key, (sq, pw) in acc.items():
-        cum = np.concatenate([np.zeros((1, nb)), np.cumsum(sq, axis=0)])
-        s1 = cum[T] - cum[lag] + cum[T - lag]
-        s2 = scipy.fft.irfft(pw, n=nfft, axis=0)[:T]
-        total = np.maximum(s1 - 2.0 * s2, 0.0)
-        total[0] = 0.0
-        out[key] = total.T / counts
-    return out, read
-
-
-def streamed_contact_survival(path, mobile, atom_blocks, read=1 << 20):
-    """Prototype: p_contact (survival) from cycle_contacts.nc in one pass over its
-    records (grouped by frame), exact: a contact run of L frames adds L - t frame pairs
-    at lag t < L, so the per-block histogram of run lengths, two reverse cumulative
-    sums, gives kept(t); the origins are cumulative sums of the per-frame counts.
-    Memory: the current frame's contacts, their run starts and (n_blocks, T) counts."""
-    import netCDF4
-    with netCDF4.Dataset(path) as ds:
-        ds.set_auto_mask(False)
-        n_rec = ds.dimensions["record"].size
-        n_atoms = mobile.size
-        nb = int(atom_blocks.max()) + 1
-        frames_last = int(ds["frame"][n_rec - 1])
-        T = frames_last + 1
-        hist = np.zeros((nb, T + 1), np.int64)     # run lengths 1..T
-        present = np.zeros((nb, T), np.int64)
-        prev_keys = np.zeros(0, np.int64)
-        prev_start = np.zeros(0, np.int64)
-        pending = None
-        cur_frame = 0
-
-        def close(keys, starts, stop):
-            L = stop - starts
-            b = atom_blocks[keys // n_atoms]
-            np.add.at(hist, (b, L), 1)
-
-        def step(frame, keys):
-            nonlocal prev_keys, prev_start
-            keys = np.unique(keys)
-            pos = np.searchsorted(prev_keys, keys)
-            pos = np.minimum(pos, max(prev_keys.size - 1, 0))
-            cont = (prev_keys.size > 0) & (prev_keys[pos] == keys) if prev_keys.size else np.zeros(keys.size, bool)
-            # runs that ended: in prev, not continued, or a gap (prev frame != frame-1)
-            kept_prev = np.zeros(prev_keys.size, bool)
-            kept_prev[pos[cont]] = True
-            close(prev_keys[~kept_prev], prev_start[~kept_prev], frame)
-            starts = np.full(keys.size, frame, np.int64)
-            starts[cont] = prev_start[pos[cont]]
-            prev_keys, prev_start = keys, starts
-            b = atom_blocks[keys // n_atoms]
-            present[:, frame] = np.bincount(b, minlength=nb)
-
-        buf_f, buf_k = [], []
-        for a in range(0, n_rec, read):
-            f = ds["frame"][a:a + read].astype(np.int64)
-            i = ds["i"][a:a + read].astype(np.int64)
-            j = ds["j"][a:a + read].astype(np.int64)
-            keep = mobile[i] & mobile[j]
-            f, k = f[keep], i[keep] * n_atoms + j[keep]
-            buf_f.append(f)
-            buf_k.append(k)
-            f, k = np.concatenate(buf_f), np.concatenate(buf_k)
-            last = f[-1] if f.size else -1
-            done = f < last
-            cuts = np.flatnonzero(np.diff(f[done])) + 1
-            for ff, kk in zip(np.split(f[done], cuts), np.split(k[done], cuts)):
-                if ff.size:
-                    for empty in range(cur_frame, int(ff[0])):
-                        step(empty, np.zeros(0, np.int64))
-                    step(int(ff[0]), kk)
-                    cur_frame = int(ff[0]) + 1
-            buf_f, buf_k = [f[~done]], [k[~done]]
-        f, k = np.concatenate(buf_f), np.concatenate(buf_k)
-        if f.size:
-            step(int(f[0]), k)
-            cur_frame = int(f[0]) + 1
-        close(prev_keys, prev_start, T)
-    # kept(t) = sum_{L > t} (L - t) H[L]
-    L = np.arange(T + 1)
-    rc0 = np.cumsum(hist[:, ::-1], axis=1)[:, ::-1]            # sum_{L' >= L} H
-    rc1 = np.cumsum((hist * L)[:, ::-1], axis=1)[:, ::-1]      # sum_{L' >= L} L' H
-    t = np.arange(T)
-    kept = rc1[:, t + 1] - t * rc0[:, t + 1]
-    cum = np.concatenate([np.zeros((nb, 1), np.int64), np.cumsum(present, axis=1)], axis=1)
-    origins = cum[:, T - t]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(origins > 0, kept / origins, np.nan), origins
-
-
-def child_streamed(d: Path):
-    import netCDF4  # noqa: F401  (imports in the baseline, as in the other children)
-    import scipy.fft  # noqa: F401
-    from analysis.dynamics import correlations  # noqa: F401
+def child_banded(d: Path):
+    """The streamed analysis, as the dynamics script runs it for lag_grid banded."""
+    import xarray as xr
+    from analysis.dynamics import correlations, streaming
+    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.store.identity import stamped
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
-    curves, read = streamed_msd(d / "traj.nc")
-    seconds = time.perf_counter() - t
-    peak = _rss_kb("VmHWM")
-    import xarray as xr
-    from analysis.dynamics import correlations as c
-    with xr.open_dataset(d / "traj.nc") as traj:   # reference: the in-memory msd
-        mobile = traj["wall"].values == 0
-        x = traj["coordinates"].values[:, mobile, :2]
-        rot = traj["rotation"].values[:, mobile]
-    blocks = c.spatial_blocks(x[0])
-    atom_blocks = np.zeros(mobile.size, np.int64)
-    atom_blocks[mobile] = blocks
-    Path("/proc/self/clear_refs").write_text("5")
-    before, t = _rss_kb(), time.perf_counter()
-    p_contact, origins = streamed_contact_survival(d / "cycle_contacts.nc", mobile, atom_blocks)
-    contact_seconds, contact_peak = time.perf_counter() - t, _rss_kb("VmHWM") - before
-    with xr.open_dataset(d / "cycle_contacts.nc") as cc:
-        ci, cj = cc["i"].values.astype(np.int64), cc["j"].values.astype(np.int64)
-        keep = mobile[ci] & mobile[cj]
-        ref, ref_origins = c.contact_persistence(ci[keep], cj[keep], cc["frame"].values[keep],
-                                                 len(x), atom_blocks)
-    contact_error = float(np.nanmax(np.abs(p_contact - ref)))
-    contact_same_origins = bool((origins == ref_origins).all())
-    err = {k: float(np.max(np.abs(curves[k] - c.msd(v, blocks))
-                           / np.maximum(np.abs(c.msd(v, blocks)), 1e-300)))
-           for k, v in (("tmsd", x), ("rmsd", rot))}
-    return dict(baseline_kb=base, seconds=seconds, read_seconds=read,
-                streamed_peak_kb=peak, max_rel_error=err, contact_seconds=contact_seconds,
-                contact_peak_above_kb=contact_peak, contact_max_abs_error=contact_error,
-                contact_same_origins=contact_same_origins)
+    dataset = streaming.dynamics_of_run(d / "traj.nc", d / "cycle_contacts.nc", OVERLAP_A,
+                                        lag_grid="banded")
+    with xr.open_dataset(d / "traj.nc") as traj:
+        run = dict(traj.attrs)
+    write_netcdf(stamped(dataset, run), d / "dynamics_banded.nc")
+    write_json(d / "dynamics_banded.json", correlations.dynamics_scalars(dataset))
+    return dict(baseline_kb=base, seconds=time.perf_counter() - t)
 
 
 CHILDREN = dict(dynamics=child_dynamics, reduction=child_reduction,
                 constraints=child_constraints, breakdown=child_breakdown,
-                streamed=child_streamed)
+                banded=child_banded)
+
+
+def scalar_agreement(d: Path) -> list:
+    """(name, exact, banded) for the slopes and relaxation times of the two analyses."""
+    exact = json.loads((d / "dynamics.json").read_text()) if (d / "dynamics.json").exists() else {}
+    banded = (json.loads((d / "dynamics_banded.json").read_text())
+              if (d / "dynamics_banded.json").exists() else {})
+    names = ("tmsd_slope", "rmsd_slope", "tmsd_1", "tau_cont", "tau_vor", "tau_qs", "tau_tmsd")
+    return [(n, exact.get(n, float("nan")), banded.get(n, float("nan"))) for n in names
+            if exact or banded]
 
 
 # ------------------------------------------------------------------ parent
@@ -629,10 +495,9 @@ def main():
                         help="kill a child whose resident set exceeds this")
     parser.add_argument("--breakdown", type=int, default=None, metavar="T",
                         help="also break the dynamics peak down by step at size T")
-    parser.add_argument("--streamed", action="store_true",
-                        help="also run the atom-block streamed MSD prototype")
-    parser.add_argument("--analyses", nargs="+", default=["dynamics", "reduction",
-                        "constraints"], help="which analyses to run")
+    parser.add_argument("--analyses", nargs="+", default=["dynamics", "banded", "reduction",
+                        "constraints"], choices=["dynamics", "banded", "reduction", "constraints"],
+                        help="which analyses to run (banded: the streamed dynamics)")
     parser.add_argument("--child", nargs=2, metavar=("KIND", "DIR"), help=argparse.SUPPRESS)
     opts = parser.parse_args()
     if opts.child:
@@ -649,7 +514,7 @@ def main():
     print(f"analysis memory benchmark: {opts.atoms} mobile disks, frames {opts.frames}, "
           f"window W = frames / {S} cycles at S = {S}; scratch {scratch}; "
           f"{os.cpu_count()} cores, numpy {np.__version__}", flush=True)
-    rows = {k: [] for k in ("dynamics", "reduction", "constraints")}
+    rows = {k: [] for k in ("dynamics", "banded", "reduction", "constraints")}
     extra = {}
     for T in opts.frames:
         d = scratch / f"T{T}"
@@ -668,14 +533,16 @@ def main():
                   f"  rc {r['rc']}{'  KILLED' if r['killed'] else ''}", flush=True)
         if opts.breakdown == T:
             extra["breakdown"] = (T, run_child("breakdown", d, limit_kb))
-        if opts.streamed:
-            extra.setdefault("streamed", []).append((T, run_child("streamed", d, limit_kb)))
+        if {"dynamics", "banded"} <= set(opts.analyses):
+            extra.setdefault("agreement", []).append((T, scalar_agreement(d)))
         if not opts.keep:
             shutil.rmtree(d)
 
     windows = [max(1, T // S) * S + 1 for T in opts.frames]
     report("dynamics (traj.nc + cycle_contacts.nc -> dynamics.nc), against traj frames T",
            opts.frames, rows["dynamics"], [(PAPER_FRAMES, "T")], "frames", quadratic=8)
+    report("dynamics streamed on the banded lag grid (lag_grid banded), against traj "
+           "frames T", opts.frames, rows["banded"], [(PAPER_FRAMES, "T")], "frames")
     report("constraint reduction (contacts.nc -> constraints_reduced.nc), against window "
            "samples W S + 1", windows, rows["reduction"],
            [(PAPER_WINDOW * S + 1, "the paper's window, samples"),
@@ -692,17 +559,10 @@ def main():
             print(f"  {s['step']:38s} before {s['before_mb']:7.0f} MB  peak +"
                   f"{s['peak_mb'] - s['before_mb']:7.0f} MB  held after {s['after_mb']:7.0f} MB"
                   f"  {s['seconds']:7.1f} s")
-    for T, r in extra.get("streamed", []):
-        print(f"\nstreamed TMSD+RMSD prototype, T = {T}: peak {r.get('streamed_peak_kb', 0) / 1024:.0f}"
-              f" MB (baseline {r.get('baseline_kb', 0) / 1024:.0f} MB), {r.get('seconds', 0):.1f} s "
-              f"of which reading atom blocks {r.get('read_seconds', 0):.1f} s; max relative "
-              f"difference from correlations.msd {r.get('max_rel_error')}")
-        print(f"streamed p_contact prototype (one pass over cycle_contacts.nc, run-length "
-              f"histograms), T = {T}: {r.get('contact_seconds', 0):.1f} s, peak "
-              f"+{r.get('contact_peak_above_kb', 0) / 1024:.0f} MB above the RSS before it; max |difference| "
-              f"from correlations.contact_persistence {r.get('contact_max_abs_error')}, "
-              f"origins identical: {r.get('contact_same_origins')}")
-
+    for T, rows_ in extra.get("agreement", []):
+        print(f"\nscalars at T = {T}, every lag and origin (exact) against the banded grid")
+        for name, exact, banded in rows_:
+            print(f"  {name:14s} {exact:12.5g} {banded:12.5g}")
 
 if __name__ == "__main__":
     main()

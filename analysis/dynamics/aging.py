@@ -75,13 +75,13 @@ def cycle_series(xy: np.ndarray, radius: np.ndarray, wall: np.ndarray, i, j, fra
     survival[-1:] = np.nan
     return {
         "z_cycle": 2.0 * present / mobile.sum(),
-        "phi_cycle": np.array([_bulk_phi(f, radius, wall) for f in xy]),
+        "phi_cycle": np.array([bulk_phi(f, radius, wall) for f in xy]),
         "tmsd_cycle": one_cycle_tmsd(xy[:, mobile]),
         "contact_survival_cycle": survival,
     }
 
 
-def _bulk_phi(positions, radius, wall) -> float:
+def bulk_phi(positions, radius, wall) -> float:
     """The bulk packing fraction, NaN for a pack too small to have a bulk."""
     try:
         return bulk_packing_fraction(positions, radius, wall)

@@ -257,8 +257,8 @@ def prepare_trigger(wildcards):
 
 
 def stop_policy(wildcards):
-    """When a self-extending run stops (configuration.stop_rule) and the self-overlap
-    threshold its assessment uses (cm); None for a fixed length, so that analysis
+    """When a self-extending run stops (configuration.stop_rule) and the dynamics
+    settings its assessment uses (self-overlap threshold in cm, lag grid); None for a fixed length, so that analysis
     settings never re-run a fixed run's engine jobs, and for a job whose chunks all
     start before the run's shortest length."""
     cfg = scene_config(wildcards)
@@ -267,7 +267,13 @@ def stop_policy(wildcards):
     last_start = chunk_span(spec.cycles, spec.chunk_cycles, int(wildcards.last))[0]
     if policy is None or last_start < policy["min_cycles"]:
         return None  # a job that cannot stop early; new criteria must not re-run it
-    return dict(policy, overlap_a=cfg["analysis"]["overlap_a"] * cfg["model"]["d_small"])
+    analysis = cfg["analysis"]
+    return dict(
+        policy,
+        overlap_a=analysis["overlap_a"] * cfg["model"]["d_small"],
+        lag_grid=analysis["lag_grid"],
+        memory_gb=analysis["memory_gb"],
+    )
 
 
 def shear_trigger(wildcards):

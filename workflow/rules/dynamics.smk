@@ -14,6 +14,8 @@ rule dynamics:
         benchmark_path("dynamics")
     params:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
+        lag_grid=scene_setting("analysis", "lag_grid"),
+        memory_gb=scene_setting("analysis", "memory_gb"),
     script:
         "../scripts/dynamics.py"
 

@@ -117,6 +117,8 @@ properties:
       overlap_a: {type: number, exclusiveMinimum: 0, default: 0.3, description: "self-overlap threshold, in d_s"}
       d2min_cutoff: {type: number, exclusiveMinimum: 0, default: 2.0, description: "D2min neighbour cutoff, in d_s"}
       eps: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6, description: "Coulomb-edge tolerance"}
+      lag_grid: {type: string, enum: [auto, all, banded], default: auto, description: "dynamics lags: all (every lag and origin, the run in memory), banded (one pass over the frames, bounded memory: every lag below 32 cycles, then 16 an octave over fewer origins), auto (all when it fits memory_gb)"}
+      memory_gb: {type: number, exclusiveMinimum: 0, default: 4, description: "memory the dynamics analysis may use (GB): above it, lag_grid auto takes the banded grid"}
   speed_vs_error:
     description: >
       The speed-against-error study (target `speed_vs_error`): a reference scene and

@@ -2,16 +2,17 @@
 
 import xarray as xr
 
-from analysis.dynamics import correlations
+from analysis.dynamics import correlations, streaming
 from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
 
 with script_log(snakemake.log[0], snakemake.input):
-    with xr.open_dataset(snakemake.input.traj) as traj, \
-            xr.open_dataset(snakemake.input.cycle_contacts) as cycle_contacts:
-        dataset = correlations.dynamics_dataset(traj.load(), cycle_contacts.load(),
-                                            snakemake.params.overlap_a)
-        run = traj.attrs
+    params = snakemake.params
+    dataset = streaming.dynamics_of_run(snakemake.input.traj, snakemake.input.cycle_contacts,
+                                        params.overlap_a, lag_grid=params.lag_grid,
+                                        memory_gb=params.memory_gb)
+    with xr.open_dataset(snakemake.input.traj) as traj:   # lazily: its attributes
+        run = dict(traj.attrs)
     write_netcdf(stamped(dataset, run), snakemake.output.dataset)
     write_json(snakemake.output.scalars, correlations.dynamics_scalars(dataset))

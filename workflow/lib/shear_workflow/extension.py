@@ -7,9 +7,7 @@ its summary will show."""
 import tempfile
 from pathlib import Path
 
-import xarray as xr
-
-from analysis.dynamics import aging, correlations
+from analysis.dynamics import aging, correlations, streaming
 from analysis.dynamics.outputs import TAUS
 from shear_workflow.scripting import store_cycle_contacts, store_traj
 
@@ -18,7 +16,8 @@ from shear_workflow.scripting import store_cycle_contacts, store_traj
 ASSESS_BOOT = 20
 
 
-def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, until):
+def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, until,
+             lag_grid: str = "auto", memory_gb: float = 4.0):
     """A StopRule's ``assess(job, k)``: the verdict on chunks 0..k-1 of ``job``'s run."""
 
     def assess(job, k: int) -> dict:
@@ -30,8 +29,8 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
                        engine, cycles, attrs)
             store_cycle_contacts(contacts_path, [job.dir / f["cycle_contacts"] for f in files],
                                  spec, engine, cycles, data, attrs)
-            with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as cc:
-                dynamics = correlations.dynamics_dataset(traj.load(), cc.load(), overlap_a)
+            dynamics = streaming.dynamics_of_run(traj_path, contacts_path, overlap_a,
+                                                 lag_grid=lag_grid, memory_gb=memory_gb)
         scalars = correlations.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)
         verdict = aging.extension_verdict(scalars, until)
         verdict["scalars"] = {name: scalars[name] for name in

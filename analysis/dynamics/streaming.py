@@ -1,0 +1,392 @@
+"""The dynamics analysis of a run too long to hold in memory: one pass over the frames
+of traj.nc and cycle_contacts.nc, in bounded memory, on a banded lag grid.
+
+``correlations.dynamics_dataset`` averages every lag 0 .. T-1 over every time origin
+and holds the whole trajectory (about 450 bytes an atom a frame, plus two (T, T) int32
+arrays for the self-overlap): 4 GB is reached near 800 frames of 10^4 disks, and the
+paper's 9e5-cycle runs would need terabytes. Here the frames are read in blocks and
+forgotten, and what each observable needs is kept:
+
+- **Survival functions** (``p_contact``, ``p_voronoi``), exact at every lag: a pair of
+  frames (t0, t0 + t) survives when both lie in one run of constant neighbour set (or
+  one uninterrupted run of a contact), and a run of L frames holds max(L - t, 0) such
+  pairs. So the histogram of run lengths, per spatial block, gives the numerator at
+  every lag: S(t) = sum_{L > t} (L - t) h(L). Only the open runs (one per particle or
+  present contact) are held. The denominators are the per-frame counts.
+- **Two-time correlations** (``tmsd``, ``rmsd``, ``overlap``, ``chi4`` and the "present
+  again" readings) on the banded grid of ``banded_lags``, the multiple-origin scheme
+  of the order-n algorithm (Frenkel & Smit; Dubbeldam et al., Mol. Simul. 35, 1084
+  (2009)): lags 0 .. 2m - 1 averaged over every origin, then bands of m lags per
+  octave, [m 2^b, m 2^(b+1)) in steps of 2^b, averaged over the origins that are
+  multiples of 2^b. Every (origin, lag) pair is evaluated exactly, from the stored
+  positions themselves (no block averaging); what is given up is origins, never
+  precision. A lag t of band b >= 1 keeps one origin in every t/m to t/(2m) frames;
+  displacements over t from origins that close overlap by more than 1 - 1/m, so
+  they are nearly the same sample, and the statistical error barely grows (measured
+  on the default scene, docs/long-runs.md). The frames held are those that origins
+  still need: about m per band, m (1 + log2(T / 2m)) frames in all.
+- **The aging series** (``z_cycle`` .. ``contact_survival_cycle``), exact: each is a
+  function of one frame or of two consecutive ones.
+
+Memory: the held origins (positions, rotations, neighbour-set hashes and contact keys
+of the mobile particles, about 50 bytes a disk), one block of frames, and a few
+(n_blocks, T) integer arrays (per-frame counts and run-length histograms): at 10^4
+disks, T = 9e5 and m = 16, about 0.6 GB (benchmarks/analysis_memory.py measures it).
+Time: one tessellation per frame, as in the exact analysis, and 3 m pair evaluations
+a frame.
+"""
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import netCDF4
+import numpy as np
+import xarray as xr
+
+from analysis import statistics
+from analysis.declarations import variables
+from analysis.dynamics import aging, correlations, outputs
+from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
+from analysis.dynamics.voronoi import neighbour_set_hashes
+
+DENSE_LAGS = 16            # m: lags per octave of the banded grid
+FRAMES_PER_READ = 64       # traj.nc frames read at once
+RECORDS_PER_READ = 1 << 21  # cycle_contacts.nc records read at once
+# The exact analysis's memory, measured (benchmarks/analysis_memory.py, N = 10^4):
+# 4.4 MB a frame, i.e. about 450 bytes an atom, plus the self-overlap's two (T, T)
+# int32 arrays.
+EXACT_BYTES_PER_ATOM_FRAME = 450
+EXACT_BYTES_PER_FRAME_PAIR = 8
+ORIGIN_ZERO = 1 << 62      # the stride no frame but 0 is a multiple of
+
+
+def exact_analysis_bytes(n_frames: int, n_atoms: int) -> int:
+    """Peak memory the exact (all lags, all origins) analysis needs, from its
+    measured scaling: what decides between it and this module."""
+    return (EXACT_BYTES_PER_ATOM_FRAME * n_frames * n_atoms
+            + EXACT_BYTES_PER_FRAME_PAIR * n_frames * n_frames)
+
+
+def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.ndarray]:
+    """(lags, strides) of the banded grid below ``n_frames``: every lag under 2 ``dense``
+    with stride 1, then for b = 1, 2, ... the lags dense 2^b + k 2^b (k = 0 .. dense-1)
+    with stride 2^b: lag t is averaged over the origins that are multiples of its
+    stride. The grid is exact (every origin) below 2 ``dense``. It ends at the run's
+    longest lag, n_frames - 1, whose one origin is frame 0 (stride ``ORIGIN_ZERO``),
+    so that a curve is censored at the same lag as on every lag."""
+    lags = list(range(min(2 * dense, n_frames)))
+    strides = [1] * len(lags)
+    stride = 2
+    while dense * stride < n_frames:
+        band = range(dense * stride, min(2 * dense * stride, n_frames), stride)
+        lags += band
+        strides += [stride] * len(band)
+        stride *= 2
+    if n_frames > 1 and lags[-1] != n_frames - 1:
+        lags.append(n_frames - 1)
+        strides.append(ORIGIN_ZERO)
+    return np.array(lags, dtype=np.int64), np.array(strides, dtype=np.int64)
+
+
+LAG_GRIDS = ("auto", "all", "banded")
+
+
+def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
+                    lag_grid: str = "auto", memory_gb: float = 4.0) -> xr.Dataset:
+    """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
+    (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
+    (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
+    analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise."""
+    if lag_grid not in LAG_GRIDS:
+        raise ValueError(f"lag_grid must be one of {LAG_GRIDS}, got {lag_grid!r}")
+    if lag_grid == "auto":
+        with netCDF4.Dataset(traj_path) as ds:
+            need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
+        lag_grid = "all" if need <= memory_gb * 1e9 else "banded"
+    if lag_grid == "banded":
+        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a)
+    with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
+        dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
+    dataset.attrs["lag_grid"] = "all"
+    return dataset
+
+
+# ------------------------------------------------------------------ reading
+
+@dataclass(frozen=True)
+class RunStatics:
+    """What a run's analysis needs from traj.nc besides the frames."""
+    n_frames: int
+    time: np.ndarray        # (T,) cycles
+    radius: np.ndarray      # (n_atoms,)
+    mobile: np.ndarray      # (n_atoms,) bool
+    attrs: dict
+
+
+def read_statics(traj_path) -> RunStatics:
+    with netCDF4.Dataset(traj_path) as ds:
+        time = np.asarray(ds["time"][:], dtype=np.float64)
+        if time.size > 1 and not np.allclose(np.diff(time), 1.0):
+            raise ValueError(f"{traj_path}: frames must be one cycle apart (consecutive "
+                             f"integer times); got time steps {np.unique(np.diff(time))}")
+        return RunStatics(time.size, time, np.asarray(ds["radius"][:], dtype=np.float64),
+                          np.asarray(ds["wall"][:]) == 0,
+                          {k: ds.getncattr(k) for k in ds.ncattrs()})
+
+
+def traj_frames(traj_path, read: int = FRAMES_PER_READ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """(xy (k, n_atoms, 2), rotation (k, n_atoms)) blocks of consecutive frames, float64."""
+    with netCDF4.Dataset(traj_path) as ds:
+        coordinates, rotation = ds["coordinates"], ds["rotation"]
+        for var in (coordinates, rotation):
+            var.set_auto_maskandscale(False)
+        for start in range(0, coordinates.shape[0], read):
+            stop = min(start + read, coordinates.shape[0])
+            yield (np.asarray(coordinates[start:stop, :, :2], dtype=np.float64),
+                   np.asarray(rotation[start:stop], dtype=np.float64))
+
+
+def contact_keys(contacts_path, mobile: np.ndarray, n_frames: int,
+                 read: int = RECORDS_PER_READ) -> Iterator[np.ndarray]:
+    """For each frame 0 .. n_frames-1 in turn, the sorted unique keys i n + j of its
+    contacts between two mobile particles (n atoms). The records must be in frame
+    order, as the store writes them."""
+    n = mobile.size
+    with netCDF4.Dataset(contacts_path) as ds:
+        names = ("i", "j", "frame")
+        for name in names:
+            ds[name].set_auto_maskandscale(False)
+        frame, pending = 0, []
+        for start in range(0, ds.dimensions["record"].size, read):
+            i, j, at = (np.asarray(ds[v][start:start + read], dtype=np.int64) for v in names)
+            if at.size and (np.any(np.diff(at) < 0) or at[0] < frame or at[-1] >= n_frames):
+                raise ValueError(f"{contacts_path}: records are not in frame order within "
+                                 f"0 .. {n_frames - 1} (records {start} ..)")
+            keep = mobile[i] & mobile[j]
+            key, at = i[keep] * n + j[keep], at[keep]
+            while at.size and at[-1] > frame:      # frame ends within this read
+                ends = np.searchsorted(at, frame, "right")
+                pending.append(key[:ends])
+                yield np.unique(np.concatenate(pending))
+                key, at, pending, frame = key[ends:], at[ends:], [], frame + 1
+            pending.append(key)
+    while frame < n_frames:
+        yield np.unique(np.concatenate(pending)) if pending else np.empty(0, np.int64)
+        pending, frame = [], frame + 1
+
+
+# ------------------------------------------------------------------ accumulators
+
+class RunLengths:
+    """Histogram of the lengths of runs of presence, per block: the survival
+    numerators at every lag (module docstring)."""
+
+    def __init__(self, n_blocks: int, n_frames: int):
+        self.T = n_frames
+        self.hist = np.zeros(n_blocks * (n_frames + 1), dtype=np.int64)
+
+    def close(self, blocks: np.ndarray, lengths: np.ndarray) -> None:
+        self.hist += np.bincount(blocks * (self.T + 1) + lengths, minlength=self.hist.size)
+
+    def surviving_pairs(self) -> np.ndarray:
+        """(n_blocks, T) sum over runs of max(L - t, 0): frame pairs t apart in one run."""
+        h = self.hist.reshape(-1, self.T + 1)
+        lengths = np.arange(self.T + 1)
+        longer = np.cumsum(h[:, ::-1], axis=1)[:, ::-1]            # sum_{L >= t} h(L)
+        weight = np.cumsum((h * lengths)[:, ::-1], axis=1)[:, ::-1]
+        t = lengths[:self.T]
+        return weight[:, 1:] - t * longer[:, 1:]                    # sum_{L > t} (L - t) h(L)
+
+
+class LabelSurvival:
+    """Runs of constant label per particle (Voronoi neighbour-set hashes)."""
+
+    def __init__(self, blocks: np.ndarray, n_frames: int):
+        self.blocks, self.runs = blocks, RunLengths(int(blocks.max()) + 1, n_frames)
+        self.label, self.start = None, np.zeros(blocks.size, dtype=np.int64)
+
+    def add(self, k: int, label: np.ndarray) -> None:
+        if self.label is None:
+            self.label = label.copy()
+            return
+        changed = np.flatnonzero(label != self.label)
+        self.runs.close(self.blocks[changed], k - self.start[changed])
+        self.label[changed], self.start[changed] = label[changed], k
+
+    def counts(self) -> np.ndarray:
+        self.runs.close(self.blocks, self.runs.T - self.start)
+        return self.runs.surviving_pairs()
+
+
+class ContactSurvival:
+    """Runs of presence per contact, and the per-frame counts behind the pooled
+    denominators and the aging series."""
+
+    def __init__(self, atom_blocks: np.ndarray, n_blocks: int, n_frames: int):
+        self.atom_blocks, self.n = atom_blocks, atom_blocks.size
+        self.runs = RunLengths(n_blocks, n_frames)
+        self.present = np.zeros((n_blocks, n_frames), dtype=np.int64)
+        self.kept_next = np.zeros(n_frames, dtype=np.int64)   # of frame k's, at k + 1
+        self.keys, self.start = np.empty(0, np.int64), np.empty(0, np.int64)
+
+    def _block(self, keys):
+        return self.atom_blocks[keys // self.n]
+
+    def add(self, k: int, keys: np.ndarray) -> None:
+        self.present[:, k] = np.bincount(self._block(keys), minlength=self.present.shape[0])
+        at = np.searchsorted(keys, self.keys)
+        found = at < keys.size
+        found[found] = keys[at[found]] == self.keys[found]
+        self.runs.close(self._block(self.keys[~found]), k - self.start[~found])
+        if k > 0:
+            self.kept_next[k - 1] = found.sum()
+        start = np.full(keys.size, k, dtype=np.int64)
+        start[at[found]] = self.start[found]
+        self.keys, self.start = keys, start
+
+    def counts(self) -> np.ndarray:
+        self.runs.close(self._block(self.keys), self.runs.T - self.start)
+        return self.runs.surviving_pairs()
+
+
+class OriginPairs:
+    """The two-time correlations on the banded grid: every frame is an origin of the
+    lags whose stride divides it, held until its longest such lag has passed."""
+
+    def __init__(self, n_frames: int, blocks: np.ndarray, overlap_a: float, dense: int):
+        self.lags, self.strides = banded_lags(n_frames, dense)
+        n_lags, self.n_blocks = self.lags.size, int(blocks.max()) + 1
+        self.members = np.eye(self.n_blocks)[blocks]        # (n, n_blocks) one-hot
+        self.a2 = overlap_a * overlap_a
+        # the longest lag an origin serves, by the largest power of 2 dividing it
+        self.reach = np.array([self.lags[self.strides <= 2 ** v].max()
+                               for v in range(63)])
+        self.held = {}                                      # frame -> (xy, rot, hash, keys)
+        self.origins = np.zeros(n_lags, dtype=np.int64)
+        self.tmsd = np.zeros((self.n_blocks, n_lags))
+        self.rmsd = np.zeros((self.n_blocks, n_lags))
+        self.hits = np.zeros((self.n_blocks, n_lags), dtype=np.int64)
+        self.q2 = np.zeros(n_lags, dtype=np.int64)          # sum over origins of (N Q)^2
+        self.same_set = np.zeros(n_lags, dtype=np.int64)
+        self.contacts_again = np.zeros(n_lags, dtype=np.int64)
+        self.contacts_origin = np.zeros(n_lags, dtype=np.int64)
+        self.tmsd_cycle = np.full(n_frames, np.nan)
+
+    def _reach(self, frame: int) -> int:
+        v = 62 if frame == 0 else (frame & -frame).bit_length() - 1
+        return frame + int(self.reach[min(v, 62)])
+
+    def add(self, k: int, xy, rot, labels, keys) -> None:
+        self.held[k] = (xy, rot, labels.copy(), keys)
+        origin = k - self.lags
+        due = np.flatnonzero((origin >= 0) & (origin % self.strides == 0))
+        frames = origin[due]
+        xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
+        d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
+        dr2 = (rot[None] - np.stack([self.held[f][1] for f in frames])) ** 2
+        near = d2 < self.a2
+        self.origins[due] += 1
+        self.tmsd[:, due] += (d2 @ self.members).T
+        self.rmsd[:, due] += (dr2 @ self.members).T
+        self.hits[:, due] += np.rint(near.astype(np.float64) @ self.members).astype(np.int64).T
+        q = near.sum(axis=1)
+        self.q2[due] += q * q
+        for lag_index, f in zip(due, frames):
+            _, _, labels0, keys0 = self.held[f]
+            self.same_set[lag_index] += np.count_nonzero(labels0 == labels)
+            at = np.minimum(np.searchsorted(keys, keys0), max(keys.size - 1, 0))
+            self.contacts_again[lag_index] += np.count_nonzero(keys[at] == keys0) if keys.size else 0
+            self.contacts_origin[lag_index] += keys0.size
+        if k >= 1:
+            self.tmsd_cycle[k - 1] = d2[np.flatnonzero(frames == k - 1)[0]].mean()
+        for f in [f for f in self.held if self._reach(f) <= k]:
+            del self.held[f]
+
+
+# ------------------------------------------------------------------ the analysis
+
+def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
+                              block_grid: int = BLOCK_GRID,
+                              dense: int = DENSE_LAGS) -> xr.Dataset:
+    """The content of ``dynamics.nc`` from the files, in one pass: the variables of
+    ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
+    attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
+    exact analysis is: the survival functions, their block curves and origins, and the
+    aging series; the two-time correlations are exact below 2 m and averaged over the
+    band's origins beyond."""
+    run = read_statics(traj_path)
+    T, mobile = run.n_frames, run.mobile
+    if T == 0:
+        raise ValueError(f"{traj_path}: no frames")
+    mobile_index = np.flatnonzero(mobile)
+    frames = traj_frames(traj_path)
+    contacts = contact_keys(contacts_path, mobile, T)
+    xy_block, rot_block = next(frames)
+    blocks = spatial_blocks(xy_block[0][mobile], block_grid)
+    n_blocks = int(blocks.max()) + 1
+    atom_blocks = np.zeros(mobile.size, dtype=np.int64)
+    atom_blocks[mobile] = blocks
+    pairs = OriginPairs(T, blocks, overlap_a, dense)
+    voronoi = LabelSurvival(blocks, T)
+    contact_runs = ContactSurvival(atom_blocks, n_blocks, T)
+    phi = np.empty(T)
+    largest = np.zeros(2)                                   # max |x|, max |rotation|
+    k = 0
+    while xy_block is not None:
+        hashes = neighbour_set_hashes(xy_block, run.radius, mobile_index)
+        for xy_all, rot_all, labels in zip(xy_block, rot_block, hashes):
+            xy, rot, keys = xy_all[mobile], rot_all[mobile], next(contacts)
+            largest = np.maximum(largest, [np.abs(xy).max(initial=0.0), np.abs(rot).max(initial=0.0)])
+            phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
+            pairs.add(k, xy, rot, labels, keys)
+            voronoi.add(k, labels)
+            contact_runs.add(k, keys)
+            k += 1
+        xy_block, rot_block = next(frames, (None, None))
+    return _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks,
+                    overlap_a, block_grid, dense)
+
+
+def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,
+             block_grid, dense) -> xr.Dataset:
+    T, lags, n_blocks = run.n_frames, pairs.lags, pairs.n_blocks
+    n_mobile = blocks.size
+    members = np.bincount(blocks, minlength=pairs.n_blocks)
+    per_block = members[:, None] * pairs.origins[None, :]
+    curves = {"tmsd": pairs.tmsd / per_block, "rmsd": pairs.rmsd / per_block,
+              "overlap": pairs.hits / per_block,
+              "p_voronoi": (voronoi.counts() / (members[:, None] * (T - np.arange(T))))[:, lags]}
+    cum = np.concatenate([np.zeros((pairs.n_blocks, 1), np.int64),
+                          np.cumsum(contact_runs.present, axis=1)], axis=1)
+    contact_origins = cum[:, T - lags]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        curves["p_contact"] = np.where(contact_origins > 0,
+                                       contact_runs.counts()[:, lags] / contact_origins, np.nan)
+        again = pairs.contacts_again / np.where(pairs.contacts_origin > 0,
+                                                pairs.contacts_origin, np.nan)
+    q1 = pairs.hits.sum(axis=0)
+    n_origins = pairs.origins.astype(np.float64)
+    values = {"chi4": (n_origins * pairs.q2 - q1 * q1) / (n_origins ** 2 * n_mobile),
+              "p_voronoi_again": pairs.same_set / (n_mobile * n_origins),
+              "p_contact_again": again, "n_mobile_block": members,
+              "p_contact_origins_block": contact_origins}
+    for name, block_curves in curves.items():
+        weights = contact_origins if name == "p_contact" else members
+        values[name] = statistics.block_means(np.ones((1, n_blocks)), block_curves, weights)[0]
+        values[f"{name}_block"] = block_curves
+    present = contact_runs.present.sum(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        survival = np.where(present > 0, contact_runs.kept_next / present, np.nan)
+    survival[-1:] = np.nan
+    values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=phi,
+                  tmsd_cycle=pairs.tmsd_cycle, contact_survival_cycle=survival)
+    floors = {"tmsd": 2 * (np.finfo(np.float64).eps * largest[0]) ** 2,
+              "rmsd": (np.finfo(np.float64).eps * largest[1]) ** 2}
+    extra = {key: {"zero_floor": floor} for name, floor in floors.items()
+             for key in (name, f"{name}_block")}
+    attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}
+    attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
+                 first_cycle=float(run.time[0]), lag_grid="banded", dense_lags=dense)
+    coords = {"t": lags, "block": np.arange(pairs.n_blocks), "cycle": run.time}
+    return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
+                      coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)

@@ -1,0 +1,203 @@
+"""The streamed dynamics analysis (analysis.dynamics.streaming) against hand-built
+cases and against the in-memory analysis: exact wherever it claims to be, within the
+statistical error elsewhere."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from analysis.dynamics import correlations as dy, streaming
+from test_dynamics import RNG, _grid, brownian, make_run
+
+# Variables the streamed analysis computes exactly at every lag of its grid.
+EXACT_AT_EVERY_LAG = ("p_voronoi", "p_voronoi_block", "p_contact", "p_contact_block",
+                      "p_contact_origins_block", "n_mobile_block")
+AGING = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle")
+# ... and exactly below 2 m lags, where every origin is kept.
+TWO_TIME = ("tmsd", "tmsd_block", "rmsd", "rmsd_block", "overlap", "overlap_block",
+            "chi4", "p_voronoi_again", "p_contact_again")
+
+
+def write_files(tmp_path, traj, contacts):
+    paths = tmp_path / "traj.nc", tmp_path / "cycle_contacts.nc"
+    traj.to_netcdf(paths[0])
+    contacts.to_netcdf(paths[1])
+    return paths
+
+
+def test_banded_lags_by_hand():
+    lags, strides = streaming.banded_lags(100, dense=4)
+    assert lags.tolist() == [0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 14, 16, 20, 24, 28,
+                             32, 40, 48, 56, 64, 80, 96, 99]
+    assert strides.tolist() == [1] * 8 + [2] * 4 + [4] * 4 + [8] * 4 + [16] * 3 + [2 ** 62]
+    assert streaming.banded_lags(5, dense=4)[0].tolist() == [0, 1, 2, 3, 4]
+
+
+@pytest.fixture(scope="module")
+def walkers(tmp_path_factory):
+    """400 Brownian disks over 150 frames (as test_dynamics' brownian_run), rotating
+    ballistically: disk i turns by omega_i a cycle."""
+    T, side = 150, 20
+    x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
+    omega = RNG(3).uniform(-0.2, 0.2, side * side)
+    rotation = np.arange(T)[:, None] * omega[None, :]
+    traj, contacts = make_run(x, rotation, size=30.0)
+    paths = write_files(tmp_path_factory.mktemp("walkers"), traj, contacts)
+    return (dy.dynamics_dataset(traj, contacts),
+            streaming.streamed_dynamics_dataset(*paths, dense=4), omega)
+
+
+def test_ballistic_rotor_rmsd_is_exact_at_every_lag(walkers):
+    """Every origin of a ballistic rotor gives the same RMSD, omega^2 t^2: the banded
+    grid loses nothing however few origins it keeps."""
+    _, banded, omega = walkers
+    t = banded["t"].values
+    np.testing.assert_allclose(banded["rmsd"].values, np.mean(omega ** 2) * t ** 2,
+                               rtol=1e-12, atol=1e-15)
+
+
+def test_brownian_tmsd_is_4dt_on_the_banded_grid(walkers):
+    """TMSD = 4 D t at every lag; |dr|^2 of one walker has a relative spread of 1, so
+    the mean over 400 walkers and at least one origin is within 5 / sqrt(400) = 25 %
+    (5 standard errors) even at the longest lag, which has one origin; at lag 24 the
+    126 frames hold 5 windows that do not overlap: within 5 / sqrt(400 x 5) = 11 %."""
+    _, banded, _ = walkers
+    t = banded["t"].values[1:]
+    ratio = banded["tmsd"].values[1:] / (4 * 0.005 * t)
+    assert np.all(np.abs(ratio - 1) < 5 / math.sqrt(400))
+    assert abs(ratio[t == 24][0] - 1) < 5 / math.sqrt(400 * 5)
+
+
+def test_streamed_equals_in_memory_where_exact(walkers):
+    exact, banded, _ = walkers
+    lags = banded["t"].values
+    dense = lags < 8
+    for name in EXACT_AT_EVERY_LAG:
+        np.testing.assert_array_equal(banded[name].values,
+                                      exact[name].sel(t=lags).values if "t" in exact[name].dims
+                                      else exact[name].values, err_msg=name)
+    for name in AGING:
+        np.testing.assert_allclose(banded[name].values, exact[name].values, rtol=1e-12,
+                                   err_msg=name)
+    for name in TWO_TIME:
+        np.testing.assert_allclose(banded[name].values[..., dense],
+                                   exact[name].sel(t=lags[dense]).values, rtol=1e-10,
+                                   atol=1e-15, err_msg=name)
+
+
+def test_streamed_within_the_statistical_error_beyond(walkers):
+    """Beyond 2 m lags the banded grid averages fewer origins: the difference from
+    the all-origins curve stays within 3 standard errors of the block curves."""
+    exact, banded, _ = walkers
+    lags = banded["t"].values
+    far = lags >= 8
+    for name in ("tmsd", "overlap"):
+        blocks = exact[f"{name}_block"].sel(t=lags[far]).values
+        se = blocks.std(axis=0, ddof=1) / math.sqrt(len(blocks))
+        diff = np.abs(banded[name].values[far] - exact[name].sel(t=lags[far]).values)
+        assert np.all(diff <= 3 * se + 1e-12), name
+
+
+def test_contact_survival_of_a_hand_drawn_schedule(tmp_path):
+    """Contacts of mobile disks 0-1 at frames 0-5 and 1-2 at frames 0-1 and 4-5: runs
+    of 6, 2 and 2 frames, so at lag 1 the pooled survival is (5 + 1 + 1) surviving
+    pairs over the 8 contacts at origins 0-4."""
+    T = 6
+    x = np.broadcast_to(np.array([[5.0, 5.0], [6.5, 5.0], [8.0, 5.0]]), (T, 3, 2)).copy()
+    traj, _ = make_run(x, np.zeros((T, 3)), size=12.0)
+    schedule = [(0, 1, f) for f in range(6)] + [(1, 2, f) for f in (0, 1, 4, 5)]
+    rec = np.array(sorted(schedule, key=lambda r: r[2]))
+    contacts = xr.Dataset({"i": ("record", rec[:, 0].astype(np.int32)),
+                           "j": ("record", rec[:, 1].astype(np.int32)),
+                           "frame": ("record", rec[:, 2].astype(np.int32))})
+    banded = streaming.streamed_dynamics_dataset(*write_files(tmp_path, traj, contacts),
+                                                 dense=2)
+    # frame pairs t apart within one run: run lengths 6, 2, 2
+    kept = {t: max(6 - t, 0) + 2 * max(2 - t, 0) for t in range(T)}
+    present = np.array([2, 2, 1, 1, 2, 2])
+    for t, p in zip(banded["t"].values, banded["p_contact"].values):
+        assert p == pytest.approx(kept[t] / present[:T - t].sum(), abs=1e-15)
+    assert banded["contact_survival_cycle"].values[:-1].tolist() == [1, 0.5, 1, 1, 1]
+    assert banded["z_cycle"].values.tolist() == (2 * present / 3).tolist()
+    # Present again: lag 4 is in the stride-2 band, origin 0 only, whose two contacts
+    # are both present at frame 4 (1-2 came back); lag 3 has every origin: of 0's two,
+    # 1's two and 2's one, 0-1 is there 3 frames later each time, 1-2 from origin 1.
+    assert banded["t"].values.tolist() == [0, 1, 2, 3, 4, 5]
+    assert banded["p_contact_again"].sel(t=4).item() == 1.0
+    assert banded["p_contact_again"].sel(t=3).item() == pytest.approx((1 + 2 + 1) / (2 + 2 + 1))
+
+
+def test_dynamics_of_run_chooses_by_memory(walkers, tmp_path):
+    T, side = 40, 6
+    x = brownian(T, side * side, 0.005, seed=1, start=_grid(side, 1.3, 2.6))
+    traj, contacts = make_run(x, np.zeros((T, side * side)), size=10.0)
+    paths = write_files(tmp_path, traj, contacts)
+    assert streaming.dynamics_of_run(*paths).attrs["lag_grid"] == "all"
+    small = streaming.dynamics_of_run(*paths, memory_gb=1e-9)
+    assert small.attrs["lag_grid"] == "banded"
+    assert small.sizes["t"] == streaming.banded_lags(T)[0].size
+    with pytest.raises(ValueError, match="lag_grid must be one of"):
+        streaming.dynamics_of_run(*paths, lag_grid="sparse")
+
+
+def test_streamed_scalars_equal_the_exact_ones_when_the_grid_is_complete(tmp_path):
+    """Below 2 m frames the banded grid is every lag with every origin: the same
+    dataset to round-off, so the same scalars."""
+    T, side = 30, 12
+    x = brownian(T, side * side, 0.01, seed=5, start=_grid(side, 1.3, 2.6))
+    traj, contacts = make_run(x, np.zeros((T, side * side)), size=17.0)
+    exact = dy.dynamics_scalars(dy.dynamics_dataset(traj, contacts), n_boot=50)
+    banded = dy.dynamics_scalars(streaming.streamed_dynamics_dataset(
+        *write_files(tmp_path, traj, contacts)), n_boot=50)
+    assert banded.keys() == exact.keys()
+    for name, value in exact.items():
+        if isinstance(value, float):
+            assert banded[name] == pytest.approx(value, rel=1e-9, nan_ok=True), name
+        else:
+            assert banded[name] == value, name
+
+
+def test_records_out_of_frame_order_are_named(tmp_path):
+    T = 4
+    x = np.broadcast_to(np.array([[5.0, 5.0], [6.5, 5.0]]), (T, 2, 2)).copy()
+    traj, _ = make_run(x, np.zeros((T, 2)), size=12.0)
+    contacts = xr.Dataset({"i": ("record", np.array([0, 0], np.int32)),
+                           "j": ("record", np.array([1, 1], np.int32)),
+                           "frame": ("record", np.array([2, 1], np.int32))})
+    paths = write_files(tmp_path, traj, contacts)
+    with pytest.raises(ValueError, match="cycle_contacts.nc: records are not in frame order"):
+        streaming.streamed_dynamics_dataset(*paths)
+
+
+@pytest.mark.engine
+@pytest.mark.workflow
+def test_streamed_agrees_with_the_workflow_on_the_tiny_scene(tiny_run, tiny_config):
+    """The real tiny runs (9 frames) on a banded grid of m = 2, so that lags 4, 6 and
+    8 average fewer origins: exact at every lag where the grid claims it, the rest
+    within 3 standard errors of the block curves of the workflow's dynamics.nc."""
+    from shear_workflow import configuration, layout
+    for run in configuration.expand_runs(tiny_config):
+        run_dir = tiny_run / layout.run_dir(tiny_config["scene"], run.mu_label, run.seed)
+        banded = streaming.streamed_dynamics_dataset(
+            run_dir / "traj.nc", run_dir / "cycle_contacts.nc",
+            tiny_config["analysis"]["overlap_a"] * tiny_config["model"]["d_small"], dense=2)
+        with xr.open_dataset(run_dir / "dynamics.nc") as exact:
+            lags = banded["t"].values
+            assert lags.tolist() == [0, 1, 2, 3, 4, 6, 8]
+            for name in EXACT_AT_EVERY_LAG + AGING:
+                np.testing.assert_allclose(
+                    banded[name].values, exact[name].sel(t=lags).values
+                    if "t" in exact[name].dims else exact[name].values,
+                    rtol=1e-12, atol=1e-15, err_msg=f"mu {run.mu}: {name}")
+            for name in TWO_TIME:
+                np.testing.assert_allclose(banded[name].values[..., :4],
+                                           exact[name].sel(t=lags[:4]).values,
+                                           rtol=1e-10, atol=1e-15,
+                                           err_msg=f"mu {run.mu}: {name}")
+            for name in ("tmsd", "rmsd", "overlap"):
+                blocks = exact[f"{name}_block"].sel(t=lags[4:]).values
+                se = blocks.std(axis=0, ddof=1) / math.sqrt(len(blocks))
+                diff = np.abs(banded[name].values[4:] - exact[name].sel(t=lags[4:]).values)
+                assert np.all(diff <= 3 * se + 1e-12), f"mu {run.mu}: {name}"
