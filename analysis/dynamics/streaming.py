@@ -18,13 +18,16 @@ forgotten, and what each observable needs is kept:
   of the order-n algorithm (Frenkel & Smit; Dubbeldam et al., Mol. Simul. 35, 1084
   (2009)): lags 0 .. 2m - 1 averaged over every origin, then bands of m lags per
   octave, [m 2^b, m 2^(b+1)) in steps of 2^b, averaged over the origins that are
-  multiples of 2^b. Every (origin, lag) pair is evaluated exactly, from the stored
+  multiples of 2^b; the longest lags, those within 2m of the run's length, take
+  every origin (the first 2m frames are held to the end for them) and are exact as
+  well: a lag near T has few origins in any scheme, and dropping some of them would
+  make its error the largest. Every (origin, lag) pair is evaluated exactly, from the stored
   positions themselves (no block averaging); what is given up is origins, never
   precision. A lag t of band b >= 1 keeps one origin in every t/m to t/(2m) frames;
   displacements over t from origins that close overlap by more than 1 - 1/m, so
   they are nearly the same sample, and the statistical error barely grows (measured
   on the default scene, docs/long-runs.md). The frames held are those that origins
-  still need: about m per band, m (1 + log2(T / 2m)) frames in all.
+  still need: about m per band and the first 2m, m (3 + log2(T / 2m)) frames in all.
 - **The aging series** (``z_cycle`` .. ``contact_survival_cycle``), exact: each is a
   function of one frame or of two consecutive ones.
 
@@ -71,9 +74,10 @@ def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.
     """(lags, strides) of the banded grid below ``n_frames``: every lag under 2 ``dense``
     with stride 1, then for b = 1, 2, ... the lags dense 2^b + k 2^b (k = 0 .. dense-1)
     with stride 2^b: lag t is averaged over the origins that are multiples of its
-    stride. The grid is exact (every origin) below 2 ``dense``. It ends at the run's
-    longest lag, n_frames - 1, whose one origin is frame 0 (stride ``ORIGIN_ZERO``),
-    so that a curve is censored at the same lag as on every lag."""
+    stride, or over every origin within 2 ``dense`` of the run's length
+    (``OriginPairs``). The grid is exact (every origin) below 2 ``dense``. It ends at the run's longest lag, n_frames - 1,
+    whose one origin is frame 0 (stride ``ORIGIN_ZERO``), so that a curve is censored
+    at the same lag as on every lag."""
     lags = list(range(min(2 * dense, n_frames)))
     strides = [1] * len(lags)
     stride = 2
@@ -251,13 +255,18 @@ class ContactSurvival:
 
 class OriginPairs:
     """The two-time correlations on the banded grid: every frame is an origin of the
-    lags whose stride divides it, held until its longest such lag has passed."""
+    lags whose stride divides it, and the first 2 ``dense`` frames are origins of the
+    lags within 2 ``dense`` of the run's length too (only of those: more origins early
+    in the run than later would weigh its start more); a frame is held until its
+    longest such lag has passed."""
 
     def __init__(self, n_frames: int, blocks: np.ndarray, overlap_a: float, dense: int):
         self.lags, self.strides = banded_lags(n_frames, dense)
         n_lags, self.n_blocks = self.lags.size, int(blocks.max()) + 1
         self.members = np.eye(self.n_blocks)[blocks]        # (n, n_blocks) one-hot
         self.a2 = overlap_a * overlap_a
+        self.early = 2 * dense                  # origins of every lag of the tail
+        self.tail = self.lags >= n_frames - self.early
         # the longest lag an origin serves, by the largest power of 2 dividing it
         self.reach = np.array([self.lags[self.strides <= 2 ** v].max()
                                for v in range(63)])
@@ -273,13 +282,16 @@ class OriginPairs:
         self.tmsd_cycle = np.full(n_frames, np.nan)
 
     def _reach(self, frame: int) -> int:
+        if frame < self.early:
+            return frame + int(self.lags[-1])
         v = 62 if frame == 0 else (frame & -frame).bit_length() - 1
         return frame + int(self.reach[min(v, 62)])
 
     def add(self, k: int, xy, rot, labels, keys) -> None:
         self.held[k] = (xy, rot, labels.copy(), keys)
         origin = k - self.lags
-        due = np.flatnonzero((origin >= 0) & (origin % self.strides == 0))
+        due = np.flatnonzero((origin >= 0)
+                             & ((origin % self.strides == 0) | self.tail))
         frames = origin[due]
         xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
         d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
@@ -312,8 +324,8 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
     exact analysis is: the survival functions, their block curves and origins, and the
-    aging series; the two-time correlations are exact below 2 m and averaged over the
-    band's origins beyond."""
+    aging series; the two-time correlations are exact below 2 m lags and within 2 m
+    of the run's length, and averaged over the band's origins between."""
     run = read_statics(traj_path)
     T, mobile = run.n_frames, run.mobile
     if T == 0:

@@ -15,7 +15,8 @@ from test_dynamics import RNG, _grid, brownian, make_run
 EXACT_AT_EVERY_LAG = ("p_voronoi", "p_voronoi_block", "p_contact", "p_contact_block",
                       "p_contact_origins_block", "n_mobile_block")
 AGING = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle")
-# ... and exactly below 2 m lags, where every origin is kept.
+# ... and exactly below 2 m lags and within 2 m of the run's length, where every
+# origin is kept.
 TWO_TIME = ("tmsd", "tmsd_block", "rmsd", "rmsd_block", "overlap", "overlap_block",
             "chi4", "p_voronoi_again", "p_contact_again")
 
@@ -73,7 +74,8 @@ def test_brownian_tmsd_is_4dt_on_the_banded_grid(walkers):
 def test_streamed_equals_in_memory_where_exact(walkers):
     exact, banded, _ = walkers
     lags = banded["t"].values
-    dense = lags < 8
+    dense = (lags < 8) | (lags >= 150 - 8)
+    assert dense.sum() == 9                      # lags 0-7 and 149
     for name in EXACT_AT_EVERY_LAG:
         np.testing.assert_array_equal(banded[name].values,
                                       exact[name].sel(t=lags).values if "t" in exact[name].dims
@@ -121,8 +123,9 @@ def test_contact_survival_of_a_hand_drawn_schedule(tmp_path):
         assert p == pytest.approx(kept[t] / present[:T - t].sum(), abs=1e-15)
     assert banded["contact_survival_cycle"].values[:-1].tolist() == [1, 0.5, 1, 1, 1]
     assert banded["z_cycle"].values.tolist() == (2 * present / 3).tolist()
-    # Present again: lag 4 is in the stride-2 band, origin 0 only, whose two contacts
-    # are both present at frame 4 (1-2 came back); lag 3 has every origin: of 0's two,
+    # Present again: lag 4 is within 2 m of the run's length, so it has every origin,
+    # 0 and 1: their two contacts each are present at frame 4 (1-2 came back); lag 3
+    # has every origin too: of 0's two,
     # 1's two and 2's one, 0-1 is there 3 frames later each time, 1-2 from origin 1.
     assert banded["t"].values.tolist() == [0, 1, 2, 3, 4, 5]
     assert banded["p_contact_again"].sel(t=4).item() == 1.0
@@ -174,30 +177,32 @@ def test_records_out_of_frame_order_are_named(tmp_path):
 @pytest.mark.engine
 @pytest.mark.workflow
 def test_streamed_agrees_with_the_workflow_on_the_tiny_scene(tiny_run, tiny_config):
-    """The real tiny runs (9 frames) on a banded grid of m = 2, so that lags 4, 6 and
-    8 average fewer origins: exact at every lag where the grid claims it, the rest
-    within 3 standard errors of the block curves of the workflow's dynamics.nc."""
+    """The real tiny runs (9 frames) on a banded grid of m = 1, so that lags 2 and 4
+    average fewer origins (4 of 7, 2 of 5): exact at every lag where the grid claims
+    it, the rest within 3 standard errors of the block curves of the workflow's
+    dynamics.nc."""
     from shear_workflow import configuration, layout
     for run in configuration.expand_runs(tiny_config):
         run_dir = tiny_run / layout.run_dir(tiny_config["scene"], run.mu_label, run.seed)
         banded = streaming.streamed_dynamics_dataset(
             run_dir / "traj.nc", run_dir / "cycle_contacts.nc",
-            tiny_config["analysis"]["overlap_a"] * tiny_config["model"]["d_small"], dense=2)
+            tiny_config["analysis"]["overlap_a"] * tiny_config["model"]["d_small"], dense=1)
         with xr.open_dataset(run_dir / "dynamics.nc") as exact:
             lags = banded["t"].values
-            assert lags.tolist() == [0, 1, 2, 3, 4, 6, 8]
+            assert lags.tolist() == [0, 1, 2, 4, 8]
+            exact_lags = [0, 1, 4]                 # below 2 m, and lag 8 within 2 m of T
             for name in EXACT_AT_EVERY_LAG + AGING:
                 np.testing.assert_allclose(
                     banded[name].values, exact[name].sel(t=lags).values
                     if "t" in exact[name].dims else exact[name].values,
                     rtol=1e-12, atol=1e-15, err_msg=f"mu {run.mu}: {name}")
             for name in TWO_TIME:
-                np.testing.assert_allclose(banded[name].values[..., :4],
-                                           exact[name].sel(t=lags[:4]).values,
+                np.testing.assert_allclose(banded[name].values[..., exact_lags],
+                                           exact[name].sel(t=lags[exact_lags]).values,
                                            rtol=1e-10, atol=1e-15,
                                            err_msg=f"mu {run.mu}: {name}")
             for name in ("tmsd", "rmsd", "overlap"):
-                blocks = exact[f"{name}_block"].sel(t=lags[4:]).values
+                blocks = exact[f"{name}_block"].sel(t=[2, 4]).values
                 se = blocks.std(axis=0, ddof=1) / math.sqrt(len(blocks))
-                diff = np.abs(banded[name].values[4:] - exact[name].sel(t=lags[4:]).values)
+                diff = np.abs(banded[name].sel(t=[2, 4]).values - exact[name].sel(t=[2, 4]).values)
                 assert np.all(diff <= 3 * se + 1e-12), f"mu {run.mu}: {name}"
