@@ -93,6 +93,10 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     assert chunk["cpus_per_task"] == "1"  # eight cores, not 64
     assert chunk["slurm_account"] == "dummy_account"
     assert chunk["slurm_partition"] == "dummy_partition"
+    # the dynamics analysis: its memory budget plus the interpreter, and its frames
+    # at the measured rate (test_resources.py works the 306 min out)
+    dynamics = next(j for j in planned if j["rule"] == "dynamics")
+    assert dynamics["mem_mb"] == "5024" and dynamics["runtime"] == "306"
 
 
 @pytest.mark.workflow

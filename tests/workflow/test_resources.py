@@ -148,3 +148,17 @@ def test_paper_memory_is_the_readmes_and_covers_each_processes_measured_size(pap
 def test_memory_grows_with_atoms():
     by_atoms = [jr.mem_mb(a, 1) for a in (300, 1208, 10604, 10**5, 10**6)]
     assert by_atoms == sorted(by_atoms) and by_atoms[0] < by_atoms[-1]
+
+
+def test_dynamics_requests_by_hand():
+    """The paper's 6e4-cycle run (the 1e4-cycle transient kept out): 50,001 frames of
+    10,604 atoms at 1.7e-5 s an atom a frame take 150.2 min; twice that plus the
+    5-min start-up is 305.5, asked as 306 min. The default scene's 141 frames of 1208 atoms take 3 s: the
+    start-up and a minute. Memory: the 4 GB budget and 1 GB of interpreter."""
+    paper = spec_of(ROOT / "configs" / "paper.yaml")
+    assert (paper.cycles, paper.transient_cycles) == (60_000, 10_000)
+    assert jr.dynamics_minutes(paper, 1440) == 306
+    assert jr.dynamics_minutes(paper, 300) == 300
+    assert jr.dynamics_minutes(spec_of(ROOT / "config.yaml"), 1440) == 6
+    assert jr.dynamics_mem_mb(4) == 5024
+    assert jr.dynamics_mem_mb(0.5) == 1524

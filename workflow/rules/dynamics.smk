@@ -12,6 +12,9 @@ rule dynamics:
         run_log("dynamics"),
     benchmark:
         benchmark_path("dynamics")
+    resources:
+        mem_mb=lambda wc: job_resources.dynamics_mem_mb(scene_config(wc)["analysis"]["memory_gb"]),
+        runtime=lambda wc: job_resources.dynamics_minutes(spec_of(wc), TIME_LIMIT),
     params:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
         lag_grid=scene_setting("analysis", "lag_grid"),

@@ -30,6 +30,12 @@ JOB_MARGIN = 1.25
 STARTUP_MINUTES = 5  # Python, the restart file, the gzip of the dumps
 RANK_MB = 300  # one lmp process (measured ~100 MB resident with the job's Python)
 ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, generous
+# The dynamics analysis (benchmarks/analysis_memory.py at N = 10^4, banded grid): wall
+# seconds per atom and frame, one tessellation and about 48 pair evaluations a frame
+# (the exact analysis takes about the same); and the interpreter's and libraries'
+# resident set besides its budget (analysis.memory_gb).
+DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.7e-5
+ANALYSIS_BASE_MB = 1024
 
 
 @functools.lru_cache(maxsize=None)
@@ -124,3 +130,17 @@ def check_chunk_fits(spec: RunSpec, limit_minutes: int) -> None:
             f"a chunk of {spec.chunk_cycles} cycles at {spec.ranks} rank(s) asks for "
             f"{asked} min, over execution.time_limit_minutes = {limit_minutes}: set "
             f"execution.chunk_cycles to {fits} or less, or raise execution.ranks")
+
+
+def dynamics_minutes(spec: RunSpec, limit: int) -> int:
+    """Wall minutes the dynamics analysis of a run asks for: its frames (the kept
+    cycles) times atoms at the measured rate, times SAFETY, within ``limit``."""
+    frames = spec.cycles - spec.transient_cycles + 1
+    seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * spec_atoms(spec) * frames
+    return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
+
+
+def dynamics_mem_mb(memory_gb: float) -> int:
+    """Memory the dynamics analysis asks for: its budget, which lag_grid auto keeps
+    (analysis.dynamics.streaming), plus the interpreter and libraries."""
+    return math.ceil(memory_gb * 1000 + ANALYSIS_BASE_MB)

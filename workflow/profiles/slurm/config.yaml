@@ -13,9 +13,9 @@ latency-wait: 120
 # execution.time_limit_minutes.
 retries: 1
 
-# The engine rules set their own runtime and mem_mb from the scene; these are for the
-# rest. The analyses load a run's netCDF files whole (dynamics, d2min, constraints),
-# so memory follows their size; times are generous, not measured at the paper's scale.
+# The engine rules and the dynamics analysis set their own runtime and mem_mb from the
+# scene; these are for the rest, whose times are generous, not measured at the paper's
+# scale.
 # Account and partition come from the environment (expanded when each job's resources
 # are evaluated), so that no site value is written here and a command-line
 # --default-resources, which would replace this whole list, is never needed.
@@ -25,13 +25,16 @@ default-resources:
   mem_mb: "max(4000, 3 * input.size_mb)"
   runtime: "max(30, input.size_mb // 20)"
 
-# These stream their dumps in slabs: memory does not follow the input's size.
+# These stream their dumps in slabs or read a few frames and the measurement window
+# (1.2 GB for the paper's 70,001 samples): memory does not follow the input's size.
 set-resources:
   store_traj: &streaming {mem_mb: 4000}
   store_quarter: *streaming
   store_cycle_contacts: *streaming
   store_contacts: *streaming
   constraint_reduction: *streaming
+  constraints: *streaming
+  d2min: *streaming
 
 # A run's analyses (about ten short jobs) as one SLURM job, once its last chunk is done.
 groups:
