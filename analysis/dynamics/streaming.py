@@ -36,10 +36,14 @@ of the mobile particles, about 50 bytes a disk), one block of frames, and a few
 (n_blocks, T) integer arrays (per-frame counts and run-length histograms): at 10^4
 disks, T = 9e5 and m = 16, about 0.6 GB (benchmarks/analysis_memory.py measures it).
 Time: one tessellation per frame, as in the exact analysis, and 3 m pair evaluations
-a frame.
+a frame: about 1.7e-5 s an atom a frame on one core at N = 10^4, two thirds of it the
+tessellation, which ``workers`` processes can take off the main one (each another
+interpreter, a few hundred MB).
 """
 
+from collections import deque
 from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import netCDF4
@@ -96,11 +100,13 @@ LAG_GRIDS = ("auto", "all", "banded")
 
 
 def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
-                    lag_grid: str = "auto", memory_gb: float = 4.0) -> xr.Dataset:
+                    lag_grid: str = "auto", memory_gb: float = 4.0,
+                    workers: int = 0) -> xr.Dataset:
     """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
     (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
     (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
-    analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise."""
+    analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise;
+    ``workers`` processes tessellate ahead on the banded grid."""
     if lag_grid not in LAG_GRIDS:
         raise ValueError(f"lag_grid must be one of {LAG_GRIDS}, got {lag_grid!r}")
     if lag_grid == "auto":
@@ -108,7 +114,7 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
             need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
         lag_grid = "all" if need <= memory_gb * 1e9 else "banded"
     if lag_grid == "banded":
-        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a)
+        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers)
     with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
         dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
     dataset.attrs["lag_grid"] = "all"
@@ -317,35 +323,59 @@ class OriginPairs:
 
 # ------------------------------------------------------------------ the analysis
 
+def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0):
+    """(xy, rotation, neighbour-set hashes of the mobile disks) blocks of traj.nc's
+    frames in order. The tessellation is most of the analysis's time (about 2/3 at
+    N = 10^4), and each frame's is independent: with ``workers`` > 0 the blocks are
+    tessellated by that many processes, a few blocks ahead of the caller, while it
+    works on the one before."""
+    frames = traj_frames(traj_path)
+    if workers <= 0:
+        for xy, rot in frames:
+            yield xy, rot, neighbour_set_hashes(xy, radius, mobile_index)
+        return
+    with ProcessPoolExecutor(workers) as pool:
+        ahead = deque()
+        for xy, rot in frames:
+            ahead.append((xy, rot, pool.submit(neighbour_set_hashes, xy, radius, mobile_index)))
+            if len(ahead) > workers:
+                xy0, rot0, hashes = ahead.popleft()
+                yield xy0, rot0, hashes.result()
+        while ahead:
+            xy0, rot0, hashes = ahead.popleft()
+            yield xy0, rot0, hashes.result()
+
+
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
-                              block_grid: int = BLOCK_GRID,
-                              dense: int = DENSE_LAGS) -> xr.Dataset:
+                              block_grid: int = BLOCK_GRID, dense: int = DENSE_LAGS,
+                              workers: int = 0) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
     exact analysis is: the survival functions, their block curves and origins, and the
     aging series; the two-time correlations are exact below 2 m lags and within 2 m
-    of the run's length, and averaged over the band's origins between."""
+    of the run's length, and averaged over the band's origins between. ``workers``
+    processes tessellate ahead (``tessellated_frames``); the result does not depend
+    on their number."""
     run = read_statics(traj_path)
     T, mobile = run.n_frames, run.mobile
     if T == 0:
         raise ValueError(f"{traj_path}: no frames")
-    mobile_index = np.flatnonzero(mobile)
-    frames = traj_frames(traj_path)
+    frames = tessellated_frames(traj_path, run.radius, np.flatnonzero(mobile), workers)
     contacts = contact_keys(contacts_path, mobile, T)
-    xy_block, rot_block = next(frames)
-    blocks = spatial_blocks(xy_block[0][mobile], block_grid)
-    n_blocks = int(blocks.max()) + 1
-    atom_blocks = np.zeros(mobile.size, dtype=np.int64)
-    atom_blocks[mobile] = blocks
-    pairs = OriginPairs(T, blocks, overlap_a, dense)
-    voronoi = LabelSurvival(blocks, T)
-    contact_runs = ContactSurvival(atom_blocks, n_blocks, T)
+    pairs = voronoi = contact_runs = blocks = None
     phi = np.empty(T)
     largest = np.zeros(2)                                   # max |x|, max |rotation|
     k = 0
-    while xy_block is not None:
-        hashes = neighbour_set_hashes(xy_block, run.radius, mobile_index)
+    for xy_block, rot_block, hashes in frames:
+        if blocks is None:                                  # from the first frame
+            blocks = spatial_blocks(xy_block[0][mobile], block_grid)
+            n_blocks = int(blocks.max()) + 1
+            atom_blocks = np.zeros(mobile.size, dtype=np.int64)
+            atom_blocks[mobile] = blocks
+            pairs = OriginPairs(T, blocks, overlap_a, dense)
+            voronoi = LabelSurvival(blocks, T)
+            contact_runs = ContactSurvival(atom_blocks, n_blocks, T)
         for xy_all, rot_all, labels in zip(xy_block, rot_block, hashes):
             xy, rot, keys = xy_all[mobile], rot_all[mobile], next(contacts)
             largest = np.maximum(largest, [np.abs(xy).max(initial=0.0), np.abs(rot).max(initial=0.0)])
@@ -354,7 +384,6 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
             voronoi.add(k, labels)
             contact_runs.add(k, keys)
             k += 1
-        xy_block, rot_block = next(frames, (None, None))
     return _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks,
                     overlap_a, block_grid, dense)
 

@@ -102,6 +102,16 @@ def test_streamed_within_the_statistical_error_beyond(walkers):
         assert np.all(diff <= 3 * se + 1e-12), name
 
 
+def test_tessellating_processes_change_nothing(tmp_path):
+    T, side = 70, 8
+    x = brownian(T, side * side, 0.005, seed=2, start=_grid(side, 1.3, 2.6))
+    traj, contacts = make_run(x, np.zeros((T, side * side)), size=12.0)
+    paths = write_files(tmp_path, traj, contacts)
+    alone = streaming.streamed_dynamics_dataset(*paths, dense=4)
+    with_workers = streaming.streamed_dynamics_dataset(*paths, dense=4, workers=2)
+    xr.testing.assert_identical(alone, with_workers)
+
+
 def test_contact_survival_of_a_hand_drawn_schedule(tmp_path):
     """Contacts of mobile disks 0-1 at frames 0-5 and 1-2 at frames 0-1 and 4-5: runs
     of 6, 2 and 2 frames, so at lag 1 the pooled survival is (5 + 1 + 1) surviving

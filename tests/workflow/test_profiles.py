@@ -27,8 +27,11 @@ def profile():
     return yaml.safe_load((PROFILE / "config.yaml").read_text())
 
 
-def dry_run(workdir, *configs, target=RUN):
-    cmd = [sys.executable, "-m", "snakemake", "-n", "--profile", str(PROFILE),
+def dry_run(workdir, *configs, target=RUN, cores=None):
+    # A dry run caps every job's threads at its --cores (1 unless given); a submission
+    # to SLURM without --cores does not.
+    cores = ["--cores", str(cores)] if cores else []
+    cmd = [sys.executable, "-m", "snakemake", "-n", *cores, "--profile", str(PROFILE),
            "-s", str(ROOT / "Snakefile"), "--directory", str(workdir), target,
            "--configfile", str(PAPER), *map(str, configs)]
     return subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **SITE))
@@ -72,7 +75,7 @@ def test_profile_names_only_rules_of_the_workflow(profile, tmp_path):
 @pytest.mark.workflow
 @pytest.mark.engine
 def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
-    proc = dry_run(tmp_path)
+    proc = dry_run(tmp_path, cores=8)
     assert proc.returncode == 0, proc.stderr[-4000:]
     planned = jobs(proc.stdout + proc.stderr)
     counts = {rule: sum(j["rule"] == rule for j in planned) for rule in
@@ -93,10 +96,11 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     assert chunk["cpus_per_task"] == "1"  # eight cores, not 64
     assert chunk["slurm_account"] == "dummy_account"
     assert chunk["slurm_partition"] == "dummy_partition"
-    # the dynamics analysis: its memory budget plus the interpreter, and its frames
-    # at the measured rate (test_resources.py works the 306 min out)
+    # the dynamics analysis on the profile's eight threads: its memory budget, the
+    # interpreter and seven tessellating processes, and its frames at the measured
+    # rate with the tessellation beside the rest (test_resources.py works both out)
     dynamics = next(j for j in planned if j["rule"] == "dynamics")
-    assert dynamics["mem_mb"] == "5024" and dynamics["runtime"] == "306"
+    assert dynamics["mem_mb"] == "7124" and dynamics["runtime"] == "114"
 
 
 @pytest.mark.workflow

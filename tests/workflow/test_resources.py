@@ -162,3 +162,16 @@ def test_dynamics_requests_by_hand():
     assert jr.dynamics_minutes(spec_of(ROOT / "config.yaml"), 1440) == 6
     assert jr.dynamics_mem_mb(4) == 5024
     assert jr.dynamics_mem_mb(0.5) == 1524
+
+
+def test_dynamics_requests_with_tessellating_processes():
+    """Eight threads: seven processes tessellate (0.64 of a frame's time, 0.09 each),
+    so a frame takes the rest, 0.36: 54.1 min for the 6e4-cycle paper run, asked as
+    114. A 9e5-cycle run then takes 16.0 h, whose doubled request the day caps. Two
+    threads: one process tessellates, 0.64 of the time. Memory: 300 MB a process."""
+    paper = spec_of(ROOT / "configs" / "paper.yaml")
+    assert jr.dynamics_minutes(paper, 1440, threads=8) == 114
+    assert jr.dynamics_minutes(dataclasses.replace(paper, cycles=900_000), 1440, 8) == 1440
+    one, two = jr.dynamics_minutes(paper, 10**6, 1), jr.dynamics_minutes(paper, 10**6, 2)
+    assert (two - 5) / (one - 5) == pytest.approx(0.64, abs=0.01)
+    assert jr.dynamics_mem_mb(4, threads=8) == 7124

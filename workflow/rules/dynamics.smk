@@ -12,9 +12,12 @@ rule dynamics:
         run_log("dynamics"),
     benchmark:
         benchmark_path("dynamics")
+    threads: 1  # a cluster profile gives it more: processes that tessellate ahead
     resources:
-        mem_mb=lambda wc: job_resources.dynamics_mem_mb(scene_config(wc)["analysis"]["memory_gb"]),
-        runtime=lambda wc: job_resources.dynamics_minutes(spec_of(wc), TIME_LIMIT),
+        mem_mb=lambda wc, threads: job_resources.dynamics_mem_mb(
+            scene_config(wc)["analysis"]["memory_gb"], threads
+        ),
+        runtime=lambda wc, threads: job_resources.dynamics_minutes(spec_of(wc), TIME_LIMIT, threads),
     params:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
         lag_grid=scene_setting("analysis", "lag_grid"),

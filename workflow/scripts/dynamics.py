@@ -11,7 +11,8 @@ with script_log(snakemake.log[0], snakemake.input):
     params = snakemake.params
     dataset = streaming.dynamics_of_run(snakemake.input.traj, snakemake.input.cycle_contacts,
                                         params.overlap_a, lag_grid=params.lag_grid,
-                                        memory_gb=params.memory_gb)
+                                        memory_gb=params.memory_gb,
+                                        workers=snakemake.threads - 1)
     with xr.open_dataset(snakemake.input.traj) as traj:   # lazily: its attributes
         run = dict(traj.attrs)
     write_netcdf(stamped(dataset, run), snakemake.output.dataset)

@@ -31,11 +31,15 @@ STARTUP_MINUTES = 5  # Python, the restart file, the gzip of the dumps
 RANK_MB = 300  # one lmp process (measured ~100 MB resident with the job's Python)
 ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, generous
 # The dynamics analysis (benchmarks/analysis_memory.py at N = 10^4, banded grid): wall
-# seconds per atom and frame, one tessellation and about 48 pair evaluations a frame
-# (the exact analysis takes about the same); and the interpreter's and libraries'
-# resident set besides its budget (analysis.memory_gb).
+# seconds per atom and frame on one core, one tessellation and about 48 pair
+# evaluations a frame (the exact analysis takes about the same), of which the
+# tessellation, which the job's other threads take on, is 0.64 (cProfile, 100 frames);
+# and the interpreter's and libraries' resident set besides its budget
+# (analysis.memory_gb), and that of each tessellating process.
 DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.7e-5
+TESSELLATION_SHARE = 0.64
 ANALYSIS_BASE_MB = 1024
+WORKER_MB = 300
 
 
 @functools.lru_cache(maxsize=None)
@@ -132,15 +136,20 @@ def check_chunk_fits(spec: RunSpec, limit_minutes: int) -> None:
             f"execution.chunk_cycles to {fits} or less, or raise execution.ranks")
 
 
-def dynamics_minutes(spec: RunSpec, limit: int) -> int:
+def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1) -> int:
     """Wall minutes the dynamics analysis of a run asks for: its frames (the kept
-    cycles) times atoms at the measured rate, times SAFETY, within ``limit``."""
+    cycles) times atoms at the measured rate, times SAFETY, within ``limit``. With
+    more than one thread the tessellation runs beside the rest, in threads - 1
+    processes: a frame takes the longer of the two."""
     frames = spec.cycles - spec.transient_cycles + 1
-    seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * spec_atoms(spec) * frames
+    share = 1.0 if threads <= 1 else max(TESSELLATION_SHARE / (threads - 1),
+                                         1.0 - TESSELLATION_SHARE)
+    seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * share * spec_atoms(spec) * frames
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
 
 
-def dynamics_mem_mb(memory_gb: float) -> int:
+def dynamics_mem_mb(memory_gb: float, threads: int = 1) -> int:
     """Memory the dynamics analysis asks for: its budget, which lag_grid auto keeps
-    (analysis.dynamics.streaming), plus the interpreter and libraries."""
-    return math.ceil(memory_gb * 1000 + ANALYSIS_BASE_MB)
+    (analysis.dynamics.streaming), plus the interpreter and libraries, and the
+    tessellating processes."""
+    return math.ceil(memory_gb * 1000 + ANALYSIS_BASE_MB + WORKER_MB * (threads - 1))

@@ -36,6 +36,12 @@ set-resources:
   constraints: *streaming
   d2min: *streaming
 
+# The dynamics analysis tessellates its frames in threads - 1 processes beside its
+# one pass over them (analysis.dynamics.streaming): about 2.8x faster at eight, enough
+# for a 9e5-frame run of 10^4 disks to fit a day.
+set-threads:
+  dynamics: 8
+
 # A run's analyses (about ten short jobs) as one SLURM job, once its last chunk is done.
 groups:
   store_traj: run_analysis
