@@ -1,7 +1,8 @@
 """What configs/paper.yaml costs: engine core-hours per mu and in total, the longest
-run's wall time, the engine jobs planned, and disk per run, from the measured
-throughput and MPI speed-up (workflow/lib/shear_workflow/job_resources.py) and the
-measured bytes per output (docs/cost.md). Prints the tables of docs/cluster.md.
+run's wall time, the engine jobs planned, disk per run, and the dynamics analysis's
+time and memory, from the measured throughput and MPI speed-up, the measured
+analysis rate (workflow/lib/shear_workflow/job_resources.py) and the measured bytes
+per output (docs/cost.md). Prints the tables of docs/cluster.md.
 
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
       [--speedup2 1.85]
@@ -60,6 +61,23 @@ def sweep(cfg) -> dict:
     return rows
 
 
+def analysis_cost(cfg, threads: int = 8) -> None:
+    """The dynamics analyses: the longest run's hours on one core and with ``threads``
+    (the SLURM profile's), the sweep's core-hours, and what a job asks in memory."""
+    specs = [configuration.run_spec(cfg, run) for run in configuration.expand_runs(cfg)]
+    limit = 10 ** 9     # the expected time itself: no cap
+    hours = [(jr.dynamics_minutes(s, limit, 1) - jr.STARTUP_MINUTES) / jr.SAFETY / 60
+             for s in specs]
+    parallel = [(jr.dynamics_minutes(s, limit, threads) - jr.STARTUP_MINUTES) / jr.SAFETY / 60
+                for s in specs]
+    memory_gb = cfg["analysis"]["memory_gb"]
+    print(f"dynamics analyses (banded grid beyond {memory_gb:g} GB): longest run "
+          f"{max(hours):.0f} h on one core, {max(parallel):.0f} h with {threads} threads; "
+          f"the sweep {sum(parallel) * threads:,.0f} core-hours at {threads} threads "
+          f"({sum(hours):,.0f} on one core each); a job asks "
+          f"{jr.dynamics_mem_mb(memory_gb, threads) / 1000:.1f} GB")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default="configs/paper.yaml")
@@ -90,6 +108,7 @@ def main() -> None:
           f"{cfg['execution']['time_limit_minutes']} min")
     print(f"temporary contact-sample dumps: up to "
           f"{max(r['temporary'] for r in rows.values()) / 1e9:.0f} GB per run until its analyses")
+    analysis_cost(cfg)
     one = next(iter(configuration.expand_runs(cfg)))
     spec = configuration.run_spec(cfg, one)
     disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"]["keep_contact_samples"])
