@@ -16,10 +16,13 @@ from shear_workflow import job_resources as jr
 from analysis.simulate.protocol import chunk_bounds
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
-# Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured.
-# The contact files are LAMMPS's force-time records: 24 bytes a contact.
-STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 24, 12, 310
-TRAJ_NC, CONTACTS_NC = 36, 28
+# Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured on the
+# default scene (benchmarks/storage_bytes.py, medians of its 8 runs; 2000 contacts
+# among 1208 atoms): gzipped strobe frames 24 A, LAMMPS's force-time contact records
+# 25 C, gzipped quarter frames 24 A, a restart 373 A; traj.nc 36 A, the compressed
+# contact records of cycle_contacts.nc and contacts.nc 15 C.
+STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 25, 24, 373
+TRAJ_NC, CONTACTS_NC = 36, 15
 SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
 
 

@@ -1,0 +1,118 @@
+"""Bytes per disk per cycle of every file a finished scene keeps, by kind, measured on
+its runs, and what they come to for a paper run (10^4 disks, 6e4 and 9e5 cycles) and
+the paper's sweep: the baseline of issue 16 item 2 (a 6e4-cycle run in 8 GB, a 9e5 one
+in 60 GB, the sweep in 1.5 TB).
+
+    .venv/bin/python benchmarks/storage_bytes.py [--results results/default]
+        [--config configs/paper.yaml]
+
+Per run: the per-run netCDF files divided by atoms x their frames (traj.nc and
+cycle_contacts.nc by the kept frames, traj_quarter.nc and contacts.nc by the window's
+cycles), and the engine directory's per-chunk files by kind: strobe frames and cycle
+contact records per disk and cycle, quarter frames per disk and window cycle,
+restarts per disk and chunk, logs, inputs and records per cycle. The medians over the runs are printed, then scaled to the paper's
+scene by its atom count and each run's cycles (from --config): what each kind would
+take if it scaled as the disks and cycles do (contacts do: about 2 a disk).
+Prints figures, asserts nothing.
+"""
+
+import argparse
+import re
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from shear_workflow import configuration  # noqa: E402
+from shear_workflow import job_resources as jr  # noqa: E402
+
+# engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
+# each is counted per: disk and cycle, disk and window cycle, disk and chunk, cycle
+ENGINE_KINDS = (("strobe frames", r"\.strobe\.dump\.gz$", "cycle"),
+                ("cycle contact records", r"\.cycle\.contacts$", "cycle"),
+                ("quarter frames", r"\.quarter\.dump\.gz$", "window"),
+                ("restarts", r"\.restart$", "chunk"),
+                ("logs, inputs, records", r".", "cycle, not per disk"))
+PER_FRAME = ("traj.nc", "cycle_contacts.nc")
+PER_WINDOW_CYCLE = ("traj_quarter.nc", "contacts.nc")
+UNIT = {**{f"engine: {k}": unit for k, _, unit in ENGINE_KINDS},
+        **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE}}
+
+
+def run_bytes(run: Path) -> dict:
+    """{kind: bytes per disk per frame, window cycle, cycle or chunk (UNIT)} of one run."""
+    with xr.open_dataset(run / "traj.nc") as traj:
+        atoms, frames = traj.sizes["atom"], traj.sizes["frame"]
+        cycles = int(round(float(traj["time"].values[-1])))
+    with xr.open_dataset(run / "traj_quarter.nc") as quarter:
+        window = quarter.sizes["frame"]
+    out = {}
+    for name in PER_FRAME:
+        out[name] = (run / name).stat().st_size / (atoms * frames)
+    for name in PER_WINDOW_CYCLE:
+        if (run / name).exists():
+            out[name] = (run / name).stat().st_size / (atoms * window)
+    engine = defaultdict(int)
+    for path in (run / "engine").iterdir():
+        if path.is_file():
+            kind = next(k for k, pattern, _ in ENGINE_KINDS if re.search(pattern, path.name))
+            engine[kind] += path.stat().st_size
+    chunks = len(list((run / "engine").glob("chunk*.restart")))
+    per = {"cycle": atoms * cycles, "window": atoms * window, "chunk": atoms * chunks,
+           "cycle, not per disk": cycles}
+    for kind, total in engine.items():
+        out[f"engine: {kind}"] = total / per[UNIT[f"engine: {kind}"]]
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", type=Path, default=ROOT / "results" / "default")
+    parser.add_argument("--config", default=str(ROOT / "configs" / "paper.yaml"))
+    opts = parser.parse_args()
+    runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
+    if not runs:
+        raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
+    per_run = [run_bytes(r) for r in runs]
+    kinds = sorted({k for r in per_run for k in r})
+    median = {k: float(np.median([r[k] for r in per_run if k in r])) for k in kinds}
+    cfg, _ = configuration.load(opts.config)
+    specs = [configuration.run_spec(cfg, run) for run in configuration.expand_runs(cfg)]
+    atoms = jr.spec_atoms(specs[0])
+
+    keep_samples = cfg["sampling"]["keep_contact_samples"]
+
+    def scaled(spec) -> dict:
+        counts = {"frame": atoms * (spec.cycles - spec.transient_cycles + 1),
+                  "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
+                  "chunk": atoms * -(-spec.cycles // spec.chunk_cycles),
+                  "cycle, not per disk": spec.cycles}
+        return {k: v * counts[UNIT[k]] for k, v in median.items()
+                if keep_samples or k != "contacts.nc"}
+
+    print(f"bytes per disk per frame, window cycle, cycle or chunk, medians over the "
+          f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"
+          + ("" if keep_samples else " (which keeps no contacts.nc)"))
+    six = next(s for s in specs if s.cycles == 60_000)
+    nine = max(specs, key=lambda s: s.cycles)
+    big = {label: scaled(s) for label, s in (("6e4", six), ("9e5", nine))}
+    print(f"  {'file':32s} {'bytes':>8} {'per':20s} {'6e4-cycle run':>14} {'9e5-cycle run':>14}")
+    for k in kinds:
+        six_, nine_ = (f"{big[n][k] / 1e9:11.1f} GB" if k in big[n] else f"{'-':>14}"
+                       for n in ("6e4", "9e5"))
+        print(f"  {k:32s} {median[k]:8.1f} {UNIT[k]:20s} {six_} {nine_}")
+    totals = {label: sum(v.values()) for label, v in big.items()}
+    sweep = sum(sum(scaled(s).values()) for s in specs)
+    print(f"  {'all':32s} {'':8s} {'':20s} {totals['6e4'] / 1e9:11.1f} GB "
+          f"{totals['9e5'] / 1e9:11.1f} GB")
+    print(f"the sweep ({len(specs)} runs, {atoms} atoms): {sweep / 1e12:.1f} TB; targets "
+          f"8 GB, 60 GB and 1.5 TB")
+
+
+if __name__ == "__main__":
+    main()
