@@ -216,3 +216,36 @@ def test_streamed_agrees_with_the_workflow_on_the_tiny_scene(tiny_run, tiny_conf
                 se = blocks.std(axis=0, ddof=1) / math.sqrt(len(blocks))
                 diff = np.abs(banded[name].sel(t=[2, 4]).values - exact[name].sel(t=[2, 4]).values)
                 assert np.all(diff <= 3 * se + 1e-12), f"mu {run.mu}: {name}"
+
+
+@pytest.mark.parametrize("T", [1, 2, 3])
+def test_runs_with_very_few_frames_equal_the_exact_analysis(T, tmp_path):
+    x = brownian(T, 36, 0.05, seed=T, start=_grid(6, 1.2, 1.0))
+    rot = np.cumsum(RNG(T).normal(0, 0.1, (T, 36)), axis=0)
+    traj, contacts = make_run(x, rot, size=8.0)
+    exact = dy.dynamics_dataset(traj, contacts)
+    banded = streaming.streamed_dynamics_dataset(*write_files(tmp_path, traj, contacts))
+    assert banded["t"].values.tolist() == list(range(T))
+    for name in EXACT_AT_EVERY_LAG + AGING + TWO_TIME:
+        np.testing.assert_allclose(banded[name].values, exact[name].values, rtol=1e-10,
+                                   atol=1e-15, err_msg=name)
+
+
+def test_a_run_without_contacts(tmp_path):
+    """Disks far apart: no contact ever, so p_contact is undefined (NaN) at every lag
+    with zero origins, as in the exact analysis; Z is 0 and the rest is defined."""
+    T, side = 20, 5
+    x = np.broadcast_to(_grid(side, 3.0, 2.0), (T, side * side, 2)).copy()
+    traj, contacts = make_run(x, np.zeros((T, side * side)), size=16.0)
+    keep = np.zeros(contacts.sizes["record"], bool)       # walls' contacts only: none kept
+    contacts = contacts.isel(record=keep)
+    exact = dy.dynamics_dataset(traj, contacts)
+    banded = streaming.streamed_dynamics_dataset(*write_files(tmp_path, traj, contacts))
+    assert np.isnan(banded["p_contact"].values).all()
+    np.testing.assert_array_equal(banded["p_contact"].values,
+                                  exact["p_contact"].sel(t=banded["t"]).values)
+    assert np.isnan(banded["contact_survival_cycle"].values).all()
+    assert (banded["p_contact_origins_block"].values == 0).all()
+    assert (banded["z_cycle"].values == 0).all()
+    np.testing.assert_array_equal(banded["tmsd"].values, exact["tmsd"].sel(t=banded["t"]).values)
+    np.testing.assert_array_equal(banded["overlap"].values, 1.0)
