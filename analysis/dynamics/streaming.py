@@ -36,7 +36,7 @@ of the mobile particles, about 50 bytes a disk), one block of frames, and a few
 (n_blocks, T) integer arrays (per-frame counts and run-length histograms): at 10^4
 disks, T = 9e5 and m = 16, about 0.6 GB (benchmarks/analysis_memory.py measures it).
 Time: one tessellation per frame, as in the exact analysis, and 3 m pair evaluations
-a frame: about 1.7e-5 s an atom a frame on one core at N = 10^4, two thirds of it the
+a frame: about 7.6e-6 s an atom a frame on one quiet core at N = 10^4, two thirds of it the
 tessellation, which ``workers`` processes can take off the main one (each another
 interpreter, a few hundred MB).
 """
@@ -230,7 +230,9 @@ class LabelSurvival:
 
 class ContactSurvival:
     """Runs of presence per contact, and the per-frame counts behind the pooled
-    denominators and the aging series."""
+    denominators and the aging series. Every contact (pair of disks) seen gets a
+    number for the run, ``ids`` for the present ones and ``is_present`` over all: so
+    whether an origin's contacts are present again is an indexing, not a search."""
 
     def __init__(self, atom_blocks: np.ndarray, n_blocks: int, n_frames: int):
         self.atom_blocks, self.n = atom_blocks, atom_blocks.size
@@ -238,6 +240,9 @@ class ContactSurvival:
         self.present = np.zeros((n_blocks, n_frames), dtype=np.int64)
         self.kept_next = np.zeros(n_frames, dtype=np.int64)   # of frame k's, at k + 1
         self.keys, self.start = np.empty(0, np.int64), np.empty(0, np.int64)
+        self.ids = np.empty(0, np.int64)
+        self.number = {}                                    # key -> id, every key seen
+        self.is_present = np.zeros(1024, dtype=bool)
 
     def _block(self, keys):
         return self.atom_blocks[keys // self.n]
@@ -252,7 +257,24 @@ class ContactSurvival:
             self.kept_next[k - 1] = found.sum()
         start = np.full(keys.size, k, dtype=np.int64)
         start[at[found]] = self.start[found]
+        self._number(keys, at[found], self.ids[found])
         self.keys, self.start = keys, start
+
+    def _number(self, keys, continuing, their_ids) -> None:
+        """ids of ``keys``: those at positions ``continuing`` keep theirs, the others
+        (new since the previous frame: a few a frame) are looked up or numbered."""
+        ids = np.empty(keys.size, dtype=np.int64)
+        ids[continuing] = their_ids
+        arriving = np.ones(keys.size, dtype=bool)
+        arriving[continuing] = False
+        for position in np.flatnonzero(arriving):
+            ids[position] = self.number.setdefault(int(keys[position]), len(self.number))
+        if len(self.number) > self.is_present.size:
+            self.is_present = np.zeros(2 * len(self.number), dtype=bool)
+        else:
+            self.is_present[self.ids] = False
+        self.is_present[ids] = True
+        self.ids = ids
 
     def counts(self) -> np.ndarray:
         self.runs.close(self._block(self.keys), self.runs.T - self.start)
@@ -293,8 +315,9 @@ class OriginPairs:
         v = 62 if frame == 0 else (frame & -frame).bit_length() - 1
         return frame + int(self.reach[min(v, 62)])
 
-    def add(self, k: int, xy, rot, labels, keys) -> None:
-        self.held[k] = (xy, rot, labels.copy(), keys)
+    def add(self, k: int, xy, rot, labels, contacts: ContactSurvival) -> None:
+        """Frame k, after ``contacts`` has taken its contacts."""
+        self.held[k] = (xy, rot, labels.copy(), contacts.ids)
         origin = k - self.lags
         due = np.flatnonzero((origin >= 0)
                              & ((origin % self.strides == 0) | self.tail))
@@ -310,11 +333,10 @@ class OriginPairs:
         q = near.sum(axis=1)
         self.q2[due] += q * q
         for lag_index, f in zip(due, frames):
-            _, _, labels0, keys0 = self.held[f]
+            _, _, labels0, ids0 = self.held[f]
             self.same_set[lag_index] += np.count_nonzero(labels0 == labels)
-            at = np.minimum(np.searchsorted(keys, keys0), max(keys.size - 1, 0))
-            self.contacts_again[lag_index] += np.count_nonzero(keys[at] == keys0) if keys.size else 0
-            self.contacts_origin[lag_index] += keys0.size
+            self.contacts_again[lag_index] += np.count_nonzero(contacts.is_present[ids0])
+            self.contacts_origin[lag_index] += ids0.size
         if k >= 1:
             self.tmsd_cycle[k - 1] = d2[np.flatnonzero(frames == k - 1)[0]].mean()
         for f in [f for f in self.held if self._reach(f) <= k]:
@@ -380,9 +402,9 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
             xy, rot, keys = xy_all[mobile], rot_all[mobile], next(contacts)
             largest = np.maximum(largest, [np.abs(xy).max(initial=0.0), np.abs(rot).max(initial=0.0)])
             phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
-            pairs.add(k, xy, rot, labels, keys)
-            voronoi.add(k, labels)
             contact_runs.add(k, keys)
+            pairs.add(k, xy, rot, labels, contact_runs)
+            voronoi.add(k, labels)
             k += 1
     return _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks,
                     overlap_a, block_grid, dense)

@@ -100,7 +100,7 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     # interpreter and seven tessellating processes, and its frames at the measured
     # rate with the tessellation beside the rest (test_resources.py works both out)
     dynamics = next(j for j in planned if j["rule"] == "dynamics")
-    assert dynamics["mem_mb"] == "7124" and dynamics["runtime"] == "114"
+    assert dynamics["mem_mb"] == "7124" and dynamics["runtime"] == "62"
 
 
 @pytest.mark.workflow

@@ -152,26 +152,30 @@ def test_memory_grows_with_atoms():
 
 def test_dynamics_requests_by_hand():
     """The paper's 6e4-cycle run (the 1e4-cycle transient kept out): 50,001 frames of
-    10,604 atoms at 1.7e-5 s an atom a frame take 150.2 min; twice that plus the
-    5-min start-up is 305.5, asked as 306 min. The default scene's 141 frames of 1208 atoms take 3 s: the
-    start-up and a minute. Memory: the 4 GB budget and 1 GB of interpreter."""
+    10,604 atoms at 1e-5 s an atom a frame take 88.4 min; twice that plus the 5-min
+    start-up is 181.7, asked as 182 min. The default scene's 141 frames of 1208 atoms
+    take 2 s: the start-up and a minute. Memory: the 4 GB budget and 1 GB of
+    interpreter."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert (paper.cycles, paper.transient_cycles) == (60_000, 10_000)
-    assert jr.dynamics_minutes(paper, 1440) == 306
-    assert jr.dynamics_minutes(paper, 300) == 300
+    assert jr.dynamics_minutes(paper, 1440) == 182
+    assert jr.dynamics_minutes(paper, 100) == 100
     assert jr.dynamics_minutes(spec_of(ROOT / "config.yaml"), 1440) == 6
     assert jr.dynamics_mem_mb(4) == 5024
     assert jr.dynamics_mem_mb(0.5) == 1524
 
 
 def test_dynamics_requests_with_tessellating_processes():
-    """Eight threads: seven processes tessellate (0.64 of a frame's time, 0.09 each),
-    so a frame takes the rest, 0.36: 54.1 min for the 6e4-cycle paper run, asked as
-    114. A 9e5-cycle run then takes 16.0 h, whose doubled request the day caps. Two
-    threads: one process tessellates, 0.64 of the time. Memory: 300 MB a process."""
+    """Eight threads: seven processes tessellate (0.68 of a frame's time, 0.097 each),
+    so a frame takes the rest, 0.32: 28.3 min for the 6e4-cycle paper run, asked as
+    5 + 56.6 = 62. A 9e5-cycle run then takes 8.4 h and asks 1012 min, within a day
+    (on one thread it would ask 3151). Two threads: one process tessellates, 0.68 of
+    the time. Memory: 300 MB a process."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
-    assert jr.dynamics_minutes(paper, 1440, threads=8) == 114
-    assert jr.dynamics_minutes(dataclasses.replace(paper, cycles=900_000), 1440, 8) == 1440
+    longest = dataclasses.replace(paper, cycles=900_000)
+    assert jr.dynamics_minutes(paper, 1440, threads=8) == 62
+    assert jr.dynamics_minutes(longest, 1440, 8) == 1012
+    assert jr.dynamics_minutes(longest, 10**6, 1) == 3151
     one, two = jr.dynamics_minutes(paper, 10**6, 1), jr.dynamics_minutes(paper, 10**6, 2)
-    assert (two - 5) / (one - 5) == pytest.approx(0.64, abs=0.01)
+    assert (two - 5) / (one - 5) == pytest.approx(0.68, abs=0.01)
     assert jr.dynamics_mem_mb(4, threads=8) == 7124

@@ -30,14 +30,15 @@ JOB_MARGIN = 1.25
 STARTUP_MINUTES = 5  # Python, the restart file, the gzip of the dumps
 RANK_MB = 300  # one lmp process (measured ~100 MB resident with the job's Python)
 ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, generous
-# The dynamics analysis (benchmarks/analysis_memory.py at N = 10^4, banded grid): wall
-# seconds per atom and frame on one core, one tessellation and about 48 pair
-# evaluations a frame (the exact analysis takes about the same), of which the
-# tessellation, which the job's other threads take on, is 0.64 (cProfile, 100 frames);
+# The dynamics analysis on the banded grid at N = 10^4: wall seconds per atom and frame
+# on one core, one tessellation and about 48 pair evaluations a frame
+# (benchmarks/tessellation_workers.py: 7.6e-6 on the quiet machine; a loaded one took
+# up to 1.3x longer), of which the tessellation, which the job's other threads take on,
+# is 0.68 (the main process kept 0.32 of the serial time with one process beside it);
 # and the interpreter's and libraries' resident set besides its budget
 # (analysis.memory_gb), and that of each tessellating process.
-DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.7e-5
-TESSELLATION_SHARE = 0.64
+DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.0e-5
+TESSELLATION_SHARE = 0.68
 ANALYSIS_BASE_MB = 1024
 WORKER_MB = 300
 

@@ -37,7 +37,7 @@ set-resources:
   d2min: *streaming
 
 # The dynamics analysis tessellates its frames in threads - 1 processes beside its
-# one pass over them (analysis.dynamics.streaming): about 2.8x faster at eight, enough
+# one pass over them (analysis.dynamics.streaming): about 3x faster at eight, enough
 # for a 9e5-frame run of 10^4 disks to fit a day.
 set-threads:
   dynamics: 8
