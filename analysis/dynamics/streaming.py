@@ -298,7 +298,7 @@ class OriginPairs:
         # the longest lag an origin serves, by the largest power of 2 dividing it
         self.reach = np.array([self.lags[self.strides <= 2 ** v].max()
                                for v in range(63)])
-        self.held = {}                                      # frame -> (xy, rot, hash, keys)
+        self.held = {}                                # frame -> (xy, rot, hashes, contact ids)
         self.origins = np.zeros(n_lags, dtype=np.int64)
         self.tmsd = np.zeros((self.n_blocks, n_lags))
         self.rmsd = np.zeros((self.n_blocks, n_lags))
@@ -310,10 +310,11 @@ class OriginPairs:
         self.tmsd_cycle = np.full(n_frames, np.nan)
 
     def _reach(self, frame: int) -> int:
-        if frame < self.early:
+        """The last frame that frame ``frame`` is an origin for."""
+        if frame < self.early:                  # frame 0 among them
             return frame + int(self.lags[-1])
-        v = 62 if frame == 0 else (frame & -frame).bit_length() - 1
-        return frame + int(self.reach[min(v, 62)])
+        trailing_zeros = (frame & -frame).bit_length() - 1
+        return frame + int(self.reach[min(trailing_zeros, 62)])
 
     def add(self, k: int, xy, rot, labels, contacts: ContactSurvival) -> None:
         """Frame k, after ``contacts`` has taken its contacts."""
