@@ -123,15 +123,12 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
     """
     t = np.asarray(t)
     y = np.asarray(y, dtype=np.float64)
-    lags, used = log_spaced_lags(int(t[-1]), decades, per_decade)
+    idx = np.unique(np.searchsorted(t, log_spaced_lags(int(t[-1]), decades, per_decade)[0]))
+    lags = t[idx]
+    used = float(np.log10(lags[-1] / lags[0])) if lags.size > 1 else 0.0
     zero = bool(t[-1] >= 1 and np.nanmax(y[t >= 1]) <= zero_floor)
     out = dict(slope=float("nan"), lo=float("nan"), hi=float("nan"), decades=used, zero=zero)
     if zero or lags.size < 2:
-        return out
-    idx = np.unique(np.searchsorted(t, lags))
-    lags = t[idx]
-    out["decades"] = float(np.log10(lags[-1] / lags[0])) if lags.size > 1 else 0.0
-    if lags.size < 2:
         return out
     out["slope"] = float(loglog_slope(lags, y[idx]))
     values = np.asarray(block_values, dtype=np.float64)[:, idx]

@@ -108,9 +108,21 @@ def zero_floor(x: np.ndarray) -> float:
     in each of the d components. ``analysis.statistics.slope_with_ci`` calls a curve
     that never exceeds it identically zero."""
     x = np.asarray(x)
-    eps = np.finfo(x.dtype).eps if np.issubdtype(x.dtype, np.floating) else 0.0
     dims = x.shape[2] if x.ndim == 3 else 1
-    return float(dims * (eps * np.abs(x).max()) ** 2) if x.size else 0.0
+    return precision_floor(np.abs(x).max(), dims, x.dtype) if x.size else 0.0
+
+
+def precision_floor(largest: float, dims: int, dtype=np.float64) -> float:
+    """``zero_floor`` of coordinates whose largest magnitude is ``largest``."""
+    eps = np.finfo(dtype).eps if np.issubdtype(dtype, np.floating) else 0.0
+    return float(dims * (eps * largest) ** 2)
+
+
+def check_one_cycle_apart(time: np.ndarray, source: str = "traj.nc") -> None:
+    """The analyses' frames are stroboscopic, one a cycle: refuse any other spacing."""
+    if time.size > 1 and not np.allclose(np.diff(time), 1.0):
+        raise ValueError(f"{source}: frames must be one cycle apart (consecutive integer "
+                         f"times); got time steps {np.unique(np.diff(time))}")
 
 
 @numba.njit(cache=True, nogil=True)
@@ -444,9 +456,7 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
     (``zero_floor``). Dims, units and long names: ``outputs.DYNAMICS_NC``.
     """
     time = np.asarray(traj["time"].values, dtype=np.float64)
-    if time.size > 1 and not np.allclose(np.diff(time), 1.0):
-        raise ValueError("traj.nc frames must be one cycle apart (consecutive integer "
-                         f"times); got time steps {np.unique(np.diff(time))}")
+    check_one_cycle_apart(time)
     mobile = np.asarray(traj["wall"].values) == 0
     xy = traj["coordinates"].values[:, :, :2]      # 2D: z = 0; a view, all atoms
     x = xy[:, mobile]                              # a copy, in the stored precision

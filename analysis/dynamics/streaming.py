@@ -79,9 +79,9 @@ def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.
     with stride 1, then for b = 1, 2, ... the lags dense 2^b + k 2^b (k = 0 .. dense-1)
     with stride 2^b: lag t is averaged over the origins that are multiples of its
     stride, or over every origin within 2 ``dense`` of the run's length
-    (``OriginPairs``). The grid is exact (every origin) below 2 ``dense``. It ends at the run's longest lag, n_frames - 1,
-    whose one origin is frame 0 (stride ``ORIGIN_ZERO``), so that a curve is censored
-    at the same lag as on every lag."""
+    (``OriginPairs``). The grid is exact (every origin) below 2 ``dense``. It ends at
+    the run's longest lag, n_frames - 1, whose one origin is frame 0 (stride
+    ``ORIGIN_ZERO``), so that a curve is censored at the same lag as on every lag."""
     lags = list(range(min(2 * dense, n_frames)))
     strides = [1] * len(lags)
     stride = 2
@@ -136,9 +136,7 @@ class RunStatics:
 def read_statics(traj_path) -> RunStatics:
     with netCDF4.Dataset(traj_path) as ds:
         time = np.asarray(ds["time"][:], dtype=np.float64)
-        if time.size > 1 and not np.allclose(np.diff(time), 1.0):
-            raise ValueError(f"{traj_path}: frames must be one cycle apart (consecutive "
-                             f"integer times); got time steps {np.unique(np.diff(time))}")
+        correlations.check_one_cycle_apart(time, str(traj_path))
         return RunStatics(time.size, time, np.asarray(ds["radius"][:], dtype=np.float64),
                           np.asarray(ds["wall"][:]) == 0,
                           {k: ds.getncattr(k) for k in ds.ncattrs()})
@@ -415,12 +413,12 @@ def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,
              block_grid, dense) -> xr.Dataset:
     T, lags, n_blocks = run.n_frames, pairs.lags, pairs.n_blocks
     n_mobile = blocks.size
-    members = np.bincount(blocks, minlength=pairs.n_blocks)
+    members = np.bincount(blocks, minlength=n_blocks)
     per_block = members[:, None] * pairs.origins[None, :]
     curves = {"tmsd": pairs.tmsd / per_block, "rmsd": pairs.rmsd / per_block,
               "overlap": pairs.hits / per_block,
               "p_voronoi": (voronoi.counts() / (members[:, None] * (T - np.arange(T))))[:, lags]}
-    cum = np.concatenate([np.zeros((pairs.n_blocks, 1), np.int64),
+    cum = np.concatenate([np.zeros((n_blocks, 1), np.int64),
                           np.cumsum(contact_runs.present, axis=1)], axis=1)
     contact_origins = cum[:, T - lags]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -444,13 +442,13 @@ def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,
     survival[-1:] = np.nan
     values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=phi,
                   tmsd_cycle=pairs.tmsd_cycle, contact_survival_cycle=survival)
-    floors = {"tmsd": 2 * (np.finfo(np.float64).eps * largest[0]) ** 2,
-              "rmsd": (np.finfo(np.float64).eps * largest[1]) ** 2}
+    floors = {"tmsd": correlations.precision_floor(largest[0], 2),
+              "rmsd": correlations.precision_floor(largest[1], 1)}
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}
     attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
                  first_cycle=float(run.time[0]), lag_grid="banded", dense_lags=dense)
-    coords = {"t": lags, "block": np.arange(pairs.n_blocks), "cycle": run.time}
+    coords = {"t": lags, "block": np.arange(n_blocks), "cycle": run.time}
     return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
                       coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)

@@ -258,9 +258,9 @@ def prepare_trigger(wildcards):
 
 def stop_policy(wildcards):
     """When a self-extending run stops (configuration.stop_rule) and the dynamics
-    settings its assessment uses (self-overlap threshold in cm, lag grid); None for a fixed length, so that analysis
-    settings never re-run a fixed run's engine jobs, and for a job whose chunks all
-    start before the run's shortest length."""
+    settings its assessment uses (self-overlap threshold in cm, lag grid, memory); None
+    for a fixed length, so that analysis settings never re-run a fixed run's engine
+    jobs, and for a job whose chunks all start before the run's shortest length."""
     cfg = scene_config(wildcards)
     policy = configuration.stop_rule(cfg, run_of(wildcards))
     spec = spec_of(wildcards)
