@@ -10,9 +10,11 @@ Per run: the per-run netCDF files divided by atoms x their frames (traj.nc and
 cycle_contacts.nc by the kept frames, traj_quarter.nc and contacts.nc by the window's
 cycles), and the engine directory's per-chunk files by kind: strobe frames and cycle
 contact records per disk and cycle, quarter frames per disk and window cycle,
-restarts per disk and chunk, logs, inputs and records per cycle. The medians over the runs are printed, then scaled to the paper's
-scene by its atom count and each run's cycles (from --config): what each kind would
-take if it scaled as the disks and cycles do (contacts do: about 2 a disk).
+restarts per disk and chunk, logs, inputs and records per cycle. The medians over the
+runs are printed, then scaled to the paper's scene by its atom count and each run's
+cycles (from --config, with its keep_contact_samples and keep_cycle_dumps): what each
+kind would take if it scaled as the disks and cycles do (contacts do: about 2 a disk).
+The totals with the other keep_cycle_dumps setting follow.
 Prints figures, asserts nothing.
 """
 
@@ -40,6 +42,8 @@ ENGINE_KINDS = (("strobe frames", r"\.strobe\.dump\.gz$", "cycle"),
                 ("logs, inputs, records", r".", "cycle, not per disk"))
 PER_FRAME = ("traj.nc", "cycle_contacts.nc")
 PER_WINDOW_CYCLE = ("traj_quarter.nc", "contacts.nc")
+# what sampling.keep_cycle_dumps false does not keep once the run is stored
+CYCLE_DUMPS = ("engine: strobe frames", "engine: cycle contact records")
 UNIT = {**{f"engine: {k}": unit for k, _, unit in ENGINE_KINDS},
         **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE}}
 
@@ -59,7 +63,8 @@ def run_bytes(run: Path) -> dict:
             out[name] = (run / name).stat().st_size / (atoms * window)
     engine = defaultdict(int)
     for path in (run / "engine").iterdir():
-        if path.is_file():
+        # stored.*.nc: a run that keeps one copy links its store files here
+        if path.is_file() and not (path.name.startswith("stored.") and path.suffix == ".nc"):
             kind = next(k for k, pattern, _ in ENGINE_KINDS if re.search(pattern, path.name))
             engine[kind] += path.stat().st_size
     chunks = len(list((run / "engine").glob("chunk*.restart")))
@@ -86,18 +91,21 @@ def main():
     atoms = jr.spec_atoms(specs[0])
 
     keep_samples = cfg["sampling"]["keep_contact_samples"]
+    keep_dumps = cfg["sampling"]["keep_cycle_dumps"]
 
-    def scaled(spec) -> dict:
+    def scaled(spec, keep_cycle_dumps=keep_dumps) -> dict:
         counts = {"frame": atoms * (spec.cycles - spec.transient_cycles + 1),
                   "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
                   "chunk": atoms * -(-spec.cycles // spec.chunk_cycles),
                   "cycle, not per disk": spec.cycles}
         return {k: v * counts[UNIT[k]] for k, v in median.items()
-                if keep_samples or k != "contacts.nc"}
+                if (keep_samples or k != "contacts.nc")
+                and (keep_cycle_dumps or k not in CYCLE_DUMPS)}
 
     print(f"bytes per disk per frame, window cycle, cycle or chunk, medians over the "
           f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"
-          + ("" if keep_samples else " (which keeps no contacts.nc)"))
+          + ("" if keep_samples else " (which keeps no contacts.nc)")
+          + ("" if keep_dumps else " (nor the per-cycle dumps once stored)"))
     six = next(s for s in specs if s.cycles == 60_000)
     nine = max(specs, key=lambda s: s.cycles)
     big = {label: scaled(s) for label, s in (("6e4", six), ("9e5", nine))}
@@ -112,6 +120,11 @@ def main():
           f"{totals['9e5'] / 1e9:11.1f} GB")
     print(f"the sweep ({len(specs)} runs, {atoms} atoms): {sweep / 1e12:.1f} TB; targets "
           f"8 GB, 60 GB and 1.5 TB")
+    other = not keep_dumps
+    print(f"with sampling.keep_cycle_dumps {str(other).lower()} instead: "
+          f"{sum(scaled(six, other).values()) / 1e9:.1f} GB, "
+          f"{sum(scaled(nine, other).values()) / 1e9:.1f} GB, the sweep "
+          f"{sum(sum(scaled(s, other).values()) for s in specs) / 1e12:.1f} TB")
 
 
 if __name__ == "__main__":

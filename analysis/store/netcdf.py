@@ -33,7 +33,12 @@ Files and what they hold (time t in cycles = step / steps_per_cycle):
     ``j`` (atom indices), ``fn`` = |normal force incl. damping| and ``ft`` = |tangential
     force| (dyn, float64), and ``frame`` (index into traj.nc) or ``sample`` (index into
     dim ``sample``, which carries ``cycle`` and ``strain`` = gamma0 sin(2 pi cycle)).
-    Records come grouped by frame / sample in increasing order.
+    Records come grouped by frame / sample in increasing order. cycle_contacts.nc's
+    attribute ``frames`` is the number of traj.nc frames it covers.
+
+Extending. A store of a run extended beyond an earlier store of it may take the
+earlier file's frames as they are stored (``Head``) and read only the dumps of the
+cycles after them: the result is the same, value for value, as a store of every dump.
 
 Precision. The dumps carry 12 significant digits (``format float %.12g``), which
 float32 (7 digits) cannot hold: a disk's position would be rounded to ~1e-6 of the
@@ -59,6 +64,7 @@ removed, so a file under the target name is always whole.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -86,6 +92,7 @@ RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB fl
 # reads 3x slower. traj.nc cannot: the AMBER convention is netCDF-3.
 RECORD_COMPRESSION = dict(zlib=True, complevel=1, shuffle=True)
 WRITE_RECORDS = 1 << 18  # records gathered before a write to the contact files
+READ_RECORDS = 1 << 21  # records read at a time from a stored contact file
 WRITE_FRAME_BYTES = 1 << 22  # per-atom frame data gathered before a write to traj files
 
 
@@ -157,6 +164,44 @@ def sample_steps(steps_per_cycle: int, samples_per_cycle: int,
 
 
 # ---------------------------------------------------------------- trajectories
+
+@dataclass(frozen=True)
+class Head:
+    """The frames of a run through cycle ``cycles`` as an earlier store of the run
+    (``path``: its traj.nc or cycle_contacts.nc) holds them, so that a store of the
+    run extended beyond them reads only the dumps of the cycles after (``path`` None,
+    cycles 0: nothing)."""
+
+    path: object
+    cycles: int
+
+    def frames(self, transient: int) -> int:
+        """How many of the stored frames (t = transient, transient + 1, ...) it takes."""
+        return max(0, self.cycles - transient + 1) if self.cycles else 0
+
+    @contextmanager
+    def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int):
+        """The file open for reading (None if there is no head), checked to be a
+        ``kind`` store of the same run layout holding the frames it gives."""
+        if self.path is None or not self.frames(transient):
+            yield None
+            return
+        with netCDF4.Dataset(self.path) as ds:
+            ds.set_auto_maskandscale(False)
+            frames = (ds.dimensions["frame"].size if kind == "traj"
+                      else _records_frames(ds))
+            layout = (int(ds.steps_per_cycle), int(ds.transient_cycles),
+                      ds.dimensions["atom"].size if kind == "traj" else n_atoms)
+            if layout != (steps_per_cycle, transient, n_atoms):
+                raise ValueError(f"{self.path}: stored with steps_per_cycle, "
+                                 f"transient_cycles, atoms {layout}, not "
+                                 f"{(steps_per_cycle, transient, n_atoms)}: it cannot head "
+                                 "this run's store")
+            if frames < self.frames(transient):
+                raise ValueError(f"{self.path} holds {frames} frames, not the "
+                                 f"{self.frames(transient)} through cycle {self.cycles}")
+            yield ds
+
 
 def _traj_layout(ds, n_atoms: int) -> None:
     """The AMBER dims and label variables, and the per-frame variables (float64 but
@@ -246,6 +291,22 @@ class _FrameWriter:
             if self.fill == cap:
                 self.flush()
 
+    def copy(self, source, frames: int) -> np.ndarray:
+        """Append the first ``frames`` frames of ``source`` (an open traj file of the
+        same layout) as they are stored, a slab at a time; return the last frame's
+        rotation (zeros if none), which the frames after them continue from."""
+        self.flush()
+        cap = self.time.size
+        for a in range(0, frames, cap):
+            b = min(a + cap, frames)
+            where = slice(self.index + a, self.index + b)
+            for name, var in self.vars.items():
+                var[where] = source[name][a:b]
+        self.index += frames
+        if not frames:
+            return np.zeros(self.rotation.shape[1])
+        return np.asarray(source["rotation"][frames - 1], dtype=np.float64)
+
     def flush(self) -> None:
         k = self.fill
         if not k:
@@ -269,7 +330,7 @@ def _amber_attrs(attrs: Mapping) -> dict:
 def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, str],
                strobe_columns: Mapping[str, str], steps_per_cycle: int, transient: int,
                cycles: int, period: float, attrs: Mapping,
-               wall_types: Sequence[int] = WALL_TYPES) -> None:
+               wall_types: Sequence[int] = WALL_TYPES, head: Head | None = None) -> None:
     """Write ``traj.nc``: the stroboscopic frames t = transient .. cycles.
 
     ``initial`` is the per-atom dump of the state at the start of the shear (t = 0,
@@ -278,7 +339,9 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
     frames at steps P, 2P, ..., cycles P with columns id, x, y, ncontacts and
     omega_mean (mean angular velocity over the cycle just ended, rad/s). ``period``
     is the cycle period T in seconds. ``attrs`` are the global attributes (see
-    REQUIRED_ATTRS).
+    REQUIRED_ATTRS). With ``head``, the frames through ``head.cycles`` are those of
+    an earlier traj.nc of the run, taken as stored, and ``strobe`` holds the frames
+    after them only.
     """
     if not 0 <= transient <= cycles:
         raise ValueError(f"need 0 <= transient <= cycles, got {transient}, {cycles}")
@@ -286,20 +349,21 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
     static = read_frame(initial, static_columns, "atom")
     col = static.columns
     n = int(static.counts[0])
-    with _atomic_dataset(out, TRAJ_FORMAT) as ds:
+    head = head or Head(None, 0)
+    with _atomic_dataset(out, TRAJ_FORMAT) as ds, head.opened("traj", n, P, transient) as src:
         _global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
                       **_amber_attrs(attrs), steps_per_cycle=P, transient_cycles=transient,
                       period=period)
         _traj_layout(ds, n)
         _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]),
                           np.isin(np.rint(col["type"]), wall_types))
-        theta = np.zeros(n)
         writer = _FrameWriter(ds, n, P)
-        if transient == 0:
+        theta = writer.copy(src, head.frames(transient)) if src else np.zeros(n)
+        if transient == 0 and not head.cycles:
             writer.add([0], static.boxes, col["x"][None], col["y"][None],
                        col["ncontacts"][None], theta[None])
-        for frames in read_sequence(strobe, strobe_columns, "atom", range(P, cycles * P + 1, P),
-                                    rows=n):
+        for frames in read_sequence(strobe, strobe_columns, "atom",
+                                    range((head.cycles + 1) * P, cycles * P + 1, P), rows=n):
             frames = frames.take(frames.steps >= transient * P)
             if not len(frames):
                 continue
@@ -411,13 +475,12 @@ def _contact_frames(frames, start: int) -> ContactFrames:
 
 
 def _iter_contacts(dumps: Sequence, steps: range, *, columns, n_atoms, initial,
-                   keep_from: int) -> Iterator[ContactFrames]:
+                   keep_from: int, index: int = 0) -> Iterator[ContactFrames]:
     """The contact records of the frames of ``dumps`` at ``steps``, keeping those at
-    steps >= keep_from (numbered from there). A sequence that starts at step 0 takes
-    that frame from ``initial`` (the local dump at the start of the shear, whatever
-    its TIMESTEP)."""
-    index = 0
-    if steps[0] == 0:
+    steps >= keep_from (numbered from ``index``). A sequence that starts at step 0
+    takes that frame from ``initial`` (the local dump at the start of the shear,
+    whatever its TIMESTEP)."""
+    if steps and steps[0] == 0:
         if initial is None:
             raise ValueError("the sequence starts at step 0: pass the initial contact dump")
         frame = read_frame(initial, columns, "local")
@@ -449,6 +512,29 @@ def iter_contact_samples(samples: Sequence, *, columns: Mapping[str, str],
     steps = sample_steps(steps_per_cycle, samples_per_cycle, window)
     yield from _iter_contacts(samples, steps, columns=columns, n_atoms=n_atoms,
                               initial=initial, keep_from=steps[0])
+
+
+def _records_frames(ds) -> int:
+    """The frames a cycle_contacts file covers (its ``frames`` attribute)."""
+    if "frames" not in ds.ncattrs():
+        raise ValueError(f"{ds.filepath()} has no attribute 'frames' (written before the "
+                         "store could extend a file): it cannot head a store")
+    return int(ds.frames)
+
+
+def _stored_records(ds, frames: int) -> Iterator[ContactFrames]:
+    """The records of a cycle_contacts file's first ``frames`` frames, as stored, in
+    slabs of READ_RECORDS."""
+    for a in range(0, ds.dimensions["record"].size, READ_RECORDS):
+        frame = ds["frame"][a:a + READ_RECORDS]
+        keep = int(np.searchsorted(frame, frames))
+        if keep:
+            part = slice(a, a + keep)
+            yield ContactFrames(start=int(frame[0]), stop=int(frame[keep - 1]) + 1,
+                                frame=frame[:keep], i=ds["i"][part], j=ds["j"][part],
+                                fn=ds["fn"][part], ft=ds["ft"][part])
+        if keep < frame.size:
+            return
 
 
 def _record_layout(ds, index_name: str, index_doc: str) -> None:
@@ -495,24 +581,33 @@ def _write_records(ds, blocks: Iterator[ContactFrames], index_name: str) -> None
 
 def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
                          steps_per_cycle: int, transient: int, cycles: int, n_atoms: int,
-                         attrs: Mapping, initial=None) -> None:
+                         attrs: Mapping, initial=None, head: Head | None = None) -> None:
     """Write ``cycle_contacts.nc``: the contacts at every traj.nc frame (t =
-    transient .. cycles), ``frame`` indexing traj.nc.
+    transient .. cycles), ``frame`` indexing traj.nc; its attribute ``frames`` says
+    how many.
 
     ``dumps`` are the chunks' local dumps in order, with the frames at steps P, ...,
     cycles P (columns id1, id2, fn, ft); ``initial`` the local dump at the start of
-    the shear, needed when transient = 0.
+    the shear, needed when transient = 0. ``head`` as for write_traj.
     """
     P = steps_per_cycle
-    steps = range(0 if transient == 0 else P, cycles * P + 1, P)
-    with _atomic_dataset(out, RECORD_FORMAT) as ds:
+    head = head or Head(None, 0)
+    first = 0 if transient == 0 and not head.cycles else (head.cycles + 1) * P
+    steps = range(first, cycles * P + 1, P)
+    with _atomic_dataset(out, RECORD_FORMAT) as ds, \
+            head.opened("contacts", n_atoms, P, transient) as src:
         _global_attrs(ds, attrs, "contacts at every stroboscopic frame of traj.nc",
                       Conventions=CF_CONVENTIONS,
                       steps_per_cycle=P, transient_cycles=transient, first_cycle=transient)
         _record_layout(ds, "frame", "index into traj.nc's frame dim (t = first_cycle + "
                                     "frame)")
-        _write_records(ds, _iter_contacts(dumps, steps, columns=columns, n_atoms=n_atoms,
-                                          initial=initial, keep_from=transient * P), "frame")
+        stored = head.frames(transient) if src else 0
+        blocks = _iter_contacts(dumps, steps, columns=columns, n_atoms=n_atoms,
+                                initial=initial, keep_from=transient * P, index=stored)
+        if src:
+            blocks = itertools.chain(_stored_records(src, stored), blocks)
+        _write_records(ds, blocks, "frame")
+        ds.frames = max(0, cycles - transient + 1)
 
 
 def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],

@@ -674,3 +674,82 @@ def test_missing_attributes_are_refused_without_output(run):
                                          r"\['config_sha256'\]"):
         convert_traj(d, out, r, attrs={k: v for k, v in ATTRS.items() if k != "config_sha256"})
     assert not list(out.iterdir())
+
+
+# -- a store extended from an earlier one of the same run (config keep_cycle_dumps false)
+
+def store_pair(d, out, r, chunks, cycles, head=None, transient=None):
+    """traj.nc and cycle_contacts.nc in ``out`` of the run's first ``cycles`` cycles
+    from the dumps of ``chunks``, after the frames ``head`` (of each kind) holds."""
+    out.mkdir(exist_ok=True)
+    transient = r.transient if transient is None else transient
+    dumps = lambda kind: [d / f"chunk{k:04d}.{kind}.dump" for k in chunks]
+    initial = d / "initial_contacts.dump"
+    netcdf.write_traj(out / "traj.nc", d / "initial_atoms.dump", dumps("strobe"),
+                     static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+                     steps_per_cycle=r.P, transient=transient, cycles=cycles,
+                     period=r.period, attrs=ATTRS, head=head and head["traj"])
+    netcdf.write_cycle_contacts(out / "cycle_contacts.nc", dumps("cycle_contacts"),
+                               columns=TEXT_CONTACTS, steps_per_cycle=r.P, transient=transient,
+                               cycles=cycles, n_atoms=r.n_atoms, attrs=ATTRS, initial=initial,
+                               head=head and head["contacts"])
+    return out
+
+
+def heads(out, cycles):
+    return {"traj": netcdf.Head(out / "traj.nc", cycles),
+            "contacts": netcdf.Head(out / "cycle_contacts.nc", cycles)}
+
+
+def assert_same_store(got, want):
+    for name in ("traj.nc", "cycle_contacts.nc"):
+        with xr.open_dataset(got / name) as a, xr.open_dataset(want / name) as b:
+            xr.testing.assert_identical(a, b)
+
+
+@pytest.mark.parametrize("transient", [0, 2, 3])
+@pytest.mark.parametrize("held", [2, 3, 4])  # chunks of 2 cycles: through cycle 4, 6, 7
+def test_a_store_extended_from_an_earlier_one_equals_one_from_every_dump(tmp_path, transient,
+                                                                         held):
+    """The frames an earlier store holds are taken as stored, the rest from the dumps
+    after them: every value, rotation included, is what a store of every dump gives."""
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, cycles=7, transient=transient, window=(3, 5))
+    through = min(2 * held, r.cycles)
+    want = store_pair(d, tmp_path / "all", r, range(r.n_chunks), r.cycles)
+    earlier = store_pair(d, tmp_path / "earlier", r, range(held), through)
+    got = store_pair(d, tmp_path / "extended", r, range(held, r.n_chunks), r.cycles,
+                     head=heads(earlier, through))
+    assert_same_store(got, want)
+    with netCDF4.Dataset(got / "cycle_contacts.nc") as ds:
+        assert ds.frames == r.cycles - transient + 1
+
+
+def test_a_head_from_another_layout_or_too_short_is_refused(tmp_path):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, cycles=7, transient=2, window=(3, 5))
+    earlier = store_pair(d, tmp_path / "earlier", r, range(2), 4)
+    with pytest.raises(ValueError, match=r"stored with steps_per_cycle, transient_cycles, "
+                                         r"atoms \(100, 2, 12\), not \(100, 3, 12\)"):
+        store_pair(d, tmp_path / "other", r, range(2, 4), 7, head=heads(earlier, 4),
+                   transient=3)
+    with pytest.raises(ValueError, match=r"holds 3 frames, not the 5 through cycle 6"):
+        store_pair(d, tmp_path / "short", r, range(3, 4), 7, head=heads(earlier, 6))
+    assert not (tmp_path / "other" / "traj.nc").exists()
+    assert not (tmp_path / "short" / "traj.nc").exists()
+
+
+def test_an_extended_store_copies_its_head_in_slabs(tmp_path, monkeypatch):
+    """Heads longer than a read or write slab (2 frames, 5 records here) are copied
+    whole: the slab loops' edges."""
+    monkeypatch.setattr(netcdf, "WRITE_FRAME_BYTES", 36 * 12 * 2)
+    monkeypatch.setattr(netcdf, "READ_RECORDS", 5)
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, cycles=7, transient=0, window=(3, 5))
+    want = store_pair(d, tmp_path / "all", r, range(r.n_chunks), r.cycles)
+    earlier = store_pair(d, tmp_path / "earlier", r, range(3), 6)
+    got = store_pair(d, tmp_path / "extended", r, [3], r.cycles, head=heads(earlier, 6))
+    assert_same_store(got, want)

@@ -25,8 +25,8 @@ CONFIG = dict(SMALL_CHUNKED_SCENE, scene="resume",
               sweep={"mu": [0.1, 1.0], "seeds": [1], "cycles": 20})
 
 
-def write_config(path, **sweep):
-    cfg = dict(CONFIG, sweep=dict(CONFIG["sweep"], **sweep))
+def write_config(path, base=CONFIG, **sweep):
+    cfg = dict(base, sweep=dict(base["sweep"], **sweep))
     path.write_text(yaml.safe_dump(cfg))
     return path
 
@@ -131,12 +131,19 @@ def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
     assert status(workdir, config) == {"0.1": "done", "1.0": "done"}
 
 
-def test_extending_a_run_reuses_its_chunks(reference, tmp_path):
-    workdir = tmp_path / "extended"
-    shutil.copytree(reference, workdir)  # copy2: the finished chunks keep their mtimes
+@pytest.fixture(scope="module")
+def extended(reference, tmp_path_factory):
+    """The reference sweep extended from 20 to 28 cycles: (its directory, the restarts
+    before, Snakemake's output)."""
+    workdir = tmp_path_factory.mktemp("extended")
+    shutil.copytree(reference, workdir, dirs_exist_ok=True)  # copy2: mtimes kept
     finished = {p: p.stat().st_mtime_ns for p in engine_dir(workdir, "0.1").glob("*.restart")}
-    longer = write_config(tmp_path / "longer.yaml", cycles=28)
-    proc = snakemake(workdir, config=longer)
+    proc = snakemake(workdir, config=write_config(workdir / "longer.yaml", cycles=28))
+    return workdir, finished, proc
+
+
+def test_extending_a_run_reuses_its_chunks(extended):
+    workdir, finished, proc = extended
     # Chunks [0, 5) .. [15, 20) are finished and unchanged; [20, 25) and [25, 28) are
     # new, run by the grown last job, which keeps the chunks it shares with the old one.
     for mu in ("0.1", "1.0"):
@@ -147,3 +154,38 @@ def test_extending_a_run_reuses_its_chunks(reference, tmp_path):
             np.testing.assert_array_equal(traj["time"].values, np.arange(2, 29))
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, path.name
+
+
+# One copy of the per-cycle data: the store files, which an extension appends to.
+ONE_COPY = dict(CONFIG, sampling=dict(CONFIG["sampling"], keep_cycle_dumps=False),
+                sweep=dict(CONFIG["sweep"], mu=[0.1]))
+STORED = {"traj.nc": ("strobe.dump.gz", "stored.traj.nc"),
+          "cycle_contacts.nc": ("cycle.contacts", "stored.cycle_contacts.nc")}
+
+
+def assert_one_copy(workdir):
+    engine = engine_dir(workdir, "0.1")
+    for name, (dump, link) in STORED.items():
+        assert not list(engine.glob(f"chunk*.{dump}")), f"no second copy of {name}"
+        store = workdir / layout.run_file(name, CONFIG["scene"], "0.1", 1)
+        assert store.samefile(engine / link), f"{name} is hard-linked into engine/"
+
+
+def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(extended,
+                                                                          tmp_path):
+    workdir = tmp_path / "one-copy"
+    snakemake(workdir, config=write_config(tmp_path / "short.yaml", ONE_COPY))
+    assert_one_copy(workdir)
+    # Snakemake deletes traj.nc and cycle_contacts.nc before it stores the longer run:
+    # the engine's links keep their frames, and only the new chunks' dumps are read.
+    proc = snakemake(workdir, config=write_config(tmp_path / "long.yaml", ONE_COPY, cycles=28))
+    assert jobs_named(proc, "0.1") == ["0001-0005"]
+    assert_one_copy(workdir)
+    reference = extended[0]
+    for name in STORED:
+        run = layout.run_file(name, CONFIG["scene"], "0.1", 1)
+        with xr.open_dataset(workdir / run) as got, xr.open_dataset(reference / run) as want:
+            assert got.attrs["config_sha256"] != want.attrs["config_sha256"]
+            xr.testing.assert_equal(got, want)  # every value; the provenance differs
+    assert snakemake(workdir, "--dry-run", "--quiet", config=tmp_path / "long.yaml").stdout \
+        .count("simulate_shear") == 0

@@ -12,7 +12,9 @@ import pytest
 
 from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
 from analysis.store import digests
-from shear_workflow import configuration, job_resources, layout, shear_job, status
+from analysis.store.atomic import atomic_path
+from analysis.store.netcdf import Head
+from shear_workflow import configuration, job_resources, layout, shear_job, status, stored
 from shear_workflow.shear_job import ShearJob
 from conftest import TINY
 
@@ -276,3 +278,74 @@ def test_the_status_table_shows_a_run_that_stopped_early_as_done_at_its_length(t
                                  first, last, records)
     (row,) = status.run_rows(cfg, tmp_path, now=0.0)
     assert row["state"] == "done" and row["cycles_done"] == 15 == row["cycles_planned"]
+
+
+# -- one copy of the per-cycle data (config sampling.keep_cycle_dumps false)
+
+def store_one_copy(engine_dir, manifests, key="strobe"):
+    """What a store job does when the dumps are not kept: write a store file (here a
+    stand-in with its digest) from the chunks' sources, then keep it as the one copy."""
+    found = shear_job.chunk_sources(manifests, key)
+    store = engine_dir / f"{key}.store"
+    store.unlink(missing_ok=True)  # Snakemake deletes a store file before re-running it
+    with atomic_path(store) as tmp:
+        tmp.write_text(f"store through chunk {len(shear_job.manifest_chunks(manifests)) - 1}")
+    shear_job.keep_one_copy(store, manifests, key)
+    return found
+
+
+def test_one_copy_drops_the_dumps_and_keeps_the_chunks_finished(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    first = store_one_copy(engine_dir, manifests)
+    assert first.head == Head(None, 0) and len(first.dumps) == 4
+    assert not list(engine_dir.glob("chunk*.strobe.dump.gz")), "the dumps went"
+    assert len(list(engine_dir.glob("chunk*.strobe.dump.gz.xxh128"))) == 4, "not their digests"
+    assert list(engine_dir.glob("chunk*.cycle.contacts")), "only the stored key's"
+    link = stored.stored_path(engine_dir, "strobe")
+    assert link.samefile(engine_dir / "strobe.store"), "a hard link: no second copy"
+    again = StandInEngine()
+    run_all(engine_dir, spec(), again)
+    assert again.ran == [], "held chunks are finished"
+    assert shear_job.chunk_sources(manifests, "strobe") == stored.Sources(Head(link, 20), [])
+
+
+def test_a_run_extended_after_one_copy_reads_only_its_new_dumps(engine_dir):
+    store_one_copy(engine_dir, run_all(engine_dir, spec(), StandInEngine()))
+    longer = StandInEngine()
+    manifests = run_all(engine_dir, spec(cycles=28), longer)
+    assert longer.ran == [4, 5]
+    found = store_one_copy(engine_dir, manifests)
+    assert found.head == Head(stored.stored_path(engine_dir, "strobe"), 20)
+    assert [Path(p).name for p in found.dumps] == ["chunk0004.strobe.dump.gz",
+                                                  "chunk0005.strobe.dump.gz"]
+    assert json.loads(stored.ledger_path(engine_dir, "strobe").read_text())["chunks"] == [
+        shear_job.recorded_digest(engine_dir / f"chunk{k:04d}.strobe.dump.gz")
+        for k in range(6)]
+
+
+def test_chunks_run_again_are_read_from_their_new_dumps(engine_dir):
+    store_one_copy(engine_dir, run_all(engine_dir, spec(), StandInEngine()))
+    (engine_dir / "prepared.restart").write_text("prepared again")
+    digests.record(engine_dir / "prepared.restart")
+    engine = StandInEngine()
+    manifests = run_all(engine_dir, spec(), engine)
+    assert engine.ran == [0, 1, 2, 3]
+    assert shear_job.chunk_sources(manifests, "strobe").head == Head(None, 0)
+
+
+def test_a_dropped_dump_that_no_store_holds_is_named(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    store_one_copy(engine_dir, manifests)
+    stored.ledger_path(engine_dir, "strobe").unlink()
+    with pytest.raises(stored.DroppedDump, match=r"chunk 0's dump .*chunk0000.strobe.dump.gz "
+                       r"is gone \(sampling.keep_cycle_dumps: false\)"):
+        shear_job.chunk_sources(manifests, "strobe")
+
+
+def test_a_damaged_stored_file_is_named(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    store_one_copy(engine_dir, manifests)
+    stored.stored_path(engine_dir, "strobe").write_text("flipped bits")
+    with pytest.raises(digests.DamagedFile, match=r"stored.traj.nc does not hold what its "
+                       r"ledger stored.traj.json says"):
+        shear_job.chunk_sources(manifests, "strobe")

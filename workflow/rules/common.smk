@@ -174,6 +174,7 @@ def run_for_script(wildcards, threads):
         engine=cfg["engine"],
         scene=cfg["scene"],
         config_sha256=configuration.config_sha256(cfg),
+        keep_cycle_dumps=cfg["sampling"]["keep_cycle_dumps"],
     )
 
 

@@ -21,14 +21,13 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
     """A StopRule's ``assess(job, k)``: the verdict on chunks 0..k-1 of ``job``'s run."""
 
     def assess(job, k: int) -> dict:
-        files = [job.files(j) for j in range(k)]
         cycles = job.bounds[k - 1][1]
         with tempfile.TemporaryDirectory(dir=job.dir, prefix=".assess.") as tmp:
             traj_path, contacts_path = Path(tmp) / "traj.nc", Path(tmp) / "cycle_contacts.nc"
-            store_traj(traj_path, initial, [job.dir / f["strobe"] for f in files], spec,
-                       engine, cycles, attrs)
-            store_cycle_contacts(contacts_path, [job.dir / f["cycle_contacts"] for f in files],
-                                 spec, engine, cycles, data, attrs)
+            store_traj(traj_path, initial, job.sources(k, "strobe"), spec, engine, cycles,
+                       attrs)
+            store_cycle_contacts(contacts_path, job.sources(k, "cycle_contacts"), spec,
+                                 engine, cycles, data, attrs)
             dynamics = streaming.dynamics_of_run(traj_path, contacts_path, overlap_a,
                                                  lag_grid=lag_grid, memory_gb=memory_gb)
         scalars = correlations.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)

@@ -96,18 +96,21 @@ def store_attrs(smk) -> dict:
 
 
 def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict) -> None:
-    """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps:
-    what the store rule writes and a self-extending run's assessment stores alike."""
-    netcdf.write_traj(out, initial, strobe, static_columns=engine.STATIC_COLUMNS,
+    """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps
+    (``strobe``: a shear_workflow.stored.Sources): what the store rule writes and a
+    self-extending run's assessment stores alike."""
+    netcdf.write_traj(out, initial, strobe.dumps, static_columns=engine.STATIC_COLUMNS,
                       strobe_columns=engine.STROBE_COLUMNS,
                       steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
-                      cycles=cycles, period=spec.period, attrs=attrs)
+                      cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head)
 
 
 def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict) -> None:
     """cycle_contacts.nc of a run's first ``cycles`` cycles from its chunks' contact
-    records (``data``: the run's scene data file, for the atom count); as store_traj."""
-    netcdf.write_cycle_contacts(out, records, columns=engine.CONTACT_COLUMNS,
+    records (a Sources; ``data``: the run's scene data file, for the atom count); as
+    store_traj."""
+    netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CONTACT_COLUMNS,
                                 steps_per_cycle=spec.steps.per_cycle,
                                 transient=spec.transient_cycles, cycles=cycles,
-                                n_atoms=engine.atom_count(data), attrs=attrs)
+                                n_atoms=engine.atom_count(data), attrs=attrs,
+                                head=records.head)

@@ -27,7 +27,7 @@ from pathlib import Path
 from analysis.simulate.protocol import chunk_bounds, writes_window
 from analysis.store import digests
 from analysis.store.atomic import write_json
-from shear_workflow import layout
+from shear_workflow import layout, stored
 from shear_workflow.scripting import ChunkProgress
 
 # The files a chunk keeps, by the engine adapter's output key. The per-cycle frames
@@ -91,10 +91,20 @@ class ShearJob:
         path = self.record_path(k)
         if not path.exists() or json.loads(path.read_text()) != self.expected_record(k):
             return False
-        kept = [self.dir / name for name in self.files(k).values()]
+        record = self.expected_record(k)
+        kept = [self.dir / name for key, name in record["files"].items()
+                if key not in stored.STORE_NAMES or not stored.held(self.dir, record, key)]
         if self.in_window(k):
             kept.append(samples)
         return all(p.exists() and digests.digest_path(p).exists() for p in kept)
+
+    def sources(self, k: int, key: str) -> stored.Sources:
+        """Where a store of the chunks before ``k`` reads their dumps ``key`` from."""
+        records = [json.loads(self.record_path(j).read_text()) for j in range(k)]
+        return stored.sources(self.dir, records, key, self._verify)
+
+    def _verify(self, k: int, path) -> None:
+        _verify_chunk_file(self.dir, k, path)
 
     # -- running -------------------------------------------------------------------
 
@@ -282,6 +292,21 @@ def chunk_inputs(manifests, key: str, *, window_only: bool = False) -> list[str]
     for k, path in found:
         _verify_chunk_file(Path(path).parent, k, path)
     return [path for _, path in found]
+
+
+def chunk_sources(manifests, key: str) -> stored.Sources:
+    """Where the store reads the dumps ``key`` (strobe or cycle_contacts) of a run's
+    chunks from: the dumps, or a stored file for the chunks it holds (shear_workflow.
+    stored), each checked before it is read."""
+    engine_dir = Path(manifests[0]).parent
+    return stored.sources(engine_dir, manifest_chunks(manifests), key,
+                          lambda k, path: _verify_chunk_file(engine_dir, k, path))
+
+
+def keep_one_copy(store_file, manifests, key: str) -> None:
+    """stored.keep_one_copy for the store file of dumps ``key`` of a run's chunks."""
+    stored.keep_one_copy(store_file, Path(manifests[0]).parent, manifest_chunks(manifests),
+                         key)
 
 
 def _chunk_files(manifests, key: str, window_only: bool) -> list[tuple[int, str]]:
