@@ -57,6 +57,7 @@ sampling:
   samples_per_cycle: 100    # "we divided the cycle into 100 equal intervals"
   keep_contact_samples: false  # 700 x 100 samples x 2e4 contacts: reduce while streaming
   keep_cycle_dumps: false   # one copy of the per-cycle data: traj.nc and cycle_contacts.nc
+  cycle_forces: window      # the maps read forces at the window's first frame only
 execution:
   chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
   # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take

@@ -180,9 +180,12 @@ class Head:
         return max(0, self.cycles - transient + 1) if self.cycles else 0
 
     @contextmanager
-    def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int):
+    def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int,
+               force_frames: int | None = None):
         """The file open for reading (None if there is no head), checked to be a
-        ``kind`` store of the same run layout holding the frames it gives."""
+        ``kind`` store of the same run layout holding the frames it gives (for a
+        contact store, with forces at its first ``force_frames`` frames, as the store
+        it heads keeps them)."""
         if self.path is None or not self.frames(transient):
             yield None
             return
@@ -197,9 +200,15 @@ class Head:
                                  f"transient_cycles, atoms {layout}, not "
                                  f"{(steps_per_cycle, transient, n_atoms)}: it cannot head "
                                  "this run's store")
-            if frames < self.frames(transient):
+            taken = self.frames(transient)
+            if frames < taken:
                 raise ValueError(f"{self.path} holds {frames} frames, not the "
-                                 f"{self.frames(transient)} through cycle {self.cycles}")
+                                 f"{taken} through cycle {self.cycles}")
+            if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
+                                                                              taken):
+                raise ValueError(f"{self.path} keeps the forces of its first "
+                                 f"{int(ds.force_frames)} frames, not of "
+                                 f"{min(force_frames, taken)} of the {taken} it would give")
             yield ds
 
 
@@ -581,21 +590,26 @@ def _write_records(ds, blocks: Iterator[ContactFrames], index_name: str) -> None
 
 def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
                          steps_per_cycle: int, transient: int, cycles: int, n_atoms: int,
-                         attrs: Mapping, initial=None, head: Head | None = None) -> None:
+                         attrs: Mapping, initial=None, head: Head | None = None,
+                         force_frames: int | None = None) -> None:
     """Write ``cycle_contacts.nc``: the contacts at every traj.nc frame (t =
     transient .. cycles), ``frame`` indexing traj.nc; its attribute ``frames`` says
     how many.
 
     ``dumps`` are the chunks' local dumps in order, with the frames at steps P, ...,
     cycles P (columns id1, id2, fn, ft); ``initial`` the local dump at the start of
-    the shear, needed when transient = 0. ``head`` as for write_traj.
+    the shear, needed when transient = 0. ``head`` as for write_traj. With
+    ``force_frames``, only the first that many frames keep their forces: ``fn`` and
+    ``ft`` are NaN after them (attribute ``force_frames``; all frames by default).
     """
     P = steps_per_cycle
     head = head or Head(None, 0)
     first = 0 if transient == 0 and not head.cycles else (head.cycles + 1) * P
     steps = range(first, cycles * P + 1, P)
+    frames = max(0, cycles - transient + 1)
+    kept = frames if force_frames is None else min(force_frames, frames)
     with _atomic_dataset(out, RECORD_FORMAT) as ds, \
-            head.opened("contacts", n_atoms, P, transient) as src:
+            head.opened("contacts", n_atoms, P, transient, kept) as src:
         _global_attrs(ds, attrs, "contacts at every stroboscopic frame of traj.nc",
                       Conventions=CF_CONVENTIONS,
                       steps_per_cycle=P, transient_cycles=transient, first_cycle=transient)
@@ -604,10 +618,20 @@ def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
         stored = head.frames(transient) if src else 0
         blocks = _iter_contacts(dumps, steps, columns=columns, n_atoms=n_atoms,
                                 initial=initial, keep_from=transient * P, index=stored)
+        blocks = (_forces_before(block, kept) for block in blocks)
         if src:
             blocks = itertools.chain(_stored_records(src, stored), blocks)
         _write_records(ds, blocks, "frame")
-        ds.frames = max(0, cycles - transient + 1)
+        ds.frames, ds.force_frames = frames, kept
+
+
+def _forces_before(block: ContactFrames, frames: int) -> ContactFrames:
+    """The block with NaN forces at its frames from ``frames`` on (they are not kept)."""
+    if block.stop > frames:
+        drop = block.frame >= frames
+        block.fn[drop] = np.nan
+        block.ft[drop] = np.nan
+    return block
 
 
 def write_contacts(out, samples: Sequence, *, columns: Mapping[str, str],

@@ -175,6 +175,7 @@ def run_for_script(wildcards, threads):
         scene=cfg["scene"],
         config_sha256=configuration.config_sha256(cfg),
         keep_cycle_dumps=cfg["sampling"]["keep_cycle_dumps"],
+        cycle_forces=cfg["sampling"]["cycle_forces"],
     )
 
 

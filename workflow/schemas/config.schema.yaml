@@ -85,6 +85,7 @@ properties:
       samples_per_cycle: {type: integer, minimum: 4, multipleOf: 4, default: 100, description: "a multiple of 4, so that maximal strain is a sample"}
       keep_contact_samples: {type: boolean, default: true}
       keep_dumps: {type: boolean, default: false, description: "keep the raw contact-sample dumps after conversion"}
+      cycle_forces: {type: string, enum: [all, window], default: all, description: "the frames of cycle_contacts.nc that keep fn and ft: all, or the measurement window's (NaN after it; only the maps read them, at the window's first frame)"}
       keep_cycle_dumps: {type: boolean, default: true, description: "keep each chunk's per-cycle dumps (frames gzipped, contact records) after traj.nc and cycle_contacts.nc hold them; false keeps one copy, the stores, which a run extended later appends to (a store format that changes then needs the engine run again)"}
   execution:
     type: object

@@ -8,6 +8,7 @@ with script_log(snakemake.log[0], snakemake.input):
     jobs = snakemake.input.jobs
     store_cycle_contacts(snakemake.output[0], chunk_sources(jobs, "cycle_contacts"), spec,
                          engine, run_cycles(jobs), snakemake.input.data,
-                         dict(store_attrs(snakemake), contact_reading=engine.CONTACT_READING))
+                         dict(store_attrs(snakemake), contact_reading=engine.CONTACT_READING),
+                         snakemake.params.run["cycle_forces"])
     if not snakemake.params.run["keep_cycle_dumps"]:
         keep_one_copy(snakemake.output[0], jobs, "cycle_contacts")

@@ -105,12 +105,16 @@ def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict) -> 
                       cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head)
 
 
-def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict) -> None:
+def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,
+                         forces: str = "all") -> None:
     """cycle_contacts.nc of a run's first ``cycles`` cycles from its chunks' contact
     records (a Sources; ``data``: the run's scene data file, for the atom count); as
-    store_traj."""
+    store_traj. ``forces`` (config sampling.cycle_forces): the frames that keep them,
+    all or the measurement window's."""
+    window_frames = spec.window_cycles + 1  # the frames at both ends of its cycles
     netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CONTACT_COLUMNS,
                                 steps_per_cycle=spec.steps.per_cycle,
                                 transient=spec.transient_cycles, cycles=cycles,
                                 n_atoms=engine.atom_count(data), attrs=attrs,
-                                head=records.head)
+                                head=records.head,
+                                force_frames=window_frames if forces == "window" else None)
