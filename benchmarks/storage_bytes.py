@@ -12,26 +12,31 @@ cycles), and the engine directory's per-chunk files by kind: strobe frames and c
 contact records per disk and cycle, quarter frames per disk and window cycle,
 restarts per disk and chunk, logs, inputs and records per cycle. The medians over the
 runs are printed, then scaled to the paper's scene by its atom count and each run's
-cycles (from --config, with its keep_contact_samples and keep_cycle_dumps): what each
-kind would take if it scaled as the disks and cycles do (contacts do: about 2 a disk).
-The totals with the other keep_cycle_dumps setting follow.
+cycles (from --config, with its keep_contact_samples, keep_cycle_dumps and
+cycle_forces; a run that keeps no cycle dumps keeps two restarts): what each kind
+would take if it scaled as the disks and cycles do (contacts do: about 2 a disk). The
+totals with the other keep_cycle_dumps setting follow.
 Prints figures, asserts nothing.
 """
 
 import argparse
 import re
 import sys
+import tempfile
 from collections import defaultdict
 from pathlib import Path
 
+import netCDF4
 import numpy as np
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from analysis.store import netcdf  # noqa: E402
 from shear_workflow import configuration  # noqa: E402
 from shear_workflow import job_resources as jr  # noqa: E402
+from shear_workflow import stored  # noqa: E402
 
 # engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
 # each is counted per: disk and cycle, disk and window cycle, disk and chunk, cycle
@@ -41,14 +46,35 @@ ENGINE_KINDS = (("strobe frames", r"\.strobe\.dump\.gz$", "cycle"),
                 ("restarts", r"\.restart$", "chunk"),
                 ("logs, inputs, records", r".", "cycle, not per disk"))
 PER_FRAME = ("traj.nc", "cycle_contacts.nc")
+CONTACT_FORCES = "cycle_contacts.nc: fn, ft"  # counted apart: cycle_forces may drop them
 PER_WINDOW_CYCLE = ("traj_quarter.nc", "contacts.nc")
 # what sampling.keep_cycle_dumps false does not keep once the run is stored
 CYCLE_DUMPS = ("engine: strobe frames", "engine: cycle contact records")
 UNIT = {**{f"engine: {k}": unit for k, _, unit in ENGINE_KINDS},
-        **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE}}
+        **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE},
+        CONTACT_FORCES: "force frame"}
 
 
-def run_bytes(run: Path) -> dict:
+def pair_bytes(path: Path, scratch: Path) -> int:
+    """The bytes of a cycle_contacts.nc without its forces: the file rewritten as the
+    store writes it with fn and ft NaN at every record (sampling.cycle_forces window
+    leaves them so after the window)."""
+    out = scratch / path.name
+    with netCDF4.Dataset(path) as src, netCDF4.Dataset(out, "w", format=netcdf.RECORD_FORMAT) as ds:
+        src.set_auto_maskandscale(False)
+        ds.createDimension("record", None)
+        for name, var in src.variables.items():
+            values = var[:]
+            if name in ("fn", "ft"):
+                values = np.full_like(values, np.nan)
+            ds.createVariable(name, var.dtype, ("record",), chunksizes=(netcdf.RECORD_CHUNK,),
+                              **netcdf.RECORD_COMPRESSION)[:] = values
+    size = out.stat().st_size
+    out.unlink()
+    return size
+
+
+def run_bytes(run: Path, scratch: Path) -> dict:
     """{kind: bytes per disk per frame, window cycle, cycle or chunk (UNIT)} of one run."""
     with xr.open_dataset(run / "traj.nc") as traj:
         atoms, frames = traj.sizes["atom"], traj.sizes["frame"]
@@ -58,6 +84,9 @@ def run_bytes(run: Path) -> dict:
     out = {}
     for name in PER_FRAME:
         out[name] = (run / name).stat().st_size / (atoms * frames)
+    pairs = pair_bytes(run / "cycle_contacts.nc", scratch) / (atoms * frames)
+    out[CONTACT_FORCES] = out["cycle_contacts.nc"] - pairs
+    out["cycle_contacts.nc"] = pairs
     for name in PER_WINDOW_CYCLE:
         if (run / name).exists():
             out[name] = (run / name).stat().st_size / (atoms * window)
@@ -83,7 +112,8 @@ def main():
     runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
     if not runs:
         raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
-    per_run = [run_bytes(r) for r in runs]
+    with tempfile.TemporaryDirectory() as scratch:
+        per_run = [run_bytes(r, Path(scratch)) for r in runs]
     kinds = sorted({k for r in per_run for k in r})
     median = {k: float(np.median([r[k] for r in per_run if k in r])) for k in kinds}
     cfg, _ = configuration.load(opts.config)
@@ -94,9 +124,13 @@ def main():
     keep_dumps = cfg["sampling"]["keep_cycle_dumps"]
 
     def scaled(spec, keep_cycle_dumps=keep_dumps) -> dict:
-        counts = {"frame": atoms * (spec.cycles - spec.transient_cycles + 1),
+        frames = spec.cycles - spec.transient_cycles + 1
+        force_frames = frames if cfg["sampling"]["cycle_forces"] == "all" else min(
+            frames, spec.window_cycles + 1)
+        counts = {"frame": atoms * frames, "force frame": atoms * force_frames,
                   "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
-                  "chunk": atoms * -(-spec.cycles // spec.chunk_cycles),
+                  "chunk": atoms * min(-(-spec.cycles // spec.chunk_cycles),
+                                       10**9 if keep_cycle_dumps else stored.KEPT_RESTARTS),
                   "cycle, not per disk": spec.cycles}
         return {k: v * counts[UNIT[k]] for k, v in median.items()
                 if (keep_samples or k != "contacts.nc")

@@ -169,6 +169,7 @@ def assert_one_copy(workdir):
         assert not list(engine.glob(f"chunk*.{dump}")), f"no second copy of {name}"
         store = workdir / layout.run_file(name, CONFIG["scene"], "0.1", 1)
         assert store.samefile(engine / link), f"{name} is hard-linked into engine/"
+    assert len(list(engine.glob("chunk*.restart"))) == 2, "the last two restarts stay"
 
 
 def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(extended,

@@ -303,6 +303,8 @@ def test_one_copy_drops_the_dumps_and_keeps_the_chunks_finished(engine_dir):
     assert list(engine_dir.glob("chunk*.cycle.contacts")), "only the stored key's"
     link = stored.stored_path(engine_dir, "strobe")
     assert link.samefile(engine_dir / "strobe.store"), "a hard link: no second copy"
+    assert sorted(p.name for p in engine_dir.glob("chunk*.restart")) == [
+        "chunk0002.restart", "chunk0003.restart"], "the last two restarts stay"
     again = StandInEngine()
     run_all(engine_dir, spec(), again)
     assert again.ran == [], "held chunks are finished"
@@ -349,3 +351,21 @@ def test_a_damaged_stored_file_is_named(engine_dir):
     with pytest.raises(digests.DamagedFile, match=r"stored.traj.nc does not hold what its "
                        r"ledger stored.traj.json says"):
         shear_job.chunk_sources(manifests, "strobe")
+
+
+def test_a_last_chunk_that_an_extension_lengthens_runs_again_from_the_restart_kept(engine_dir):
+    store_one_copy(engine_dir, run_all(engine_dir, spec(cycles=18), StandInEngine()))
+    longer = StandInEngine()
+    manifests = run_all(engine_dir, spec(cycles=28), longer)  # chunk 3: 15-18 -> 15-20
+    assert longer.ran == [3, 4, 5]
+    found = shear_job.chunk_sources(manifests, "strobe")
+    assert found.head == Head(stored.stored_path(engine_dir, "strobe"), 15)
+    assert [Path(p).name[:9] for p in found.dumps] == ["chunk0003", "chunk0004", "chunk0005"]
+
+
+def test_a_chunk_whose_restart_went_with_the_store_cannot_run_again_and_says_so(engine_dir):
+    store_one_copy(engine_dir, run_all(engine_dir, spec(), StandInEngine()))
+    (engine_dir / "chunk0002.done.json").unlink()  # chunk 2 must run again, from chunk 1
+    with pytest.raises(stored.DroppedDump, match=r"chunk 2 cannot run: the restart it starts "
+                       r"from, .*chunk0001.restart, went when the run was stored"):
+        run_all(engine_dir, spec(), StandInEngine())

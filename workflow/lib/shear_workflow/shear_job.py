@@ -93,7 +93,8 @@ class ShearJob:
             return False
         record = self.expected_record(k)
         kept = [self.dir / name for key, name in record["files"].items()
-                if key not in stored.STORE_NAMES or not stored.held(self.dir, record, key)]
+                if not (stored.held(self.dir, record, key) if key in stored.STORE_NAMES
+                        else key == "restart" and stored.restart_dropped(self.dir, record))]
         if self.in_window(k):
             kept.append(samples)
         return all(p.exists() and digests.digest_path(p).exists() for p in kept)
@@ -139,6 +140,12 @@ class ShearJob:
         # shorter run, say) may go on listing what this chunk is about to overwrite.
         invalidate(self.dir, k)
         if k > 0:  # a damaged restart makes its chunk (in this job or before) run again
+            if not self.previous_restart(k).exists():
+                raise stored.DroppedDump(
+                    f"chunk {k} cannot run: the restart it starts from, "
+                    f"{self.previous_restart(k)}, went when the run was stored "
+                    "(sampling.keep_cycle_dumps: false); delete the run's engine directory "
+                    "to run it again")
             _verify_chunk_file(self.dir, k - 1, self.previous_restart(k))
         else:
             digests.verify(self.previous_restart(k))

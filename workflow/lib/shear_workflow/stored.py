@@ -5,9 +5,9 @@ Each chunk leaves its per-cycle frames (key ``strobe``) and contact records (key
 cycle_contacts.nc. Kept, the dumps are a second copy of those files. Not kept:
 once a store file is written, it is hard-linked into the run's engine directory
 (``stored.traj.nc``, ``stored.cycle_contacts.nc``) with a ledger of the chunk dumps
-it holds (their digests, in chunk order), and those dumps go; their digest
-sidecars stay, since the chunks' records and the next chunk's bookkeeping name
-them.
+it holds (their digests, in chunk order), and those dumps go, with the restarts
+of all but the last KEPT_RESTARTS chunks; their digest sidecars stay, since the
+chunks' records and the next chunk's bookkeeping name them.
 
 The link is what makes one copy possible: Snakemake deletes a store file before it
 re-runs the store (a run extended to more cycles), and the engine's link keeps the
@@ -32,6 +32,9 @@ from analysis.store.atomic import write_json
 from analysis.store.netcdf import Head
 
 STORE_NAMES = {"strobe": "traj", "cycle_contacts": "cycle_contacts"}
+# The restarts a stored run keeps: its last chunk's, which an extension starts from,
+# and the one before, from which a last chunk that an extension lengthens runs again.
+KEPT_RESTARTS = 2
 
 
 class DroppedDump(RuntimeError):
@@ -65,6 +68,13 @@ def held(engine_dir, record: dict, key: str) -> bool:
     k, digest = record["chunk"], _dump_digest(engine_dir, record, key)
     return (k < len(chunks) and bool(digest) and chunks[k] == digest
             and stored_path(engine_dir, key).exists())
+
+
+def restart_dropped(engine_dir, record: dict) -> bool:
+    """Whether the chunk's restart went with its frames: traj.nc holds the chunk and
+    it is not one of the last KEPT_RESTARTS chunks traj.nc holds."""
+    held_chunks = len(_ledger(engine_dir, "strobe")["chunks"])
+    return record["chunk"] < held_chunks - KEPT_RESTARTS and held(engine_dir, record, "strobe")
 
 
 def _held_prefix(engine_dir, records: list[dict], key: str) -> int:
@@ -116,7 +126,8 @@ def sources(engine_dir, records: list[dict], key: str, verify=None) -> Sources:
 
 def keep_one_copy(store_file, engine_dir, records: list[dict], key: str) -> None:
     """After ``store_file`` was written from the chunks ``records``: link it into the
-    engine directory, ledger what it holds, and remove the chunks' dumps ``key``."""
+    engine directory, ledger what it holds, and remove the chunks' dumps ``key`` (and
+    for traj.nc the restarts no extension needs)."""
     engine_dir = Path(engine_dir)
     link = stored_path(engine_dir, key)
     tmp = link.with_name(f".{link.name}.{os.getpid()}.part")
@@ -130,3 +141,6 @@ def keep_one_copy(store_file, engine_dir, records: list[dict], key: str) -> None
                 "digest": digest})
     for record in records:
         (engine_dir / record["files"][key]).unlink(missing_ok=True)
+    if key == "strobe":
+        for record in records[:-KEPT_RESTARTS]:
+            (engine_dir / record["files"]["restart"]).unlink(missing_ok=True)
