@@ -85,6 +85,7 @@ ATOM_INDEX_DOC = "atom index, 0-based: the engine's atom id - 1 (every file's i,
 ATOM_TYPES = {SMALL: "small_disk", BIG: "big_disk", BOTTOM: "bottom_wall", TOP: "top_wall",
               SIDE: "side_wall"}  # the CF flags of variable type
 TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
+TRAJ_CHUNK_BYTES = 1 << 20  # float64 bytes of coordinates per HDF5 chunk (compressed)
 RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
 RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB float64)
 # Lossless: byte shuffle and zlib level 1 halve the contact records (0.50 of the bytes
@@ -181,11 +182,11 @@ class Head:
 
     @contextmanager
     def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int,
-               force_frames: int | None = None):
+               force_frames: int | None = None, encoding: TrajEncoding | None = None):
         """The file open for reading (None if there is no head), checked to be a
-        ``kind`` store of the same run layout holding the frames it gives (for a
-        contact store, with forces at its first ``force_frames`` frames, as the store
-        it heads keeps them)."""
+        ``kind`` store of the same run layout holding the frames it gives, as the
+        store it heads keeps them: a contact store with forces at its first
+        ``force_frames`` frames, a traj store in ``encoding``."""
         if self.path is None or not self.frames(transient):
             yield None
             return
@@ -204,6 +205,9 @@ class Head:
             if frames < taken:
                 raise ValueError(f"{self.path} holds {frames} frames, not the "
                                  f"{taken} through cycle {self.cycles}")
+            if kind == "traj" and _encoding_of(ds) != encoding:
+                raise ValueError(f"{self.path} is encoded as {_encoding_of(ds)}, not as "
+                                 f"{encoding}: it cannot head this run's store")
             if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
                                                                               taken):
                 raise ValueError(f"{self.path} keeps the forces of its first "
@@ -212,9 +216,57 @@ class Head:
             yield ds
 
 
-def _traj_layout(ds, n_atoms: int) -> None:
+@dataclass(frozen=True)
+class TrajEncoding:
+    """How traj.nc and traj_quarter.nc are encoded (config sampling.traj_format and
+    sampling.traj_bits). By default the AMBER convention's netCDF-3, which every
+    trajectory reader opens. ``compressed``: netCDF-4 (HDF5), every per-frame variable
+    byte-shuffled and zlib-compressed in chunks of a few frames, lossless; the
+    layout, names and dtypes stay, so xarray and the netCDF library read it alike.
+    ``significant_bits`` (compressed only): the coordinates keep that many bits of
+    their float64 mantissa (netCDF BitRound), which compresses further and is lossy.
+    The rotation is not rounded: it is integrated frame by frame, and a store that
+    extends an earlier one goes on from its last stored angle, which must be exact
+    for the two to agree."""
+
+    compressed: bool = False
+    significant_bits: int | None = None
+
+    def __post_init__(self):
+        if self.significant_bits is not None and not (
+                self.compressed and 1 <= self.significant_bits <= 52):
+            raise ValueError("significant_bits needs the compressed encoding and 1..52 "
+                             f"bits, got {self.significant_bits}")
+
+    @property
+    def format(self) -> str:
+        return RECORD_FORMAT if self.compressed else TRAJ_FORMAT
+
+    def options(self, name: str, dims: tuple, n_atoms: int) -> dict:
+        """createVariable's keyword arguments for the per-frame variable ``name``."""
+        if not self.compressed:
+            return {}
+        frames = max(1, TRAJ_CHUNK_BYTES // (24 * max(n_atoms, 1)))
+        sizes = {"frame": frames if "atom" in dims else 1024, "atom": n_atoms}
+        options = dict(RECORD_COMPRESSION, chunksizes=tuple(sizes.get(d, 3) for d in dims))
+        if self.significant_bits and name == "coordinates":
+            options.update(quantize_mode="BitRound", significant_digits=self.significant_bits)
+        return options
+
+
+AMBER = TrajEncoding()
+
+
+def _encoding_of(ds) -> TrajEncoding:
+    """The TrajEncoding an open traj file was written with."""
+    quantized = ds["coordinates"].quantization() if ds.data_model == RECORD_FORMAT else None
+    return TrajEncoding(compressed=ds.data_model == RECORD_FORMAT,
+                        significant_bits=quantized[0] if quantized else None)
+
+
+def _traj_layout(ds, n_atoms: int, encoding: TrajEncoding = AMBER) -> None:
     """The AMBER dims and label variables, and the per-frame variables (float64 but
-    for the integer ``ncontacts``)."""
+    for the integer ``ncontacts``), encoded as ``encoding`` says."""
     ds.createDimension("frame", None)
     ds.createDimension("spatial", 3)
     ds.createDimension("atom", n_atoms)
@@ -240,7 +292,8 @@ def _traj_layout(ds, n_atoms: int) -> None:
         ncontacts=("i4", ("frame", "atom"), "1", "number of contacts"),
     )
     for name, (dtype, dims, units, long_name) in per_frame.items():
-        var = _variable(ds, name, dtype, dims, units, long_name)
+        var = _variable(ds, name, dtype, dims, units, long_name,
+                        **encoding.options(name, dims, n_atoms))
         if name != "time":
             var.coordinates = "time"  # CF: makes time a coordinate of frame in xarray
 
@@ -339,7 +392,8 @@ def _amber_attrs(attrs: Mapping) -> dict:
 def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, str],
                strobe_columns: Mapping[str, str], steps_per_cycle: int, transient: int,
                cycles: int, period: float, attrs: Mapping,
-               wall_types: Sequence[int] = WALL_TYPES, head: Head | None = None) -> None:
+               wall_types: Sequence[int] = WALL_TYPES, head: Head | None = None,
+               encoding: TrajEncoding = AMBER) -> None:
     """Write ``traj.nc``: the stroboscopic frames t = transient .. cycles.
 
     ``initial`` is the per-atom dump of the state at the start of the shear (t = 0,
@@ -350,7 +404,7 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
     is the cycle period T in seconds. ``attrs`` are the global attributes (see
     REQUIRED_ATTRS). With ``head``, the frames through ``head.cycles`` are those of
     an earlier traj.nc of the run, taken as stored, and ``strobe`` holds the frames
-    after them only.
+    after them only. ``encoding``: see TrajEncoding.
     """
     if not 0 <= transient <= cycles:
         raise ValueError(f"need 0 <= transient <= cycles, got {transient}, {cycles}")
@@ -359,11 +413,12 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
     col = static.columns
     n = int(static.counts[0])
     head = head or Head(None, 0)
-    with _atomic_dataset(out, TRAJ_FORMAT) as ds, head.opened("traj", n, P, transient) as src:
+    with _atomic_dataset(out, encoding.format) as ds, \
+            head.opened("traj", n, P, transient, encoding=encoding) as src:
         _global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
                       **_amber_attrs(attrs), steps_per_cycle=P, transient_cycles=transient,
                       period=period)
-        _traj_layout(ds, n)
+        _traj_layout(ds, n, encoding)
         _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]),
                           np.isin(np.rint(col["type"]), wall_types))
         writer = _FrameWriter(ds, n, P)
@@ -389,7 +444,8 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
 
 
 def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, str],
-                       steps_per_cycle: int, window: tuple[int, int], period: float) -> None:
+                       steps_per_cycle: int, window: tuple[int, int], period: float,
+                       encoding: TrajEncoding = AMBER) -> None:
     """Write ``traj_quarter.nc``: a frame at maximal strain, t = k + 1/4, for every
     window cycle k = window[0] .. window[1] - 1.
 
@@ -401,7 +457,7 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
     """
     P = steps_per_cycle
     steps = quarter_steps(P, window)
-    with netCDF4.Dataset(traj) as src, _atomic_dataset(out, TRAJ_FORMAT) as ds:
+    with netCDF4.Dataset(traj) as src, _atomic_dataset(out, encoding.format) as ds:
         src.set_auto_mask(False)
         n = src.dimensions["atom"].size
         times = src["time"][:]
@@ -414,7 +470,7 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
         attrs = {k: src.getncattr(k) for k in src.ncattrs()}
         attrs["title"] = "frames at maximal strain, a quarter cycle after the window frames"
         ds.setncatts(attrs)
-        _traj_layout(ds, n)
+        _traj_layout(ds, n, encoding)
         _static_variables(ds, src["radius"][:], src["mass"][:], src["type"][:],
                           src["wall"][:])
         done, writer = 0, _FrameWriter(ds, n, P)

@@ -787,3 +787,73 @@ def test_forces_kept_for_the_first_frames_only_leave_every_pair_as_it_was(tmp_pa
     with pytest.raises(ValueError, match=r"keeps the forces of its first 3 frames, not of "
                                          r"5 of the 5 it would give"):
         write(tmp_path / "every.nc", [3], 7, netcdf.Head(tmp_path / "short.nc", 6), None)
+
+
+# -- traj.nc encodings (config sampling.traj_format, sampling.traj_bits)
+
+def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
+    d, out, r = run
+    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+              steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles, period=r.period,
+              attrs=ATTRS)
+    strobe = [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)]
+    netcdf.write_traj(out / "amber.nc", d / "initial_atoms.dump", strobe, **kw)
+    netcdf.write_traj(out / "compressed.nc", d / "initial_atoms.dump", strobe, **kw,
+                      encoding=netcdf.TrajEncoding(compressed=True))
+    with netCDF4.Dataset(out / "amber.nc") as a, netCDF4.Dataset(out / "compressed.nc") as c:
+        assert (a.data_model, c.data_model) == ("NETCDF3_64BIT_OFFSET", "NETCDF4")
+        assert c["coordinates"].filters()["zlib"] and c["coordinates"].filters()["shuffle"]
+        assert c["coordinates"].dtype == np.float64
+    with xr.open_dataset(out / "amber.nc") as a, xr.open_dataset(out / "compressed.nc") as c:
+        xr.testing.assert_identical(a, c)
+
+
+@pytest.mark.parametrize("bits", [10, 23])
+def test_significant_bits_round_the_coordinates_within_half_their_last_bit(run, bits):
+    """BitRound keeps ``bits`` mantissa bits: |x - x'| <= 2^-(bits + 1) |x|, rounding
+    to nearest; every other variable is as stored, the rotation too."""
+    d, out, r = run
+    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+              steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles, period=r.period,
+              attrs=ATTRS)
+    strobe = [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)]
+    netcdf.write_traj(out / "exact.nc", d / "initial_atoms.dump", strobe, **kw)
+    netcdf.write_traj(out / "rounded.nc", d / "initial_atoms.dump", strobe, **kw,
+                      encoding=netcdf.TrajEncoding(compressed=True, significant_bits=bits))
+    with xr.open_dataset(out / "exact.nc") as exact, xr.open_dataset(out / "rounded.nc") as got:
+        err = np.abs(got["coordinates"].values - exact["coordinates"].values)
+        assert (err <= 2.0 ** -(bits + 1) * np.abs(exact["coordinates"].values)).all()
+        assert err.max() > 0
+        for name in ("time", "cell_lengths", "cell_origin", "rotation", "ncontacts", "radius"):
+            xr.testing.assert_identical(got[name], exact[name])
+
+
+def test_significant_bits_need_the_compressed_encoding():
+    with pytest.raises(ValueError, match="significant_bits needs the compressed encoding"):
+        netcdf.TrajEncoding(significant_bits=20)
+
+
+@pytest.mark.parametrize("encoding", [netcdf.TrajEncoding(compressed=True),
+                                      netcdf.TrajEncoding(compressed=True, significant_bits=20)])
+def test_a_compressed_store_extends_from_its_head_and_refuses_another_encoding(tmp_path,
+                                                                              encoding):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, cycles=7, transient=2, window=(3, 5))
+    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+              steps_per_cycle=r.P, transient=2, period=r.period, attrs=ATTRS)
+    strobe = lambda chunks: [d / f"chunk{k:04d}.strobe.dump" for k in chunks]
+    initial = d / "initial_atoms.dump"
+    netcdf.write_traj(tmp_path / "all.nc", initial, strobe(range(4)), cycles=7,
+                      encoding=encoding, **kw)
+    netcdf.write_traj(tmp_path / "earlier.nc", initial, strobe(range(2)), cycles=4,
+                      encoding=encoding, **kw)
+    head = netcdf.Head(tmp_path / "earlier.nc", 4)
+    netcdf.write_traj(tmp_path / "extended.nc", initial, strobe(range(2, 4)), cycles=7,
+                      encoding=encoding, head=head, **kw)
+    with xr.open_dataset(tmp_path / "all.nc") as a, xr.open_dataset(tmp_path / "extended.nc") as b:
+        xr.testing.assert_identical(a, b)
+    with pytest.raises(ValueError, match=r"earlier.nc is encoded as TrajEncoding\(compressed="
+                                         r"True, .*not as TrajEncoding\(compressed=False"):
+        netcdf.write_traj(tmp_path / "amber.nc", initial, strobe(range(2, 4)), cycles=7,
+                          head=head, **kw)

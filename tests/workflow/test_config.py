@@ -452,3 +452,13 @@ def test_config_overrides_apply_to_the_default_scene(tmp_path):
     assert layout.engine_file("prepared.restart", "default", "0.5", 1) in plan
     assert "mu0.001" not in plan  # the sweep is the override's, the rest config.yaml's
     assert "tasks=2" in plan  # execution.ranks = 2: two tasks a chunk
+
+
+def test_rounded_coordinates_need_the_compressed_traj_format():
+    raw = yaml.safe_load(TINY.read_text())
+    raw["sampling"]["traj_bits"] = 23
+    with pytest.raises(ConfigError, match=r"config error at sampling.traj_bits: 23 bits need "
+                                          r"sampling.traj_format compressed, not amber"):
+        configuration.validate(raw)
+    raw["sampling"]["traj_format"] = "compressed"
+    assert configuration.validate(raw)[0]["sampling"]["traj_bits"] == 23

@@ -176,6 +176,8 @@ def run_for_script(wildcards, threads):
         config_sha256=configuration.config_sha256(cfg),
         keep_cycle_dumps=cfg["sampling"]["keep_cycle_dumps"],
         cycle_forces=cfg["sampling"]["cycle_forces"],
+        traj_format=cfg["sampling"]["traj_format"],
+        traj_bits=cfg["sampling"].get("traj_bits"),
     )
 
 

@@ -2,7 +2,7 @@
 
 from analysis.store import netcdf
 from shear_workflow.shear_job import chunk_inputs
-from shear_workflow.scripting import job_run, script_log
+from shear_workflow.scripting import job_run, script_log, traj_encoding
 
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)
@@ -10,4 +10,4 @@ with script_log(snakemake.log[0], snakemake.input):
     netcdf.write_traj_quarter(snakemake.output[0], quarter, snakemake.input.traj,
                              columns=engine.QUARTER_COLUMNS,
                              steps_per_cycle=spec.steps.per_cycle, window=spec.window,
-                             period=spec.period)
+                             period=spec.period, encoding=traj_encoding(snakemake))

@@ -286,6 +286,11 @@ def _check_sampling(cfg: dict) -> None:
     except ValueError as err:
         raise ConfigError(f"config error at protocol.timestep / protocol.strain_rate / "
                           f"sampling.samples_per_cycle: {err}") from None
+    if "traj_bits" in sampling and sampling["traj_format"] != "compressed":
+        raise ConfigError(
+            f"config error at sampling.traj_bits: {sampling['traj_bits']} bits need "
+            f"sampling.traj_format compressed, not {sampling['traj_format']} (netCDF-3 "
+            "files cannot be compressed, so rounding would save nothing)")
     cap = cfg["extension"]["max_cycles"]
     for run in expand_runs(cfg):
         if cap and cap < run.cycles:

@@ -95,14 +95,23 @@ def store_attrs(smk) -> dict:
                 engine_version=engine.engine_version(Path(smk.input.log).read_text()))
 
 
-def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict) -> None:
+def traj_encoding(smk) -> netcdf.TrajEncoding:
+    """The encoding of the job's traj files (config sampling.traj_format, traj_bits)."""
+    run = smk.params.run
+    return netcdf.TrajEncoding(compressed=run["traj_format"] == "compressed",
+                               significant_bits=run["traj_bits"])
+
+
+def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict,
+               encoding: netcdf.TrajEncoding = netcdf.AMBER) -> None:
     """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps
     (``strobe``: a shear_workflow.stored.Sources): what the store rule writes and a
     self-extending run's assessment stores alike."""
     netcdf.write_traj(out, initial, strobe.dumps, static_columns=engine.STATIC_COLUMNS,
                       strobe_columns=engine.STROBE_COLUMNS,
                       steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
-                      cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head)
+                      cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head,
+                      encoding=encoding)
 
 
 def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,
