@@ -6,7 +6,8 @@ in 60 GB, the sweep in 1.5 TB).
     .venv/bin/python benchmarks/storage_bytes.py [--results results/default]
         [--config configs/paper.yaml]
 
-Per run: the per-run netCDF files divided by atoms x their frames (traj.nc and
+Per run: the per-run netCDF files divided by atoms x their frames (traj.nc, rewritten
+in the encoding of --config's sampling.traj_format and traj_bits, and
 cycle_contacts.nc by the kept frames, traj_quarter.nc and contacts.nc by the window's
 cycles), and the engine directory's per-chunk files by kind: strobe frames and cycle
 contact records per disk and cycle, quarter frames per disk and window cycle,
@@ -74,7 +75,20 @@ def pair_bytes(path: Path, scratch: Path) -> int:
     return size
 
 
-def run_bytes(run: Path, scratch: Path) -> dict:
+def encoded_bytes(path: Path, encoding, scratch: Path) -> int:
+    """The bytes of a traj file rewritten in ``encoding`` (netcdf.TrajEncoding)."""
+    out = scratch / path.name
+    with netCDF4.Dataset(path) as src, netCDF4.Dataset(out, "w", format=encoding.format) as ds:
+        src.set_auto_maskandscale(False)
+        netcdf._traj_layout(ds, src.dimensions["atom"].size, encoding)
+        netcdf._FrameWriter(ds, src.dimensions["atom"].size, 1).copy(
+            src, src.dimensions["frame"].size)
+    size = out.stat().st_size
+    out.unlink()
+    return size
+
+
+def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     """{kind: bytes per disk per frame, window cycle, cycle or chunk (UNIT)} of one run."""
     with xr.open_dataset(run / "traj.nc") as traj:
         atoms, frames = traj.sizes["atom"], traj.sizes["frame"]
@@ -84,6 +98,7 @@ def run_bytes(run: Path, scratch: Path) -> dict:
     out = {}
     for name in PER_FRAME:
         out[name] = (run / name).stat().st_size / (atoms * frames)
+    out["traj.nc"] = encoded_bytes(run / "traj.nc", encoding, scratch) / (atoms * frames)
     pairs = pair_bytes(run / "cycle_contacts.nc", scratch) / (atoms * frames)
     out[CONTACT_FORCES] = out["cycle_contacts.nc"] - pairs
     out["cycle_contacts.nc"] = pairs
@@ -112,11 +127,14 @@ def main():
     runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
     if not runs:
         raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
+    cfg, _ = configuration.load(opts.config)
+    sampling = cfg["sampling"]
+    encoding = netcdf.TrajEncoding(compressed=sampling["traj_format"] == "compressed",
+                                   significant_bits=sampling.get("traj_bits"))
     with tempfile.TemporaryDirectory() as scratch:
-        per_run = [run_bytes(r, Path(scratch)) for r in runs]
+        per_run = [run_bytes(r, Path(scratch), encoding) for r in runs]
     kinds = sorted({k for r in per_run for k in r})
     median = {k: float(np.median([r[k] for r in per_run if k in r])) for k in kinds}
-    cfg, _ = configuration.load(opts.config)
     specs = [configuration.run_spec(cfg, run) for run in configuration.expand_runs(cfg)]
     atoms = jr.spec_atoms(specs[0])
 
@@ -139,7 +157,8 @@ def main():
     print(f"bytes per disk per frame, window cycle, cycle or chunk, medians over the "
           f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"
           + ("" if keep_samples else " (which keeps no contacts.nc)")
-          + ("" if keep_dumps else " (nor the per-cycle dumps once stored)"))
+          + ("" if keep_dumps else " (nor the per-cycle dumps once stored)")
+          + f"; traj.nc rewritten as {encoding}")
     six = next(s for s in specs if s.cycles == 60_000)
     nine = max(specs, key=lambda s: s.cycles)
     big = {label: scaled(s) for label, s in (("6e4", six), ("9e5", nine))}

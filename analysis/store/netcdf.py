@@ -85,7 +85,7 @@ ATOM_INDEX_DOC = "atom index, 0-based: the engine's atom id - 1 (every file's i,
 ATOM_TYPES = {SMALL: "small_disk", BIG: "big_disk", BOTTOM: "bottom_wall", TOP: "top_wall",
               SIDE: "side_wall"}  # the CF flags of variable type
 TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
-TRAJ_CHUNK_BYTES = 1 << 20  # float64 bytes of coordinates per HDF5 chunk (compressed)
+TRAJ_CHUNK_BYTES = 1 << 20  # float64 bytes of a per-atom variable per HDF5 chunk (compressed)
 RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
 RECORD_CHUNK = 1 << 15  # records per HDF5 chunk of a record variable (256 kB float64)
 # Lossless: byte shuffle and zlib level 1 halve the contact records (0.50 of the bytes
@@ -246,8 +246,10 @@ class TrajEncoding:
         """createVariable's keyword arguments for the per-frame variable ``name``."""
         if not self.compressed:
             return {}
-        frames = max(1, TRAJ_CHUNK_BYTES // (24 * max(n_atoms, 1)))
-        sizes = {"frame": frames if "atom" in dims else 1024, "atom": n_atoms}
+        # a chunk per spatial component: the z = 0 column then compresses to nothing
+        # (0.04 against 2.2 bytes a disk a frame in chunks of whole frames)
+        frames = max(1, TRAJ_CHUNK_BYTES // (8 * max(n_atoms, 1)))
+        sizes = {"frame": frames if "atom" in dims else 1024, "atom": n_atoms, "spatial": 1}
         options = dict(RECORD_COMPRESSION, chunksizes=tuple(sizes.get(d, 3) for d in dims))
         if self.significant_bits and name == "coordinates":
             options.update(quantize_mode="BitRound", significant_digits=self.significant_bits)
