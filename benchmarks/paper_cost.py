@@ -11,6 +11,8 @@ Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
 import argparse
 from collections import defaultdict
 
+import numpy as np
+
 from shear_workflow import configuration
 from shear_workflow import job_resources as jr
 from analysis.simulate.protocol import chunk_bounds
@@ -18,26 +20,44 @@ from analysis.simulate.protocol import chunk_bounds
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured on the
 # default scene (benchmarks/storage_bytes.py, medians of its 8 runs; 2000 contacts
-# among 1208 atoms): gzipped strobe frames 24 A, LAMMPS's force-time contact records
-# 25 C, gzipped quarter frames 24 A, a restart 373 A; traj.nc 36 A, the compressed
-# contact records of cycle_contacts.nc and contacts.nc 15 C.
+# among 1208 atoms, docs/cost.md): gzipped strobe frames 24 A, LAMMPS's force-time
+# contact records 25 C, gzipped quarter frames 24 A, a restart 373 A; a traj frame 36 A
+# in netCDF-3 (TRAJ_AMBER) and, compressed, by the coordinates' bits (TRAJ_COMPRESSED,
+# 52: lossless); in cycle_contacts.nc the pairs 0.6 C and the forces 11 C, contacts.nc
+# 15 C a record.
 STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 25, 24, 373
-TRAJ_NC, CONTACTS_NC = 36, 15
+TRAJ_AMBER, TRAJ_COMPRESSED = 36, {16: 9, 23: 11, 30: 12, 52: 16}
+PAIRS_NC, FORCES_NC, CONTACTS_NC = 0.6, 11, 15
 SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
+KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (stored.py)
 
 
-def run_disk(spec, atoms: int, keep_contacts: bool) -> dict:
+def traj_frame_bytes(sampling: dict) -> float:
+    """Bytes per atom of a traj frame in the config's encoding (between the measured
+    bit counts, interpolated)."""
+    if sampling["traj_format"] == "amber":
+        return TRAJ_AMBER
+    bits = sorted(TRAJ_COMPRESSED)
+    return float(np.interp(sampling.get("traj_bits", 52), bits,
+                           [TRAJ_COMPRESSED[b] for b in bits]))
+
+
+def run_disk(spec, atoms: int, sampling: dict) -> dict:
     """Bytes a run leaves on disk, by kind, and the temporary sample dumps."""
     contacts = CONTACTS_PER_MOBILE * spec.n_mobile
     kept = spec.cycles - spec.transient_cycles
     window = min(spec.window_cycles, max(kept, 0))
     samples = contacts * spec.samples_per_cycle * window
+    one_copy = not sampling["keep_cycle_dumps"]
+    chunks = len(chunk_bounds(spec.cycles, spec.chunk_cycles))
+    force_frames = window + 1 if sampling["cycle_forces"] == "window" else kept + 1
     return {
-        "dumps": (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles
+        "dumps": (0 if one_copy else (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles)
         + QUARTER_GZ * atoms * window
-        + RESTART * atoms * len(chunk_bounds(spec.cycles, spec.chunk_cycles)),
-        "netcdf": TRAJ_NC * atoms * (kept + window) + CONTACTS_NC * contacts * kept,
-        "contacts_nc": CONTACTS_NC * samples if keep_contacts else 0,
+        + RESTART * atoms * (min(chunks, KEPT_RESTARTS) if one_copy else chunks),
+        "netcdf": traj_frame_bytes(sampling) * atoms * (kept + 1 + window)
+        + PAIRS_NC * contacts * (kept + 1) + FORCES_NC * contacts * force_frames,
+        "contacts_nc": CONTACTS_NC * samples if sampling["keep_contact_samples"] else 0,
         "temporary": SAMPLE_RECORDS * samples,
     }
 
@@ -49,7 +69,7 @@ def sweep(cfg) -> dict:
         spec = configuration.run_spec(cfg, run)
         atoms = jr.spec_atoms(spec)
         steps = jr.prepare_steps(spec) + spec.cycles * spec.steps.per_cycle
-        disk = run_disk(spec, atoms, cfg["sampling"]["keep_contact_samples"])
+        disk = run_disk(spec, atoms, cfg["sampling"])
         row = rows[run.mu_label]
         row["runs"] += 1
         row["cycles"] += run.cycles
@@ -114,9 +134,9 @@ def main() -> None:
     analysis_cost(cfg)
     one = next(iter(configuration.expand_runs(cfg)))
     spec = configuration.run_spec(cfg, one)
-    disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"]["keep_contact_samples"])
+    disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"])
     print(f"a run of {one.cycles} cycles: "
-          + ", ".join(f"{k} {v / 1e9:.0f} GB" for k, v in disk.items()))
+          + ", ".join(f"{k} {v / 1e9:.1f} GB" for k, v in disk.items()))
 
 
 if __name__ == "__main__":

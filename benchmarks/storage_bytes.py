@@ -6,8 +6,9 @@ in 60 GB, the sweep in 1.5 TB).
     .venv/bin/python benchmarks/storage_bytes.py [--results results/default]
         [--config configs/paper.yaml]
 
-Per run: the per-run netCDF files divided by atoms x their frames (traj.nc, rewritten
-in the encoding of --config's sampling.traj_format and traj_bits, and
+Per run: the per-run netCDF files divided by atoms x their frames (traj.nc and
+traj_quarter.nc rewritten in the encoding of --config's sampling.traj_format and
+traj_bits; traj.nc and
 cycle_contacts.nc by the kept frames, traj_quarter.nc and contacts.nc by the window's
 cycles), and the engine directory's per-chunk files by kind: strobe frames and cycle
 contact records per disk and cycle, quarter frames per disk and window cycle,
@@ -105,6 +106,8 @@ def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     for name in PER_WINDOW_CYCLE:
         if (run / name).exists():
             out[name] = (run / name).stat().st_size / (atoms * window)
+    out["traj_quarter.nc"] = encoded_bytes(run / "traj_quarter.nc", encoding,
+                                           scratch) / (atoms * window)
     engine = defaultdict(int)
     for path in (run / "engine").iterdir():
         # stored.*.nc: a run that keeps one copy links its store files here
@@ -158,7 +161,7 @@ def main():
           f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"
           + ("" if keep_samples else " (which keeps no contacts.nc)")
           + ("" if keep_dumps else " (nor the per-cycle dumps once stored)")
-          + f"; traj.nc rewritten as {encoding}")
+          + f"; traj files rewritten as {encoding}")
     six = next(s for s in specs if s.cycles == 60_000)
     nine = max(specs, key=lambda s: s.cycles)
     big = {label: scaled(s) for label, s in (("6e4", six), ("9e5", nine))}

@@ -58,6 +58,9 @@ sampling:
   keep_contact_samples: false  # 700 x 100 samples x 2e4 contacts: reduce while streaming
   keep_cycle_dumps: false   # one copy of the per-cycle data: traj.nc and cycle_contacts.nc
   cycle_forces: window      # the maps read forces at the window's first frame only
+  traj_format: compressed   # netCDF-4, lossless: 0.45 of the AMBER netCDF-3's bytes
+  traj_bits: 23             # float32's precision, within 1e-3 of the seed noise of every
+                            # scalar (docs/cost.md): 0.30 of the netCDF-3 bytes
 execution:
   chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
   # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take
