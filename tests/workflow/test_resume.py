@@ -12,6 +12,7 @@ import sys
 import time
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
@@ -156,8 +157,10 @@ def test_extending_a_run_reuses_its_chunks(extended):
         assert path.stat().st_mtime_ns == mtime, path.name
 
 
-# One copy of the per-cycle data: the store files, which an extension appends to.
-ONE_COPY = dict(CONFIG, sampling=dict(CONFIG["sampling"], keep_cycle_dumps=False),
+# One copy of the per-cycle data: the store files, which an extension appends to; as
+# configs/paper.yaml stores them, but for the rounding (tests/store/test_store.py).
+ONE_COPY = dict(CONFIG, sampling=dict(CONFIG["sampling"], keep_cycle_dumps=False,
+                                      cycle_forces="window", traj_format="compressed"),
                 sweep=dict(CONFIG["sweep"], mu=[0.1]))
 STORED = {"traj.nc": ("strobe.dump.gz", "stored.traj.nc"),
           "cycle_contacts.nc": ("cycle.contacts", "stored.cycle_contacts.nc")}
@@ -183,10 +186,24 @@ def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(exten
     assert jobs_named(proc, "0.1") == ["0001-0005"]
     assert_one_copy(workdir)
     reference = extended[0]
-    for name in STORED:
-        run = layout.run_file(name, CONFIG["scene"], "0.1", 1)
-        with xr.open_dataset(workdir / run) as got, xr.open_dataset(reference / run) as want:
-            assert got.attrs["config_sha256"] != want.attrs["config_sha256"]
-            xr.testing.assert_equal(got, want)  # every value; the provenance differs
+    run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
+    with xr.open_dataset(workdir / run("traj.nc")) as got, \
+            xr.open_dataset(reference / run("traj.nc")) as want:
+        assert got.attrs["config_sha256"] != want.attrs["config_sha256"]
+        xr.testing.assert_equal(got, want)  # every value; the provenance differs
+    with xr.open_dataset(workdir / run("cycle_contacts.nc")) as got, \
+            xr.open_dataset(reference / run("cycle_contacts.nc")) as want:
+        window = got["frame"] <= CONFIG["sampling"]["window_cycles"]
+        assert got.force_frames == CONFIG["sampling"]["window_cycles"] + 1
+        xr.testing.assert_equal(got.drop_vars(["fn", "ft"]), want.drop_vars(["fn", "ft"]))
+        xr.testing.assert_equal(got[["fn", "ft"]].where(window, drop=True),
+                                want[["fn", "ft"]].where(window, drop=True))
+        assert got["fn"].where(~window, drop=True).isnull().all()
+    # ... and every scalar of the run is what the run with every dump and force gives
+    timings = ["wall_seconds", "cpu_seconds", "atom_steps_per_second"]
+    got, want = (pd.read_csv(d / layout.scene_file("summary.csv", CONFIG["scene"]))
+                 .query("mu == 0.1").drop(columns=timings).reset_index(drop=True)
+                 for d in (workdir, reference))
+    pd.testing.assert_frame_equal(got, want)
     assert snakemake(workdir, "--dry-run", "--quiet", config=tmp_path / "long.yaml").stdout \
         .count("simulate_shear") == 0
