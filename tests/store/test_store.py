@@ -791,15 +791,21 @@ def test_forces_kept_for_the_first_frames_only_leave_every_pair_as_it_was(tmp_pa
 
 # -- traj.nc encodings (config sampling.traj_format, sampling.traj_bits)
 
-def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
+def traj_in(run, name, encoding=netcdf.AMBER):
+    """The synthetic run's traj.nc written as ``name`` in ``encoding``."""
     d, out, r = run
-    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
-              steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles, period=r.period,
-              attrs=ATTRS)
-    strobe = [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)]
-    netcdf.write_traj(out / "amber.nc", d / "initial_atoms.dump", strobe, **kw)
-    netcdf.write_traj(out / "compressed.nc", d / "initial_atoms.dump", strobe, **kw,
-                      encoding=netcdf.TrajEncoding(compressed=True))
+    netcdf.write_traj(out / name, d / "initial_atoms.dump",
+                      [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)],
+                      static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+                      steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles,
+                      period=r.period, attrs=ATTRS, encoding=encoding)
+    return out / name
+
+
+def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
+    out = run[1]
+    traj_in(run, "amber.nc")
+    traj_in(run, "compressed.nc", netcdf.TrajEncoding(compressed=True))
     with netCDF4.Dataset(out / "amber.nc") as a, netCDF4.Dataset(out / "compressed.nc") as c:
         assert (a.data_model, c.data_model) == ("NETCDF3_64BIT_OFFSET", "NETCDF4")
         assert c["coordinates"].filters()["zlib"] and c["coordinates"].filters()["shuffle"]
@@ -812,15 +818,10 @@ def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
 def test_significant_bits_round_the_coordinates_within_half_their_last_bit(run, bits):
     """BitRound keeps ``bits`` mantissa bits: |x - x'| <= 2^-(bits + 1) |x|, rounding
     to nearest; every other variable is as stored, the rotation too."""
-    d, out, r = run
-    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
-              steps_per_cycle=r.P, transient=r.transient, cycles=r.cycles, period=r.period,
-              attrs=ATTRS)
-    strobe = [d / f"chunk{k:04d}.strobe.dump" for k in range(r.n_chunks)]
-    netcdf.write_traj(out / "exact.nc", d / "initial_atoms.dump", strobe, **kw)
-    netcdf.write_traj(out / "rounded.nc", d / "initial_atoms.dump", strobe, **kw,
-                      encoding=netcdf.TrajEncoding(compressed=True, significant_bits=bits))
-    with xr.open_dataset(out / "exact.nc") as exact, xr.open_dataset(out / "rounded.nc") as got:
+    exact = traj_in(run, "exact.nc")
+    rounded = traj_in(run, "rounded.nc", netcdf.TrajEncoding(compressed=True,
+                                                             significant_bits=bits))
+    with xr.open_dataset(exact) as exact, xr.open_dataset(rounded) as got:
         err = np.abs(got["coordinates"].values - exact["coordinates"].values)
         assert (err <= 2.0 ** -(bits + 1) * np.abs(exact["coordinates"].values)).all()
         assert err.max() > 0
