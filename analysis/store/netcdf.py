@@ -205,9 +205,13 @@ class Head:
             if frames < taken:
                 raise ValueError(f"{self.path} holds {frames} frames, not the "
                                  f"{taken} through cycle {self.cycles}")
-            if kind == "traj" and _encoding_of(ds) != encoding:
-                raise ValueError(f"{self.path} is encoded as {_encoding_of(ds)}, not as "
-                                 f"{encoding}: it cannot head this run's store")
+            # exact frames head any encoding (rounded as they are written); rounded ones
+            # only a store rounded alike
+            stored_bits = _encoding_of(ds).significant_bits if kind == "traj" else None
+            if stored_bits not in (None, encoding and encoding.significant_bits):
+                raise ValueError(f"{self.path} holds coordinates rounded to {stored_bits} "
+                                 f"bits, which a store in {encoding} cannot take: it "
+                                 "cannot head this run's store")
             if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
                                                                               taken):
                 raise ValueError(f"{self.path} keeps the forces of its first "

@@ -836,8 +836,7 @@ def test_significant_bits_need_the_compressed_encoding():
 
 @pytest.mark.parametrize("encoding", [netcdf.TrajEncoding(compressed=True),
                                       netcdf.TrajEncoding(compressed=True, significant_bits=20)])
-def test_a_compressed_store_extends_from_its_head_and_refuses_another_encoding(tmp_path,
-                                                                              encoding):
+def test_a_compressed_store_extends_from_its_head_exact_or_rounded_alike(tmp_path, encoding):
     d = tmp_path / "dumps"
     d.mkdir()
     r = synthetic_run(d, cycles=7, transient=2, window=(3, 5))
@@ -854,7 +853,16 @@ def test_a_compressed_store_extends_from_its_head_and_refuses_another_encoding(t
                       encoding=encoding, head=head, **kw)
     with xr.open_dataset(tmp_path / "all.nc") as a, xr.open_dataset(tmp_path / "extended.nc") as b:
         xr.testing.assert_identical(a, b)
-    with pytest.raises(ValueError, match=r"earlier.nc is encoded as TrajEncoding\(compressed="
-                                         r"True, .*not as TrajEncoding\(compressed=False"):
-        netcdf.write_traj(tmp_path / "amber.nc", initial, strobe(range(2, 4)), cycles=7,
-                          head=head, **kw)
+    if encoding.significant_bits:  # rounded frames cannot head an exact store ...
+        with pytest.raises(ValueError, match=r"earlier.nc holds coordinates rounded to 20 "
+                                             r"bits, which a store in TrajEncoding\(compressed"
+                                             r"=False, significant_bits=None\) cannot take"):
+            netcdf.write_traj(tmp_path / "amber.nc", initial, strobe(range(2, 4)), cycles=7,
+                              head=head, **kw)
+    # ... but exact ones head any: a run's traj_format can change after it was stored
+    netcdf.write_traj(tmp_path / "amber.nc", initial, strobe(range(2)), cycles=4, **kw)
+    netcdf.write_traj(tmp_path / "re-encoded.nc", initial, strobe(range(2, 4)), cycles=7,
+                      encoding=encoding, head=netcdf.Head(tmp_path / "amber.nc", 4), **kw)
+    with xr.open_dataset(tmp_path / "all.nc") as a, \
+            xr.open_dataset(tmp_path / "re-encoded.nc") as b:
+        xr.testing.assert_identical(a, b)
