@@ -15,6 +15,11 @@ Variants, each an ``analysis.store.netcdf.TrajEncoding``:
   significant mantissa bits (netCDF BitRound); the rotation stays exact, as the
   product keeps it.
 
+For the compressed variants the bytes of each per-frame variable are given apart
+(each written alone with the encoding's options, less an empty file's), with the
+rotation also rounded to the coordinates' bits: what rounding it would save, which
+the product does not do.
+
 Every run's traj.nc and traj_quarter.nc are rewritten, in a temporary directory,
 through the product's own code: ``netcdf._atomic_dataset`` (fsync and digest
 included) in the encoding's format, ``netcdf._traj_layout`` with the encoding, the
@@ -77,6 +82,7 @@ D2MIN = ("d2min_cycle", "d2min_quarter")
 FLAG = 0.1     # seed-noise units worth a flag
 FIXED = 1e-9   # noise below this fraction of a scalar's value: fixed by construction
 STATIC = ("radius", "mass", "type", "wall")   # _static_variables' arguments
+PER_ATOM_FRAME = ("coordinates", "rotation", "ncontacts")   # what a traj.nc's bytes are
 
 
 def encodings(bits) -> dict[str, netcdf.TrajEncoding]:
@@ -104,6 +110,34 @@ def write(variables: dict, attrs: dict, out, encoding: netcdf.TrajEncoding) -> N
         netcdf._static_variables(ds, *(variables[k] for k in STATIC))
         writer = netcdf._FrameWriter(ds, n, int(attrs["steps_per_cycle"]))
         writer.copy(variables, variables["time"].size)
+
+
+def variable_bytes(variables: dict, encoding: netcdf.TrajEncoding, tmp: Path) -> dict:
+    """Bytes of each per-atom per-frame variable of a traj file in ``encoding``
+    (compressed), each written alone, and of the rotation rounded as the coordinates
+    ("rotation rounded")."""
+    n = variables["atom"].size
+    dims = {"coordinates": ("frame", "atom", "spatial"), "rotation": ("frame", "atom"),
+            "ncontacts": ("frame", "atom")}
+
+    def alone(name: str, bits: int | None) -> int:
+        path, empty = tmp / "variable.nc", tmp / "empty.nc"
+        for out, with_variable in ((path, True), (empty, False)):
+            with netCDF4.Dataset(out, "w", format=encoding.format) as ds:
+                for dim, size in zip(dims[name], variables[name].shape):
+                    ds.createDimension(dim, size)
+                if with_variable:
+                    options = encoding.options(name, dims[name], n)
+                    if bits:
+                        options.update(quantize_mode="BitRound", significant_digits=bits)
+                    ds.createVariable(name, variables[name].dtype, dims[name],
+                                      **options)[:] = variables[name]
+        return path.stat().st_size - empty.stat().st_size
+
+    sizes = {name: alone(name, None) for name in PER_ATOM_FRAME}
+    sizes["coordinates"] = alone("coordinates", encoding.significant_bits)
+    sizes["rotation rounded"] = alone("rotation", encoding.significant_bits)
+    return sizes
 
 
 def median_time(fn, repeat: int) -> float:
@@ -267,7 +301,9 @@ def measure_run(run: Path, summary: pd.DataFrame, chosen: dict, opts, tmp: Path)
         read_time = median_time(lambda: read_all(path), opts.repeat)
         storage[name] = dict(bytes=path.stat().st_size, atom_frames=atom_frames,
                              write=write_time, read=read_time,
-                             check=read_back(traj, path, encoding))
+                             check=read_back(traj, path, encoding),
+                             variables=(variable_bytes(traj, encoding, tmp)
+                                        if encoding.compressed else None))
         if encoding.significant_bits:
             write(quarter, quarter_attrs, quarter_path, encoding)
             new = analyse(path, quarter_path, run, opts.lag_grid)
@@ -336,6 +372,26 @@ def storage_table(chosen: dict, storage_by_run: list) -> None:
                  "read ms  x amber", "read back"], rows)
 
 
+def variable_table(chosen: dict, storage_by_run: list) -> None:
+    compressed = [name for name, e in chosen.items() if e.compressed]
+    if not compressed:
+        return
+    columns = [*PER_ATOM_FRAME, "rotation rounded"]
+    rows = []
+    for name in compressed:
+        frames = sum(s[name]["atom_frames"] for s in storage_by_run)
+        total = sum(s[name]["bytes"] for s in storage_by_run)
+        parts = {c: sum(s[name]["variables"][c] for s in storage_by_run) / frames
+                 for c in columns}
+        rest = total / frames - sum(parts[c] for c in PER_ATOM_FRAME)
+        rows.append([name, *(f"{parts[c]:.2f}" for c in columns), f"{rest:.2f}"])
+    print_table("Bytes per disk per frame of each per-frame variable (all runs; each written "
+                "alone in the variant's encoding); 'rotation rounded': the rotation kept to "
+                "the coordinates' bits, which the product does not do; rest: the file less "
+                "the three (time, box, static variables, metadata)",
+                ["variant", *columns, "rest"], rows)
+
+
 def comparison_tables(names: list, runs: list, comparisons_by_run: list) -> None:
     scalars = comparisons_by_run[0][names[0]]["scalars"]
     diffs = {(n, s): [c[n]["scalars"][s] for c in comparisons_by_run]
@@ -399,6 +455,7 @@ def main():
             seconds = time.perf_counter() - start
             print(f"{run.relative_to(opts.results)}: {line}; {seconds:.0f} s")
     storage_table(chosen, storage_by_run)
+    variable_table(chosen, storage_by_run)
     rounded = [name for name, e in chosen.items() if e.significant_bits]
     if rounded:
         comparison_tables(rounded, [str(r.relative_to(opts.results / "runs")) for r in runs],
