@@ -39,12 +39,21 @@ Time: one tessellation per frame, as in the exact analysis, and 3 m pair evaluat
 a frame: about 7.6e-6 s an atom a frame on one quiet core at N = 10^4, two thirds of it the
 tessellation, which ``workers`` processes can take off the main one (each another
 interpreter, a few hundred MB).
+
+Resuming: a 9e5-frame run of 10^4 disks takes about a day on one core, longer than
+many schedulers let a job run. With ``checkpoint``, the pass's whole state (the
+accumulators and the frames read) is pickled there every ``checkpoint_seconds``, and a
+pass that finds a checkpoint of the same files and settings goes on from its frame:
+the result is the one uninterrupted pass gives, bit for bit.
 """
 
+import pickle
+import time
 from collections import deque
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -55,6 +64,8 @@ from analysis.declarations import variables
 from analysis.dynamics import aging, correlations, outputs
 from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
 from analysis.dynamics.voronoi import neighbour_set_hashes
+from analysis.store import digests
+from analysis.store.atomic import atomic_path
 
 DENSE_LAGS = 16            # m: lags per octave of the banded grid
 FRAMES_PER_READ = 64       # traj.nc frames read at once
@@ -65,6 +76,7 @@ RECORDS_PER_READ = 1 << 21  # cycle_contacts.nc records read at once
 EXACT_BYTES_PER_ATOM_FRAME = 450
 EXACT_BYTES_PER_FRAME_PAIR = 8
 ORIGIN_ZERO = 1 << 62      # the stride no frame but 0 is a multiple of
+CHECKPOINT_SECONDS = 1800  # a killed pass loses at most this much, plus one save
 
 
 def exact_analysis_bytes(n_frames: int, n_atoms: int) -> int:
@@ -101,12 +113,13 @@ LAG_GRIDS = ("auto", "all", "banded")
 
 def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                     lag_grid: str = "auto", memory_gb: float = 4.0,
-                    workers: int = 0) -> xr.Dataset:
+                    workers: int = 0, checkpoint=None) -> xr.Dataset:
     """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
     (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
     (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
     analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise;
-    ``workers`` processes tessellate ahead on the banded grid."""
+    on the banded grid ``workers`` processes tessellate ahead and the pass saves its
+    state to ``checkpoint`` and resumes from it."""
     if lag_grid not in LAG_GRIDS:
         raise ValueError(f"lag_grid must be one of {LAG_GRIDS}, got {lag_grid!r}")
     if lag_grid == "auto":
@@ -114,7 +127,8 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
             need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
         lag_grid = "all" if need <= memory_gb * 1e9 else "banded"
     if lag_grid == "banded":
-        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers)
+        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers,
+                                         checkpoint=checkpoint)
     with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
         dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
     dataset.attrs["lag_grid"] = "all"
@@ -142,30 +156,47 @@ def read_statics(traj_path) -> RunStatics:
                           {k: ds.getncattr(k) for k in ds.ncattrs()})
 
 
-def traj_frames(traj_path, read: int = FRAMES_PER_READ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """(xy (k, n_atoms, 2), rotation (k, n_atoms)) blocks of consecutive frames, float64."""
+def traj_frames(traj_path, read: int = FRAMES_PER_READ,
+                first: int = 0) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """(xy (k, n_atoms, 2), rotation (k, n_atoms)) blocks of consecutive frames from
+    frame ``first`` on, float64."""
     with netCDF4.Dataset(traj_path) as ds:
         coordinates, rotation = ds["coordinates"], ds["rotation"]
         for var in (coordinates, rotation):
             var.set_auto_maskandscale(False)
-        for start in range(0, coordinates.shape[0], read):
+        for start in range(first, coordinates.shape[0], read):
             stop = min(start + read, coordinates.shape[0])
             yield (np.asarray(coordinates[start:stop, :, :2], dtype=np.float64),
                    np.asarray(rotation[start:stop], dtype=np.float64))
 
 
+def first_record(frames, frame: int) -> int:
+    """The index of the first record of frame ``frame`` or later in ``frames`` (a
+    netCDF variable of non-decreasing frame numbers), by bisection: a few dozen
+    single reads however many records."""
+    lo, hi = 0, frames.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if int(frames[mid]) < frame:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
 def contact_keys(contacts_path, mobile: np.ndarray, n_frames: int,
-                 read: int = RECORDS_PER_READ) -> Iterator[np.ndarray]:
-    """For each frame 0 .. n_frames-1 in turn, the sorted unique keys i n + j of its
-    contacts between two mobile particles (n atoms). The records must be in frame
+                 read: int = RECORDS_PER_READ, first: int = 0) -> Iterator[np.ndarray]:
+    """For each frame first .. n_frames-1 in turn, the sorted unique keys i n + j of
+    its contacts between two mobile particles (n atoms). The records must be in frame
     order, as the store writes them."""
     n = mobile.size
     with netCDF4.Dataset(contacts_path) as ds:
         names = ("i", "j", "frame")
         for name in names:
             ds[name].set_auto_maskandscale(False)
-        frame, pending = 0, []
-        for start in range(0, ds.dimensions["record"].size, read):
+        frame, pending = first, []
+        for start in range(first_record(ds["frame"], first) if first else 0,
+                           ds.dimensions["record"].size, read):
             i, j, at = (np.asarray(ds[v][start:start + read], dtype=np.int64) for v in names)
             if at.size and (np.any(np.diff(at) < 0) or at[0] < frame or at[-1] >= n_frames):
                 raise ValueError(f"{contacts_path}: records are not in frame order within "
@@ -344,13 +375,13 @@ class OriginPairs:
 
 # ------------------------------------------------------------------ the analysis
 
-def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0):
+def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0, first: int = 0):
     """(xy, rotation, neighbour-set hashes of the mobile disks) blocks of traj.nc's
-    frames in order. The tessellation is most of the analysis's time (about 2/3 at
+    frames in order, from frame ``first`` on. The tessellation is most of the analysis's time (about 2/3 at
     N = 10^4), and each frame's is independent: with ``workers`` > 0 the blocks are
     tessellated by that many processes, a few blocks ahead of the caller, while it
     works on the one before."""
-    frames = traj_frames(traj_path)
+    frames = traj_frames(traj_path, first=first)
     if workers <= 0:
         for xy, rot in frames:
             yield xy, rot, neighbour_set_hashes(xy, radius, mobile_index)
@@ -367,9 +398,83 @@ def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0):
             yield xy0, rot0, hashes.result()
 
 
+class OnePass:
+    """The pass's state after its first ``frames`` frames: the accumulators, made at
+    the first frame (its positions place the spatial blocks), and what is read off
+    each frame. A checkpoint pickles it whole."""
+
+    def __init__(self, n_frames: int, overlap_a: float, block_grid: int, dense: int):
+        self.T, self.overlap_a, self.block_grid, self.dense = n_frames, overlap_a, block_grid, dense
+        self.frames = 0
+        self.pairs = self.voronoi = self.contact_runs = self.blocks = None
+        self.phi = np.empty(n_frames)
+        self.largest = np.zeros(2)                          # max |x|, max |rotation|
+
+    def _start(self, xy_all, mobile) -> None:
+        self.blocks = spatial_blocks(xy_all[mobile], self.block_grid)
+        n_blocks = int(self.blocks.max()) + 1
+        atom_blocks = np.zeros(mobile.size, dtype=np.int64)
+        atom_blocks[mobile] = self.blocks
+        self.pairs = OriginPairs(self.T, self.blocks, self.overlap_a, self.dense)
+        self.voronoi = LabelSurvival(self.blocks, self.T)
+        self.contact_runs = ContactSurvival(atom_blocks, n_blocks, self.T)
+
+    def add(self, xy_all, rot_all, labels, keys, run: RunStatics) -> None:
+        """The next frame: all atoms' positions and rotations, the mobile disks'
+        neighbour-set hashes and the keys of their contacts."""
+        mobile, k = run.mobile, self.frames
+        if self.blocks is None:
+            self._start(xy_all, mobile)
+        xy, rot = xy_all[mobile], rot_all[mobile]
+        self.largest = np.maximum(self.largest, [np.abs(xy).max(initial=0.0),
+                                                 np.abs(rot).max(initial=0.0)])
+        self.phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
+        self.contact_runs.add(k, keys)
+        self.pairs.add(k, xy, rot, labels, self.contact_runs)
+        self.voronoi.add(k, labels)
+        self.frames += 1
+
+
+def _file_identity(path) -> str:
+    """A stored file's recorded digest, or its size and modification time where none
+    is recorded."""
+    sidecar = digests.digest_path(path)
+    if sidecar.exists():
+        return sidecar.read_text().split()[0]
+    stat = Path(path).stat()
+    return f"{stat.st_size}:{stat.st_mtime_ns}"
+
+
+def checkpoint_key(traj_path, contacts_path, **settings) -> dict:
+    """What a checkpoint was made from: the two files and the pass's settings."""
+    return {"traj": _file_identity(traj_path), "contacts": _file_identity(contacts_path),
+            **settings}
+
+
+def save_checkpoint(path, key: dict, state: OnePass) -> None:
+    with atomic_path(path, digest=False) as tmp, open(tmp, "wb") as fh:
+        pickle.dump({"key": key, "state": state}, fh, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def resumed(path, key: dict) -> OnePass | None:
+    """The state a checkpoint at ``path`` holds if it was made from ``key``'s files and
+    settings, else None (no checkpoint, another run's or an unreadable one: the pass
+    starts over, and its next save replaces it). The checkpoint is the workflow's own
+    file: unpickling runs what it says."""
+    if path is None or not Path(path).exists():
+        return None
+    try:
+        with open(path, "rb") as fh:
+            saved = pickle.load(fh)
+    except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError):
+        return None
+    return saved["state"] if saved.get("key") == key else None
+
+
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                               block_grid: int = BLOCK_GRID, dense: int = DENSE_LAGS,
-                              workers: int = 0) -> xr.Dataset:
+                              workers: int = 0, checkpoint=None,
+                              checkpoint_seconds: float = CHECKPOINT_SECONDS) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
@@ -377,36 +482,28 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
     aging series; the two-time correlations are exact below 2 m lags and within 2 m
     of the run's length, and averaged over the band's origins between. ``workers``
     processes tessellate ahead (``tessellated_frames``); the result does not depend
-    on their number."""
+    on their number. With ``checkpoint`` (a path), the state is saved there every
+    ``checkpoint_seconds`` and a pass goes on from a checkpoint of the same files and
+    settings; the caller removes it once the result is kept."""
     run = read_statics(traj_path)
     T, mobile = run.n_frames, run.mobile
     if T == 0:
         raise ValueError(f"{traj_path}: no frames")
-    frames = tessellated_frames(traj_path, run.radius, np.flatnonzero(mobile), workers)
-    contacts = contact_keys(contacts_path, mobile, T)
-    pairs = voronoi = contact_runs = blocks = None
-    phi = np.empty(T)
-    largest = np.zeros(2)                                   # max |x|, max |rotation|
-    k = 0
+    key = checkpoint_key(traj_path, contacts_path, overlap_a=overlap_a,
+                         block_grid=block_grid, dense=dense)
+    state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense)
+    frames = tessellated_frames(traj_path, run.radius, np.flatnonzero(mobile), workers,
+                                first=state.frames)
+    contacts = contact_keys(contacts_path, mobile, T, first=state.frames)
+    saved = time.monotonic()
     for xy_block, rot_block, hashes in frames:
-        if blocks is None:                                  # from the first frame
-            blocks = spatial_blocks(xy_block[0][mobile], block_grid)
-            n_blocks = int(blocks.max()) + 1
-            atom_blocks = np.zeros(mobile.size, dtype=np.int64)
-            atom_blocks[mobile] = blocks
-            pairs = OriginPairs(T, blocks, overlap_a, dense)
-            voronoi = LabelSurvival(blocks, T)
-            contact_runs = ContactSurvival(atom_blocks, n_blocks, T)
         for xy_all, rot_all, labels in zip(xy_block, rot_block, hashes):
-            xy, rot, keys = xy_all[mobile], rot_all[mobile], next(contacts)
-            largest = np.maximum(largest, [np.abs(xy).max(initial=0.0), np.abs(rot).max(initial=0.0)])
-            phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
-            contact_runs.add(k, keys)
-            pairs.add(k, xy, rot, labels, contact_runs)
-            voronoi.add(k, labels)
-            k += 1
-    return _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks,
-                    overlap_a, block_grid, dense)
+            state.add(xy_all, rot_all, labels, next(contacts), run)
+        if checkpoint and state.frames < T and time.monotonic() - saved >= checkpoint_seconds:
+            save_checkpoint(checkpoint, key, state)
+            saved = time.monotonic()
+    return _dataset(run, state.pairs, state.voronoi, state.contact_runs, state.phi,
+                    state.largest, state.blocks, overlap_a, block_grid, dense)
 
 
 def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,

@@ -249,3 +249,143 @@ def test_a_run_without_contacts(tmp_path):
     assert (banded["z_cycle"].values == 0).all()
     np.testing.assert_array_equal(banded["tmsd"].values, exact["tmsd"].sel(t=banded["t"]).values)
     np.testing.assert_array_equal(banded["overlap"].values, 1.0)
+
+
+class Killed(Exception):
+    """Stands for the scheduler ending the job."""
+
+
+@pytest.fixture
+def long_run(tmp_path):
+    """140 frames of 64 Brownian, diffusively rotating disks: three 64-frame reads, so
+    a pass saves its state after frames 64 and 128."""
+    T, side = 140, 8
+    x = brownian(T, side * side, 0.005, seed=7, start=_grid(side, 1.3, 2.6))
+    rot = np.cumsum(RNG(7).normal(0, 0.1, (T, side * side)), axis=0)
+    traj, contacts = make_run(x, rot, size=12.0)
+    return write_files(tmp_path, traj, contacts)
+
+
+def test_a_killed_pass_resumes_to_the_uninterrupted_result(long_run, tmp_path, monkeypatch):
+    whole = streaming.streamed_dynamics_dataset(*long_run, dense=4)
+    checkpoint = tmp_path / "resume.pickle"
+    save = streaming.save_checkpoint
+
+    def save_then_die(*args):
+        save(*args)
+        raise Killed
+    monkeypatch.setattr(streaming, "save_checkpoint", save_then_die)
+    with pytest.raises(Killed):
+        streaming.streamed_dynamics_dataset(*long_run, dense=4, checkpoint=checkpoint,
+                                            checkpoint_seconds=0)
+    monkeypatch.setattr(streaming, "save_checkpoint", save)
+    read_from = []
+    frames = streaming.traj_frames
+    monkeypatch.setattr(streaming, "traj_frames",
+                        lambda path, first=0: read_from.append(first) or frames(path, first=first))
+    resumed = streaming.streamed_dynamics_dataset(*long_run, dense=4, checkpoint=checkpoint,
+                                                  checkpoint_seconds=0)
+    assert read_from == [64]                     # no frame before the checkpoint again
+    xr.testing.assert_identical(resumed, whole)
+
+
+def test_a_checkpoint_of_other_settings_or_files_is_not_taken_up(long_run, tmp_path):
+    """A checkpoint is taken up only if made from the same files and settings (the
+    killed-pass test shows it is then); a stale state that would skip 100 frames, or
+    an unreadable file, leaves the pass to start over."""
+    checkpoint = tmp_path / "resume.pickle"
+    fresh = streaming.streamed_dynamics_dataset(*long_run, dense=4)
+    settings = dict(overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID, dense=4)
+    key = streaming.checkpoint_key(*long_run, **settings)
+    stale = streaming.OnePass(140, dy.OVERLAP_A, dy.BLOCK_GRID, 4)
+    stale.frames = 100
+    for other in ({**key, "overlap_a": 0.5}, {**key, "dense": 8},
+                  {**key, "traj": "another file"}, {**key, "contacts": "another file"}):
+        streaming.save_checkpoint(checkpoint, other, stale)
+        assert streaming.resumed(checkpoint, key) is None
+        xr.testing.assert_identical(streaming.streamed_dynamics_dataset(
+            *long_run, dense=4, checkpoint=checkpoint), fresh)
+    checkpoint.write_bytes(b"not a pickle")
+    assert streaming.resumed(checkpoint, key) is None
+    streaming.save_checkpoint(checkpoint, key, stale)
+    assert streaming.resumed(checkpoint, key).frames == 100
+
+
+def test_a_file_changed_since_the_checkpoint_changes_its_key(long_run):
+    """A rewritten traj.nc (here: its recorded digest) makes its checkpoints stale."""
+    from analysis.store import digests
+    key = streaming.checkpoint_key(*long_run)
+    digests.record(long_run[0])
+    recorded = streaming.checkpoint_key(*long_run)
+    assert recorded["traj"] == digests.digest(long_run[0]) != key["traj"]
+    assert recorded["contacts"] == key["contacts"]
+
+
+def test_contact_keys_from_a_later_frame(tmp_path):
+    """Frames 0-5 with contacts at 0, 1, 3 and 5 only (none at 2 or 4): read from any
+    frame on, the keys are those of the whole read from that frame on."""
+    rec = np.array([(0, 1, 0), (1, 2, 0), (0, 1, 1), (0, 2, 3), (1, 2, 3), (0, 1, 5)])
+    contacts = xr.Dataset({name: ("record", rec[:, c].astype(np.int32))
+                           for c, name in enumerate(("i", "j", "frame"))})
+    path = tmp_path / "cycle_contacts.nc"
+    contacts.to_netcdf(path)
+    mobile = np.ones(3, bool)
+    whole = list(streaming.contact_keys(path, mobile, 6))
+    assert [k.tolist() for k in whole] == [[1, 5], [1], [], [2, 5], [], [1]]
+    for first in range(6):
+        later = list(streaming.contact_keys(path, mobile, 6, read=2, first=first))
+        assert [k.tolist() for k in later] == [k.tolist() for k in whole[first:]], first
+    assert [streaming.first_record(rec[:, 2], f) for f in range(7)] == [0, 2, 3, 3, 5, 5, 6]
+
+
+def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_path,
+                                                                monkeypatch):
+    """workflow/scripts/dynamics.py on the banded grid, after a pass killed at frame 64
+    had left its checkpoint beside dynamics.nc: it goes on from there, writes what an
+    uninterrupted pass gives, and removes the checkpoint."""
+    import json
+    import runpy
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    class NamedFiles(list):
+        """As Snakemake's input and output: a list whose items have names."""
+        def __init__(self, **files):
+            super().__init__(files.values())
+            self.__dict__.update(files)
+    script = Path(__file__).parents[2] / "workflow" / "scripts" / "dynamics.py"
+    out = tmp_path / "run"
+    out.mkdir()
+    checkpoint = out / ".dynamics.resume.pickle"
+    save = streaming.save_checkpoint
+
+    def save_then_die(*args):
+        save(*args)
+        raise Killed
+    monkeypatch.setattr(streaming, "save_checkpoint", save_then_die)
+    with pytest.raises(Killed):
+        streaming.streamed_dynamics_dataset(*long_run, dy.OVERLAP_A, checkpoint=checkpoint,
+                                            checkpoint_seconds=0)
+    monkeypatch.setattr(streaming, "save_checkpoint", save)
+    assert streaming.resumed(checkpoint, streaming.checkpoint_key(
+        *long_run, overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID,
+        dense=streaming.DENSE_LAGS)).frames == 64
+    read_from = []
+    frames = streaming.traj_frames
+    monkeypatch.setattr(streaming, "traj_frames",
+                        lambda path, first=0: read_from.append(first) or frames(path, first=first))
+    job = SimpleNamespace(
+        input=NamedFiles(traj=str(long_run[0]), cycle_contacts=str(long_run[1])),
+        output=NamedFiles(dataset=str(out / "dynamics.nc"), scalars=str(out / "dynamics.json")),
+        log=[str(out / "dynamics.log")], threads=1,
+        params=SimpleNamespace(overlap_a=dy.OVERLAP_A, lag_grid="banded", memory_gb=4.0))
+    runpy.run_path(str(script), init_globals={"snakemake": job})
+    assert read_from == [64]
+    assert not checkpoint.exists()
+    whole = streaming.streamed_dynamics_dataset(*long_run, dy.OVERLAP_A)
+    with xr.open_dataset(out / "dynamics.nc") as written:
+        for name in whole.data_vars:
+            np.testing.assert_array_equal(written[name].values, whole[name].values,
+                                          err_msg=name)
+    assert json.loads((out / "dynamics.json").read_text()).keys() == \
+        dy.dynamics_scalars(whole).keys()

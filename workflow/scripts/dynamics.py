@@ -1,4 +1,8 @@
-"""traj.nc + cycle_contacts.nc -> dynamics.nc and its scalars."""
+"""traj.nc + cycle_contacts.nc -> dynamics.nc and its scalars. A long (banded) pass
+saves its state beside dynamics.nc, so that a job killed at the scheduler's limit
+goes on where it was when run again; the checkpoint goes once the outputs are kept."""
+
+from pathlib import Path
 
 import xarray as xr
 
@@ -9,11 +13,13 @@ from analysis.store.identity import stamped
 
 with script_log(snakemake.log[0], snakemake.input):
     params = snakemake.params
+    checkpoint = Path(snakemake.output.dataset).with_name(".dynamics.resume.pickle")
     dataset = streaming.dynamics_of_run(snakemake.input.traj, snakemake.input.cycle_contacts,
                                         params.overlap_a, lag_grid=params.lag_grid,
                                         memory_gb=params.memory_gb,
-                                        workers=snakemake.threads - 1)
+                                        workers=snakemake.threads - 1, checkpoint=checkpoint)
     with xr.open_dataset(snakemake.input.traj) as traj:   # lazily: its attributes
         run = dict(traj.attrs)
     write_netcdf(stamped(dataset, run), snakemake.output.dataset)
     write_json(snakemake.output.scalars, correlations.dynamics_scalars(dataset))
+    checkpoint.unlink(missing_ok=True)
