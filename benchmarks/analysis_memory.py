@@ -56,8 +56,9 @@ size-T files, resetting the peak resident set (``/proc/self/clear_refs``) betwee
 steps, and prints each step's peak above the memory held before it.
 ``banded`` is the dynamics analysis streamed on the banded lag grid
 (``analysis.dynamics.streaming``, config ``analysis.lag_grid: banded``), run as the
-script runs it; with ``dynamics`` beside it, their slopes and relaxation times are
-printed side by side at each size. Its peak does not grow with T but for a few
+script runs it; ``checkpointed`` the same saving its state after every block read,
+with the checkpoint's size and a save's time; with ``dynamics`` beside it, their
+slopes and relaxation times are printed side by side at each size. Its peak does not grow with T but for a few
 (n_blocks, T) integer arrays, so it is extrapolated to 9e5 frames by the same fits.
 
 Prints figures, asserts nothing. Default: four sizes, about 15 minutes on two cores,
@@ -384,9 +385,32 @@ def child_banded(d: Path):
     return dict(baseline_kb=base, seconds=time.perf_counter() - t)
 
 
+def child_checkpointed(d: Path):
+    """The streamed analysis saving its state after every block of frames read (the
+    workflow saves every CHECKPOINT_SECONDS): how large a checkpoint is, how long a
+    save takes, and what saving adds to the peak."""
+    from analysis.dynamics import streaming
+    base = _rss_kb("VmHWM")
+    path, saves = d / "resume.pickle", []
+    save = streaming.save_checkpoint
+
+    def timed_save(*args):
+        t0 = time.perf_counter()
+        save(*args)
+        saves.append((time.perf_counter() - t0, path.stat().st_size))
+    streaming.save_checkpoint = timed_save
+    t = time.perf_counter()
+    streaming.streamed_dynamics_dataset(d / "traj.nc", d / "cycle_contacts.nc", OVERLAP_A,
+                                        checkpoint=path, checkpoint_seconds=0)
+    path.unlink(missing_ok=True)
+    return dict(baseline_kb=base, seconds=time.perf_counter() - t, saves=len(saves),
+                save_seconds=float(np.median([s for s, _ in saves])) if saves else 0.0,
+                checkpoint_mb=saves[-1][1] / 2 ** 20 if saves else 0.0)
+
+
 CHILDREN = dict(dynamics=child_dynamics, reduction=child_reduction,
                 constraints=child_constraints, breakdown=child_breakdown,
-                banded=child_banded)
+                banded=child_banded, checkpointed=child_checkpointed)
 
 
 def scalar_agreement(d: Path) -> list:
@@ -496,8 +520,10 @@ def main():
     parser.add_argument("--breakdown", type=int, default=None, metavar="T",
                         help="also break the dynamics peak down by step at size T")
     parser.add_argument("--analyses", nargs="+", default=["dynamics", "banded", "reduction",
-                        "constraints"], choices=["dynamics", "banded", "reduction", "constraints"],
-                        help="which analyses to run (banded: the streamed dynamics)")
+                        "constraints"], choices=["dynamics", "banded", "checkpointed",
+                                                 "reduction", "constraints"],
+                        help="which analyses to run (banded: the streamed dynamics; "
+                        "checkpointed: it saving its state after every block)")
     parser.add_argument("--child", nargs=2, metavar=("KIND", "DIR"), help=argparse.SUPPRESS)
     opts = parser.parse_args()
     if opts.child:
@@ -514,7 +540,7 @@ def main():
     print(f"analysis memory benchmark: {opts.atoms} mobile disks, frames {opts.frames}, "
           f"window W = frames / {S} cycles at S = {S}; scratch {scratch}; "
           f"{os.cpu_count()} cores, numpy {np.__version__}", flush=True)
-    rows = {k: [] for k in ("dynamics", "banded", "reduction", "constraints")}
+    rows = {k: [] for k in ("dynamics", "banded", "checkpointed", "reduction", "constraints")}
     extra = {}
     for T in opts.frames:
         d = scratch / f"T{T}"
@@ -543,6 +569,13 @@ def main():
            opts.frames, rows["dynamics"], [(PAPER_FRAMES, "T")], "frames", quadratic=8)
     report("dynamics streamed on the banded lag grid (lag_grid banded), against traj "
            "frames T", opts.frames, rows["banded"], [(PAPER_FRAMES, "T")], "frames")
+    report("dynamics streamed, saving its state after every block of frames (a "
+           "checkpoint), against traj frames T", opts.frames, rows["checkpointed"],
+           [(PAPER_FRAMES, "T")], "frames")
+    for T, r in zip(opts.frames, rows["checkpointed"]):
+        if r["rc"] == 0:
+            print(f"  T = {T}: {r['saves']} saves, median {r['save_seconds']:.2f} s, "
+                  f"checkpoint {r['checkpoint_mb']:.0f} MB at the last")
     report("constraint reduction (contacts.nc -> constraints_reduced.nc), against window "
            "samples W S + 1", windows, rows["reduction"],
            [(PAPER_WINDOW * S + 1, "the paper's window, samples"),
