@@ -195,8 +195,8 @@ def contact_keys(contacts_path, mobile: np.ndarray, n_frames: int,
         for name in names:
             ds[name].set_auto_maskandscale(False)
         frame, pending = first, []
-        for start in range(first_record(ds["frame"], first) if first else 0,
-                           ds.dimensions["record"].size, read):
+        for start in range(first_record(ds["frame"], first), ds.dimensions["record"].size,
+                           read):
             i, j, at = (np.asarray(ds[v][start:start + read], dtype=np.int64) for v in names)
             if at.size and (np.any(np.diff(at) < 0) or at[0] < frame or at[-1] >= n_frames):
                 raise ValueError(f"{contacts_path}: records are not in frame order within "
@@ -377,10 +377,10 @@ class OriginPairs:
 
 def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0, first: int = 0):
     """(xy, rotation, neighbour-set hashes of the mobile disks) blocks of traj.nc's
-    frames in order, from frame ``first`` on. The tessellation is most of the analysis's time (about 2/3 at
-    N = 10^4), and each frame's is independent: with ``workers`` > 0 the blocks are
-    tessellated by that many processes, a few blocks ahead of the caller, while it
-    works on the one before."""
+    frames in order, from frame ``first`` on. The tessellation is most of the
+    analysis's time (about 2/3 at N = 10^4), and each frame's is independent: with
+    ``workers`` > 0 the blocks are tessellated by that many processes, a few blocks
+    ahead of the caller, while it works on the one before."""
     frames = traj_frames(traj_path, first=first)
     if workers <= 0:
         for xy, rot in frames:
@@ -438,9 +438,9 @@ class OnePass:
 def _file_identity(path) -> str:
     """A stored file's recorded digest, or its size and modification time where none
     is recorded."""
-    sidecar = digests.digest_path(path)
-    if sidecar.exists():
-        return sidecar.read_text().split()[0]
+    recorded = digests.recorded(path)
+    if recorded:
+        return recorded
     stat = Path(path).stat()
     return f"{stat.st_size}:{stat.st_mtime_ns}"
 
@@ -468,7 +468,7 @@ def resumed(path, key: dict) -> OnePass | None:
             saved = pickle.load(fh)
     except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError):
         return None
-    return saved["state"] if saved.get("key") == key else None
+    return saved["state"] if isinstance(saved, dict) and saved.get("key") == key else None
 
 
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
@@ -502,12 +502,13 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
         if checkpoint and state.frames < T and time.monotonic() - saved >= checkpoint_seconds:
             save_checkpoint(checkpoint, key, state)
             saved = time.monotonic()
-    return _dataset(run, state.pairs, state.voronoi, state.contact_runs, state.phi,
-                    state.largest, state.blocks, overlap_a, block_grid, dense)
+    return _dataset(run, state)
 
 
-def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,
-             block_grid, dense) -> xr.Dataset:
+def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:
+    pairs, voronoi, contact_runs, blocks = (state.pairs, state.voronoi, state.contact_runs,
+                                            state.blocks)
+    overlap_a, block_grid, dense = state.overlap_a, state.block_grid, state.dense
     T, lags, n_blocks = run.n_frames, pairs.lags, pairs.n_blocks
     n_mobile = blocks.size
     members = np.bincount(blocks, minlength=n_blocks)
@@ -537,10 +538,10 @@ def _dataset(run, pairs, voronoi, contact_runs, phi, largest, blocks, overlap_a,
     with np.errstate(divide="ignore", invalid="ignore"):
         survival = np.where(present > 0, contact_runs.kept_next / present, np.nan)
     survival[-1:] = np.nan
-    values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=phi,
+    values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=state.phi,
                   tmsd_cycle=pairs.tmsd_cycle, contact_survival_cycle=survival)
-    floors = {"tmsd": correlations.precision_floor(largest[0], 2),
-              "rmsd": correlations.precision_floor(largest[1], 1)}
+    floors = {"tmsd": correlations.precision_floor(state.largest[0], 2),
+              "rmsd": correlations.precision_floor(state.largest[1], 1)}
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}

@@ -154,10 +154,8 @@ def file_checksums(paths, root) -> pd.DataFrame:
     digest recorded beside the file when there is one, else computed now."""
     rows = []
     for path in map(Path, paths):
-        sidecar = digests.digest_path(path)
-        if sidecar.exists():
-            value, source = sidecar.read_text().split()[0], "recorded"
-        else:
+        value, source = digests.recorded(path), "recorded"
+        if value is None:
             value, source = digests.digest(path), "computed"
         rows.append((str(path.relative_to(root)), path.stat().st_size, value, source))
     return pd.DataFrame(rows, columns=["file", "bytes", "xxh128", "source"])

@@ -35,6 +35,12 @@ def digest_path(path) -> Path:
     return path.with_name(path.name + ".xxh128")
 
 
+def recorded(path) -> str | None:
+    """The digest recorded beside ``path`` when it was written (None if none)."""
+    sidecar = digest_path(path)
+    return sidecar.read_text().split()[0] if sidecar.exists() else None
+
+
 def digest(path) -> str:
     """XXH3-128 of the file's bytes, hashed from a memory map (no copies: about twice
     as fast as reading it in blocks)."""
@@ -66,16 +72,15 @@ def verify(path, on_damage=None) -> None:
     again with Snakemake's --force; ``on_damage()``, called first, may do what
     re-making the file takes and return the sentence that says so instead."""
     path = Path(path)
-    sidecar = digest_path(path)
-    if not sidecar.exists() or not path.is_file():
+    want = recorded(path)
+    if want is None or not path.is_file():
         return
-    want = sidecar.read_text().split()[0]
     found = digest(path)
     if found == want:
         return
     aside = path.with_name(path.name + ".damaged")
     os.replace(path, aside)
-    sidecar.unlink()
+    digest_path(path).unlink()
     remedy = on_damage() if on_damage else (
         f"Make it again from its inputs with your snakemake command plus `--force {path}`, "
         "then run your command as usual to bring what is made from it up to date.")

@@ -255,6 +255,28 @@ class Killed(Exception):
     """Stands for the scheduler ending the job."""
 
 
+def killed_after_first_save(monkeypatch, paths, checkpoint, **settings) -> None:
+    """A pass over ``paths`` that the scheduler ends just after its first save."""
+    save = streaming.save_checkpoint
+
+    def save_then_die(*args):
+        save(*args)
+        raise Killed
+    monkeypatch.setattr(streaming, "save_checkpoint", save_then_die)
+    with pytest.raises(Killed):
+        streaming.streamed_dynamics_dataset(*paths, checkpoint=checkpoint,
+                                            checkpoint_seconds=0, **settings)
+    monkeypatch.setattr(streaming, "save_checkpoint", save)
+
+
+def frames_read_from(monkeypatch) -> list:
+    """The frames traj.nc is read from, by every pass after this call."""
+    firsts, frames = [], streaming.traj_frames
+    monkeypatch.setattr(streaming, "traj_frames",
+                        lambda path, first=0: firsts.append(first) or frames(path, first=first))
+    return firsts
+
+
 @pytest.fixture
 def long_run(tmp_path):
     """140 frames of 64 Brownian, diffusively rotating disks: three 64-frame reads, so
@@ -269,20 +291,8 @@ def long_run(tmp_path):
 def test_a_killed_pass_resumes_to_the_uninterrupted_result(long_run, tmp_path, monkeypatch):
     whole = streaming.streamed_dynamics_dataset(*long_run, dense=4)
     checkpoint = tmp_path / "resume.pickle"
-    save = streaming.save_checkpoint
-
-    def save_then_die(*args):
-        save(*args)
-        raise Killed
-    monkeypatch.setattr(streaming, "save_checkpoint", save_then_die)
-    with pytest.raises(Killed):
-        streaming.streamed_dynamics_dataset(*long_run, dense=4, checkpoint=checkpoint,
-                                            checkpoint_seconds=0)
-    monkeypatch.setattr(streaming, "save_checkpoint", save)
-    read_from = []
-    frames = streaming.traj_frames
-    monkeypatch.setattr(streaming, "traj_frames",
-                        lambda path, first=0: read_from.append(first) or frames(path, first=first))
+    killed_after_first_save(monkeypatch, long_run, checkpoint, dense=4)
+    read_from = frames_read_from(monkeypatch)
     resumed = streaming.streamed_dynamics_dataset(*long_run, dense=4, checkpoint=checkpoint,
                                                   checkpoint_seconds=0)
     assert read_from == [64]                     # no frame before the checkpoint again
@@ -357,23 +367,11 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
     out = tmp_path / "run"
     out.mkdir()
     checkpoint = out / ".dynamics.resume.pickle"
-    save = streaming.save_checkpoint
-
-    def save_then_die(*args):
-        save(*args)
-        raise Killed
-    monkeypatch.setattr(streaming, "save_checkpoint", save_then_die)
-    with pytest.raises(Killed):
-        streaming.streamed_dynamics_dataset(*long_run, dy.OVERLAP_A, checkpoint=checkpoint,
-                                            checkpoint_seconds=0)
-    monkeypatch.setattr(streaming, "save_checkpoint", save)
+    killed_after_first_save(monkeypatch, long_run, checkpoint)
     assert streaming.resumed(checkpoint, streaming.checkpoint_key(
         *long_run, overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID,
         dense=streaming.DENSE_LAGS)).frames == 64
-    read_from = []
-    frames = streaming.traj_frames
-    monkeypatch.setattr(streaming, "traj_frames",
-                        lambda path, first=0: read_from.append(first) or frames(path, first=first))
+    read_from = frames_read_from(monkeypatch)
     job = SimpleNamespace(
         input=NamedFiles(traj=str(long_run[0]), cycle_contacts=str(long_run[1])),
         output=NamedFiles(dataset=str(out / "dynamics.nc"), scalars=str(out / "dynamics.json")),

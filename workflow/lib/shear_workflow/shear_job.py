@@ -46,8 +46,7 @@ def trigger_digest(trigger: dict) -> str:
 
 def recorded_digest(path: Path) -> str:
     """The digest recorded beside ``path`` when it was written ('' if none)."""
-    sidecar = digests.digest_path(path)
-    return sidecar.read_text().split()[0] if sidecar.exists() else ""
+    return digests.recorded(path) or ""
 
 
 class ShearJob:
