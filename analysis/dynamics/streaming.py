@@ -108,6 +108,34 @@ def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.
     return np.array(lags, dtype=np.int64), np.array(strides, dtype=np.int64)
 
 
+def check_period(period: int) -> None:
+    if period < 1 or period & (period - 1):
+        raise ValueError(f"the origin period must be a power of 2, got {period}")
+
+
+def period_residues(period: int, dense: int = DENSE_LAGS) -> np.ndarray:
+    """The frames k (as k mod ``period``) that the lags of stride below ``period``
+    reach from origins at multiples of ``period``: 0 .. 2 dense - 1 and dense per
+    octave beyond, up to dense x period. About dense (1 + log2(period / 2 dense)) of
+    the ``period``; every residue when period <= 2 dense."""
+    check_period(period)
+    lags, strides = banded_lags(dense * period + 1, dense)
+    return np.unique(lags[strides < period] % period) if period > 1 else np.zeros(1, np.int64)
+
+
+def frames_on_period_grid(n_frames: int, dense: int = DENSE_LAGS,
+                          period: int = 1) -> np.ndarray:
+    """(n_frames,) bool: the frames k with k mod ``period`` in ``period_residues``,
+    and the run's first 2 ``dense`` (the tail's origins) and last. A trajectory stored
+    on this grid keeps the pairs of the banded lags below ``period`` from the origins
+    at multiples of it, and every pair of the longer lags; ``OriginPairs`` with the
+    period reads nothing else. Its mean is the fraction of the frames kept."""
+    k = np.arange(n_frames)
+    on = np.isin(k % period, period_residues(period, dense)) | (k < 2 * dense)
+    on[-1:] = True
+    return on
+
+
 LAG_GRIDS = ("auto", "all", "banded")
 
 
@@ -315,10 +343,20 @@ class OriginPairs:
     lags whose stride divides it, and the first 2 ``dense`` frames are origins of the
     lags within 2 ``dense`` of the run's length too (only of those: more origins early
     in the run than later would weigh its start more); a frame is held until its
-    longest such lag has passed."""
+    longest such lag has passed.
 
-    def __init__(self, n_frames: int, blocks: np.ndarray, overlap_a: float, dense: int):
+    With ``period`` P > 1 (a power of 2) only the frames of ``frames_on_period_grid``
+    take part, all that a trajectory stored on that grid would hold: a lag keeps the
+    origins that its stride divides and whose pair ends on the grid. The grid repeats
+    every P frames, so these origins are evenly spread over the run and the time
+    average stays unbiased in a run that ages; a lag below 2 ``dense`` has 2 dense - t
+    of them in every P frames (the run of frames at the start of each period), a lag
+    of stride P or more all of its own."""
+
+    def __init__(self, n_frames: int, blocks: np.ndarray, overlap_a: float, dense: int,
+                 period: int = 1):
         self.lags, self.strides = banded_lags(n_frames, dense)
+        self.on_grid = frames_on_period_grid(n_frames, dense, period)
         n_lags, self.n_blocks = self.lags.size, int(blocks.max()) + 1
         self.members = np.eye(self.n_blocks)[blocks]        # (n, n_blocks) one-hot
         self.a2 = overlap_a * overlap_a
@@ -336,7 +374,6 @@ class OriginPairs:
         self.same_set = np.zeros(n_lags, dtype=np.int64)
         self.contacts_again = np.zeros(n_lags, dtype=np.int64)
         self.contacts_origin = np.zeros(n_lags, dtype=np.int64)
-        self.tmsd_cycle = np.full(n_frames, np.nan)
 
     def _reach(self, frame: int) -> int:
         """The last frame that frame ``frame`` is an origin for."""
@@ -347,10 +384,12 @@ class OriginPairs:
 
     def add(self, k: int, xy, rot, labels, contacts: ContactSurvival) -> None:
         """Frame k, after ``contacts`` has taken its contacts."""
+        if not self.on_grid[k]:
+            return
         self.held[k] = (xy, rot, labels.copy(), contacts.ids)
         origin = k - self.lags
-        due = np.flatnonzero((origin >= 0)
-                             & ((origin % self.strides == 0) | self.tail))
+        due = np.flatnonzero((origin >= 0) & (self.tail | (
+            (origin % self.strides == 0) & self.on_grid[np.maximum(origin, 0)])))
         frames = origin[due]
         xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
         d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
@@ -367,8 +406,6 @@ class OriginPairs:
             self.same_set[lag_index] += np.count_nonzero(labels0 == labels)
             self.contacts_again[lag_index] += np.count_nonzero(contacts.is_present[ids0])
             self.contacts_origin[lag_index] += ids0.size
-        if k >= 1:
-            self.tmsd_cycle[k - 1] = d2[np.flatnonzero(frames == k - 1)[0]].mean()
         for f in [f for f in self.held if self._reach(f) <= k]:
             del self.held[f]
 
@@ -403,11 +440,14 @@ class OnePass:
     the first frame (its positions place the spatial blocks), and what is read off
     each frame. A checkpoint pickles it whole."""
 
-    def __init__(self, n_frames: int, overlap_a: float, block_grid: int, dense: int):
+    def __init__(self, n_frames: int, overlap_a: float, block_grid: int, dense: int,
+                 period: int = 1):
         self.T, self.overlap_a, self.block_grid, self.dense = n_frames, overlap_a, block_grid, dense
-        self.frames = 0
+        self.period, self.frames = period, 0
         self.pairs = self.voronoi = self.contact_runs = self.blocks = None
         self.phi = np.empty(n_frames)
+        self.tmsd_cycle = np.full(n_frames, np.nan)
+        self.previous = None                                # the last frame's mobile xy
         self.largest = np.zeros(2)                          # max |x|, max |rotation|
 
     def _start(self, xy_all, mobile) -> None:
@@ -415,7 +455,7 @@ class OnePass:
         n_blocks = int(self.blocks.max()) + 1
         atom_blocks = np.zeros(mobile.size, dtype=np.int64)
         atom_blocks[mobile] = self.blocks
-        self.pairs = OriginPairs(self.T, self.blocks, self.overlap_a, self.dense)
+        self.pairs = OriginPairs(self.T, self.blocks, self.overlap_a, self.dense, self.period)
         self.voronoi = LabelSurvival(self.blocks, self.T)
         self.contact_runs = ContactSurvival(atom_blocks, n_blocks, self.T)
 
@@ -429,6 +469,9 @@ class OnePass:
         self.largest = np.maximum(self.largest, [np.abs(xy).max(initial=0.0),
                                                  np.abs(rot).max(initial=0.0)])
         self.phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
+        if k >= 1:
+            self.tmsd_cycle[k - 1] = ((xy - self.previous) ** 2).sum(axis=1).mean()
+        self.previous = xy
         self.contact_runs.add(k, keys)
         self.pairs.add(k, xy, rot, labels, self.contact_runs)
         self.voronoi.add(k, labels)
@@ -473,14 +516,18 @@ def resumed(path, key: dict) -> OnePass | None:
 
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                               block_grid: int = BLOCK_GRID, dense: int = DENSE_LAGS,
-                              workers: int = 0, checkpoint=None,
+                              period: int = 1, workers: int = 0, checkpoint=None,
                               checkpoint_seconds: float = CHECKPOINT_SECONDS) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
     exact analysis is: the survival functions, their block curves and origins, and the
     aging series; the two-time correlations are exact below 2 m lags and within 2 m
-    of the run's length, and averaged over the band's origins between. ``workers``
+    of the run's length, and averaged over the band's origins between. With
+    ``period`` P > 1 no pair has a frame off ``frames_on_period_grid``, fewer origins
+    to the lags below P (``OriginPairs``; attribute ``origin_period``): what a
+    trajectory stored on that grid gives, the survival functions and aging series
+    still exact. ``workers``
     processes tessellate ahead (``tessellated_frames``); the result does not depend
     on their number. With ``checkpoint`` (a path), the state is saved there every
     ``checkpoint_seconds`` and a pass goes on from a checkpoint of the same files and
@@ -489,9 +536,10 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
     T, mobile = run.n_frames, run.mobile
     if T == 0:
         raise ValueError(f"{traj_path}: no frames")
+    check_period(period)
     key = checkpoint_key(traj_path, contacts_path, overlap_a=overlap_a,
-                         block_grid=block_grid, dense=dense)
-    state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense)
+                         block_grid=block_grid, dense=dense, period=period)
+    state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense, period)
     frames = tessellated_frames(traj_path, run.radius, np.flatnonzero(mobile), workers,
                                 first=state.frames)
     contacts = contact_keys(contacts_path, mobile, T, first=state.frames)
@@ -539,14 +587,15 @@ def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:
         survival = np.where(present > 0, contact_runs.kept_next / present, np.nan)
     survival[-1:] = np.nan
     values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=state.phi,
-                  tmsd_cycle=pairs.tmsd_cycle, contact_survival_cycle=survival)
+                  tmsd_cycle=state.tmsd_cycle, contact_survival_cycle=survival)
     floors = {"tmsd": correlations.precision_floor(state.largest[0], 2),
               "rmsd": correlations.precision_floor(state.largest[1], 1)}
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}
     attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
-                 first_cycle=float(run.time[0]), lag_grid="banded", dense_lags=dense)
+                 first_cycle=float(run.time[0]), lag_grid="banded", dense_lags=dense,
+                 origin_period=state.period)
     coords = {"t": lags, "block": np.arange(n_blocks), "cycle": run.time}
     return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
                       coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)

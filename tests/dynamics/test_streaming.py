@@ -102,6 +102,97 @@ def test_streamed_within_the_statistical_error_beyond(walkers):
         assert np.all(diff <= 3 * se + 1e-12), name
 
 
+def test_period_grid_by_hand():
+    """m = 2, P = 16: lags 0-3, then 4, 6 (stride 2), 8, 12 (stride 4) below the
+    stride of P; 16, 24 (stride 8) fall on residues 0 and 8 again."""
+    assert streaming.period_residues(16, dense=2).tolist() == [0, 1, 2, 3, 4, 6, 8, 12]
+    assert np.flatnonzero(streaming.frames_on_period_grid(40, dense=2, period=16)).tolist() \
+        == [0, 1, 2, 3, 4, 6, 8, 12, 16, 17, 18, 19, 20, 22, 24, 28,
+            32, 33, 34, 35, 36, 38, 39]
+    assert streaming.frames_on_period_grid(40, dense=2, period=1).all()
+    assert streaming.frames_on_period_grid(40, dense=4, period=8).all()   # P <= 2 m
+    # the paper's m = 16 at P = 256: 80 frames of 256, under a third
+    assert streaming.period_residues(256).size == 32 + 3 * 16
+    for bad in (0, 3, 48):
+        with pytest.raises(ValueError, match="power of 2"):
+            streaming.period_residues(bad)
+
+
+@pytest.fixture(scope="module")
+def thinned(walkers, tmp_path_factory):
+    """The walkers' pass on the grid of P = 16 (m = 4: 12 frames of 16), and the same
+    pass over a copy of the run whose frames off the grid are moved at random: what
+    a trajectory stored on the grid would not hold."""
+    T, side = 150, 20
+    x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
+    rotation = np.arange(T)[:, None] * walkers[2][None, :]
+    traj, contacts = make_run(x, rotation, size=30.0)
+    paths = write_files(tmp_path_factory.mktemp("grid"), traj, contacts)
+    off = ~streaming.frames_on_period_grid(T, dense=4, period=16)
+    assert off.sum() == 150 - (9 * 12 + 6)          # 9 whole periods, then 144-149
+    traj["coordinates"][off, :, :2] += RNG(5).normal(0, 0.3, (off.sum(), traj.sizes["atom"], 2))
+    traj["rotation"][off] += RNG(6).normal(0, 1.0, (off.sum(), traj.sizes["atom"]))
+    moved = write_files(tmp_path_factory.mktemp("moved"), traj, contacts)
+    return (streaming.streamed_dynamics_dataset(*paths, dense=4, period=16),
+            streaming.streamed_dynamics_dataset(*moved, dense=4, period=16))
+
+
+def test_thinned_origins_read_no_frame_off_the_grid(thinned):
+    """Every two-time correlation is the same whatever the frames off the grid hold:
+    a run stored on the grid gives them all."""
+    grid, moved = thinned
+    for name in TWO_TIME:
+        np.testing.assert_array_equal(moved[name].values, grid[name].values, err_msg=name)
+    assert grid.attrs["origin_period"] == 16
+
+
+def test_thinned_origins_keep_what_is_exact(walkers, thinned):
+    """The survival functions and aging series do not use origins: unchanged. The
+    ballistic rotor's RMSD, the same from every origin, stays omega^2 t^2."""
+    _, banded, omega = walkers
+    grid, _ = thinned
+    for name in EXACT_AT_EVERY_LAG + AGING:
+        np.testing.assert_array_equal(grid[name].values, banded[name].values, err_msg=name)
+    t = grid["t"].values
+    np.testing.assert_allclose(grid["rmsd"].values, np.mean(omega ** 2) * t ** 2,
+                               rtol=1e-12, atol=1e-15)
+
+
+def test_thinned_origins_are_the_pairs_on_the_grid():
+    """A lag keeps the origins its stride divides whose pair has both frames on the
+    grid; the tail (t >= T - 2m) those of the first 2 m frames whose pair ends on it.
+    m = 4, P = 16: residues 0-7, 8, 10, 12, 14 (114 of the 150 frames)."""
+    T, m, P, n = 150, 4, 16, 3
+    pairs = streaming.OriginPairs(T, np.zeros(n, np.int64), 0.3, m, period=P)
+    contacts = streaming.ContactSurvival(np.zeros(n, np.int64), 1, T)
+    for k in range(T):
+        contacts.add(k, np.empty(0, np.int64))
+        pairs.add(k, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.uint64), contacts)
+    lags, strides = streaming.banded_lags(T, m)
+    on = streaming.frames_on_period_grid(T, m, P)
+    by_rule = [sum(1 for o in range(T - t)
+                   if ((o % s == 0 and on[o]) or t >= T - 2 * m) and on[o + t])
+               for t, s in zip(lags, strides)]
+    np.testing.assert_array_equal(pairs.origins, by_rule)
+    assert pairs.origins[0] == 114
+    assert pairs.origins[1] == 9 * 8 + 5     # residues 0-7 of 9 periods, then 144-148
+    assert pairs.origins[lags == 8] == 71    # every even residue: 8 + 8 mod 16 is one
+    assert pairs.origins[lags == 64] == 6    # stride 16 = P: 0, 16, .., 80
+    assert pairs.origins[-1] == 1            # lag 149: origin 0
+    assert all(on[f] for f in pairs.held)
+
+
+def test_thinned_origins_keep_the_brownian_tmsd(thinned):
+    """TMSD = 4 D t over the fewer origins: within 5 standard errors of one origin's
+    mean over 400 walkers at every lag, and at lag 1 of ten origins' (0, 16, .., 144
+    alone; it has 77)."""
+    grid, _ = thinned
+    t = grid["t"].values[1:]
+    ratio = grid["tmsd"].values[1:] / (4 * 0.005 * t)
+    assert np.all(np.abs(ratio - 1) < 5 / math.sqrt(400))
+    assert abs(ratio[0] - 1) < 5 / math.sqrt(400 * 10)
+
+
 def test_tessellating_processes_change_nothing(tmp_path):
     T, side = 70, 8
     x = brownian(T, side * side, 0.005, seed=2, start=_grid(side, 1.3, 2.6))
@@ -305,11 +396,11 @@ def test_a_checkpoint_of_other_settings_or_files_is_not_taken_up(long_run, tmp_p
     an unreadable file, leaves the pass to start over."""
     checkpoint = tmp_path / "resume.pickle"
     fresh = streaming.streamed_dynamics_dataset(*long_run, dense=4)
-    settings = dict(overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID, dense=4)
+    settings = dict(overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID, dense=4, period=1)
     key = streaming.checkpoint_key(*long_run, **settings)
     stale = streaming.OnePass(140, dy.OVERLAP_A, dy.BLOCK_GRID, 4)
     stale.frames = 100
-    for other in ({**key, "overlap_a": 0.5}, {**key, "dense": 8},
+    for other in ({**key, "overlap_a": 0.5}, {**key, "dense": 8}, {**key, "period": 64},
                   {**key, "traj": "another file"}, {**key, "contacts": "another file"}):
         streaming.save_checkpoint(checkpoint, other, stale)
         assert streaming.resumed(checkpoint, key) is None
@@ -370,7 +461,7 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
     killed_after_first_save(monkeypatch, long_run, checkpoint)
     assert streaming.resumed(checkpoint, streaming.checkpoint_key(
         *long_run, overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID,
-        dense=streaming.DENSE_LAGS)).frames == 64
+        dense=streaming.DENSE_LAGS, period=1)).frames == 64
     read_from = frames_read_from(monkeypatch)
     job = SimpleNamespace(
         input=NamedFiles(traj=str(long_run[0]), cycle_contacts=str(long_run[1])),
