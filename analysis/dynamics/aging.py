@@ -29,6 +29,7 @@ from scipy import stats
 
 from analysis.constraints.structure import bulk_packing_fraction
 from analysis.dynamics.outputs import AGING_SERIES
+from analysis.dynamics.voronoi import neighbour_set_hashes
 
 BLOCKS = 8
 CONFIDENCE = 0.99
@@ -87,6 +88,51 @@ def bulk_phi(positions, radius, wall) -> float:
         return bulk_packing_fraction(positions, radius, wall)
     except ValueError:  # the wall margin leaves no bulk region
         return float("nan")
+
+
+class CycleSeries:
+    """The readings of one cycle that need the frame before it, taken one frame at a
+    time in cycle order: the frame's bulk phi, the one-cycle TMSD of the frame before
+    (``tmsd_cycle``) and the mobile disks whose Voronoi neighbour set differs from
+    theirs in the frame before (what the survival function p_voronoi counts). The
+    streamed analysis takes them frame by frame; a store that keeps frames on a
+    sparse grid takes them from every frame while it writes, and stores them."""
+
+    def __init__(self, radius: np.ndarray, wall: np.ndarray):
+        self.radius, self.wall = np.asarray(radius, float), np.asarray(wall, dtype=bool)
+        self.mobile = ~self.wall
+        self.previous = None                     # (mobile xy, their neighbour-set hashes)
+
+    def add(self, xy_all: np.ndarray, labels: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """(phi, the TMSD from the frame before to this one (NaN at the first), the
+        indices among the mobile disks of those whose hash ``labels`` changed)."""
+        phi = bulk_phi(xy_all, self.radius, self.wall)
+        xy = xy_all[self.mobile]
+        tmsd, changed = float("nan"), np.empty(0, np.int64)
+        if self.previous is not None:
+            xy0, labels0 = self.previous
+            tmsd = ((xy - xy0) ** 2).sum(axis=1).mean()
+            changed = np.flatnonzero(labels != labels0)
+        self.previous = xy, labels
+        return phi, tmsd, changed
+
+
+class FrameSeries:
+    """``CycleSeries`` from positions alone, each frame tessellated here: what a store
+    on a period grid (analysis.store.netcdf.SparseTraj) calls with every frame. Called
+    with all atoms' (n, 2) positions, it returns (phi, TMSD from the frame before,
+    changed (n,) bool: the mobile disks whose neighbour set changed)."""
+
+    def __init__(self, radius: np.ndarray, wall: np.ndarray):
+        self.cycles = CycleSeries(radius, wall)
+        self.mobile_index = np.flatnonzero(self.cycles.mobile)
+
+    def __call__(self, xy_all: np.ndarray) -> tuple[float, float, np.ndarray]:
+        labels = neighbour_set_hashes(xy_all[None], self.cycles.radius, self.mobile_index)[0]
+        phi, tmsd, changed = self.cycles.add(xy_all, labels)
+        flags = np.zeros(xy_all.shape[0], dtype=bool)
+        flags[self.mobile_index[changed]] = True
+        return phi, tmsd, flags
 
 
 def drift(cycle: np.ndarray, values: np.ndarray, blocks: int = BLOCKS) -> tuple[float, float]:

@@ -141,22 +141,29 @@ LAG_GRIDS = ("auto", "all", "banded")
 
 def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                     lag_grid: str = "auto", memory_gb: float = 4.0,
-                    workers: int = 0, checkpoint=None) -> xr.Dataset:
+                    workers: int = 0, checkpoint=None, period: int | None = None) -> xr.Dataset:
     """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
     (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
     (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
     analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise;
     on the banded grid ``workers`` processes tessellate ahead and the pass saves its
-    state to ``checkpoint`` and resumes from it."""
+    state to ``checkpoint`` and resumes from it. A trajectory stored on a period grid
+    (config sampling.traj_period), or a ``period`` above 1 (the pairs of such a grid
+    from a trajectory of every frame), takes the banded grid."""
     if lag_grid not in LAG_GRIDS:
         raise ValueError(f"lag_grid must be one of {LAG_GRIDS}, got {lag_grid!r}")
+    with netCDF4.Dataset(traj_path) as ds:
+        need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
+        sparse = "cycle" in ds.dimensions or (period or 1) > 1
     if lag_grid == "auto":
-        with netCDF4.Dataset(traj_path) as ds:
-            need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
-        lag_grid = "all" if need <= memory_gb * 1e9 else "banded"
+        lag_grid = "all" if need <= memory_gb * 1e9 and not sparse else "banded"
+    if lag_grid == "all" and sparse:
+        raise ValueError(f"{traj_path}: frames on a period grid (sampling.traj_period) "
+                         "only the banded lag grid can analyse: set analysis.lag_grid to "
+                         "auto or banded")
     if lag_grid == "banded":
         return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers,
-                                         checkpoint=checkpoint)
+                                         checkpoint=checkpoint, period=period)
     with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
         dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
     dataset.attrs["lag_grid"] = "all"
@@ -167,21 +174,52 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
 
 @dataclass(frozen=True)
 class RunStatics:
-    """What a run's analysis needs from traj.nc besides the frames."""
-    n_frames: int
+    """What a run's analysis needs from traj.nc besides the frames. A trajectory
+    stored on a period grid (config sampling.traj_period) holds the frames of some
+    kept cycles only, and the per-cycle series of every one (``aging.CycleSeries``:
+    variables ``phi_cycle``, ``tmsd_cycle``, ``voronoi_changed`` on dim ``cycle``)."""
+    n_frames: int           # T: kept cycles
     time: np.ndarray        # (T,) cycles
     radius: np.ndarray      # (n_atoms,)
     mobile: np.ndarray      # (n_atoms,) bool
     attrs: dict
+    stored: np.ndarray | None = None   # the kept cycles of the frames, if not every one
+    period: int = 1
 
 
 def read_statics(traj_path) -> RunStatics:
     with netCDF4.Dataset(traj_path) as ds:
         time = np.asarray(ds["time"][:], dtype=np.float64)
+        stored, period = None, 1
+        if "cycle" in ds.dimensions:
+            frame_time, time = time, np.asarray(ds["cycle"][:], dtype=np.float64)
+            stored = np.rint(frame_time - time[0]).astype(np.int64)
+            period = int(ds.getncattr("traj_period"))
         correlations.check_one_cycle_apart(time, str(traj_path))
         return RunStatics(time.size, time, np.asarray(ds["radius"][:], dtype=np.float64),
                           np.asarray(ds["wall"][:]) == 0,
-                          {k: ds.getncattr(k) for k in ds.ncattrs()})
+                          {k: ds.getncattr(k) for k in ds.ncattrs()}, stored, period)
+
+
+def stored_series(traj_path, mobile: np.ndarray, first: int = 0,
+                  read: int = FRAMES_PER_READ) -> Iterator[tuple[float, float, np.ndarray]]:
+    """The ``aging.CycleSeries`` readings that a trajectory on a period grid stores,
+    cycle by cycle from cycle ``first``: (phi, the TMSD from the cycle before, the
+    indices among the ``mobile`` disks of those whose neighbour set changed)."""
+    with netCDF4.Dataset(traj_path) as ds:
+        variables = ds["phi_cycle"], ds["tmsd_cycle"], ds["voronoi_changed"]
+        for var in variables:
+            var.set_auto_maskandscale(False)
+        phi, tmsd, changed = variables
+        n_cycles = ds.dimensions["cycle"].size
+        for start in range(first, n_cycles, read):
+            stop = min(start + read, n_cycles)
+            phi_block = np.asarray(phi[start:stop], dtype=np.float64)
+            before = np.full(stop - start, np.nan)
+            before[start == 0:] = tmsd[max(start - 1, 0):stop - 1]
+            flags = np.asarray(changed[start:stop])[:, mobile] != 0
+            for i in range(stop - start):
+                yield float(phi_block[i]), float(before[i]), np.flatnonzero(flags[i])
 
 
 def traj_frames(traj_path, read: int = FRAMES_PER_READ,
@@ -266,19 +304,18 @@ class RunLengths:
 
 
 class LabelSurvival:
-    """Runs of constant label per particle (Voronoi neighbour-set hashes)."""
+    """Runs of constant label per particle (Voronoi neighbour sets), from the
+    particles whose label changed at each frame."""
 
     def __init__(self, blocks: np.ndarray, n_frames: int):
         self.blocks, self.runs = blocks, RunLengths(int(blocks.max()) + 1, n_frames)
-        self.label, self.start = None, np.zeros(blocks.size, dtype=np.int64)
+        self.start = np.zeros(blocks.size, dtype=np.int64)
 
-    def add(self, k: int, label: np.ndarray) -> None:
-        if self.label is None:
-            self.label = label.copy()
-            return
-        changed = np.flatnonzero(label != self.label)
+    def add(self, k: int, changed: np.ndarray) -> None:
+        """Frame k: ``changed`` the indices of the particles whose label differs from
+        frame k - 1's (none at frame 0)."""
         self.runs.close(self.blocks[changed], k - self.start[changed])
-        self.label[changed], self.start[changed] = label[changed], k
+        self.start[changed] = k
 
     def counts(self) -> np.ndarray:
         self.runs.close(self.blocks, self.runs.T - self.start)
@@ -445,9 +482,9 @@ class OnePass:
         self.T, self.overlap_a, self.block_grid, self.dense = n_frames, overlap_a, block_grid, dense
         self.period, self.frames = period, 0
         self.pairs = self.voronoi = self.contact_runs = self.blocks = None
+        self.series = None                  # aging.CycleSeries, when read off the frames
         self.phi = np.empty(n_frames)
         self.tmsd_cycle = np.full(n_frames, np.nan)
-        self.previous = None                                # the last frame's mobile xy
         self.largest = np.zeros(2)                          # max |x|, max |rotation|
 
     def _start(self, xy_all, mobile) -> None:
@@ -459,22 +496,27 @@ class OnePass:
         self.voronoi = LabelSurvival(self.blocks, self.T)
         self.contact_runs = ContactSurvival(atom_blocks, n_blocks, self.T)
 
-    def add(self, xy_all, rot_all, labels, keys, run: RunStatics) -> None:
-        """The next frame: all atoms' positions and rotations, the mobile disks'
-        neighbour-set hashes and the keys of their contacts."""
+    def add(self, keys, series, frame, run: RunStatics) -> None:
+        """The next cycle: the keys of its mobile disks' contacts, its
+        ``aging.CycleSeries`` reading (phi, the TMSD from the cycle before, the
+        disks whose neighbour set changed) and, if the trajectory holds its frame,
+        ``frame``: (all atoms' positions and rotations, the mobile disks'
+        neighbour-set hashes), else None. Frame 0 is always held."""
         mobile, k = run.mobile, self.frames
-        if self.blocks is None:
-            self._start(xy_all, mobile)
-        xy, rot = xy_all[mobile], rot_all[mobile]
-        self.largest = np.maximum(self.largest, [np.abs(xy).max(initial=0.0),
-                                                 np.abs(rot).max(initial=0.0)])
-        self.phi[k] = aging.bulk_phi(xy_all, run.radius, ~mobile)
+        phi, tmsd_before, changed = series
+        self.phi[k] = phi
         if k >= 1:
-            self.tmsd_cycle[k - 1] = ((xy - self.previous) ** 2).sum(axis=1).mean()
-        self.previous = xy
+            self.tmsd_cycle[k - 1] = tmsd_before
+        if self.blocks is None:
+            self._start(frame[0], mobile)
         self.contact_runs.add(k, keys)
-        self.pairs.add(k, xy, rot, labels, self.contact_runs)
-        self.voronoi.add(k, labels)
+        if frame is not None and self.pairs.on_grid[k]:
+            xy_all, rot_all, labels = frame
+            xy, rot = xy_all[mobile], rot_all[mobile]
+            self.largest = np.maximum(self.largest, [np.abs(xy).max(initial=0.0),
+                                                     np.abs(rot).max(initial=0.0)])
+            self.pairs.add(k, xy, rot, labels, self.contact_runs)
+        self.voronoi.add(k, changed)
         self.frames += 1
 
 
@@ -516,7 +558,7 @@ def resumed(path, key: dict) -> OnePass | None:
 
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                               block_grid: int = BLOCK_GRID, dense: int = DENSE_LAGS,
-                              period: int = 1, workers: int = 0, checkpoint=None,
+                              period: int | None = None, workers: int = 0, checkpoint=None,
                               checkpoint_seconds: float = CHECKPOINT_SECONDS) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
@@ -527,30 +569,76 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
     ``period`` P > 1 no pair has a frame off ``frames_on_period_grid``, fewer origins
     to the lags below P (``OriginPairs``; attribute ``origin_period``): what a
     trajectory stored on that grid gives, the survival functions and aging series
-    still exact. ``workers``
-    processes tessellate ahead (``tessellated_frames``); the result does not depend
+    still exact. A trajectory stored on that grid (``RunStatics``) gives its own P
+    (``period`` None, or equal to it). ``workers`` processes tessellate ahead (``tessellated_frames``); the result does not depend
     on their number. With ``checkpoint`` (a path), the state is saved there every
     ``checkpoint_seconds`` and a pass goes on from a checkpoint of the same files and
     settings; the caller removes it once the result is kept."""
     run = read_statics(traj_path)
-    T, mobile = run.n_frames, run.mobile
+    T = run.n_frames
     if T == 0:
         raise ValueError(f"{traj_path}: no frames")
-    check_period(period)
+    period = run_period(run, traj_path, dense, period)
     key = checkpoint_key(traj_path, contacts_path, overlap_a=overlap_a,
                          block_grid=block_grid, dense=dense, period=period)
     state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense, period)
-    frames = tessellated_frames(traj_path, run.radius, np.flatnonzero(mobile), workers,
-                                first=state.frames)
-    contacts = contact_keys(contacts_path, mobile, T, first=state.frames)
+    contacts = contact_keys(contacts_path, run.mobile, T, first=state.frames)
     saved = time.monotonic()
-    for xy_block, rot_block, hashes in frames:
-        for xy_all, rot_all, labels in zip(xy_block, rot_block, hashes):
-            state.add(xy_all, rot_all, labels, next(contacts), run)
-        if checkpoint and state.frames < T and time.monotonic() - saved >= checkpoint_seconds:
+    for series, frame in cycles_of_run(traj_path, run, state, workers):
+        state.add(next(contacts), series, frame, run)
+        if (checkpoint and state.frames < T and state.frames % FRAMES_PER_READ == 0
+                and time.monotonic() - saved >= checkpoint_seconds):
             save_checkpoint(checkpoint, key, state)
             saved = time.monotonic()
     return _dataset(run, state)
+
+
+def run_period(run: RunStatics, traj_path, dense: int, period: int | None) -> int:
+    """The origin period of the pass: ``period``, or the trajectory's own grid's (1
+    when it holds every frame), which must then hold every frame of that grid."""
+    if run.stored is None:
+        period = 1 if period is None else period
+        check_period(period)
+        return period
+    if period not in (None, run.period):
+        raise ValueError(f"{traj_path} holds frames on the grid of period {run.period}, "
+                         f"not {period}")
+    missing = np.setdiff1d(np.flatnonzero(frames_on_period_grid(run.n_frames, dense,
+                                                                run.period)), run.stored)
+    if missing.size:
+        raise ValueError(f"{traj_path} lacks {missing.size} frames of its period-"
+                         f"{run.period} grid at m = {dense}, from the kept cycle "
+                         f"{run.time[missing[0]]:g}")
+    return run.period
+
+
+def cycles_of_run(traj_path, run: RunStatics, state: OnePass, workers: int = 0):
+    """(``aging.CycleSeries`` reading, frame or None) of each kept cycle from
+    ``state.frames`` on, as ``OnePass.add`` takes them: read off the frames when the
+    trajectory holds every one (the series' state kept in ``state``), else the stored
+    series, and the frames that are stored."""
+    mobile_index = np.flatnonzero(run.mobile)
+    if run.stored is None:
+        if state.series is None:
+            state.series = aging.CycleSeries(run.radius, ~run.mobile)
+        for block in tessellated_frames(traj_path, run.radius, mobile_index, workers,
+                                        first=state.frames):
+            for xy_all, rot_all, labels in zip(*block):
+                yield state.series.add(xy_all, labels), (xy_all, rot_all, labels)
+        return
+    first = int(np.searchsorted(run.stored, state.frames))
+    frames = (frame for block in tessellated_frames(traj_path, run.radius, mobile_index,
+                                                    workers, first=first)
+              for frame in zip(*block))
+    cycles = iter(run.stored[first:])
+    next_stored = next(cycles, None)
+    for k, series in enumerate(stored_series(traj_path, run.mobile, state.frames),
+                               start=state.frames):
+        if k == next_stored:
+            yield series, next(frames)
+            next_stored = next(cycles, None)
+        else:
+            yield series, None
 
 
 def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:

@@ -182,18 +182,20 @@ class Head:
 
     @contextmanager
     def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int,
-               force_frames: int | None = None, encoding: TrajEncoding | None = None):
+               force_frames: int | None = None, encoding: TrajEncoding | None = None,
+               traj_period: int = 1):
         """The file open for reading (None if there is no head), checked to be a
         ``kind`` store of the same run layout holding the frames it gives, as the
         store it heads keeps them: a contact store with forces at its first
-        ``force_frames`` frames, a traj store in ``encoding``."""
+        ``force_frames`` frames, a traj store in ``encoding`` on the grid of
+        ``traj_period`` (1: every frame)."""
         if self.path is None or not self.frames(transient):
             yield None
             return
         with netCDF4.Dataset(self.path) as ds:
             ds.set_auto_maskandscale(False)
-            frames = (ds.dimensions["frame"].size if kind == "traj"
-                      else _records_frames(ds))
+            frames = (_records_frames(ds) if kind != "traj" else
+                      ds.dimensions["cycle" if "cycle" in ds.dimensions else "frame"].size)
             layout = (int(ds.steps_per_cycle), int(ds.transient_cycles),
                       ds.dimensions["atom"].size if kind == "traj" else n_atoms)
             if layout != (steps_per_cycle, transient, n_atoms):
@@ -212,6 +214,11 @@ class Head:
                 raise ValueError(f"{self.path} holds coordinates rounded to {stored_bits} "
                                  f"bits, which a store in {encoding} cannot take: it "
                                  "cannot head this run's store")
+            stored_period = int(getattr(ds, "traj_period", 1)) if kind == "traj" else None
+            if stored_period not in (None, traj_period):
+                raise ValueError(f"{self.path} holds frames on the grid of period "
+                                 f"{stored_period}, not {traj_period} "
+                                 "(sampling.traj_period): it cannot head this run's store")
             if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
                                                                               taken):
                 raise ValueError(f"{self.path} keeps the forces of its first "
@@ -390,6 +397,94 @@ class _FrameWriter:
         self.index, self.fill = self.index + k, 0
 
 
+@dataclass(frozen=True)
+class SparseTraj:
+    """A traj.nc that keeps the frames of some kept cycles only (config
+    sampling.traj_period): ``keep`` (n_kept,) bool, True for the cycles whose frame
+    is stored, which must hold every cycle an extension may start from (each chunk's
+    last); ``series`` is called with every kept cycle's frame, all atoms' (n, 2)
+    positions in cycle order, and returns that cycle's (phi, TMSD from the cycle
+    before, changed (n,) bool), which the file stores on dim ``cycle`` for every
+    kept cycle (``phi_cycle``, ``tmsd_cycle``, ``voronoi_changed``): what an analysis
+    of the frames needs from every cycle. ``series`` is made by calling it with the
+    disks' radii and wall flags (analysis.dynamics.aging.FrameSeries). ``period`` is
+    recorded (attribute ``traj_period``)."""
+
+    keep: np.ndarray
+    series: object
+    period: int
+
+
+SERIES_CHUNK = 64  # kept cycles per write (and HDF5 chunk) of voronoi_changed
+
+
+def _series_layout(ds, n_cycles: int, n_atoms: int) -> None:
+    ds.createDimension("cycle", n_cycles)
+    _variable(ds, "cycle", "f8", ("cycle",), "cycle",
+              "every kept cycle, of which traj.nc's time holds some")
+    _variable(ds, "phi_cycle", "f8", ("cycle",), "1", "bulk packing fraction at the cycle's start",
+              **RECORD_COMPRESSION)
+    _variable(ds, "tmsd_cycle", "f8", ("cycle",), "centimeter^2",
+              "one-cycle TMSD of the mobile disks from the cycle's start (NaN at the last)",
+              **RECORD_COMPRESSION)
+    _variable(ds, "voronoi_changed", "i1", ("cycle", "atom"), "1",
+              "1 where a mobile disk's radical Voronoi neighbour set differs from the "
+              "cycle before's", chunksizes=(max(1, min(SERIES_CHUNK, n_cycles)), max(n_atoms, 1)),
+              **RECORD_COMPRESSION)
+
+
+class _SeriesWriter:
+    """The per-cycle series of a SparseTraj, cycle by cycle: phi and TMSD held (16
+    bytes a cycle) and written at the end, the flags written SERIES_CHUNK cycles at a
+    time. ``copy`` takes a head's cycles as stored."""
+
+    def __init__(self, ds, series, first_time: float):
+        self.ds, self.series, self.next = ds, series, 0
+        n_cycles, n_atoms = ds.dimensions["cycle"].size, ds.dimensions["atom"].size
+        ds["cycle"][:] = first_time + np.arange(n_cycles)
+        self.phi, self.tmsd = np.full(n_cycles, np.nan), np.full(n_cycles, np.nan)
+        self.flags = np.zeros((SERIES_CHUNK, n_atoms), np.int8)
+        self.fill = 0
+
+    def copy(self, source, cycles: int, last_xy) -> None:
+        """The first ``cycles`` cycles of ``source`` (a traj file on the same grid), as
+        stored; ``last_xy`` the positions of the last of them, which the series goes
+        on from."""
+        self.phi[:cycles] = source["phi_cycle"][:cycles]
+        self.tmsd[:cycles] = source["tmsd_cycle"][:cycles]
+        for a in range(0, cycles, SERIES_CHUNK):
+            b = min(a + SERIES_CHUNK, cycles)
+            self.ds["voronoi_changed"][a:b] = source["voronoi_changed"][a:b]
+        self.next = cycles
+        if cycles:
+            self.series(last_xy)
+
+    def add(self, xy_all) -> None:
+        phi, tmsd_before, changed = self.series(xy_all)
+        k = self.next
+        self.phi[k] = phi
+        if k:
+            self.tmsd[k - 1] = tmsd_before
+        self.flags[self.fill] = changed
+        self.fill += 1
+        self.next += 1
+        if self.fill == SERIES_CHUNK:
+            self.flush()
+
+    def flush(self) -> None:
+        if self.fill:
+            start = self.next - self.fill
+            self.ds["voronoi_changed"][start:self.next] = self.flags[:self.fill]
+            self.fill = 0
+
+    def close(self) -> None:
+        self.flush()
+        if self.next != self.phi.size:
+            raise ValueError(f"the series cover {self.next} of {self.phi.size} kept cycles")
+        self.ds["phi_cycle"][:] = self.phi
+        self.ds["tmsd_cycle"][:] = self.tmsd
+
+
 def _amber_attrs(attrs: Mapping) -> dict:
     return dict(Conventions="AMBER", ConventionVersion="1.0", program=PROGRAM,
                 programVersion=str(attrs.get("git_commit", "unknown"))[:80])
@@ -399,7 +494,7 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
                strobe_columns: Mapping[str, str], steps_per_cycle: int, transient: int,
                cycles: int, period: float, attrs: Mapping,
                wall_types: Sequence[int] = WALL_TYPES, head: Head | None = None,
-               encoding: TrajEncoding = AMBER) -> None:
+               encoding: TrajEncoding = AMBER, sparse: SparseTraj | None = None) -> None:
     """Write ``traj.nc``: the stroboscopic frames t = transient .. cycles.
 
     ``initial`` is the per-atom dump of the state at the start of the shear (t = 0,
@@ -410,28 +505,39 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
     is the cycle period T in seconds. ``attrs`` are the global attributes (see
     REQUIRED_ATTRS). With ``head``, the frames through ``head.cycles`` are those of
     an earlier traj.nc of the run, taken as stored, and ``strobe`` holds the frames
-    after them only. ``encoding``: see TrajEncoding.
+    after them only. ``encoding``: see TrajEncoding. With ``sparse`` (a SparseTraj,
+    compressed encoding only), only the frames it keeps are written, and the series
+    of every kept cycle beside them.
     """
     if not 0 <= transient <= cycles:
         raise ValueError(f"need 0 <= transient <= cycles, got {transient}, {cycles}")
+    if sparse is not None and not encoding.compressed:
+        raise ValueError("a traj.nc on a period grid needs the compressed encoding")
     P = steps_per_cycle
     static = read_frame(initial, static_columns, "atom")
     col = static.columns
     n = int(static.counts[0])
     head = head or Head(None, 0)
     with _atomic_dataset(out, encoding.format) as ds, \
-            head.opened("traj", n, P, transient, encoding=encoding) as src:
+            head.opened("traj", n, P, transient, encoding=encoding,
+                        traj_period=sparse.period if sparse else 1) as src:
+        extra = {"traj_period": sparse.period} if sparse else {}
         _global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
                       **_amber_attrs(attrs), steps_per_cycle=P, transient_cycles=transient,
-                      period=period)
+                      period=period, **extra)
         _traj_layout(ds, n, encoding)
-        _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]),
-                          np.isin(np.rint(col["type"]), wall_types))
+        wall = np.isin(np.rint(col["type"]), wall_types)
+        _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]), wall)
         writer = _FrameWriter(ds, n, P)
-        theta = writer.copy(src, head.frames(transient)) if src else np.zeros(n)
+        series = None
+        if sparse:
+            _series_layout(ds, cycles - transient + 1, n)
+            series = _SeriesWriter(ds, sparse.series(col["radius"], wall), transient)
+        theta = _copy_head(writer, series, src, head, transient) if src else np.zeros(n)
         if transient == 0 and not head.cycles:
-            writer.add([0], static.boxes, col["x"][None], col["y"][None],
-                       col["ncontacts"][None], theta[None])
+            frame = _StrobeFrames([0], static.boxes, col["x"][None], col["y"][None],
+                                  col["ncontacts"][None], theta[None])
+            frame.write(writer, series, sparse, transient, P)
         for frames in read_sequence(strobe, strobe_columns, "atom",
                                     range((head.cycles + 1) * P, cycles * P + 1, P), rows=n):
             frames = frames.take(frames.steps >= transient * P)
@@ -445,8 +551,52 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
                 np.add(rotation[i - 1], rotation[i], out=rotation[i])
             rotation += theta
             theta = rotation[-1]
-            writer.add(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"], rotation)
+            _StrobeFrames(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"],
+                          rotation).write(writer, series, sparse, transient, P)
         writer.flush()
+        if series:
+            series.close()
+
+
+@dataclass(frozen=True)
+class _StrobeFrames:
+    """A block of consecutive stroboscopic frames, as _FrameWriter.add takes them."""
+
+    steps: Sequence
+    boxes: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    ncontacts: np.ndarray
+    rotation: np.ndarray
+
+    def write(self, writer, series, sparse, transient: int, steps_per_cycle: int) -> None:
+        """Every frame to the series (if any), the frames ``sparse`` keeps (all
+        without it) to the writer."""
+        fields = (self.steps, self.boxes, self.x, self.y, self.ncontacts, self.rotation)
+        if sparse is None:
+            writer.add(*fields)
+            return
+        for x, y in zip(self.x, self.y):
+            series.add(np.stack([x, y], axis=1))
+        kept = sparse.keep[np.asarray(self.steps) // steps_per_cycle - transient]
+        if kept.any():
+            writer.add(*(np.asarray(f)[kept] for f in fields))
+
+
+def _copy_head(writer, series, src, head: Head, transient: int) -> np.ndarray:
+    """Copy the frames (and series) ``head`` gives from ``src``; return the rotation
+    of its last cycle, which the next frame goes on from."""
+    if series is None:
+        return writer.copy(src, head.frames(transient))
+    times = np.asarray(src["time"][:])
+    stored = int(np.searchsorted(times, head.cycles, side="right"))
+    if not stored or times[stored - 1] != head.cycles:
+        raise ValueError(f"{head.path} holds no frame at cycle {head.cycles}, where this "
+                         "store would go on from it")
+    theta = writer.copy(src, stored)
+    series.copy(src, head.frames(transient),
+                np.asarray(src["coordinates"][stored - 1, :, :2], dtype=np.float64))
+    return theta
 
 
 def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, str],

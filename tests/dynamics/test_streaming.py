@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.dynamics import correlations as dy, streaming
+from analysis.dynamics import aging, correlations as dy, streaming
 from test_dynamics import RNG, _grid, brownian, make_run
 
 # Variables the streamed analysis computes exactly at every lag of its grid.
@@ -191,6 +191,70 @@ def test_thinned_origins_keep_the_brownian_tmsd(thinned):
     ratio = grid["tmsd"].values[1:] / (4 * 0.005 * t)
     assert np.all(np.abs(ratio - 1) < 5 / math.sqrt(400))
     assert abs(ratio[0] - 1) < 5 / math.sqrt(400 * 10)
+
+
+def stored_on_grid(traj: xr.Dataset, keep: np.ndarray, period: int) -> xr.Dataset:
+    """``traj`` as a store on a period grid writes it: the frames of ``keep``, and
+    every cycle's series (aging.FrameSeries, the store's)."""
+    series = aging.FrameSeries(traj["radius"].values, traj["wall"].values == 1)
+    phi, tmsd, changed = zip(*(series(xy[:, :2]) for xy in traj["coordinates"].values))
+    sparse = traj.isel(frame=np.flatnonzero(keep))
+    return sparse.assign(
+        cycle=("cycle", traj["time"].values), phi_cycle=("cycle", np.array(phi)),
+        tmsd_cycle=("cycle", np.r_[tmsd[1:], np.nan]),
+        voronoi_changed=(("cycle", "atom"), np.array(changed, dtype=np.int8))
+    ).assign_attrs(traj_period=period)
+
+
+@pytest.fixture(scope="module")
+def on_grid(tmp_path_factory):
+    """The walkers' run stored on the grid of P = 16 at m = 4 plus frames 25 and 75
+    off it (as the window's and the chunks' last would be), and stored whole."""
+    T, side = 150, 20
+    x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
+    rotation = np.cumsum(RNG(8).normal(0, 0.1, (T, side * side)), axis=0)
+    traj, contacts = make_run(x, rotation, size=30.0)
+    keep = streaming.frames_on_period_grid(T, dense=4, period=16)
+    keep[[25, 75]] = True                       # residues 9 and 11
+    d = tmp_path_factory.mktemp("on_grid")
+    sparse = write_files(d, stored_on_grid(traj, keep, 16), contacts)
+    whole = write_files(tmp_path_factory.mktemp("whole"), traj, contacts)
+    return sparse, whole, traj, contacts, d
+
+
+def test_a_run_stored_on_a_period_grid_gives_what_its_every_frame_gives(on_grid):
+    """Everything the pass gives, from the stored frames and series, equals what the
+    same pass gives from every frame with the same period: the store keeps all that
+    the analysis reads."""
+    sparse, whole, *_ = on_grid
+    xr.testing.assert_identical(streaming.streamed_dynamics_dataset(*sparse, dense=4),
+                                streaming.streamed_dynamics_dataset(*whole, dense=4, period=16))
+
+
+def test_a_run_on_a_period_grid_takes_the_banded_grid_or_names_the_setting(on_grid,
+                                                                           tmp_path):
+    """The workflow's pass (m = 16) on a run stored on its grid at P = 64, which the
+    exact analysis would fit in memory; the pass of another m or P is refused."""
+    sparse, _, traj, contacts, _ = on_grid
+    paths = write_files(tmp_path, stored_on_grid(
+        traj, streaming.frames_on_period_grid(150, period=64), 64), contacts)
+    auto = streaming.dynamics_of_run(*paths, memory_gb=4.0)
+    assert auto.attrs["lag_grid"] == "banded" and auto.attrs["origin_period"] == 64
+    assert auto.attrs["dense_lags"] == streaming.DENSE_LAGS
+    with pytest.raises(ValueError, match="set analysis.lag_grid to auto or banded"):
+        streaming.dynamics_of_run(*sparse, lag_grid="all")
+    with pytest.raises(ValueError, match="holds frames on the grid of period 16, not 32"):
+        streaming.streamed_dynamics_dataset(*sparse, period=32)
+
+
+def test_a_run_on_a_period_grid_lacking_a_frame_of_it_is_named(on_grid, tmp_path):
+    _, _, traj, contacts, _ = on_grid
+    keep = streaming.frames_on_period_grid(150, dense=4, period=16)
+    keep[37] = False                                  # residue 5 of period 2
+    paths = write_files(tmp_path, stored_on_grid(traj, keep, 16), contacts)
+    with pytest.raises(ValueError, match=r"traj.nc lacks 1 frames of its period-16 grid "
+                                         r"at m = 4, from the kept cycle 47"):
+        streaming.streamed_dynamics_dataset(*paths, dense=4)
 
 
 def test_tessellating_processes_change_nothing(tmp_path):
@@ -478,3 +542,16 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
                                           err_msg=name)
     assert json.loads((out / "dynamics.json").read_text()).keys() == \
         dy.dynamics_scalars(whole).keys()
+
+
+def test_a_killed_pass_over_a_run_on_a_period_grid_resumes(on_grid, tmp_path, monkeypatch):
+    sparse, *_ = on_grid
+    whole = streaming.streamed_dynamics_dataset(*sparse, dense=4)
+    checkpoint = tmp_path / "resume.pickle"
+    killed_after_first_save(monkeypatch, sparse, checkpoint, dense=4)
+    read_from = frames_read_from(monkeypatch)
+    resumed = streaming.streamed_dynamics_dataset(*sparse, dense=4, checkpoint=checkpoint,
+                                                  checkpoint_seconds=0)
+    # saved at cycle 64: before it 4 periods of 12 stored frames and 25 off the grid
+    assert read_from == [4 * 12 + 1]
+    xr.testing.assert_identical(resumed, whole)

@@ -866,3 +866,94 @@ def test_a_compressed_store_extends_from_its_head_exact_or_rounded_alike(tmp_pat
     with xr.open_dataset(tmp_path / "all.nc") as a, \
             xr.open_dataset(tmp_path / "re-encoded.nc") as b:
         xr.testing.assert_identical(a, b)
+
+
+# -- traj.nc on a period grid (config sampling.traj_period)
+
+class HandSeries:
+    """A stand-in for analysis.dynamics.aging.FrameSeries with answers known from the
+    frames alone: phi = the mean x of the frame, the TMSD = the mean squared move of
+    every atom from the frame before, changed = x above 10."""
+
+    def __init__(self, radius, wall):
+        self.previous = None
+
+    def __call__(self, xy):
+        tmsd = np.nan if self.previous is None else ((xy - self.previous) ** 2).sum(1).mean()
+        self.previous = xy
+        return xy[:, 0].mean(), tmsd, xy[:, 0] > 10
+
+
+SPARSE_RUN = dict(cycles=30, transient=2, window=(2, 4), chunk_cycles=10)
+COMPRESSED = netcdf.TrajEncoding(compressed=True)
+
+
+def sparse_store(d, out, chunks, cycles, keep, head=None, encoding=COMPRESSED, period=8):
+    kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
+              steps_per_cycle=100, transient=2, period=2.0, attrs=ATTRS)
+    netcdf.write_traj(out, d / "initial_atoms.dump",
+                      [d / f"chunk{k:04d}.strobe.dump" for k in chunks], cycles=cycles,
+                      encoding=encoding, head=head,
+                      sparse=netcdf.SparseTraj(keep, HandSeries, period), **kw)
+    return out
+
+
+def keep_of(n_kept):
+    """Kept cycles 0-3, every third after, and each chunk's last (cycles 10, 20, 30)."""
+    k = np.arange(n_kept)
+    return (k < 4) | (k % 3 == 0) | ((k + 2) % 10 == 0) | (k == n_kept - 1)
+
+
+def test_a_store_on_a_period_grid_keeps_its_frames_and_every_cycles_series(tmp_path):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, **SPARSE_RUN)
+    every = traj_in((d, tmp_path, r), "every.nc", COMPRESSED)
+    keep = keep_of(29)
+    sparse = sparse_store(d, tmp_path / "sparse.nc", range(3), 30, keep)
+    with xr.open_dataset(every) as a, xr.open_dataset(sparse) as b:
+        kept = a.isel(frame=np.flatnonzero(keep))
+        for name in ("coordinates", "time", "rotation", "ncontacts", "cell_lengths"):
+            xr.testing.assert_identical(b[name], kept[name])
+        np.testing.assert_array_equal(b["cycle"], np.arange(2, 31))
+        xy = a["coordinates"].values[:, :, :2]
+        np.testing.assert_array_equal(b["phi_cycle"], xy[:, :, 0].mean(axis=1))
+        np.testing.assert_array_equal(b["tmsd_cycle"][:-1],
+                                      ((xy[1:] - xy[:-1]) ** 2).sum(2).mean(1))
+        assert np.isnan(b["tmsd_cycle"][-1])
+        np.testing.assert_array_equal(b["voronoi_changed"], xy[:, :, 0] > 10)
+        assert b.attrs["traj_period"] == 8
+
+
+def test_a_store_on_a_period_grid_extends_from_its_head(tmp_path):
+    """Through cycle 20 first, then to 30 from that file and the last chunk's dumps:
+    the same file as one store of every dump, the series going on across the join."""
+    d = tmp_path / "dumps"
+    d.mkdir()
+    synthetic_run(d, **SPARSE_RUN)
+    whole = sparse_store(d, tmp_path / "whole.nc", range(3), 30, keep_of(29))
+    earlier = sparse_store(d, tmp_path / "earlier.nc", range(2), 20, keep_of(19))
+    extended = sparse_store(d, tmp_path / "extended.nc", [2], 30, keep_of(29),
+                            head=netcdf.Head(earlier, 20))
+    with xr.open_dataset(whole) as a, xr.open_dataset(extended) as b:
+        xr.testing.assert_identical(a, b)
+    with pytest.raises(ValueError, match=r"earlier.nc holds frames on the grid of period 8, "
+                                         r"not 16 \(sampling.traj_period\)"):
+        sparse_store(d, tmp_path / "other.nc", [2], 30, keep_of(29),
+                     head=netcdf.Head(earlier, 20), period=16)
+    dropped = keep_of(19)
+    dropped[-1] = False
+    sparse_store(d, tmp_path / "no-end.nc", range(2), 20, dropped)
+    with pytest.raises(ValueError, match="no-end.nc holds no frame at cycle 20"):
+        sparse_store(d, tmp_path / "other.nc", [2], 30, keep_of(29),
+                     head=netcdf.Head(tmp_path / "no-end.nc", 20))
+
+
+def test_a_store_on_a_period_grid_needs_the_compressed_encoding(tmp_path):
+    d = tmp_path / "dumps"
+    d.mkdir()
+    synthetic_run(d, **SPARSE_RUN)
+    with pytest.raises(ValueError, match="needs the compressed encoding"):
+        sparse_store(d, tmp_path / "amber.nc", range(3), 30, keep_of(29),
+                     encoding=netcdf.AMBER)
+    assert not (tmp_path / "amber.nc").exists()

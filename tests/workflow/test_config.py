@@ -6,7 +6,9 @@ import subprocess
 import sys
 from collections import Counter
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 import yaml
 
@@ -462,3 +464,36 @@ def test_rounded_coordinates_need_the_compressed_traj_format():
         configuration.validate(raw)
     raw["sampling"]["traj_format"] = "compressed"
     assert configuration.validate(raw)[0]["sampling"]["traj_bits"] == 23
+
+
+def test_a_traj_period_is_a_power_of_2_on_the_compressed_traj_format():
+    raw = yaml.safe_load(TINY.read_text())
+    raw["sampling"]["traj_period"] = 48
+    with pytest.raises(ConfigError, match=r"config error at sampling.traj_period: 48 is not a "
+                                          r"power of 2"):
+        configuration.validate(raw)
+    raw["sampling"]["traj_period"] = 64
+    with pytest.raises(ConfigError, match=r"config error at sampling.traj_period: a period of "
+                                          r"64 needs sampling.traj_format compressed, not amber"):
+        configuration.validate(raw)
+    raw["sampling"]["traj_format"] = "compressed"
+    assert configuration.validate(raw)[0]["sampling"]["traj_period"] == 64
+    assert configuration.validate(yaml.safe_load(TINY.read_text()))[0]["sampling"][
+        "traj_period"] == 1
+
+
+def test_the_frames_a_store_on_a_period_grid_keeps():
+    """Kept cycles 41 .. 400 (k = 0 .. 359) at P = 64, m = 16: the grid's residues
+    (0-31, then 32-62 even: 5 whole periods of 48, then 36 of k = 320 .. 359), and off
+    it the window's (k <= 40: constraints, D2min and snapshots read them), each chunk's
+    last (multiples of 100 cycles: where an extension goes on from) and the last."""
+    from shear_workflow.scripting import sparse_traj
+    spec = SimpleNamespace(transient_cycles=41, window_cycles=40, chunk_cycles=100)
+    sparse = sparse_traj(spec, 400, 64)
+    assert sparse.period == 64 and sparse.keep.size == 360
+    kept = np.arange(41, 401)[sparse.keep]
+    residue = (kept - 41) % 64
+    off_grid = kept[~((residue < 32) | (residue % 2 == 0))]
+    assert off_grid.tolist() == [74, 76, 78, 80, 100, 400]
+    assert sparse.keep.sum() == 5 * 48 + 36 + len(off_grid)
+    assert sparse_traj(spec, 400, 1) is None

@@ -207,3 +207,44 @@ def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(exten
     pd.testing.assert_frame_equal(got, want)
     assert snakemake(workdir, "--dry-run", "--quiet", config=tmp_path / "long.yaml").stdout \
         .count("simulate_shear") == 0
+
+
+# On a period grid (sampling.traj_period), as configs/paper.yaml may store a long run.
+ON_GRID = dict(ONE_COPY, sampling=dict(ONE_COPY["sampling"], traj_period=64))
+FRAME_VARIABLES = ["coordinates", "time", "rotation", "ncontacts", "cell_lengths"]
+
+
+def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does(extended,
+                                                                                tmp_path):
+    """The one-copy run of 20 cycles extended to 28, at P = 64: its 27 kept cycles all
+    lie on the grid (the first 2m = 32 frames of the workflow's m = 16), so traj.nc
+    holds every frame and, beside them, every cycle's series, the ones the store
+    computed from the dumps before and after the extension; the banded pass then has
+    every lag from every origin, and the run's scalars are those of the run stored
+    whole and analysed on every lag."""
+    from analysis.dynamics import aging
+    workdir = tmp_path / "on-grid"
+    snakemake(workdir, config=write_config(tmp_path / "short.yaml", ON_GRID))
+    proc = snakemake(workdir, config=write_config(tmp_path / "long.yaml", ON_GRID, cycles=28))
+    assert jobs_named(proc, "0.1") == ["0001-0005"]
+    assert_one_copy(workdir)
+    reference = extended[0]
+    run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
+    with xr.open_dataset(workdir / run("traj.nc")) as got, \
+            xr.open_dataset(reference / run("traj.nc")) as want:
+        assert got.attrs["traj_period"] == 64
+        xr.testing.assert_equal(got[FRAME_VARIABLES], want[FRAME_VARIABLES])
+        np.testing.assert_array_equal(got["cycle"], np.arange(2, 29))
+        series = aging.FrameSeries(want["radius"].values, want["wall"].values == 1)
+        phi, tmsd, changed = zip(*(series(xy[:, :2]) for xy in want["coordinates"].values))
+        np.testing.assert_array_equal(got["phi_cycle"], phi)
+        np.testing.assert_array_equal(got["tmsd_cycle"], np.r_[tmsd[1:], np.nan])
+        np.testing.assert_array_equal(got["voronoi_changed"], np.array(changed))
+        assert np.array(changed).any()
+    with xr.open_dataset(workdir / run("dynamics.nc")) as dynamics:
+        assert (dynamics.attrs["lag_grid"], dynamics.attrs["origin_period"]) == ("banded", 64)
+    timings = ["wall_seconds", "cpu_seconds", "atom_steps_per_second"]
+    got, want = (pd.read_csv(d / layout.scene_file("summary.csv", CONFIG["scene"]))
+                 .query("mu == 0.1").drop(columns=timings).reset_index(drop=True)
+                 for d in (workdir, reference))
+    pd.testing.assert_frame_equal(got, want)

@@ -178,6 +178,7 @@ def run_for_script(wildcards, threads):
         cycle_forces=cfg["sampling"]["cycle_forces"],
         traj_format=cfg["sampling"]["traj_format"],
         traj_bits=cfg["sampling"].get("traj_bits"),
+        traj_period=cfg["sampling"]["traj_period"],
     )
 
 
@@ -271,12 +272,14 @@ def stop_policy(wildcards):
     last_start = chunk_span(spec.cycles, spec.chunk_cycles, int(wildcards.last))[0]
     if policy is None or last_start < policy["min_cycles"]:
         return None  # a job that cannot stop early; new criteria must not re-run it
-    analysis = cfg["analysis"]
+    analysis, traj_period = cfg["analysis"], cfg["sampling"]["traj_period"]
     return dict(
         policy,
         overlap_a=analysis["overlap_a"] * cfg["model"]["d_small"],
         lag_grid=analysis["lag_grid"],
         memory_gb=analysis["memory_gb"],
+        # only where set: a new key would re-run every self-extending run's jobs
+        **({"traj_period": traj_period} if traj_period > 1 else {}),
     )
 
 

@@ -88,6 +88,7 @@ properties:
       cycle_forces: {type: string, enum: [all, window], default: all, description: "the frames of cycle_contacts.nc that keep fn and ft: all, or the measurement window's (NaN after it; only the maps read them, at the window's first frame)"}
       traj_format: {type: string, enum: [amber, compressed], default: amber, description: "traj.nc and traj_quarter.nc: amber (the AMBER convention's netCDF-3, which every trajectory reader opens) or compressed (netCDF-4, byte shuffle and zlib, lossless; the same variables)"}
       traj_bits: {type: integer, minimum: 1, maximum: 52, description: "with traj_format compressed: keep this many mantissa bits of the coordinates (netCDF BitRound; lossy, docs/cost.md). Unset: every bit"}
+      traj_period: {type: integer, minimum: 1, default: 1, description: "a power of 2, with traj_format compressed: traj.nc keeps the frames of the banded lag grid's pairs from origins at multiples of this many cycles (with the window's and each chunk's last), and the per-cycle series of every cycle; fewer origins for the short lags (docs/long-runs.md). 1: every frame"}
       keep_cycle_dumps: {type: boolean, default: true, description: "keep each chunk's per-cycle dumps (frames gzipped, contact records) after traj.nc and cycle_contacts.nc hold them; false keeps one copy, the stores, which a run extended later appends to (a store format that changes then needs the engine run again)"}
   execution:
     type: object

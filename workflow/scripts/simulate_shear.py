@@ -17,7 +17,8 @@ def stop_rule(spec, engine):
         return None
     assess = assessor(spec, engine, initial=snakemake.input.initial, data=snakemake.input.data,
                       attrs=store_attrs(snakemake), overlap_a=rule["overlap_a"],
-                      until=rule["until"], lag_grid=rule["lag_grid"], memory_gb=rule["memory_gb"])
+                      until=rule["until"], lag_grid=rule["lag_grid"], memory_gb=rule["memory_gb"],
+                      traj_period=rule.get("traj_period", 1))
     return StopRule(rule["min_cycles"], rule["until"], assess)
 
 

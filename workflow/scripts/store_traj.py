@@ -7,6 +7,7 @@ with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)
     jobs = snakemake.input.jobs
     store_traj(snakemake.output[0], snakemake.input.initial, chunk_sources(jobs, "strobe"),
-               spec, engine, run_cycles(jobs), store_attrs(snakemake), traj_encoding(snakemake))
+               spec, engine, run_cycles(jobs), store_attrs(snakemake), traj_encoding(snakemake),
+               snakemake.params.run["traj_period"])
     if not snakemake.params.run["keep_cycle_dumps"]:
         keep_one_copy(snakemake.output[0], jobs, "strobe")

@@ -291,6 +291,15 @@ def _check_sampling(cfg: dict) -> None:
             f"config error at sampling.traj_bits: {sampling['traj_bits']} bits need "
             f"sampling.traj_format compressed, not {sampling['traj_format']} (netCDF-3 "
             "files cannot be compressed, so rounding would save nothing)")
+    traj_period = sampling["traj_period"]
+    if traj_period & (traj_period - 1):
+        raise ConfigError(f"config error at sampling.traj_period: {traj_period} is not a "
+                          "power of 2 (the banded lag grid's strides are)")
+    if traj_period > 1 and sampling["traj_format"] != "compressed":
+        raise ConfigError(
+            f"config error at sampling.traj_period: a period of {traj_period} needs "
+            f"sampling.traj_format compressed, not {sampling['traj_format']} (its per-cycle "
+            "flags are stored compressed)")
     cap = cfg["extension"]["max_cycles"]
     for run in expand_runs(cfg):
         if cap and cap < run.cycles:
