@@ -16,6 +16,7 @@ import numpy as np
 from shear_workflow import configuration
 from shear_workflow import job_resources as jr
 from analysis.simulate.protocol import chunk_bounds
+from shear_workflow.scripting import sparse_traj
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured on the
@@ -23,11 +24,13 @@ CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # among 1208 atoms, docs/cost.md): gzipped strobe frames 24 A, LAMMPS's force-time
 # contact records 25 C, gzipped quarter frames 24 A, a restart 373 A; a traj frame 36 A
 # in netCDF-3 (TRAJ_AMBER) and, compressed, by the coordinates' bits (TRAJ_COMPRESSED,
-# 52: lossless); in cycle_contacts.nc the pairs 0.6 C and the forces 11 C, contacts.nc
+# 52: lossless), and on a period grid (sampling.traj_period) the per-cycle series 0.19 A
+# a kept cycle; in cycle_contacts.nc the pairs 0.6 C and the forces 11 C, contacts.nc
 # 15 C a record.
 STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 25, 24, 373
 TRAJ_AMBER, TRAJ_COMPRESSED = 36, {16: 9, 23: 11, 30: 12, 52: 16}
 PAIRS_NC, FORCES_NC, CONTACTS_NC = 0.6, 11, 15
+TRAJ_SERIES = 0.19
 SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
 KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (stored.py)
 
@@ -51,11 +54,14 @@ def run_disk(spec, atoms: int, sampling: dict) -> dict:
     one_copy = not sampling["keep_cycle_dumps"]
     chunks = len(chunk_bounds(spec.cycles, spec.chunk_cycles))
     force_frames = window + 1 if sampling["cycle_forces"] == "window" else kept + 1
+    sparse = sparse_traj(spec, spec.cycles, sampling["traj_period"])
+    traj_frames = kept + 1 if sparse is None else int(sparse.keep.sum())
+    series = 0 if sparse is None else TRAJ_SERIES * atoms * (kept + 1)
     return {
         "dumps": (0 if one_copy else (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles)
         + QUARTER_GZ * atoms * window
         + RESTART * atoms * (min(chunks, KEPT_RESTARTS) if one_copy else chunks),
-        "netcdf": traj_frame_bytes(sampling) * atoms * (kept + 1 + window)
+        "netcdf": traj_frame_bytes(sampling) * atoms * (traj_frames + window) + series
         + PAIRS_NC * contacts * (kept + 1) + FORCES_NC * contacts * force_frames,
         "contacts_nc": CONTACTS_NC * samples if sampling["keep_contact_samples"] else 0,
         "temporary": SAMPLE_RECORDS * samples,

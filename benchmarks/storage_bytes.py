@@ -15,9 +15,12 @@ contact records per disk and cycle, quarter frames per disk and window cycle,
 restarts per disk and chunk, logs, inputs and records per cycle. The medians over the
 runs are printed, then scaled to the paper's scene by its atom count and each run's
 cycles (from --config, with its keep_contact_samples, keep_cycle_dumps and
-cycle_forces; a run that keeps no cycle dumps keeps two restarts): what each kind
-would take if it scaled as the disks and cycles do (contacts do: about 2 a disk). The
-totals with the other keep_cycle_dumps setting follow.
+cycle_forces; a run that keeps no cycle dumps keeps two restarts; with
+sampling.traj_period P > 1, traj.nc keeps the frames of its period grid only, as the
+store would for each run (shear_workflow.scripting.sparse_traj), and its per-cycle
+series, measured by writing them for each run from its frames, every cycle): what
+each kind would take if it scaled as the disks and cycles do (contacts do: about 2 a
+disk). The totals with the other keep_cycle_dumps setting follow.
 Prints figures, asserts nothing.
 """
 
@@ -39,6 +42,7 @@ from analysis.store import netcdf  # noqa: E402
 from shear_workflow import configuration  # noqa: E402
 from shear_workflow import job_resources as jr  # noqa: E402
 from shear_workflow import stored  # noqa: E402
+from shear_workflow.scripting import sparse_traj  # noqa: E402
 
 # engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
 # each is counted per: disk and cycle, disk and window cycle, disk and chunk, cycle
@@ -48,13 +52,14 @@ ENGINE_KINDS = (("strobe frames", r"\.strobe\.dump\.gz$", "cycle"),
                 ("restarts", r"\.restart$", "chunk"),
                 ("logs, inputs, records", r".", "cycle, not per disk"))
 PER_FRAME = ("traj.nc", "cycle_contacts.nc")
+SERIES = "traj.nc: per-cycle series"  # stored with sampling.traj_period > 1 only
 CONTACT_FORCES = "cycle_contacts.nc: fn, ft"  # counted apart: cycle_forces may drop them
 PER_WINDOW_CYCLE = ("traj_quarter.nc", "contacts.nc")
 # what sampling.keep_cycle_dumps false does not keep once the run is stored
 CYCLE_DUMPS = ("engine: strobe frames", "engine: cycle contact records")
 UNIT = {**{f"engine: {k}": unit for k, _, unit in ENGINE_KINDS},
         **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE},
-        CONTACT_FORCES: "force frame"}
+        CONTACT_FORCES: "force frame", "traj.nc": "stored frame", SERIES: "frame"}
 
 
 def pair_bytes(path: Path, scratch: Path) -> int:
@@ -89,6 +94,30 @@ def encoded_bytes(path: Path, encoding, scratch: Path) -> int:
     return size
 
 
+def series_bytes(path: Path, scratch: Path) -> int:
+    """The bytes of traj.nc's per-cycle series (sampling.traj_period > 1), computed from
+    its frames as the store computes them (aging.FrameSeries) and written as it writes
+    them: the file with the series less the same file without."""
+    from analysis.dynamics import aging
+    sizes = []
+    with netCDF4.Dataset(path) as src:
+        xy = np.asarray(src["coordinates"][:, :, :2], dtype=np.float64)
+        radius, wall = np.asarray(src["radius"][:]), np.asarray(src["wall"][:]) == 1
+    for with_series in (True, False):
+        out = scratch / f"series-{with_series}.nc"
+        with netCDF4.Dataset(out, "w", format=netcdf.RECORD_FORMAT) as ds:
+            ds.createDimension("atom", xy.shape[1])
+            netcdf._series_layout(ds, xy.shape[0], xy.shape[1])
+            if with_series:
+                writer = netcdf._SeriesWriter(ds, aging.FrameSeries(radius, wall), 0.0)
+                for frame in xy:
+                    writer.add(frame)
+                writer.close()
+        sizes.append(out.stat().st_size)
+        out.unlink()
+    return sizes[0] - sizes[1]
+
+
 def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     """{kind: bytes per disk per frame, window cycle, cycle or chunk (UNIT)} of one run."""
     with xr.open_dataset(run / "traj.nc") as traj:
@@ -100,6 +129,7 @@ def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     for name in PER_FRAME:
         out[name] = (run / name).stat().st_size / (atoms * frames)
     out["traj.nc"] = encoded_bytes(run / "traj.nc", encoding, scratch) / (atoms * frames)
+    out[SERIES] = series_bytes(run / "traj.nc", scratch) / (atoms * frames)
     pairs = pair_bytes(run / "cycle_contacts.nc", scratch) / (atoms * frames)
     out[CONTACT_FORCES] = out["cycle_contacts.nc"] - pairs
     out["cycle_contacts.nc"] = pairs
@@ -144,24 +174,30 @@ def main():
     keep_samples = cfg["sampling"]["keep_contact_samples"]
     keep_dumps = cfg["sampling"]["keep_cycle_dumps"]
 
-    def scaled(spec, keep_cycle_dumps=keep_dumps) -> dict:
+    traj_period = cfg["sampling"]["traj_period"]
+
+    def scaled(spec, keep_cycle_dumps=keep_dumps, period=traj_period) -> dict:
         frames = spec.cycles - spec.transient_cycles + 1
+        sparse = sparse_traj(spec, spec.cycles, period)
+        stored_frames = frames if sparse is None else int(sparse.keep.sum())
         force_frames = frames if cfg["sampling"]["cycle_forces"] == "all" else min(
             frames, spec.window_cycles + 1)
         counts = {"frame": atoms * frames, "force frame": atoms * force_frames,
+                  "stored frame": atoms * stored_frames,
                   "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
                   "chunk": atoms * min(-(-spec.cycles // spec.chunk_cycles),
                                        10**9 if keep_cycle_dumps else stored.KEPT_RESTARTS),
                   "cycle, not per disk": spec.cycles}
         return {k: v * counts[UNIT[k]] for k, v in median.items()
                 if (keep_samples or k != "contacts.nc")
-                and (keep_cycle_dumps or k not in CYCLE_DUMPS)}
+                and (keep_cycle_dumps or k not in CYCLE_DUMPS)
+                and (period > 1 or k != SERIES)}
 
     print(f"bytes per disk per frame, window cycle, cycle or chunk, medians over the "
           f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"
           + ("" if keep_samples else " (which keeps no contacts.nc)")
           + ("" if keep_dumps else " (nor the per-cycle dumps once stored)")
-          + f"; traj files rewritten as {encoding}")
+          + f"; traj files rewritten as {encoding}, traj_period {traj_period}")
     six = next(s for s in specs if s.cycles == 60_000)
     nine = max(specs, key=lambda s: s.cycles)
     big = {label: scaled(s) for label, s in (("6e4", six), ("9e5", nine))}
@@ -169,13 +205,18 @@ def main():
     for k in kinds:
         six_, nine_ = (f"{big[n][k] / 1e9:11.1f} GB" if k in big[n] else f"{'-':>14}"
                        for n in ("6e4", "9e5"))
-        print(f"  {k:32s} {median[k]:8.1f} {UNIT[k]:20s} {six_} {nine_}")
+        print(f"  {k:32s} {median[k]:8.2f} {UNIT[k]:20s} {six_} {nine_}")
     totals = {label: sum(v.values()) for label, v in big.items()}
     sweep = sum(sum(scaled(s).values()) for s in specs)
     print(f"  {'all':32s} {'':8s} {'':20s} {totals['6e4'] / 1e9:11.1f} GB "
           f"{totals['9e5'] / 1e9:11.1f} GB")
     print(f"the sweep ({len(specs)} runs, {atoms} atoms): {sweep / 1e12:.1f} TB; targets "
           f"8 GB, 60 GB and 1.5 TB")
+    for period in (1, 64, 128, 256, 1024):
+        print(f"with sampling.traj_period {period}: "
+              f"{sum(scaled(six, period=period).values()) / 1e9:.1f} GB, "
+              f"{sum(scaled(nine, period=period).values()) / 1e9:.1f} GB, the sweep "
+              f"{sum(sum(scaled(s, period=period).values()) for s in specs) / 1e12:.2f} TB")
     other = not keep_dumps
     print(f"with sampling.keep_cycle_dumps {str(other).lower()} instead: "
           f"{sum(scaled(six, other).values()) / 1e9:.1f} GB, "

@@ -165,6 +165,20 @@ def test_dynamics_requests_by_hand():
     assert jr.dynamics_mem_mb(0.5) == 1524
 
 
+def test_store_traj_requests_time_by_its_frames_and_grid():
+    """The 6e4-cycle paper run (50,001 kept cycles of 10,604 atoms, 5.30e8 atom frames):
+    689 s of dumps read and written at 1.3e-6 s each, asked as 5 + 23 = 28 min; on a
+    period grid 5.0e-6 s each with the tessellation, 2,651 s: 5 + 88.4 = 94 min. A
+    9e5-cycle run on the grid (9.44e9 atom frames, 13.1 h) would ask 1,578 min, over a
+    day: it gets the limit."""
+    paper = spec_of(ROOT / "configs" / "paper.yaml")
+    assert jr.store_traj_minutes(paper, 1, 1440) == 28
+    assert jr.store_traj_minutes(paper, 256, 1440) == 94
+    longest = dataclasses.replace(paper, cycles=900_000)
+    assert jr.store_traj_minutes(longest, 256, 10**6) == 1578
+    assert jr.store_traj_minutes(longest, 256, 1440) == 1440
+
+
 def test_dynamics_requests_with_tessellating_processes():
     """Eight threads: seven processes tessellate (0.68 of a frame's time, 0.097 each),
     so a frame takes the rest, 0.32: 28.3 min for the 6e4-cycle paper run, asked as

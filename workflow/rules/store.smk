@@ -15,6 +15,10 @@ rule store_traj:
         run_log("store_traj"),
     benchmark:
         benchmark_path("store_traj")
+    resources:
+        runtime=lambda wc: job_resources.store_traj_minutes(
+            spec_of(wc), scene_config(wc)["sampling"]["traj_period"], TIME_LIMIT
+        ),
     params:
         run=run_for_script,
     script:

@@ -38,6 +38,13 @@ ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, g
 # and the interpreter's and libraries' resident set besides its budget
 # (analysis.memory_gb), and that of each tessellating process.
 DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.0e-5
+# The store of traj.nc, wall seconds per atom and kept cycle on one core: the dumps
+# read and the frames written (1.1-1.3e-6 on the default scene, load 2.4), and on a
+# period grid (sampling.traj_period) a tessellation of every frame besides, 3.35x that
+# (benchmarks/store_period.py; about 40 ms a frame of 1.1e4 disks, analysis.dynamics.
+# voronoi): a 9e5-cycle paper run then takes about 13 h.
+STORE_SECONDS_PER_ATOM_FRAME = 1.3e-6
+STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME = 3.7e-6
 TESSELLATION_SHARE = 0.68
 ANALYSIS_BASE_MB = 1024
 WORKER_MB = 300
@@ -146,6 +153,17 @@ def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1) -> int:
     share = 1.0 if threads <= 1 else max(TESSELLATION_SHARE / (threads - 1),
                                          1.0 - TESSELLATION_SHARE)
     seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * share * spec_atoms(spec) * frames
+    return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
+
+
+def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int) -> int:
+    """Wall minutes the store of a run's traj.nc asks for: its kept cycles times atoms
+    at the measured rates, times SAFETY, within ``limit``; a store on a period grid
+    (``traj_period`` > 1) tessellates every frame as well."""
+    frames = spec.cycles - spec.transient_cycles + 1
+    rate = STORE_SECONDS_PER_ATOM_FRAME + (STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME
+                                           if traj_period > 1 else 0.0)
+    seconds = rate * spec_atoms(spec) * frames
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
 
 
