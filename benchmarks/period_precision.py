@@ -1,0 +1,113 @@
+"""What storing a run's frames on a period grid (config sampling.traj_period) changes in
+every dynamics scalar, in units of its seed noise, on a finished scene's runs.
+
+    .venv/bin/python benchmarks/period_precision.py [--results results/default]
+        [--periods 64 128 256] [--dense 16]
+
+For every run under ``--results``, in one process: the dynamics analysis as the
+workflow ran it (``streaming.dynamics_of_run`` with the run's overlap_a and lag grid,
+from its dynamics.nc) and the one a store at period P would give
+(``dynamics_of_run(period=P)``: the banded pass pairing only the frames of the
+period grid, with the survival functions and aging series from every frame, as the
+store keeps them; ``tests/dynamics/test_streaming.py`` shows the two equal), at each
+P of ``--periods`` and m of ``--dense`` (the workflow's is 16; a smaller m stands in
+for a run with more periods at the same fraction of frames kept). Each scalar's
+difference is given in units of its seed noise as ``storage_precision.py`` measures
+it (the standard deviation over the seeds of its mu in summary.csv, or with one seed
+the half-width of its 95 % interval), '*' above 1: outside the noise. The fraction of
+frames each grid keeps is printed.
+Prints plain-text tables, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import xarray as xr  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analysis.dynamics import correlations, streaming  # noqa: E402
+from storage_precision import compare_scalars, print_table, seed_noise  # noqa: E402
+
+OUTSIDE = 1.0  # seed-noise units: outside the noise
+
+
+def run_scalars(run: Path, period: int | None, dense: int):
+    """(dynamics dataset, scalars) of a run: as the workflow ran it (``period`` None)
+    or from the frames of the period grid."""
+    traj, contacts = run / "traj.nc", run / "cycle_contacts.nc"
+    with xr.open_dataset(run / "dynamics.nc") as dyn:
+        overlap_a, lag_grid = float(dyn.attrs["overlap_a"]), dyn.attrs["lag_grid"]
+    if period is None:
+        dataset = streaming.dynamics_of_run(traj, contacts, overlap_a, lag_grid=lag_grid)
+    else:
+        dataset = streaming.streamed_dynamics_dataset(traj, contacts, overlap_a, dense=dense,
+                                                      period=period)
+    return dataset, correlations.dynamics_scalars(dataset)
+
+
+def cell(diffs) -> str:
+    """max over runs of |diff| / noise, '*' above OUTSIDE, and how many runs are."""
+    units = [d.units for d in diffs if d.units is not None and np.isfinite(d.units)]
+    if diffs[0].rel is None:                     # a flag
+        flips = sum(bool(d.units) for d in diffs)
+        return f"{flips} flip" if flips else "="
+    worst = max(units, default=0.0)
+    over = sum(u > OUTSIDE for u in units)
+    return ("0" if worst == 0 else f"{worst:.2f}") + (f" * ({over})" if over else "")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", type=Path, default=ROOT / "results" / "default")
+    parser.add_argument("--periods", type=int, nargs="+", default=[64, 128, 256])
+    parser.add_argument("--dense", type=int, nargs="+", default=[streaming.DENSE_LAGS])
+    opts = parser.parse_args()
+    runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
+    if not runs:
+        raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
+    summary = pd.read_csv(next(opts.results.glob("summary.csv")))
+    variants = [(m, p) for m in opts.dense for p in opts.periods if p > 2 * m]
+    print(f"{len(runs)} runs of {opts.results}; (m, P) = {variants}; load "
+          f"{os.getloadavg()[0]:.2f}")
+    diffs, kept, noise_source = {v: [] for v in variants}, {v: [] for v in variants}, ""
+    for run in runs:
+        ref, ref_scalars = run_scalars(run, None, streaming.DENSE_LAGS)
+        with xr.open_dataset(run / "traj.nc") as traj:
+            mu = float(traj.attrs["mu"])
+        noise, noise_source = seed_noise(summary[np.isclose(summary["mu"], mu)], ref)
+        for m, period in variants:
+            _, scalars = run_scalars(run, period, m)
+            diffs[m, period].append(compare_scalars(ref_scalars, scalars, noise))
+            kept[m, period].append(streaming.frames_on_period_grid(ref.sizes["cycle"], m,
+                                                                   period).mean())
+        print(f"  {run.relative_to(opts.results)}: {ref.sizes['cycle']} kept cycles, "
+              f"lag grid {ref.attrs['lag_grid']}")
+    names = list(diffs[variants[0]][0])
+    columns = [f"m {m} P {p} ({np.mean(kept[m, p]):.0%})" for m, p in variants]
+    print_table(f"Dynamics scalars: max over runs of |period-grid - as run| / seed noise "
+                f"({noise_source}; '*' above {OUTSIDE}, with the number of runs)",
+                ["scalar", *columns],
+                [[name, *(cell([d[name] for d in diffs[v]]) for v in variants)]
+                 for name in names])
+    for v, label in zip(variants, columns):
+        units = [d[name].units for d in diffs[v] for name in names
+                 if d[name].rel is not None and d[name].units is not None
+                 and np.isfinite(d[name].units)]
+        print(f"{label}: {sum(u > OUTSIDE for u in units)} of {len(units)} run scalars "
+              f"outside their seed noise, median {np.median(units):.3f} noise units")
+    print(f"load {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
