@@ -443,14 +443,20 @@ def long_run(tmp_path):
     return write_files(tmp_path, traj, contacts)
 
 
-def test_a_killed_pass_resumes_to_the_uninterrupted_result(long_run, tmp_path, monkeypatch):
-    whole = streaming.streamed_dynamics_dataset(*long_run, dense=4)
+@pytest.mark.parametrize("stored, first_read", [
+    ("long_run", 64),              # every frame: from the checkpoint's
+    ("on_grid", 4 * 12 + 1)])      # before cycle 64: 4 periods of 12, and 25 off the grid
+def test_a_killed_pass_resumes_to_the_uninterrupted_result(stored, first_read, request,
+                                                           tmp_path, monkeypatch):
+    paths = request.getfixturevalue(stored)
+    paths = paths[0] if stored == "on_grid" else paths      # on_grid: (the grid's, ...)
+    whole = streaming.streamed_dynamics_dataset(*paths, dense=4)
     checkpoint = tmp_path / "resume.pickle"
-    killed_after_first_save(monkeypatch, long_run, checkpoint, dense=4)
+    killed_after_first_save(monkeypatch, paths, checkpoint, dense=4)
     read_from = frames_read_from(monkeypatch)
-    resumed = streaming.streamed_dynamics_dataset(*long_run, dense=4, checkpoint=checkpoint,
+    resumed = streaming.streamed_dynamics_dataset(*paths, dense=4, checkpoint=checkpoint,
                                                   checkpoint_seconds=0)
-    assert read_from == [64]                     # no frame before the checkpoint again
+    assert read_from == [first_read]             # no frame before the checkpoint again
     xr.testing.assert_identical(resumed, whole)
 
 
@@ -542,16 +548,3 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
                                           err_msg=name)
     assert json.loads((out / "dynamics.json").read_text()).keys() == \
         dy.dynamics_scalars(whole).keys()
-
-
-def test_a_killed_pass_over_a_run_on_a_period_grid_resumes(on_grid, tmp_path, monkeypatch):
-    sparse, *_ = on_grid
-    whole = streaming.streamed_dynamics_dataset(*sparse, dense=4)
-    checkpoint = tmp_path / "resume.pickle"
-    killed_after_first_save(monkeypatch, sparse, checkpoint, dense=4)
-    read_from = frames_read_from(monkeypatch)
-    resumed = streaming.streamed_dynamics_dataset(*sparse, dense=4, checkpoint=checkpoint,
-                                                  checkpoint_seconds=0)
-    # saved at cycle 64: before it 4 periods of 12 stored frames and 25 off the grid
-    assert read_from == [4 * 12 + 1]
-    xr.testing.assert_identical(resumed, whole)

@@ -175,16 +175,23 @@ def assert_one_copy(workdir):
     assert len(list(engine.glob("chunk*.restart"))) == 2, "the last two restarts stay"
 
 
-def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(extended,
-                                                                          tmp_path):
-    workdir = tmp_path / "one-copy"
-    snakemake(workdir, config=write_config(tmp_path / "short.yaml", ONE_COPY))
+def one_copy_run_extended(workdir, config):
+    """The one-copy run of 20 cycles in ``workdir``, then extended to 28: only its last
+    engine job runs again, and one copy remains."""
+    snakemake(workdir, config=write_config(workdir.with_suffix(".short.yaml"), config))
     assert_one_copy(workdir)
     # Snakemake deletes traj.nc and cycle_contacts.nc before it stores the longer run:
     # the engine's links keep their frames, and only the new chunks' dumps are read.
-    proc = snakemake(workdir, config=write_config(tmp_path / "long.yaml", ONE_COPY, cycles=28))
+    long = write_config(workdir.with_suffix(".long.yaml"), config, cycles=28)
+    proc = snakemake(workdir, config=long)
     assert jobs_named(proc, "0.1") == ["0001-0005"]
     assert_one_copy(workdir)
+    return workdir
+
+
+def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(extended,
+                                                                          tmp_path):
+    workdir = one_copy_run_extended(tmp_path / "one-copy", ONE_COPY)
     reference = extended[0]
     run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
     with xr.open_dataset(workdir / run("traj.nc")) as got, \
@@ -205,8 +212,8 @@ def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(exten
                  .query("mu == 0.1").drop(columns=timings).reset_index(drop=True)
                  for d in (workdir, reference))
     pd.testing.assert_frame_equal(got, want)
-    assert snakemake(workdir, "--dry-run", "--quiet", config=tmp_path / "long.yaml").stdout \
-        .count("simulate_shear") == 0
+    plan = snakemake(workdir, "--dry-run", "--quiet", config=workdir.with_suffix(".long.yaml"))
+    assert plan.stdout.count("simulate_shear") == 0
 
 
 # On a period grid (sampling.traj_period), as configs/paper.yaml may store a long run.
@@ -223,11 +230,7 @@ def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does
     every lag from every origin, and the run's scalars are those of the run stored
     whole and analysed on every lag."""
     from analysis.dynamics import aging
-    workdir = tmp_path / "on-grid"
-    snakemake(workdir, config=write_config(tmp_path / "short.yaml", ON_GRID))
-    proc = snakemake(workdir, config=write_config(tmp_path / "long.yaml", ON_GRID, cycles=28))
-    assert jobs_named(proc, "0.1") == ["0001-0005"]
-    assert_one_copy(workdir)
+    workdir = one_copy_run_extended(tmp_path / "on-grid", ON_GRID)
     reference = extended[0]
     run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
     with xr.open_dataset(workdir / run("traj.nc")) as got, \
