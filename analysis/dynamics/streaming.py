@@ -40,6 +40,13 @@ a frame: about 7.6e-6 s an atom a frame on one quiet core at N = 10^4, two third
 tessellation, which ``workers`` processes can take off the main one (each another
 interpreter, a few hundred MB).
 
+Frames on a period grid: a store at config sampling.traj_period P keeps only the
+frames that the banded lags reach from origins at multiples of P
+(``frames_on_period_grid``), and every cycle's ``aging.CycleSeries`` reading beside
+them. The pass then takes the series from the file, pairs the stored frames on the
+grid (``OriginPairs`` with the period: fewer origins for the lags below P) and gives
+what it gives from every frame with the same ``period``.
+
 Resuming: a 9e5-frame run of 10^4 disks takes about a day on one core, longer than
 many schedulers let a job run. With ``checkpoint``, the pass's whole state (the
 accumulators and the frames read) is pickled there every ``checkpoint_seconds``, and a
