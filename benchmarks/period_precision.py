@@ -13,9 +13,10 @@ store keeps them; ``tests/dynamics/test_streaming.py`` shows the two equal), at 
 P of ``--periods`` and m of ``--dense`` (the workflow's is 16; a smaller m stands in
 for a run with more periods at the same fraction of frames kept). Each scalar's
 difference is given in units of its seed noise as ``storage_precision.py`` measures
-it (the standard deviation over the seeds of its mu in summary.csv, or with one seed
-the half-width of its 95 % interval), '*' above 1: outside the noise. The fraction of
-frames each grid keeps is printed.
+it (the standard deviation over the seeds of its mu, or with one seed the half-width
+of its 95 % interval), '*' above 1: outside the noise; the noise is taken from the
+runs' own analyses, so a scene still running can be measured on its finished runs
+(those with a dynamics.nc). The fraction of frames each grid keeps is printed.
 Prints plain-text tables, asserts nothing.
 """
 
@@ -73,19 +74,20 @@ def main():
     parser.add_argument("--periods", type=int, nargs="+", default=[64, 128, 256])
     parser.add_argument("--dense", type=int, nargs="+", default=[streaming.DENSE_LAGS])
     opts = parser.parse_args()
-    runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
+    runs = sorted(p.parent for p in opts.results.glob("runs/*/*/dynamics.nc"))
     if not runs:
-        raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
-    summary = pd.read_csv(next(opts.results.glob("summary.csv")))
+        raise SystemExit(f"no analysed runs (dynamics.nc) under {opts.results}/runs")
     variants = [(m, p) for m in opts.dense for p in opts.periods if p > 2 * m]
     print(f"{len(runs)} runs of {opts.results}; (m, P) = {variants}; load "
           f"{os.getloadavg()[0]:.2f}")
-    diffs, kept, noise_source = {v: [] for v in variants}, {v: [] for v in variants}, ""
-    for run in runs:
-        ref, ref_scalars = run_scalars(run, None, streaming.DENSE_LAGS)
-        with xr.open_dataset(run / "traj.nc") as traj:
-            mu = float(traj.attrs["mu"])
-        noise, noise_source = seed_noise(summary[np.isclose(summary["mu"], mu)], ref)
+    refs = {run: run_scalars(run, None, streaming.DENSE_LAGS) for run in runs}
+    as_run = pd.DataFrame([{"mu": float(ref.attrs["mu"]), **scalars}
+                           for ref, scalars in refs.values()])
+    diffs, kept, sources = {v: [] for v in variants}, {v: [] for v in variants}, set()
+    for run, (ref, ref_scalars) in refs.items():
+        noise, source = seed_noise(as_run[np.isclose(as_run["mu"], float(ref.attrs["mu"]))],
+                                   ref)
+        sources.add(source)
         for m, period in variants:
             _, scalars = run_scalars(run, period, m)
             diffs[m, period].append(compare_scalars(ref_scalars, scalars, noise))
@@ -96,7 +98,8 @@ def main():
     names = list(diffs[variants[0]][0])
     columns = [f"m {m} P {p} ({np.mean(kept[m, p]):.0%})" for m, p in variants]
     print_table(f"Dynamics scalars: max over runs of |period-grid - as run| / seed noise "
-                f"({noise_source}; '*' above {OUTSIDE}, with the number of runs)",
+                f"({'; '.join(sorted(sources))}; '*' above {OUTSIDE}, with the number "
+                f"of runs)",
                 ["scalar", *columns],
                 [[name, *(cell([d[name] for d in diffs[v]]) for v in variants)]
                  for name in names])
