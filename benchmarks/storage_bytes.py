@@ -109,7 +109,8 @@ def series_bytes(path: Path, scratch: Path) -> int:
             ds.createDimension("atom", xy.shape[1])
             netcdf._series_layout(ds, xy.shape[0], xy.shape[1])
             if with_series:
-                writer = netcdf._SeriesWriter(ds, aging.FrameSeries(radius, wall), 0.0)
+                every = netcdf.SparseTraj(np.ones(len(xy), bool), aging.FrameSeries, 1)
+                writer = netcdf._SeriesWriter(ds, every, radius, wall, 0.0)
                 for frame in xy:
                     writer.add(frame)
                 writer.close()

@@ -438,8 +438,9 @@ class _SeriesWriter:
     bytes a cycle) and written at the end, the flags written SERIES_CHUNK cycles at a
     time. ``copy`` takes a head's cycles as stored."""
 
-    def __init__(self, ds, series, first_time: float):
-        self.ds, self.series, self.next = ds, series, 0
+    def __init__(self, ds, sparse: SparseTraj, radius, wall, first_time: float):
+        self.ds, self.keep, self.next = ds, sparse.keep, 0
+        self.series = sparse.series(radius, wall)
         n_cycles, n_atoms = ds.dimensions["cycle"].size, ds.dimensions["atom"].size
         ds["cycle"][:] = first_time + np.arange(n_cycles)
         self.phi, self.tmsd = np.full(n_cycles, np.nan), np.full(n_cycles, np.nan)
@@ -532,12 +533,11 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
         series = None
         if sparse:
             _series_layout(ds, cycles - transient + 1, n)
-            series = _SeriesWriter(ds, sparse.series(col["radius"], wall), transient)
+            series = _SeriesWriter(ds, sparse, col["radius"], wall, transient)
         theta = _copy_head(writer, series, src, head, transient) if src else np.zeros(n)
         if transient == 0 and not head.cycles:
-            frame = _StrobeFrames([0], static.boxes, col["x"][None], col["y"][None],
-                                  col["ncontacts"][None], theta[None])
-            frame.write(writer, series, sparse, transient, P)
+            _write_frames(writer, series, transient, P, [0], static.boxes, col["x"][None],
+                          col["y"][None], col["ncontacts"][None], theta[None])
         for frames in read_sequence(strobe, strobe_columns, "atom",
                                     range((head.cycles + 1) * P, cycles * P + 1, P), rows=n):
             frames = frames.take(frames.steps >= transient * P)
@@ -551,36 +551,25 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
                 np.add(rotation[i - 1], rotation[i], out=rotation[i])
             rotation += theta
             theta = rotation[-1]
-            _StrobeFrames(frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"],
-                          rotation).write(writer, series, sparse, transient, P)
+            _write_frames(writer, series, transient, P, frames.steps, frames.boxes, c["x"],
+                          c["y"], c["ncontacts"], rotation)
         writer.flush()
         if series:
             series.close()
 
 
-@dataclass(frozen=True)
-class _StrobeFrames:
-    """A block of consecutive stroboscopic frames, as _FrameWriter.add takes them."""
-
-    steps: Sequence
-    boxes: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    ncontacts: np.ndarray
-    rotation: np.ndarray
-
-    def write(self, writer, series, sparse, transient: int, steps_per_cycle: int) -> None:
-        """Every frame to the series (if any), the frames ``sparse`` keeps (all
-        without it) to the writer."""
-        fields = (self.steps, self.boxes, self.x, self.y, self.ncontacts, self.rotation)
-        if sparse is None:
-            writer.add(*fields)
-            return
-        for x, y in zip(self.x, self.y):
-            series.add(np.stack([x, y], axis=1))
-        kept = sparse.keep[np.asarray(self.steps) // steps_per_cycle - transient]
-        if kept.any():
-            writer.add(*(np.asarray(f)[kept] for f in fields))
+def _write_frames(writer, series, transient: int, steps_per_cycle: int, steps, *fields) -> None:
+    """A block of consecutive frames (_FrameWriter.add's arguments): each to the series
+    of a sparse store, if any, and to the writer those it keeps (all without one)."""
+    if series is None:
+        writer.add(steps, *fields)
+        return
+    _, x, y, *_ = fields
+    for frame in np.stack([x, y], axis=2):
+        series.add(frame)
+    kept = series.keep[np.asarray(steps) // steps_per_cycle - transient]
+    if kept.any():
+        writer.add(*(np.asarray(f)[kept] for f in (steps, *fields)))
 
 
 def _copy_head(writer, series, src, head: Head, transient: int) -> np.ndarray:
