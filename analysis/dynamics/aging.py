@@ -29,7 +29,7 @@ from scipy import stats
 
 from analysis.constraints.structure import bulk_packing_fraction
 from analysis.dynamics.outputs import AGING_SERIES
-from analysis.dynamics.voronoi import neighbour_set_hashes
+from analysis.dynamics.voronoi import hashed_ahead, neighbour_set_hashes
 
 BLOCKS = 8
 CONFIDENCE = 0.99
@@ -119,16 +119,29 @@ class CycleSeries:
 
 class FrameSeries:
     """``CycleSeries`` from positions alone, each frame tessellated here: what a store
-    on a period grid (analysis.store.netcdf.SparseTraj) calls with every frame. Called
+    on a period grid (analysis.store.netcdf.SparseTraj) reads every frame with. Called
     with all atoms' (n, 2) positions, it returns (phi, TMSD from the frame before,
-    changed (n,) bool: the mobile disks whose neighbour set changed)."""
+    changed (n,) bool: the mobile disks whose neighbour set changed); ``readings``
+    takes blocks of frames, ``workers`` processes tessellating ahead."""
 
-    def __init__(self, radius: np.ndarray, wall: np.ndarray):
+    def __init__(self, radius: np.ndarray, wall: np.ndarray, workers: int = 0):
         self.cycles = CycleSeries(radius, wall)
         self.mobile_index = np.flatnonzero(self.cycles.mobile)
+        self.workers = workers
 
     def __call__(self, xy_all: np.ndarray) -> tuple[float, float, np.ndarray]:
-        labels = neighbour_set_hashes(xy_all[None], self.cycles.radius, self.mobile_index)[0]
+        labels = neighbour_set_hashes(xy_all[None], self.cycles.radius, self.mobile_index)
+        return self._reading(xy_all, labels[0])
+
+    def readings(self, blocks, xy_of):
+        """(block, [the reading of each of its frames]) for each of ``blocks`` in order,
+        ``xy_of(block)`` its frames' (k, n, 2) positions (voronoi.hashed_ahead)."""
+        for block, labels in hashed_ahead(blocks, xy_of, self.cycles.radius,
+                                          self.mobile_index, self.workers):
+            yield block, [self._reading(xy_all, frame_labels)
+                          for xy_all, frame_labels in zip(xy_of(block), labels)]
+
+    def _reading(self, xy_all, labels) -> tuple[float, float, np.ndarray]:
         phi, tmsd, changed = self.cycles.add(xy_all, labels)
         flags = np.zeros(xy_all.shape[0], dtype=bool)
         flags[self.mobile_index[changed]] = True

@@ -56,9 +56,7 @@ the result is the one uninterrupted pass gives, bit for bit.
 
 import pickle
 import time
-from collections import deque
 from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -70,7 +68,7 @@ from analysis import statistics
 from analysis.declarations import variables
 from analysis.dynamics import aging, correlations, outputs
 from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
-from analysis.dynamics.voronoi import neighbour_set_hashes
+from analysis.dynamics.voronoi import hashed_ahead
 from analysis.store import digests
 from analysis.store.atomic import atomic_path
 
@@ -458,25 +456,13 @@ class OriginPairs:
 
 def tessellated_frames(traj_path, radius, mobile_index, workers: int = 0, first: int = 0):
     """(xy, rotation, neighbour-set hashes of the mobile disks) blocks of traj.nc's
-    frames in order, from frame ``first`` on. The tessellation is most of the
-    analysis's time (about 2/3 at N = 10^4), and each frame's is independent: with
-    ``workers`` > 0 the blocks are tessellated by that many processes, a few blocks
-    ahead of the caller, while it works on the one before."""
-    frames = traj_frames(traj_path, first=first)
-    if workers <= 0:
-        for xy, rot in frames:
-            yield xy, rot, neighbour_set_hashes(xy, radius, mobile_index)
-        return
-    with ProcessPoolExecutor(workers) as pool:
-        ahead = deque()
-        for xy, rot in frames:
-            ahead.append((xy, rot, pool.submit(neighbour_set_hashes, xy, radius, mobile_index)))
-            if len(ahead) > workers:
-                xy0, rot0, hashes = ahead.popleft()
-                yield xy0, rot0, hashes.result()
-        while ahead:
-            xy0, rot0, hashes = ahead.popleft()
-            yield xy0, rot0, hashes.result()
+    frames in order, from frame ``first`` on, the tessellation about 2/3 of the
+    analysis's time at N = 10^4: ``workers`` processes take it
+    (``voronoi.hashed_ahead``)."""
+    for (xy, rot), hashes in hashed_ahead(traj_frames(traj_path, first=first),
+                                          lambda frames: frames[0], radius, mobile_index,
+                                          workers):
+        yield xy, rot, hashes
 
 
 class OnePass:

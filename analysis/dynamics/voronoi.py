@@ -24,6 +24,9 @@ vertex of the lower hull and has no neighbours.
 Cost: one qhull call per frame, O(n log n); about 40 ms for 1.1e4 disks.
 """
 
+from collections import deque
+from concurrent.futures import ProcessPoolExecutor
+
 import numpy as np
 from scipy.spatial import ConvexHull
 
@@ -133,3 +136,26 @@ def neighbour_set_hashes(positions: np.ndarray, radii: np.ndarray,
     for k, frame in enumerate(positions):
         out[k] = neighbour_set_hash(radical_neighbour_pairs(frame, radii), keys)[select]
     return out
+
+
+def hashed_ahead(blocks, xy_of, radii: np.ndarray, select: np.ndarray, workers: int = 0):
+    """(block, ``neighbour_set_hashes(xy_of(block), radii, select)``) for each of
+    ``blocks`` in order. The tessellation is most of the time of whatever reads a
+    trajectory frame by frame (the streamed dynamics pass, a store on a period grid),
+    and each frame's is independent: with ``workers`` > 0 that many processes
+    tessellate up to ``workers`` blocks ahead of the caller while it works on the
+    one before. ``xy_of`` runs in the caller; the positions go to the processes."""
+    if workers <= 0:
+        for block in blocks:
+            yield block, neighbour_set_hashes(xy_of(block), radii, select)
+        return
+    with ProcessPoolExecutor(workers) as pool:
+        ahead = deque()
+        for block in blocks:
+            ahead.append((block, pool.submit(neighbour_set_hashes, xy_of(block), radii, select)))
+            if len(ahead) > workers:
+                done, hashes = ahead.popleft()
+                yield done, hashes.result()
+        while ahead:
+            done, hashes = ahead.popleft()
+            yield done, hashes.result()

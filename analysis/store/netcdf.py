@@ -402,13 +402,15 @@ class SparseTraj:
     """A traj.nc that keeps the frames of some kept cycles only (config
     sampling.traj_period): ``keep`` (n_kept,) bool, True for the cycles whose frame
     is stored, which must hold every cycle an extension may start from (each chunk's
-    last); ``series`` is called with every kept cycle's frame, all atoms' (n, 2)
-    positions in cycle order, and returns that cycle's (phi, TMSD from the cycle
-    before, changed (n,) bool), which the file stores on dim ``cycle`` for every
-    kept cycle (``phi_cycle``, ``tmsd_cycle``, ``voronoi_changed``): what an analysis
-    of the frames needs from every cycle. ``series`` is made by calling it with the
-    disks' radii and wall flags (analysis.dynamics.aging.FrameSeries). ``period`` is
-    recorded (attribute ``traj_period``)."""
+    last); ``series`` reads every kept cycle's frame, in cycle order, to the cycle's
+    (phi, TMSD from the cycle before, changed (n,) bool), which the file stores on
+    dim ``cycle`` for every kept cycle (``phi_cycle``, ``tmsd_cycle``,
+    ``voronoi_changed``): what an analysis of the frames needs from every cycle.
+    ``series`` is made by calling it with the disks' radii and wall flags, as
+    analysis.dynamics.aging.FrameSeries; what it makes is called with one frame's
+    (n, 2) positions of all atoms, and its ``readings(blocks, xy_of)`` yields each
+    block with the readings of its frames. ``period`` is recorded (attribute
+    ``traj_period``)."""
 
     keep: np.ndarray
     series: object
@@ -438,8 +440,8 @@ class _SeriesWriter:
     bytes a cycle) and written at the end, the flags written SERIES_CHUNK cycles at a
     time. ``copy`` takes a head's cycles as stored."""
 
-    def __init__(self, ds, sparse: SparseTraj, radius, wall, first_time: float):
-        self.ds, self.keep, self.next = ds, sparse.keep, 0
+    def __init__(self, ds, sparse: SparseTraj, radius, wall, first_time: int):
+        self.ds, self.keep, self.next, self.first = ds, sparse.keep, 0, first_time
         self.series = sparse.series(radius, wall)
         n_cycles, n_atoms = ds.dimensions["cycle"].size, ds.dimensions["atom"].size
         ds["cycle"][:] = first_time + np.arange(n_cycles)
@@ -460,8 +462,17 @@ class _SeriesWriter:
         if cycles:
             self.series(last_xy)
 
-    def add(self, xy_all) -> None:
-        phi, tmsd_before, changed = self.series(xy_all)
+    def write(self, blocks, writer, steps_per_cycle: int) -> None:
+        """Every frame of ``blocks`` (_FrameWriter.add's arguments) to the series, and
+        to ``writer`` those the series keeps."""
+        for block, readings in self.series.readings(blocks, _positions):
+            for reading in readings:
+                self._add(*reading)
+            kept = self.keep[np.asarray(block[0]) // steps_per_cycle - self.first]
+            if kept.any():
+                writer.add(*(np.asarray(field)[kept] for field in block))
+
+    def _add(self, phi: float, tmsd_before: float, changed: np.ndarray) -> None:
         k = self.next
         self.phi[k] = phi
         if k:
@@ -535,41 +546,48 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
             _series_layout(ds, cycles - transient + 1, n)
             series = _SeriesWriter(ds, sparse, col["radius"], wall, transient)
         theta = _copy_head(writer, series, src, head, transient) if src else np.zeros(n)
-        if transient == 0 and not head.cycles:
-            _write_frames(writer, series, transient, P, [0], static.boxes, col["x"][None],
-                          col["y"][None], col["ncontacts"][None], theta[None])
-        for frames in read_sequence(strobe, strobe_columns, "atom",
-                                    range((head.cycles + 1) * P, cycles * P + 1, P), rows=n):
-            frames = frames.take(frames.steps >= transient * P)
-            if not len(frames):
-                continue
-            k = len(frames)
-            c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
-            rotation = c["omega_mean"] * period  # the increments, summed up in place
-            rotation[frames.steps <= transient * P] = 0.0
-            for i in range(1, k):  # = np.cumsum(axis=0), which strides and is 10x slower
-                np.add(rotation[i - 1], rotation[i], out=rotation[i])
-            rotation += theta
-            theta = rotation[-1]
-            _write_frames(writer, series, transient, P, frames.steps, frames.boxes, c["x"],
-                          c["y"], c["ncontacts"], rotation)
-        writer.flush()
+        blocks = _frame_blocks(static, strobe, strobe_columns, head.cycles, transient, cycles,
+                               P, period, theta)
         if series:
+            series.write(blocks, writer, P)
             series.close()
+        else:
+            for block in blocks:
+                writer.add(*block)
+        writer.flush()
 
 
-def _write_frames(writer, series, transient: int, steps_per_cycle: int, steps, *fields) -> None:
-    """A block of consecutive frames (_FrameWriter.add's arguments): each to the series
-    of a sparse store, if any, and to the writer those it keeps (all without one)."""
-    if series is None:
-        writer.add(steps, *fields)
-        return
-    _, x, y, *_ = fields
-    for frame in np.stack([x, y], axis=2):
-        series.add(frame)
-    kept = series.keep[np.asarray(steps) // steps_per_cycle - transient]
-    if kept.any():
-        writer.add(*(np.asarray(f)[kept] for f in (steps, *fields)))
+def _frame_blocks(static, strobe: Sequence, strobe_columns: Mapping[str, str],
+                  head_cycles: int, transient: int, cycles: int, steps_per_cycle: int,
+                  period: float, theta: np.ndarray):
+    """The frames of traj.nc after the head's, in blocks of _FrameWriter.add's
+    arguments (steps, boxes, x, y, ncontacts, rotation): the initial state ``static``
+    (read_frame's) when the kept cycles start at 0, then those of the ``strobe``
+    dumps, the rotation going on from ``theta``, the head's last."""
+    P, col = steps_per_cycle, static.columns
+    n = int(static.counts[0])
+    if transient == 0 and not head_cycles:
+        yield ([0], static.boxes, col["x"][None], col["y"][None], col["ncontacts"][None],
+               theta[None])
+    for frames in read_sequence(strobe, strobe_columns, "atom",
+                                range((head_cycles + 1) * P, cycles * P + 1, P), rows=n):
+        frames = frames.take(frames.steps >= transient * P)
+        if not len(frames):
+            continue
+        k = len(frames)
+        c = {name: v.reshape(k, n) for name, v in frames.columns.items()}
+        rotation = c["omega_mean"] * period  # the increments, summed up in place
+        rotation[frames.steps <= transient * P] = 0.0
+        for i in range(1, k):  # = np.cumsum(axis=0), which strides and is 10x slower
+            np.add(rotation[i - 1], rotation[i], out=rotation[i])
+        rotation += theta
+        theta = rotation[-1]
+        yield frames.steps, frames.boxes, c["x"], c["y"], c["ncontacts"], rotation
+
+
+def _positions(block) -> np.ndarray:
+    """The (k, n, 2) positions of a block of _FrameWriter.add's arguments."""
+    return np.stack([block[2], block[3]], axis=2)
 
 
 def _copy_head(writer, series, src, head: Head, transient: int) -> np.ndarray:

@@ -1,6 +1,8 @@
 """Radical Voronoi neighbours: the ordinary tessellation for equal radii, a
 hand-checked neighbour change for unequal ones, and the set hashes."""
 
+import multiprocessing
+
 import numpy as np
 import pytest
 from scipy.spatial import Delaunay, Voronoi
@@ -80,6 +82,34 @@ def test_neighbour_set_hashes_per_frame():
     np.testing.assert_array_equal(
         vor.neighbour_set_hashes(np.stack([QUAD, far]), np.full(4, 0.5), np.array([2]))[:, 0],
         h[:2, 2])
+
+
+@pytest.mark.parametrize("workers", [0, 1, 3])
+def test_hashed_ahead_gives_each_block_its_hashes_in_order(workers):
+    """Blocks of 1 to 4 frames of 60 random disks, fewer blocks than processes at the
+    end: each comes back, in order and untouched, with its frames' hashes as one call
+    gives them, whether the processes tessellate them or the caller does."""
+    rng = np.random.default_rng(7)
+    radii = rng.uniform(0.3, 0.6, 60)
+    select = np.arange(0, 60, 3)
+    blocks = [(k, rng.uniform(0, 10, (size, 60, 2))) for k, size in enumerate([1, 4, 2, 3, 1])]
+    got = list(vor.hashed_ahead(iter(blocks), lambda block: block[1], radii, select, workers))
+    assert [block for block, _ in got] == blocks
+    for (_, xy), (_, hashes) in zip(blocks, got):
+        np.testing.assert_array_equal(hashes, vor.neighbour_set_hashes(xy, radii, select))
+
+
+def test_hashed_ahead_stops_with_its_caller():
+    """A caller that stops early (an error in the store) leaves no block unread that
+    it did not ask for and no process behind."""
+    rng = np.random.default_rng(8)
+    blocks = (rng.uniform(0, 10, (2, 30, 2)) for _ in range(50))
+    ahead = vor.hashed_ahead(blocks, lambda xy: xy, np.full(30, 0.4), np.arange(30), 2)
+    first, _ = next(ahead)
+    ahead.close()
+    assert first.shape == (2, 30, 2)
+    assert len(list(blocks)) == 50 - 3      # the one given and the two tessellating
+    assert not multiprocessing.active_children()
 
 
 # Fewer than four disks, or all on one line: qhull cannot build the lifted hull,

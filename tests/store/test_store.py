@@ -7,6 +7,7 @@ text reading of the same files; and synthetic dumps in the engine's exact text f
 with hand-made values (known rotation series, shuffled atom order, corrupt files).
 """
 
+import functools
 import math
 import shutil
 from pathlib import Path
@@ -17,6 +18,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from analysis.dynamics import aging
 from analysis.store import netcdf
 from analysis.store.dumps import DumpError, is_record_file, iter_record_frames
 from analysis.simulate.engines import lammps
@@ -883,18 +885,23 @@ class HandSeries:
         self.previous = xy
         return xy[:, 0].mean(), tmsd, xy[:, 0] > 10
 
+    def readings(self, blocks, xy_of):
+        for block in blocks:
+            yield block, [self(xy) for xy in xy_of(block)]
+
 
 SPARSE_RUN = dict(cycles=30, transient=2, window=(2, 4), chunk_cycles=10)
 COMPRESSED = netcdf.TrajEncoding(compressed=True)
 
 
-def sparse_store(d, out, chunks, cycles, keep, head=None, encoding=COMPRESSED, period=8):
+def sparse_store(d, out, chunks, cycles, keep, head=None, encoding=COMPRESSED, period=8,
+                 series=HandSeries):
     kw = dict(static_columns=lammps.STATIC_COLUMNS, strobe_columns=lammps.STROBE_COLUMNS,
               steps_per_cycle=100, transient=2, period=2.0, attrs=ATTRS)
     netcdf.write_traj(out, d / "initial_atoms.dump",
                       [d / f"chunk{k:04d}.strobe.dump" for k in chunks], cycles=cycles,
                       encoding=encoding, head=head,
-                      sparse=netcdf.SparseTraj(keep, HandSeries, period), **kw)
+                      sparse=netcdf.SparseTraj(keep, series, period), **kw)
     return out
 
 
@@ -947,6 +954,28 @@ def test_a_store_on_a_period_grid_extends_from_its_head(tmp_path):
     with pytest.raises(ValueError, match="no-end.nc holds no frame at cycle 20"):
         sparse_store(d, tmp_path / "other.nc", [2], 30, keep_of(29),
                      head=netcdf.Head(tmp_path / "no-end.nc", 20))
+
+
+def test_a_store_on_a_period_grid_tessellates_in_processes_as_in_one(tmp_path):
+    """The store's own series (aging.FrameSeries, a tessellation of every frame) with
+    two processes tessellating ahead writes the file it writes alone, and its series
+    are those of the frames read one by one from the every-frame file."""
+    d = tmp_path / "dumps"
+    d.mkdir()
+    every = traj_in((d, tmp_path, synthetic_run(d, **SPARSE_RUN)), "every.nc", COMPRESSED)
+    stores = {workers: sparse_store(d, tmp_path / f"workers{workers}.nc", range(3), 30,
+                                    keep_of(29), series=functools.partial(
+                                        aging.FrameSeries, workers=workers))
+              for workers in (0, 2)}
+    with xr.open_dataset(stores[0]) as alone, xr.open_dataset(stores[2]) as ahead, \
+            xr.open_dataset(every) as a:
+        xr.testing.assert_identical(alone, ahead)
+        one_by_one = aging.FrameSeries(a["radius"].values, a["wall"].values == 1)
+        phi, tmsd, changed = zip(*(one_by_one(xy[:, :2]) for xy in a["coordinates"].values))
+        np.testing.assert_array_equal(alone["phi_cycle"], phi)
+        np.testing.assert_array_equal(alone["tmsd_cycle"][:-1], tmsd[1:])
+        np.testing.assert_array_equal(alone["voronoi_changed"], np.array(changed))
+        assert alone["voronoi_changed"].values.any()
 
 
 def test_a_store_on_a_period_grid_needs_the_compressed_encoding(tmp_path):

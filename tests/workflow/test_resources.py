@@ -179,6 +179,23 @@ def test_store_traj_requests_time_by_its_frames_and_grid():
     assert jr.store_traj_minutes(longest, 256, 1440) == 1440
 
 
+def test_a_store_on_a_period_grid_requests_its_tessellating_processes():
+    """Eight threads on a period grid, seven processes tessellating (3.7e-6 / 7 =
+    5.3e-7 s an atom frame each, less than the 1.3e-6 of the rest): a frame takes the
+    rest's, so the 6e4-cycle run asks for what a store of every frame asks, 28 min, and
+    the 9e5-cycle run for 5 + 409.0 = 414 min, within a day; two threads, one
+    process, take the tessellation's 3.7e-6: 5 + 65.4 = 71 min. Memory: 4,000 MB and
+    300 a process."""
+    paper = spec_of(ROOT / "configs" / "paper.yaml")
+    assert jr.store_traj_threads(1) == 1 and jr.store_traj_threads(256) == 8
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=8) == 28
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=2) == 71
+    assert jr.store_traj_minutes(paper, 1, 1440, threads=8) == 28
+    longest = dataclasses.replace(paper, cycles=900_000)
+    assert jr.store_traj_minutes(longest, 256, 1440, threads=8) == 414
+    assert (jr.store_traj_mem_mb(1), jr.store_traj_mem_mb(8)) == (4000, 6100)
+
+
 def test_dynamics_requests_with_tessellating_processes():
     """Eight threads: seven processes tessellate (0.68 of a frame's time, 0.097 each),
     so a frame takes the rest, 0.32: 28.3 min for the 6e4-cycle paper run, asked as

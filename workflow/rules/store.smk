@@ -3,6 +3,12 @@
 # read from the run's engine-job manifests (shear_job.chunk_paths).
 
 
+def store_traj_threads_of(wildcards):
+    # On a period grid every frame is tessellated, in threads - 1 processes beside the
+    # store; --cores caps them.
+    return job_resources.store_traj_threads(scene_config(wildcards)["sampling"]["traj_period"])
+
+
 rule store_traj:
     """Stroboscopic frames at gamma = 0 of the kept cycles (AMBER convention)."""
     input:
@@ -15,10 +21,12 @@ rule store_traj:
         run_log("store_traj"),
     benchmark:
         benchmark_path("store_traj")
+    threads: store_traj_threads_of
     resources:
-        runtime=lambda wc: job_resources.store_traj_minutes(
-            spec_of(wc), scene_config(wc)["sampling"]["traj_period"], TIME_LIMIT
+        runtime=lambda wc, threads: job_resources.store_traj_minutes(
+            spec_of(wc), scene_config(wc)["sampling"]["traj_period"], TIME_LIMIT, threads
         ),
+        mem_mb=lambda wc, threads: job_resources.store_traj_mem_mb(threads),
     params:
         run=run_for_script,
     script:

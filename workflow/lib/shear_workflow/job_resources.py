@@ -48,6 +48,10 @@ STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME = 3.7e-6
 TESSELLATION_SHARE = 0.68
 ANALYSIS_BASE_MB = 1024
 WORKER_MB = 300
+# The stores stream their dumps in slabs: memory does not follow the run's length.
+STORE_MB = 4000
+# Threads of a store on a period grid: as the cluster profile gives the dynamics pass.
+STORE_GRID_THREADS = 8
 
 
 @functools.lru_cache(maxsize=None)
@@ -156,15 +160,30 @@ def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1) -> int:
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
 
 
-def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int) -> int:
+def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int, threads: int = 1) -> int:
     """Wall minutes the store of a run's traj.nc asks for: its kept cycles times atoms
     at the measured rates, times SAFETY, within ``limit``; a store on a period grid
-    (``traj_period`` > 1) tessellates every frame as well."""
+    (``traj_period`` > 1) tessellates every frame as well, with more than one thread
+    in threads - 1 processes beside the rest: a frame takes the longer of the two."""
     frames = spec.cycles - spec.transient_cycles + 1
-    rate = STORE_SECONDS_PER_ATOM_FRAME + (STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME
-                                           if traj_period > 1 else 0.0)
+    rate = STORE_SECONDS_PER_ATOM_FRAME
+    if traj_period > 1:
+        tessellation = STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME
+        rate = (rate + tessellation if threads <= 1
+                else max(rate, tessellation / (threads - 1)))
     seconds = rate * spec_atoms(spec) * frames
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
+
+
+def store_traj_threads(traj_period: int) -> int:
+    """One thread, or on a period grid (``traj_period`` > 1, which tessellates every
+    frame) STORE_GRID_THREADS: the store and the tessellating processes."""
+    return 1 if traj_period == 1 else STORE_GRID_THREADS
+
+
+def store_traj_mem_mb(threads: int = 1) -> int:
+    """Memory the store of traj.nc asks for: STORE_MB and its tessellating processes."""
+    return STORE_MB + WORKER_MB * (threads - 1)
 
 
 def dynamics_mem_mb(memory_gb: float, threads: int = 1) -> int:

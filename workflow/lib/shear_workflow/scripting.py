@@ -2,6 +2,7 @@
 so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
+import functools
 import logging
 import os
 import socket
@@ -105,23 +106,27 @@ def traj_encoding(smk) -> netcdf.TrajEncoding:
 
 
 def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict,
-               encoding: netcdf.TrajEncoding = netcdf.AMBER, traj_period: int = 1) -> None:
+               encoding: netcdf.TrajEncoding = netcdf.AMBER, traj_period: int = 1,
+               workers: int = 0) -> None:
     """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps
     (``strobe``: a shear_workflow.stored.Sources): what the store rule writes and a
     self-extending run's assessment stores alike; on the grid of ``traj_period``
-    (config sampling.traj_period) when it is above 1."""
+    (config sampling.traj_period) when it is above 1, ``workers`` processes
+    tessellating its frames."""
     netcdf.write_traj(out, initial, strobe.dumps, static_columns=engine.STATIC_COLUMNS,
                       strobe_columns=engine.STROBE_COLUMNS,
                       steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
                       cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head,
-                      encoding=encoding, sparse=sparse_traj(spec, cycles, traj_period))
+                      encoding=encoding, sparse=sparse_traj(spec, cycles, traj_period, workers))
 
 
-def sparse_traj(spec, cycles: int, traj_period: int) -> netcdf.SparseTraj | None:
+def sparse_traj(spec, cycles: int, traj_period: int,
+                workers: int = 0) -> netcdf.SparseTraj | None:
     """How traj.nc keeps its frames at ``traj_period`` > 1: those of the banded lag
     grid's period grid (analysis.dynamics.streaming.frames_on_period_grid), the
     measurement window's and its end (constraints, D2min and the snapshots read
-    them), and each chunk's last (where an extension of the run goes on from)."""
+    them), and each chunk's last (where an extension of the run goes on from); the
+    series of every frame read with ``workers`` tessellating processes."""
     if traj_period == 1:
         return None
     # here, not at the top: every script imports this module, few need numba's start-up
@@ -130,7 +135,8 @@ def sparse_traj(spec, cycles: int, traj_period: int) -> netcdf.SparseTraj | None
     keep = (streaming.frames_on_period_grid(kept.size, streaming.DENSE_LAGS, traj_period)
             | (kept <= spec.transient_cycles + spec.window_cycles)
             | (kept % spec.chunk_cycles == 0))
-    return netcdf.SparseTraj(keep, aging.FrameSeries, traj_period)
+    return netcdf.SparseTraj(keep, functools.partial(aging.FrameSeries, workers=workers),
+                             traj_period)
 
 
 def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,

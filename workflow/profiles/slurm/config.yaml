@@ -27,9 +27,10 @@ default-resources:
 
 # These stream their dumps in slabs or read a few frames and the measurement window
 # (1.2 GB for the paper's 70,001 samples): memory does not follow the input's size.
+# store_traj asks for its own (job_resources.store_traj_mem_mb: 4000 and its
+# tessellating processes on a period grid).
 set-resources:
-  store_traj: &streaming {mem_mb: 4000}
-  store_quarter: *streaming
+  store_quarter: &streaming {mem_mb: 4000}
   store_cycle_contacts: *streaming
   store_contacts: *streaming
   constraint_reduction: *streaming
