@@ -95,9 +95,11 @@ def analysis_cost(cfg, threads: int = 8) -> None:
     (the SLURM profile's), the sweep's core-hours, and what a job asks in memory."""
     specs = [configuration.run_spec(cfg, run) for run in configuration.expand_runs(cfg)]
     limit = 10 ** 9     # the expected time itself: no cap
-    hours = [(jr.dynamics_minutes(s, limit, 1) - jr.STARTUP_MINUTES) / jr.SAFETY / 60
+    period = cfg["sampling"]["traj_period"]
+    hours = [(jr.dynamics_minutes(s, limit, 1, period) - jr.STARTUP_MINUTES) / jr.SAFETY / 60
              for s in specs]
-    parallel = [(jr.dynamics_minutes(s, limit, threads) - jr.STARTUP_MINUTES) / jr.SAFETY / 60
+    parallel = [(jr.dynamics_minutes(s, limit, threads, period) - jr.STARTUP_MINUTES)
+                / jr.SAFETY / 60
                 for s in specs]
     memory_gb = cfg["analysis"]["memory_gb"]
     print(f"dynamics analyses (banded grid beyond {memory_gb:g} GB): longest run "

@@ -2,7 +2,7 @@
 every dynamics scalar, in units of its seed noise, on a finished scene's runs.
 
     .venv/bin/python benchmarks/period_precision.py [--results results/default]
-        [--periods 64 128 256] [--dense 16]
+        [--periods 64 128 256] [--dense 16] [--jobs 2]
 
 For every run under ``--results``, in one process: the dynamics analysis as the
 workflow ran it (``streaming.dynamics_of_run`` with the run's overlap_a and lag grid,
@@ -16,7 +16,8 @@ difference is given in units of its seed noise as ``storage_precision.py`` measu
 it (the standard deviation over the seeds of its mu, or with one seed the half-width
 of its 95 % interval), '*' above 1: outside the noise; the noise is taken from the
 runs' own analyses, so a scene still running can be measured on its finished runs
-(those with a dynamics.nc). The fraction of frames each grid keeps is printed.
+(those with a dynamics.nc). The fraction of frames each grid keeps is printed. The
+runs are measured ``--jobs`` at a time, each in its own process.
 Prints plain-text tables, asserts nothing.
 """
 
@@ -25,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -57,6 +59,16 @@ def run_scalars(run: Path, period: int | None, dense: int):
     return dataset, correlations.dynamics_scalars(dataset)
 
 
+def measure_run(run: Path, variants) -> tuple:
+    """(the run's dynamics dataset as run, its scalars, {(m, P): scalars}, {(m, P):
+    fraction of frames on the grid})."""
+    ref, ref_scalars = run_scalars(run, None, streaming.DENSE_LAGS)
+    scalars = {(m, p): run_scalars(run, p, m)[1] for m, p in variants}
+    kept = {(m, p): streaming.frames_on_period_grid(ref.sizes["cycle"], m, p).mean()
+            for m, p in variants}
+    return ref, ref_scalars, scalars, kept
+
+
 def cell(diffs) -> str:
     """max over runs of |diff| / noise, '*' above OUTSIDE, and how many runs are."""
     units = [d.units for d in diffs if d.units is not None and np.isfinite(d.units)]
@@ -73,6 +85,7 @@ def main():
     parser.add_argument("--results", type=Path, default=ROOT / "results" / "default")
     parser.add_argument("--periods", type=int, nargs="+", default=[64, 128, 256])
     parser.add_argument("--dense", type=int, nargs="+", default=[streaming.DENSE_LAGS])
+    parser.add_argument("--jobs", type=int, default=2)
     opts = parser.parse_args()
     runs = sorted(p.parent for p in opts.results.glob("runs/*/*/dynamics.nc"))
     if not runs:
@@ -80,19 +93,18 @@ def main():
     variants = [(m, p) for m in opts.dense for p in opts.periods if p > 2 * m]
     print(f"{len(runs)} runs of {opts.results}; (m, P) = {variants}; load "
           f"{os.getloadavg()[0]:.2f}")
-    refs = {run: run_scalars(run, None, streaming.DENSE_LAGS) for run in runs}
+    with ProcessPoolExecutor(opts.jobs) as pool:
+        measured = dict(zip(runs, pool.map(measure_run, runs, [variants] * len(runs))))
     as_run = pd.DataFrame([{"mu": float(ref.attrs["mu"]), **scalars}
-                           for ref, scalars in refs.values()])
+                           for ref, scalars, *_ in measured.values()])
     diffs, kept, sources = {v: [] for v in variants}, {v: [] for v in variants}, set()
-    for run, (ref, ref_scalars) in refs.items():
+    for run, (ref, ref_scalars, scalars, fractions) in measured.items():
         noise, source = seed_noise(as_run[np.isclose(as_run["mu"], float(ref.attrs["mu"]))],
                                    ref)
         sources.add(source)
-        for m, period in variants:
-            _, scalars = run_scalars(run, period, m)
-            diffs[m, period].append(compare_scalars(ref_scalars, scalars, noise))
-            kept[m, period].append(streaming.frames_on_period_grid(ref.sizes["cycle"], m,
-                                                                   period).mean())
+        for v in variants:
+            diffs[v].append(compare_scalars(ref_scalars, scalars[v], noise))
+            kept[v].append(fractions[v])
         print(f"  {run.relative_to(opts.results)}: {ref.sizes['cycle']} kept cycles, "
               f"lag grid {ref.attrs['lag_grid']}")
     names = list(diffs[variants[0]][0])

@@ -196,6 +196,21 @@ def test_a_store_on_a_period_grid_requests_its_tessellating_processes():
     assert (jr.store_traj_mem_mb(1), jr.store_traj_mem_mb(8)) == (4000, 6100)
 
 
+def test_on_a_period_grid_the_dynamics_requests_its_stored_frames():
+    """The 6e4-cycle paper run at P = 256 (m = 16: 80 residues of 256) stores 195
+    whole periods of 50,001 kept cycles, 15,600 frames, and 53 of the last 81
+    (residues 0-31, 32-62 by 2, 64-80 by 4), 15,653; the window (kept cycles 0-700)
+    adds its 469 off the grid (701 less 160 + 72 on it), and the chunk ends after it
+    (every 100th kept cycle, 493; residues multiples of 4, of which the grid holds 48
+    of 64) 123: 16,245. At 1e-5 s an atom frame that is 1,723 s, asked as 5 + 57.4 =
+    63 min on one thread, 5 + 18.4 = 24 on eight (0.32 of it)."""
+    paper = spec_of(ROOT / "configs" / "paper.yaml")
+    assert jr.stored_frames(paper, 1) == 50_001
+    assert jr.stored_frames(paper, 256) == 16_245
+    assert jr.dynamics_minutes(paper, 1440, 1, traj_period=256) == 63
+    assert jr.dynamics_minutes(paper, 1440, 8, traj_period=256) == 24
+
+
 def test_dynamics_requests_with_tessellating_processes():
     """Eight threads: seven processes tessellate (0.68 of a frame's time, 0.097 each),
     so a frame takes the rest, 0.32: 28.3 min for the 6e4-cycle paper run, asked as

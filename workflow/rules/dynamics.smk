@@ -17,7 +17,9 @@ rule dynamics:
         mem_mb=lambda wc, threads: job_resources.dynamics_mem_mb(
             scene_config(wc)["analysis"]["memory_gb"], threads
         ),
-        runtime=lambda wc, threads: job_resources.dynamics_minutes(spec_of(wc), TIME_LIMIT, threads),
+        runtime=lambda wc, threads: job_resources.dynamics_minutes(
+            spec_of(wc), TIME_LIMIT, threads, scene_config(wc)["sampling"]["traj_period"]
+        ),
     params:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
         lag_grid=scene_setting("analysis", "lag_grid"),

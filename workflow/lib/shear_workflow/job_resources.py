@@ -148,16 +148,33 @@ def check_chunk_fits(spec: RunSpec, limit_minutes: int) -> None:
             f"execution.chunk_cycles to {fits} or less, or raise execution.ranks")
 
 
-def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1) -> int:
-    """Wall minutes the dynamics analysis of a run asks for: its frames (the kept
-    cycles) times atoms at the measured rate, times SAFETY, within ``limit``. With
-    more than one thread the tessellation runs beside the rest, in threads - 1
-    processes: a frame takes the longer of the two."""
-    frames = spec.cycles - spec.transient_cycles + 1
+def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1, traj_period: int = 1) -> int:
+    """Wall minutes the dynamics analysis of a run asks for: its stored frames (every
+    kept cycle's, or on a period grid those ``stored_frames`` counts) times atoms at
+    the measured rate, times SAFETY, within ``limit``. With more than one thread the
+    tessellation runs beside the rest, in threads - 1 processes: a frame takes the
+    longer of the two."""
+    frames = stored_frames(spec, traj_period)
     share = 1.0 if threads <= 1 else max(TESSELLATION_SHARE / (threads - 1),
                                          1.0 - TESSELLATION_SHARE)
     seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * share * spec_atoms(spec) * frames
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
+
+
+def stored_frames(spec: RunSpec, traj_period: int) -> int:
+    """The frames of a run's traj.nc: one a kept cycle, or on a period grid
+    (``traj_period`` > 1) those the store keeps."""
+    if traj_period == 1:
+        return spec.cycles - spec.transient_cycles + 1
+    return _grid_frames(spec.cycles, spec.transient_cycles, spec.window_cycles,
+                        spec.chunk_cycles, traj_period)
+
+
+@functools.lru_cache(maxsize=None)
+def _grid_frames(cycles: int, transient: int, window: int, chunk: int, period: int) -> int:
+    # here, not at the top: only a sweep on a period grid needs the store's modules
+    from shear_workflow.scripting import frames_kept
+    return int(frames_kept(cycles, transient, window, chunk, period).sum())
 
 
 def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int, threads: int = 1) -> int:

@@ -122,21 +122,28 @@ def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict,
 
 def sparse_traj(spec, cycles: int, traj_period: int,
                 workers: int = 0) -> netcdf.SparseTraj | None:
-    """How traj.nc keeps its frames at ``traj_period`` > 1: those of the banded lag
-    grid's period grid (analysis.dynamics.streaming.frames_on_period_grid), the
-    measurement window's and its end (constraints, D2min and the snapshots read
-    them), and each chunk's last (where an extension of the run goes on from); the
+    """How traj.nc keeps its frames at ``traj_period`` > 1 (``frames_kept``), the
     series of every frame read with ``workers`` tessellating processes."""
     if traj_period == 1:
         return None
-    # here, not at the top: every script imports this module, few need numba's start-up
-    from analysis.dynamics import aging, streaming
-    kept = np.arange(spec.transient_cycles, cycles + 1)
-    keep = (streaming.frames_on_period_grid(kept.size, streaming.DENSE_LAGS, traj_period)
-            | (kept <= spec.transient_cycles + spec.window_cycles)
-            | (kept % spec.chunk_cycles == 0))
+    from analysis.dynamics import aging  # here: see frames_kept
+    keep = frames_kept(cycles, spec.transient_cycles, spec.window_cycles, spec.chunk_cycles,
+                       traj_period)
     return netcdf.SparseTraj(keep, functools.partial(aging.FrameSeries, workers=workers),
                              traj_period)
+
+
+def frames_kept(cycles: int, transient: int, window: int, chunk: int, period: int) -> np.ndarray:
+    """(kept cycles,) bool: the frames a store on the grid of ``period`` keeps of a run's
+    first ``cycles`` cycles: those of the banded lag grid's period grid
+    (analysis.dynamics.streaming.frames_on_period_grid), the measurement window's and
+    its end (constraints, D2min and the snapshots read them), and each chunk's last
+    (where an extension of the run goes on from)."""
+    # here, not at the top: every script imports this module, few need numba's start-up
+    from analysis.dynamics import streaming
+    kept = np.arange(transient, cycles + 1)
+    return (streaming.frames_on_period_grid(kept.size, streaming.DENSE_LAGS, period)
+            | (kept <= transient + window) | (kept % chunk == 0))
 
 
 def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,
