@@ -2,16 +2,21 @@
 every dynamics scalar, in units of its seed noise, on a finished scene's runs.
 
     .venv/bin/python benchmarks/period_precision.py [--results results/default]
-        [--periods 64 128 256] [--dense 16] [--jobs 2]
+        [--periods 64 128 256] [--dense 16] [--reference banded|as-run] [--jobs 2]
 
-For every run under ``--results``, in one process: the dynamics analysis as the
-workflow ran it (``streaming.dynamics_of_run`` with the run's overlap_a and lag grid,
-from its dynamics.nc) and the one a store at period P would give
+For every run under ``--results``: the dynamics analysis a store of every frame
+gives, the reference, and the one a store at period P would give
 (``dynamics_of_run(period=P)``: the banded pass pairing only the frames of the
 period grid, with the survival functions and aging series from every frame, as the
 store keeps them; ``tests/dynamics/test_streaming.py`` shows the two equal), at each
 P of ``--periods`` and m of ``--dense`` (the workflow's is 16; a smaller m stands in
-for a run with more periods at the same fraction of frames kept). Each scalar's
+for a run with more periods at the same fraction of frames kept). The reference
+(``--reference``) is by default the same banded pass at period 1 and the same m, so
+that only the period's difference is measured (a long run, whose every frame would
+not fit the exact analysis, is analysed so); ``as-run`` takes the analysis as the
+workflow ran it (``streaming.dynamics_of_run`` with the run's lag grid, from its
+dynamics.nc: the exact one for a short run), which adds the banded grid's own
+difference from it. Each scalar's
 difference is given in units of its seed noise as ``storage_precision.py`` measures
 it (the standard deviation over the seeds of its mu, or with one seed the half-width
 of its 95 % interval), '*' above 1: outside the noise; the noise is taken from the
@@ -47,7 +52,7 @@ OUTSIDE = 1.0  # seed-noise units: outside the noise
 
 def run_scalars(run: Path, period: int | None, dense: int):
     """(dynamics dataset, scalars) of a run: as the workflow ran it (``period`` None)
-    or from the frames of the period grid."""
+    or the banded pass over the frames of the period grid (1: every frame)."""
     traj, contacts = run / "traj.nc", run / "cycle_contacts.nc"
     with xr.open_dataset(run / "dynamics.nc") as dyn:
         overlap_a, lag_grid = float(dyn.attrs["overlap_a"]), dyn.attrs["lag_grid"]
@@ -59,11 +64,13 @@ def run_scalars(run: Path, period: int | None, dense: int):
     return dataset, correlations.dynamics_scalars(dataset)
 
 
-def measure_run(run: Path, variants) -> tuple:
-    """(the run's dynamics dataset as run, its scalars, {(m, P): scalars}, {(m, P):
-    fraction of frames on the grid})."""
+def measure_run(run: Path, variants, reference: str) -> tuple:
+    """(the run's dynamics dataset as run, its scalars, {(m, P): (reference scalars,
+    scalars at P)}, {(m, P): fraction of frames on the grid})."""
     ref, ref_scalars = run_scalars(run, None, streaming.DENSE_LAGS)
-    scalars = {(m, p): run_scalars(run, p, m)[1] for m, p in variants}
+    banded = {m: run_scalars(run, 1, m)[1] for m in {m for m, _ in variants}}
+    scalars = {(m, p): (banded[m] if reference == "banded" else ref_scalars,
+                        run_scalars(run, p, m)[1]) for m, p in variants}
     kept = {(m, p): streaming.frames_on_period_grid(ref.sizes["cycle"], m, p).mean()
             for m, p in variants}
     return ref, ref_scalars, scalars, kept
@@ -85,16 +92,19 @@ def main():
     parser.add_argument("--results", type=Path, default=ROOT / "results" / "default")
     parser.add_argument("--periods", type=int, nargs="+", default=[64, 128, 256])
     parser.add_argument("--dense", type=int, nargs="+", default=[streaming.DENSE_LAGS])
+    parser.add_argument("--reference", choices=("banded", "as-run"), default="banded")
     parser.add_argument("--jobs", type=int, default=2)
     opts = parser.parse_args()
     runs = sorted(p.parent for p in opts.results.glob("runs/*/*/dynamics.nc"))
     if not runs:
         raise SystemExit(f"no analysed runs (dynamics.nc) under {opts.results}/runs")
     variants = [(m, p) for m in opts.dense for p in opts.periods if p > 2 * m]
-    print(f"{len(runs)} runs of {opts.results}; (m, P) = {variants}; load "
+    print(f"{len(runs)} runs of {opts.results}; (m, P) = {variants}; reference "
+          f"{opts.reference}; load "
           f"{os.getloadavg()[0]:.2f}")
     with ProcessPoolExecutor(opts.jobs) as pool:
-        measured = dict(zip(runs, pool.map(measure_run, runs, [variants] * len(runs))))
+        measured = dict(zip(runs, pool.map(measure_run, runs, [variants] * len(runs),
+                                           [opts.reference] * len(runs))))
     as_run = pd.DataFrame([{"mu": float(ref.attrs["mu"]), **scalars}
                            for ref, scalars, *_ in measured.values()])
     diffs, kept, sources = {v: [] for v in variants}, {v: [] for v in variants}, set()
@@ -103,13 +113,14 @@ def main():
                                    ref)
         sources.add(source)
         for v in variants:
-            diffs[v].append(compare_scalars(ref_scalars, scalars[v], noise))
+            diffs[v].append(compare_scalars(*scalars[v], noise))
             kept[v].append(fractions[v])
         print(f"  {run.relative_to(opts.results)}: {ref.sizes['cycle']} kept cycles, "
               f"lag grid {ref.attrs['lag_grid']}")
     names = list(diffs[variants[0]][0])
     columns = [f"m {m} P {p} ({np.mean(kept[m, p]):.0%})" for m, p in variants]
-    print_table(f"Dynamics scalars: max over runs of |period-grid - as run| / seed noise "
+    print_table(f"Dynamics scalars: max over runs of |period grid - {opts.reference}| / seed "
+                f"noise "
                 f"({'; '.join(sorted(sources))}; '*' above {OUTSIDE}, with the number "
                 f"of runs)",
                 ["scalar", *columns],

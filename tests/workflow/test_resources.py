@@ -168,31 +168,31 @@ def test_dynamics_requests_by_hand():
 def test_store_traj_requests_time_by_its_frames_and_grid():
     """The 6e4-cycle paper run (50,001 kept cycles of 10,604 atoms, 5.30e8 atom frames):
     689 s of dumps read and written at 1.3e-6 s each, asked as 5 + 23 = 28 min; on a
-    period grid 5.0e-6 s each with the tessellation, 2,651 s: 5 + 88.4 = 94 min. A
-    9e5-cycle run on the grid (9.44e9 atom frames, 13.1 h) would ask 1,578 min, over a
-    day: it gets the limit."""
+    period grid, with the tessellation, 5.46x that on one thread, 3,763 s: 5 + 125.4 =
+    131 min. A 9e5-cycle run on the grid on one thread (9.44e9 atom frames, 18.6 h)
+    would ask 2,238 min, over a day: it gets the limit."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.store_traj_minutes(paper, 1, 1440) == 28
-    assert jr.store_traj_minutes(paper, 256, 1440) == 94
+    assert jr.store_traj_minutes(paper, 256, 1440) == 131
     longest = dataclasses.replace(paper, cycles=900_000)
-    assert jr.store_traj_minutes(longest, 256, 10**6) == 1578
+    assert jr.store_traj_minutes(longest, 256, 10**6) == 2238
     assert jr.store_traj_minutes(longest, 256, 1440) == 1440
 
 
 def test_a_store_on_a_period_grid_requests_its_tessellating_processes():
-    """Eight threads on a period grid, seven processes tessellating (3.7e-6 / 7 =
-    5.3e-7 s an atom frame each, less than the 1.3e-6 of the rest): a frame takes the
-    rest's, so the 6e4-cycle run asks for what a store of every frame asks, 28 min, and
-    the 9e5-cycle run for 5 + 409.0 = 414 min, within a day; two threads, one
-    process, take the tessellation's 3.7e-6: 5 + 65.4 = 71 min. Memory: 4,000 MB and
+    """Eight threads on a period grid, seven processes tessellating (4.10x the
+    every-frame store's time, 0.59x each, less than the 1.36x the store's own process
+    keeps): a frame takes 1.36x, so the 6e4-cycle run asks for 5 + 31.2 = 37 min and
+    the 9e5-cycle run (4.6 h) for 5 + 556.2 = 562 min, within a day; two threads, one
+    process, take the tessellation's 4.10x: 5 + 94.2 = 100 min. Memory: 4,000 MB and
     300 a process."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.store_traj_threads(1) == 1 and jr.store_traj_threads(256) == 8
-    assert jr.store_traj_minutes(paper, 256, 1440, threads=8) == 28
-    assert jr.store_traj_minutes(paper, 256, 1440, threads=2) == 71
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=8) == 37
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=2) == 100
     assert jr.store_traj_minutes(paper, 1, 1440, threads=8) == 28
     longest = dataclasses.replace(paper, cycles=900_000)
-    assert jr.store_traj_minutes(longest, 256, 1440, threads=8) == 414
+    assert jr.store_traj_minutes(longest, 256, 1440, threads=8) == 562
     assert (jr.store_traj_mem_mb(1), jr.store_traj_mem_mb(8)) == (4000, 6100)
 
 

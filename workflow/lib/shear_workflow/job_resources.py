@@ -39,12 +39,16 @@ ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, g
 # (analysis.memory_gb), and that of each tessellating process.
 DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.0e-5
 # The store of traj.nc, wall seconds per atom and kept cycle on one core: the dumps
-# read and the frames written (1.1-1.3e-6 on the default scene, load 2.4), and on a
-# period grid (sampling.traj_period) a tessellation of every frame besides, 3.35x that
-# (benchmarks/store_period.py; about 40 ms a frame of 1.1e4 disks, analysis.dynamics.
-# voronoi): a 9e5-cycle paper run then takes about 13 h.
+# read and the frames written (1.1-1.3e-6 on the default and relaxation scenes). On a
+# period grid (sampling.traj_period) every frame is tessellated besides
+# (benchmarks/store_period.py --workers 0 1, the relaxation scene's 12 runs, medians):
+# 5.46x the every-frame store on one core; with one process tessellating ahead 4.10x,
+# the tessellating process's share, the store's own process keeping at most 1.36x
+# (the dumps, the frames written, phi and the series): a frame takes the longer.
 STORE_SECONDS_PER_ATOM_FRAME = 1.3e-6
-STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME = 3.7e-6
+GRID_STORE_SERIAL = 5.46
+GRID_STORE_MAIN = 1.36
+GRID_STORE_TESSELLATION = 4.10
 TESSELLATION_SHARE = 0.68
 ANALYSIS_BASE_MB = 1024
 WORKER_MB = 300
@@ -183,12 +187,11 @@ def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int, threads: int
     (``traj_period`` > 1) tessellates every frame as well, with more than one thread
     in threads - 1 processes beside the rest: a frame takes the longer of the two."""
     frames = spec.cycles - spec.transient_cycles + 1
-    rate = STORE_SECONDS_PER_ATOM_FRAME
+    factor = 1.0
     if traj_period > 1:
-        tessellation = STORE_TESSELLATION_SECONDS_PER_ATOM_FRAME
-        rate = (rate + tessellation if threads <= 1
-                else max(rate, tessellation / (threads - 1)))
-    seconds = rate * spec_atoms(spec) * frames
+        factor = (GRID_STORE_SERIAL if threads <= 1
+                  else max(GRID_STORE_MAIN, GRID_STORE_TESSELLATION / (threads - 1)))
+    seconds = STORE_SECONDS_PER_ATOM_FRAME * factor * spec_atoms(spec) * frames
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
 
 
