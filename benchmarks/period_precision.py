@@ -16,13 +16,13 @@ that only the period's difference is measured (a long run, whose every frame wou
 not fit the exact analysis, is analysed so); ``as-run`` takes the analysis as the
 workflow ran it (``streaming.dynamics_of_run`` with the run's lag grid, from its
 dynamics.nc: the exact one for a short run), which adds the banded grid's own
-difference from it. Each scalar's
-difference is given in units of its seed noise as ``storage_precision.py`` measures
-it (the standard deviation over the seeds of its mu, or with one seed the half-width
-of its 95 % interval), '*' above 1: outside the noise; the noise is taken from the
-runs' own analyses, so a scene still running can be measured on its finished runs
-(those with a dynamics.nc). The fraction of frames each grid keeps is printed. The
-runs are measured ``--jobs`` at a time, each in its own process.
+difference from it. Each scalar's difference is given in units of its seed noise as
+``storage_precision.py`` measures it (the standard deviation over the seeds of its
+mu, or with one seed the half-width of its 95 % interval), '*' above 1: outside the
+noise; the noise is taken from the runs' own analyses as run, so a scene still
+running can be measured on its finished runs (those with a dynamics.nc). The
+fraction of frames each grid keeps is printed. The runs are measured ``--jobs`` at a
+time, each in its own process.
 Prints plain-text tables, asserts nothing.
 """
 

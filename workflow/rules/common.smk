@@ -133,6 +133,12 @@ def scene_config(wildcards):
     return SCENES[wildcards.scene]
 
 
+def store_traj_threads_of(wildcards):
+    # On a period grid every frame is tessellated, in threads - 1 processes beside the
+    # store; --cores caps them.
+    return job_resources.store_traj_threads(scene_config(wildcards)["sampling"]["traj_period"])
+
+
 def spec_of(wildcards):
     return _spec(wildcards.scene, wildcards.mu, wildcards.seed)
 

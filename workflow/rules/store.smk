@@ -3,12 +3,6 @@
 # read from the run's engine-job manifests (shear_job.chunk_paths).
 
 
-def store_traj_threads_of(wildcards):
-    # On a period grid every frame is tessellated, in threads - 1 processes beside the
-    # store; --cores caps them.
-    return job_resources.store_traj_threads(scene_config(wildcards)["sampling"]["traj_period"])
-
-
 rule store_traj:
     """Stroboscopic frames at gamma = 0 of the kept cycles (AMBER convention)."""
     input:
