@@ -112,7 +112,7 @@ def series_bytes(path: Path, scratch: Path) -> int:
                 every = netcdf.SparseTraj(np.ones(len(xy), bool), aging.FrameSeries, 1)
                 writer = netcdf._SeriesWriter(ds, every, radius, wall, 0.0)
                 for frame in xy:
-                    writer.add(frame)
+                    writer.add(writer.series(frame))
                 writer.close()
         sizes.append(out.stat().st_size)
         out.unlink()

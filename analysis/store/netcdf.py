@@ -467,12 +467,14 @@ class _SeriesWriter:
         to ``writer`` those the series keeps."""
         for block, readings in self.series.readings(blocks, _positions):
             for reading in readings:
-                self._add(*reading)
+                self.add(reading)
             kept = self.keep[np.asarray(block[0]) // steps_per_cycle - self.first]
             if kept.any():
                 writer.add(*(np.asarray(field)[kept] for field in block))
 
-    def _add(self, phi: float, tmsd_before: float, changed: np.ndarray) -> None:
+    def add(self, reading) -> None:
+        """The next cycle's (phi, TMSD from the cycle before, changed) reading."""
+        phi, tmsd_before, changed = reading
         k = self.next
         self.phi[k] = phi
         if k:
