@@ -3,18 +3,16 @@ dynamics analysis (analysis.dynamics.streaming) moves each curve and scalar from
 exact one, in units of the exact one's statistical error, and what it costs.
 
     .venv/bin/python benchmarks/banded_vs_exact.py [--results results/default]
-        [--dense 16 4] [--periods 16 32] [--boot 1000]
+        [--dense 16 4] [--boot 1000]
 
 For every run under ``--results`` (its traj.nc and cycle_contacts.nc), side by side
 in one process: the exact analysis (``correlations.dynamics_dataset``, every lag and
 origin) and the streamed one at each m of ``--dense`` (m = 16 is what
-``analysis.lag_grid: banded`` runs; a smaller m keeps fewer origins, a harder test),
-and at each origin period P of ``--periods`` above 2 m (``period``: the lags of
-stride below P take only the origins at multiples of P, and only the frames of
-``streaming.frames_on_period_grid`` are paired, what a trajectory stored on that grid
-would hold; the fraction of frames it keeps is printed). Printed:
+``analysis.lag_grid: banded`` runs; a smaller m keeps fewer origins, a harder test).
+(A trajectory stored on a period grid gives what the pass gives from every frame:
+``store_period.py`` measures that.) Printed:
 - per curve (TMSD, RMSD, Q_s), the largest |banded - exact| over the lags where the
-  grid averages fewer origins (>= 2 m; >= 1 with a period), in standard errors of the
+  grid averages fewer origins (>= 2 m), in standard errors of the
   exact curve (the spread of its spatial-block curves over sqrt(n_blocks)); the
   survival functions and the aging series are compared for equality (the grid claims
   them exact);
@@ -92,25 +90,18 @@ def compare_scalars(exact_scalars: dict, scalars: dict, inside: list) -> None:
               f"  {'inside' if ok else 'OUTSIDE'}")
 
 
-def variants(opts) -> list[tuple[int, int]]:
-    """(m, P) pairs: every m at P = 1, and at each period above 2 m."""
-    return [(m, 1) for m in opts.dense] + [(m, p) for m in opts.dense for p in opts.periods
-                                           if p > 2 * m]
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", type=Path, default=ROOT / "results" / "default")
     parser.add_argument("--dense", type=int, nargs="+", default=[16, 4])
-    parser.add_argument("--periods", type=int, nargs="*", default=[])
     parser.add_argument("--boot", type=int, default=1000)
     opts = parser.parse_args()
     runs = sorted(p.parent for p in opts.results.glob("runs/*/*/traj.nc"))
     if not runs:
         raise SystemExit(f"no runs with a traj.nc under {opts.results}/runs")
-    chosen = variants(opts)
+    chosen = opts.dense
     print(f"banded lag grid against every lag: {len(runs)} runs of {opts.results}, "
-          f"(m, P) = {chosen}, {opts.boot} bootstrap replicates; load "
+          f"m = {chosen}, {opts.boot} bootstrap replicates; load "
           f"{os.getloadavg()[0]:.2f}")
     times = {"exact": []} | {v: [] for v in chosen}
     inside = {v: [0, 0] for v in chosen}
@@ -125,28 +116,25 @@ def main():
         exact_scalars = correlations.dynamics_scalars(exact, n_boot=opts.boot)
         T = exact.sizes["t"]
         print(f"\n{run.relative_to(opts.results)}: {T} lags")
-        for m, period in chosen:
+        for m in chosen:
             t = time.perf_counter()
-            banded = streaming.streamed_dynamics_dataset(traj, contacts, overlap_a, dense=m,
-                                                         period=period)
-            times[m, period].append(time.perf_counter() - t)
+            banded = streaming.streamed_dynamics_dataset(traj, contacts, overlap_a, dense=m)
+            times[m].append(time.perf_counter() - t)
             scalars = correlations.dynamics_scalars(banded, n_boot=opts.boot)
-            first = 1 if period > 1 else 2 * m
+            first = 2 * m
             curves = compare_curves(exact, banded, first)
-            on = streaming.frames_on_period_grid(T, m, period)
-            print(f"  m = {m:2d}, P = {period:3d} ({on.mean():.0%} of the frames, "
-                  f"{np.count_nonzero(on[:-1] & on[1:])} origins at lag 1): {banded.sizes['t']} "
+            print(f"  m = {m:2d}: {banded.sizes['t']} "
                   f"lags; largest |banded - exact| from lag {first}, in standard errors: "
                   + ", ".join(f"{n} {curves[n]:.2f}" for n in CURVES)
                   + "; exact where claimed: " + ("yes" if all(curves[n] for n in EXACT)
                                                  else "NO: " + ", ".join(n for n in EXACT
                                                                           if not curves[n])))
-            compare_scalars(exact_scalars, scalars, inside[m, period])
+            compare_scalars(exact_scalars, scalars, inside[m])
     print("\nmedian wall time per run: exact {:.2f} s; ".format(np.median(times["exact"]))
-          + "; ".join(f"m = {m}, P = {p}: {np.median(times[m, p]):.2f} s" for m, p in chosen))
-    for m, period in chosen:
-        got, of = inside[m, period]
-        print(f"m = {m}, P = {period}: {got} of {of} scalars inside the exact 95 % interval "
+          + "; ".join(f"m = {m}: {np.median(times[m]):.2f} s" for m in chosen))
+    for m in chosen:
+        got, of = inside[m]
+        print(f"m = {m}: {got} of {of} scalars inside the exact 95 % interval "
               "(or censored alike)")
     print(f"load {os.getloadavg()[0]:.2f}")
 

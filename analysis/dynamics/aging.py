@@ -29,7 +29,6 @@ from scipy import stats
 
 from analysis.constraints.structure import bulk_packing_fraction
 from analysis.dynamics.outputs import AGING_SERIES
-from analysis.dynamics.voronoi import hashed_ahead, neighbour_set_hashes
 
 BLOCKS = 8
 CONFIDENCE = 0.99
@@ -96,7 +95,8 @@ class CycleSeries:
     (``tmsd_cycle``) and the mobile disks whose Voronoi neighbour set differs from
     theirs in the frame before (what the survival function p_voronoi counts). The
     streamed analysis takes them frame by frame; a store that keeps frames on a
-    sparse grid takes them from every frame while it writes, and stores them."""
+    sparse grid takes them from every frame while it writes, and stores them
+    (analysis.dynamics.grid_store)."""
 
     def __init__(self, radius: np.ndarray, wall: np.ndarray):
         self.radius, self.wall = np.asarray(radius, float), np.asarray(wall, dtype=bool)
@@ -115,37 +115,6 @@ class CycleSeries:
             changed = np.flatnonzero(labels != labels0)
         self.previous = xy, labels
         return phi, tmsd, changed
-
-
-class FrameSeries:
-    """``CycleSeries`` from positions alone, each frame tessellated here: what a store
-    on a period grid (analysis.store.netcdf.SparseTraj) reads every frame with. Called
-    with all atoms' (n, 2) positions, it returns (phi, TMSD from the frame before,
-    changed (n,) bool: the mobile disks whose neighbour set changed); ``readings``
-    takes blocks of frames, ``workers`` processes tessellating ahead."""
-
-    def __init__(self, radius: np.ndarray, wall: np.ndarray, workers: int = 0):
-        self.cycles = CycleSeries(radius, wall)
-        self.mobile_index = np.flatnonzero(self.cycles.mobile)
-        self.workers = workers
-
-    def __call__(self, xy_all: np.ndarray) -> tuple[float, float, np.ndarray]:
-        labels = neighbour_set_hashes(xy_all[None], self.cycles.radius, self.mobile_index)
-        return self._reading(xy_all, labels[0])
-
-    def readings(self, blocks, xy_of):
-        """(block, [the reading of each of its frames]) for each of ``blocks`` in order,
-        ``xy_of(block)`` its frames' (k, n, 2) positions (voronoi.hashed_ahead)."""
-        for block, labels in hashed_ahead(blocks, xy_of, self.cycles.radius,
-                                          self.mobile_index, self.workers):
-            yield block, [self._reading(xy_all, frame_labels)
-                          for xy_all, frame_labels in zip(xy_of(block), labels)]
-
-    def _reading(self, xy_all, labels) -> tuple[float, float, np.ndarray]:
-        phi, tmsd, changed = self.cycles.add(xy_all, labels)
-        flags = np.zeros(xy_all.shape[0], dtype=bool)
-        flags[self.mobile_index[changed]] = True
-        return phi, tmsd, flags
 
 
 def drift(cycle: np.ndarray, values: np.ndarray, blocks: int = BLOCKS) -> tuple[float, float]:

@@ -40,12 +40,15 @@ a frame: about 7.6e-6 s an atom a frame on one quiet core at N = 10^4, two third
 tessellation, which ``workers`` processes can take off the main one (each another
 interpreter, a few hundred MB).
 
-Frames on a period grid: a store at config sampling.traj_period P keeps only the
-frames that the banded lags reach from origins at multiples of P
-(``frames_on_period_grid``), and every cycle's ``aging.CycleSeries`` reading beside
-them. The pass then takes the series from the file, pairs the stored frames on the
-grid (``OriginPairs`` with the period: fewer origins for the lags below P) and gives
-what it gives from every frame with the same ``period``.
+Frames on a period grid: a store at config sampling.traj_period P reads every frame
+and keeps few: the multiples of P (``frames_on_period_grid``) and those the workflow
+needs for other reasons. While it reads them it sums the pairs of the lags of stride
+below P and those of the run's last 2 m lags (``OriginSchedule`` parts "short" and
+"tail", analysis.dynamics.grid_store), and stores the sums and every cycle's
+``aging.CycleSeries`` reading beside the frames. The pass then takes the series from
+the file, pairs the stored frames for the remaining lags (part "long": strides of P
+and more, whose origins and ends are multiples of P) and adds the stored sums: it
+gives what it gives from every frame (equal sums, lag by lag), nothing given up.
 
 Resuming: a 9e5-frame run of 10^4 disks takes about a day on one core, longer than
 many schedulers let a job run. With ``checkpoint``, the pass's whole state (the
@@ -96,7 +99,7 @@ def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.
     with stride 1, then for b = 1, 2, ... the lags dense 2^b + k 2^b (k = 0 .. dense-1)
     with stride 2^b: lag t is averaged over the origins that are multiples of its
     stride, or over every origin within 2 ``dense`` of the run's length
-    (``OriginPairs``). The grid is exact (every origin) below 2 ``dense``. It ends at
+    (``OriginSchedule``). The grid is exact (every origin) below 2 ``dense``. It ends at
     the run's longest lag, n_frames - 1, whose one origin is frame 0 (stride
     ``ORIGIN_ZERO``), so that a curve is censored at the same lag as on every lag."""
     lags = list(range(min(2 * dense, n_frames)))
@@ -118,27 +121,24 @@ def check_period(period: int) -> None:
         raise ValueError(f"the origin period must be a power of 2, got {period}")
 
 
-def period_residues(period: int, dense: int = DENSE_LAGS) -> np.ndarray:
-    """The frames k (as k mod ``period``) that the lags of stride below ``period``
-    reach from origins at multiples of ``period``: 0 .. 2 dense - 1 and dense per
-    octave beyond, up to dense x period. About dense (1 + log2(period / 2 dense)) of
-    the ``period``; every residue when period <= 2 dense."""
+def short_lags(dense: int, period: int) -> tuple[np.ndarray, np.ndarray]:
+    """(lags, strides) of the banded grid's lags of stride below ``period``, whatever
+    the run's length: those a store on the grid of ``period`` pairs over every frame
+    while it writes (part "short" of ``OriginSchedule``). None at period 1."""
     check_period(period)
-    lags, strides = banded_lags(dense * period + 1, dense)
-    return np.unique(lags[strides < period] % period) if period > 1 else np.zeros(1, np.int64)
+    lags, strides = banded_lags(dense * period, dense)
+    short = strides < period
+    return lags[short], strides[short]
 
 
-def frames_on_period_grid(n_frames: int, dense: int = DENSE_LAGS,
-                          period: int = 1) -> np.ndarray:
-    """(n_frames,) bool: the frames k with k mod ``period`` in ``period_residues``,
-    and the run's first 2 ``dense`` (the tail's origins) and last. A trajectory stored
-    on this grid keeps the pairs of the banded lags below ``period`` from the origins
-    at multiples of it, and every pair of the longer lags; ``OriginPairs`` with the
-    period reads nothing else. Its mean is the fraction of the frames kept."""
-    k = np.arange(n_frames)
-    on = np.isin(k % period, period_residues(period, dense)) | (k < 2 * dense)
-    on[-1:] = True
-    return on
+def frames_on_period_grid(n_frames: int, period: int = 1) -> np.ndarray:
+    """(n_frames,) bool: the frames a pass over a trajectory stored on the grid of
+    ``period`` pairs, the multiples of ``period``. The lags of stride ``period`` or
+    more (part "long" of ``OriginSchedule``) take origins that their stride divides and
+    reach frames that it divides; every other pair the store has summed while it read
+    every frame."""
+    check_period(period)
+    return np.arange(n_frames) % period == 0
 
 
 LAG_GRIDS = ("auto", "all", "banded")
@@ -146,20 +146,19 @@ LAG_GRIDS = ("auto", "all", "banded")
 
 def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                     lag_grid: str = "auto", memory_gb: float = 4.0,
-                    workers: int = 0, checkpoint=None, period: int | None = None) -> xr.Dataset:
+                    workers: int = 0, checkpoint=None) -> xr.Dataset:
     """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
     (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
     (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
     analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise;
     on the banded grid ``workers`` processes tessellate ahead and the pass saves its
     state to ``checkpoint`` and resumes from it. A trajectory stored on a period grid
-    (config sampling.traj_period), or a ``period`` above 1 (the pairs of such a grid
-    from a trajectory of every frame), takes the banded grid."""
+    (config sampling.traj_period) takes the banded grid."""
     if lag_grid not in LAG_GRIDS:
         raise ValueError(f"lag_grid must be one of {LAG_GRIDS}, got {lag_grid!r}")
     with netCDF4.Dataset(traj_path) as ds:
         need = exact_analysis_bytes(ds.dimensions["frame"].size, ds.dimensions["atom"].size)
-        sparse = "cycle" in ds.dimensions or (period or 1) > 1
+        sparse = "cycle" in ds.dimensions
     if lag_grid == "auto":
         lag_grid = "all" if need <= memory_gb * 1e9 and not sparse else "banded"
     if lag_grid == "all" and sparse:
@@ -168,7 +167,7 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                          "auto or banded")
     if lag_grid == "banded":
         return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers,
-                                         checkpoint=checkpoint, period=period)
+                                         checkpoint=checkpoint)
     with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
         dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
     dataset.attrs["lag_grid"] = "all"
@@ -380,75 +379,156 @@ class ContactSurvival:
         return self.runs.surviving_pairs()
 
 
-class OriginPairs:
-    """The two-time correlations on the banded grid: every frame is an origin of the
-    lags whose stride divides it, and the first 2 ``dense`` frames are origins of the
-    lags within 2 ``dense`` of the run's length too (only of those: more origins early
-    in the run than later would weigh its start more); a frame is held until its
-    longest such lag has passed.
+PARTS = ("all", "short", "tail", "long")
 
-    With ``period`` P > 1 (a power of 2) only the frames of ``frames_on_period_grid``
-    take part, all that a trajectory stored on that grid would hold: a lag keeps the
-    origins that its stride divides and whose pair ends on the grid. The grid repeats
-    every P frames, so these origins are evenly spread over the run and the time
-    average stays unbiased in a run that ages; a lag below 2 ``dense`` has 2 dense - t
-    of them in every P frames (the run of frames at the start of each period), a lag
-    of stride P or more all of its own."""
 
-    def __init__(self, n_frames: int, blocks: np.ndarray, overlap_a: float, dense: int,
-                 period: int = 1):
-        self.lags, self.strides = banded_lags(n_frames, dense)
-        self.on_grid = frames_on_period_grid(n_frames, dense, period)
-        n_lags, self.n_blocks = self.lags.size, int(blocks.max()) + 1
-        self.members = np.eye(self.n_blocks)[blocks]        # (n, n_blocks) one-hot
-        self.a2 = overlap_a * overlap_a
-        self.early = 2 * dense                  # origins of every lag of the tail
-        self.tail = self.lags >= n_frames - self.early
-        # the longest lag an origin serves, by the largest power of 2 dividing it
-        self.reach = np.array([self.lags[self.strides <= 2 ** v].max()
+class OriginSchedule:
+    """Which (origin, lag) pairs of the banded grid each frame ends, and how long an
+    origin must be held for them. Every frame is an origin of the lags whose stride
+    divides it, and the first 2 ``dense`` frames are origins of the lags within 2
+    ``dense`` of the run's length too (only of those: more origins early in the run
+    than later would weigh its start more).
+
+    ``part`` "all" is that rule. A trajectory stored on the grid of ``period`` P splits
+    it in three, whose sums add up to "all"'s: "short", the pairs of the lags of stride
+    below P (``short_lags``, every such lag whatever the run's length) from origins
+    the stride divides, and "tail", the pairs of the lags within 2 ``dense`` of the
+    run's length that "short" does not have, are summed by the store, which reads
+    every frame; "long", the rest (lags of stride P or more, origins and ends on
+    multiples of P), by the pass over the stored frames."""
+
+    def __init__(self, n_frames: int, dense: int, period: int = 1, part: str = "all"):
+        if part not in PARTS:
+            raise ValueError(f"part must be one of {PARTS}, got {part!r}")
+        self.part = part
+        if part == "short":
+            self.lags, self.strides = short_lags(dense, period)
+            self.tail = np.zeros(self.lags.size, dtype=bool)
+        else:
+            self.lags, self.strides = banded_lags(n_frames, dense)
+            self.tail = self.lags >= n_frames - 2 * dense
+        self.short = self.strides < period
+        self.early = 0 if part in ("short", "long") else 2 * dense   # the tail's origins
+        served = {"all": ~self.tail, "short": self.short, "tail": np.zeros_like(self.tail),
+                  "long": ~self.tail & ~self.short}[part]
+        # the longest lag a later origin serves, by the largest power of 2 dividing it
+        self.reach = np.array([self.lags[served & (self.strides <= 2 ** v)].max(initial=-1)
                                for v in range(63)])
-        self.held = {}                                # frame -> (xy, rot, hashes, contact ids)
+
+    def due(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(lag indices, origin frames) of the pairs that end at frame k."""
+        origin = k - self.lags
+        valid = origin >= 0
+        divides = valid & (np.maximum(origin, 0) % self.strides == 0)
+        rule = {"all": valid & (self.tail | divides), "short": divides,
+                "tail": valid & self.tail & ~(self.short & divides),
+                "long": divides & ~self.tail & ~self.short}[self.part]
+        due = np.flatnonzero(rule)
+        return due, origin[due]
+
+    def last_use(self, frame: int) -> int:
+        """The last frame that ends a pair from origin ``frame`` (below ``frame``
+        itself when there is none)."""
+        if frame < self.early:
+            return frame + int(self.lags[-1])
+        trailing_zeros = (frame & -frame).bit_length() - 1 if frame else 62
+        reach = int(self.reach[min(trailing_zeros, 62)])
+        return frame + reach if reach >= 0 else -1
+
+
+SUMS = ("origins", "tmsd", "rmsd", "hits", "q2", "same_set")
+
+
+class PositionPairs:
+    """The sums over the pairs of a schedule that positions, rotations and
+    neighbour-set hashes give, per lag (and spatial block): the pairs counted, the
+    squared displacements and rotations, the disks within the self-overlap distance
+    and the square of their count (chi4's), the disks whose neighbour set is the same.
+    Each (origin, frame) pair is evaluated exactly, and each (block, lag)'s sum runs
+    over the disks in their order whichever other lags a frame ends, so that the
+    parts of a schedule add up to its whole bit for bit. The frames are held until
+    their last pair."""
+
+    def __init__(self, schedule: OriginSchedule, blocks: np.ndarray, overlap_a: float):
+        self.schedule, self.blocks = schedule, blocks
+        self.n_blocks = int(blocks.max()) + 1
+        self.a2 = overlap_a * overlap_a
+        n_lags = schedule.lags.size
         self.origins = np.zeros(n_lags, dtype=np.int64)
         self.tmsd = np.zeros((self.n_blocks, n_lags))
         self.rmsd = np.zeros((self.n_blocks, n_lags))
         self.hits = np.zeros((self.n_blocks, n_lags), dtype=np.int64)
         self.q2 = np.zeros(n_lags, dtype=np.int64)          # sum over origins of (N Q)^2
         self.same_set = np.zeros(n_lags, dtype=np.int64)
-        self.contacts_again = np.zeros(n_lags, dtype=np.int64)
-        self.contacts_origin = np.zeros(n_lags, dtype=np.int64)
+        self.held = {}                                # frame -> (xy, rot, hashes)
 
-    def _reach(self, frame: int) -> int:
-        """The last frame that frame ``frame`` is an origin for."""
-        if frame < self.early:                  # frame 0 among them
-            return frame + int(self.lags[-1])
-        trailing_zeros = (frame & -frame).bit_length() - 1
-        return frame + int(self.reach[min(trailing_zeros, 62)])
+    def add(self, k: int, xy, rot, labels) -> None:
+        """Frame k's mobile disks' positions, rotations and neighbour-set hashes."""
+        self.held[k] = (xy, rot, labels.copy())
+        due, frames = self.schedule.due(k)
+        if due.size:
+            missing = [int(f) for f in frames if int(f) not in self.held]
+            if missing:
+                raise ValueError(f"frame {k} pairs with frame {missing[0]}, which was not "
+                                 "given (a stored trajectory lacks it)")
+            xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
+            d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
+            dr2 = (rot[None] - np.stack([self.held[f][1] for f in frames])) ** 2
+            near = d2 < self.a2
+            self.origins[due] += 1
+            self.tmsd[:, due] += self._block_sums(d2)
+            self.rmsd[:, due] += self._block_sums(dr2)
+            self.hits[:, due] += self._block_counts(near)
+            q = near.sum(axis=1)
+            self.q2[due] += q * q
+            labels0 = np.stack([self.held[f][2] for f in frames])
+            self.same_set[due] += (labels0 == labels[None]).sum(axis=1)
+        for f in [f for f in self.held if self.schedule.last_use(f) <= k]:
+            del self.held[f]
 
-    def add(self, k: int, xy, rot, labels, contacts: ContactSurvival) -> None:
+    def _bins(self, rows: int) -> np.ndarray:
+        return (np.arange(rows)[:, None] * self.n_blocks + self.blocks[None, :]).ravel()
+
+    def _block_sums(self, values: np.ndarray) -> np.ndarray:
+        """(n_blocks, p) sums over each block's disks of ``values`` (p, n), in order."""
+        rows = values.shape[0]
+        return np.bincount(self._bins(rows), weights=values.ravel(),
+                           minlength=rows * self.n_blocks).reshape(rows, -1).T
+
+    def _block_counts(self, flags: np.ndarray) -> np.ndarray:
+        rows = flags.shape[0]
+        return np.bincount(self._bins(rows)[flags.ravel()],
+                           minlength=rows * self.n_blocks).reshape(rows, -1).T
+
+    def sums(self) -> dict:
+        return {name: getattr(self, name) for name in SUMS}
+
+    def take(self, sums: dict) -> None:
+        """Go on from ``sums`` (another PositionPairs' ``sums``, of the same lags)."""
+        for name in SUMS:
+            np.copyto(getattr(self, name), sums[name], casting="same_kind")
+
+
+class ContactPairs:
+    """Of the pairs of a schedule, the contacts of the origin frame and those of them
+    present again at the later one (p_contact_again): from the contact records, which
+    hold every frame whatever traj.nc stores."""
+
+    def __init__(self, schedule: OriginSchedule):
+        self.schedule = schedule
+        self.again = np.zeros(schedule.lags.size, dtype=np.int64)
+        self.at_origin = np.zeros(schedule.lags.size, dtype=np.int64)
+        self.held = {}                                # frame -> its contacts' ids
+
+    def add(self, k: int, contacts: ContactSurvival) -> None:
         """Frame k, after ``contacts`` has taken its contacts."""
-        if not self.on_grid[k]:
-            return
-        self.held[k] = (xy, rot, labels.copy(), contacts.ids)
-        origin = k - self.lags
-        due = np.flatnonzero((origin >= 0) & (self.tail | (
-            (origin % self.strides == 0) & self.on_grid[np.maximum(origin, 0)])))
-        frames = origin[due]
-        xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
-        d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
-        dr2 = (rot[None] - np.stack([self.held[f][1] for f in frames])) ** 2
-        near = d2 < self.a2
-        self.origins[due] += 1
-        self.tmsd[:, due] += (d2 @ self.members).T
-        self.rmsd[:, due] += (dr2 @ self.members).T
-        self.hits[:, due] += np.rint(near.astype(np.float64) @ self.members).astype(np.int64).T
-        q = near.sum(axis=1)
-        self.q2[due] += q * q
+        self.held[k] = contacts.ids
+        due, frames = self.schedule.due(k)
         for lag_index, f in zip(due, frames):
-            _, _, labels0, ids0 = self.held[f]
-            self.same_set[lag_index] += np.count_nonzero(labels0 == labels)
-            self.contacts_again[lag_index] += np.count_nonzero(contacts.is_present[ids0])
-            self.contacts_origin[lag_index] += ids0.size
-        for f in [f for f in self.held if self._reach(f) <= k]:
+            ids0 = self.held[f]
+            self.again[lag_index] += np.count_nonzero(contacts.is_present[ids0])
+            self.at_origin[lag_index] += ids0.size
+        for f in [f for f in self.held if self.schedule.last_use(f) <= k]:
             del self.held[f]
 
 
@@ -474,7 +554,8 @@ class OnePass:
                  period: int = 1):
         self.T, self.overlap_a, self.block_grid, self.dense = n_frames, overlap_a, block_grid, dense
         self.period, self.frames = period, 0
-        self.pairs = self.voronoi = self.contact_runs = self.blocks = None
+        self.pairs = self.contact_pairs = self.voronoi = self.contact_runs = None
+        self.blocks = None
         self.series = None                  # aging.CycleSeries, when read off the frames
         self.phi = np.empty(n_frames)
         self.tmsd_cycle = np.full(n_frames, np.nan)
@@ -485,7 +566,10 @@ class OnePass:
         n_blocks = int(self.blocks.max()) + 1
         atom_blocks = np.zeros(mobile.size, dtype=np.int64)
         atom_blocks[mobile] = self.blocks
-        self.pairs = OriginPairs(self.T, self.blocks, self.overlap_a, self.dense, self.period)
+        part = "long" if self.period > 1 else "all"   # a store on a grid summed the rest
+        self.pairs = PositionPairs(OriginSchedule(self.T, self.dense, self.period, part),
+                                   self.blocks, self.overlap_a)
+        self.contact_pairs = ContactPairs(OriginSchedule(self.T, self.dense))
         self.voronoi = LabelSurvival(self.blocks, self.T)
         self.contact_runs = ContactSurvival(atom_blocks, n_blocks, self.T)
 
@@ -503,12 +587,12 @@ class OnePass:
         if self.blocks is None:
             self._start(frame[0], mobile)
         self.contact_runs.add(k, keys)
-        if frame is not None and self.pairs.on_grid[k]:
+        self.contact_pairs.add(k, self.contact_runs)
+        if frame is not None:
             xy_all, rot_all, labels = frame
             xy, rot = xy_all[mobile], rot_all[mobile]
-            self.largest = np.maximum(self.largest, [np.abs(xy).max(initial=0.0),
-                                                     np.abs(rot).max(initial=0.0)])
-            self.pairs.add(k, xy, rot, labels, self.contact_runs)
+            self.largest = np.maximum(self.largest, largest_magnitudes(xy, rot))
+            self.pairs.add(k, xy, rot, labels)
         self.voronoi.add(k, changed)
         self.frames += 1
 
@@ -551,30 +635,29 @@ def resumed(path, key: dict) -> OnePass | None:
 
 def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                               block_grid: int = BLOCK_GRID, dense: int = DENSE_LAGS,
-                              period: int | None = None, workers: int = 0, checkpoint=None,
+                              workers: int = 0, checkpoint=None,
                               checkpoint_seconds: float = CHECKPOINT_SECONDS) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
     ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
     exact analysis is: the survival functions, their block curves and origins, and the
     aging series; the two-time correlations are exact below 2 m lags and within 2 m
-    of the run's length, and averaged over the band's origins between. With
-    ``period`` P > 1 no pair has a frame off ``frames_on_period_grid``, fewer origins
-    to the lags below P (``OriginPairs``; attribute ``origin_period``): what a
-    trajectory stored on that grid gives, the survival functions and aging series
-    still exact. A trajectory stored on that grid (``RunStatics``) gives its own P
-    (``period`` None, or equal to it). ``workers`` processes tessellate ahead (``tessellated_frames``); the result does not depend
-    on their number. With ``checkpoint`` (a path), the state is saved there every
-    ``checkpoint_seconds`` and a pass goes on from a checkpoint of the same files and
-    settings; the caller removes it once the result is kept."""
+    of the run's length, and averaged over the band's origins between. A trajectory
+    stored on a period grid (``RunStatics``; attribute ``origin_period``) gives the
+    same, its store's sums taking the place of the frames it did not keep
+    (``StoredPairs``). ``workers`` processes tessellate ahead
+    (``tessellated_frames``); the result does not depend on their number. With
+    ``checkpoint`` (a path), the state is saved there every ``checkpoint_seconds`` and
+    a pass goes on from a checkpoint of the same files and settings; the caller
+    removes it once the result is kept."""
     run = read_statics(traj_path)
     T = run.n_frames
     if T == 0:
         raise ValueError(f"{traj_path}: no frames")
-    period = run_period(run, traj_path, dense, period)
+    stored = checked_grid(run, traj_path, overlap_a, block_grid, dense)
     key = checkpoint_key(traj_path, contacts_path, overlap_a=overlap_a,
-                         block_grid=block_grid, dense=dense, period=period)
-    state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense, period)
+                         block_grid=block_grid, dense=dense)
+    state = resumed(checkpoint, key) or OnePass(T, overlap_a, block_grid, dense, run.period)
     contacts = contact_keys(contacts_path, run.mobile, T, first=state.frames)
     saved = time.monotonic()
     for series, frame in cycles_of_run(traj_path, run, state, workers):
@@ -583,26 +666,74 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
                 and time.monotonic() - saved >= checkpoint_seconds):
             save_checkpoint(checkpoint, key, state)
             saved = time.monotonic()
-    return _dataset(run, state)
+    return _dataset(run, state, stored)
 
 
-def run_period(run: RunStatics, traj_path, dense: int, period: int | None) -> int:
-    """The origin period of the pass: ``period``, or the trajectory's own grid's (1
-    when it holds every frame), which must then hold every frame of that grid."""
+def largest_magnitudes(xy: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    """(max |coordinate|, max |rotation|): what the precision floors scale with."""
+    return np.array([np.abs(xy).max(initial=0.0), np.abs(rot).max(initial=0.0)])
+
+
+@dataclass(frozen=True)
+class StoredPairs:
+    """The sums a store on a period grid made while it read every frame
+    (``OriginSchedule`` parts "short" and "tail", ``PositionPairs.sums``) and the
+    settings they were made with: traj.nc's variables ``short_*`` (dim ``short_lag``)
+    and ``tail_*`` (dim ``tail_lag``, the run's banded lags) and attributes
+    ``pair_*``."""
+
+    short_lags: np.ndarray
+    short: dict
+    tail_lags: np.ndarray
+    tail: dict
+    largest: np.ndarray
+    settings: dict
+
+
+def stored_pairs(ds) -> StoredPairs:
+    """The StoredPairs of an open traj.nc on a period grid."""
+    def sums(part):
+        return {name: np.asarray(ds[f"{part}_{name}"][:]) for name in SUMS}
+    settings = {name: ds.getncattr(f"pair_{name}")
+                for name in ("overlap_a", "block_grid", "dense_lags")}
+    return StoredPairs(np.asarray(ds["short_lag"][:]), sums("short"),
+                       np.asarray(ds["tail_lag"][:]), sums("tail"),
+                       np.asarray(ds.getncattr("pair_largest"), dtype=np.float64), settings)
+
+
+def checked_grid(run: RunStatics, traj_path, overlap_a: float, block_grid: int,
+                 dense: int) -> StoredPairs | None:
+    """A trajectory on a period grid's StoredPairs, once it is clear they serve this
+    pass: made with its settings, the trajectory holding every frame the rest
+    of the pairs need (``frames_on_period_grid``). None for every frame."""
     if run.stored is None:
-        period = 1 if period is None else period
-        check_period(period)
-        return period
-    if period not in (None, run.period):
-        raise ValueError(f"{traj_path} holds frames on the grid of period {run.period}, "
-                         f"not {period}")
-    missing = np.setdiff1d(np.flatnonzero(frames_on_period_grid(run.n_frames, dense,
-                                                                run.period)), run.stored)
+        return None
+    with netCDF4.Dataset(traj_path) as ds:
+        if "short_lag" not in ds.variables:
+            raise ValueError(f"{traj_path} holds frames on a period grid without the sums "
+                             "of the pairs its store read (a store before they were "
+                             "kept): store it again")
+        stored = stored_pairs(ds)
+    wanted = {"overlap_a": overlap_a, "block_grid": block_grid, "dense_lags": dense}
+    for name, value in wanted.items():
+        if not np.isclose(stored.settings[name], value, rtol=1e-12, atol=0):
+            raise ValueError(
+                f"{traj_path}: its store summed the pairs of the frames it did not keep "
+                f"at {name} {stored.settings[name]:g}, and this analysis asks for "
+                f"{value:g}; on a period grid (sampling.traj_period) that setting is "
+                "the store's: store the run again (analysis.overlap_a is in cm times "
+                "model.d_small)")
+    if not (np.array_equal(stored.tail_lags, banded_lags(run.n_frames, dense)[0])
+            and np.array_equal(stored.short_lags, short_lags(dense, run.period)[0])):
+        raise ValueError(f"{traj_path}: its store's sums are of another run length than "
+                         f"its {run.n_frames} kept cycles")
+    missing = np.setdiff1d(np.flatnonzero(frames_on_period_grid(run.n_frames, run.period)),
+                           run.stored)
     if missing.size:
         raise ValueError(f"{traj_path} lacks {missing.size} frames of its period-"
-                         f"{run.period} grid at m = {dense}, from the kept cycle "
+                         f"{run.period} grid, from the kept cycle "
                          f"{run.time[missing[0]]:g}")
-    return run.period
+    return stored
 
 
 def cycles_of_run(traj_path, run: RunStatics, state: OnePass, workers: int = 0):
@@ -634,16 +765,32 @@ def cycles_of_run(traj_path, run: RunStatics, state: OnePass, workers: int = 0):
             yield series, None
 
 
-def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:
-    pairs, voronoi, contact_runs, blocks = (state.pairs, state.voronoi, state.contact_runs,
-                                            state.blocks)
+def all_pairs(state: OnePass, stored: StoredPairs | None) -> tuple[dict, np.ndarray]:
+    """The sums over every pair of the banded grid (``PositionPairs.sums``) and the
+    largest magnitudes: the pass's own, and on a period grid its store's added, lag by
+    lag (a lag summed in one part only gets exact zeros from the others)."""
+    sums = {name: value.copy() for name, value in state.pairs.sums().items()}
+    if stored is None:
+        return sums, state.largest
+    schedule = state.pairs.schedule
+    short = np.flatnonzero(schedule.short)
+    at = np.searchsorted(stored.short_lags, schedule.lags[short])
+    for name in SUMS:
+        sums[name] = sums[name] + stored.tail[name]
+        sums[name][..., short] += stored.short[name][..., at]
+    return sums, np.maximum(state.largest, stored.largest)
+
+
+def _dataset(run: RunStatics, state: OnePass, stored: StoredPairs | None = None) -> xr.Dataset:
+    voronoi, contact_runs, blocks = state.voronoi, state.contact_runs, state.blocks
     overlap_a, block_grid, dense = state.overlap_a, state.block_grid, state.dense
-    T, lags, n_blocks = run.n_frames, pairs.lags, pairs.n_blocks
-    n_mobile = blocks.size
+    pairs, largest = all_pairs(state, stored)
+    T, lags = run.n_frames, state.pairs.schedule.lags
+    n_blocks, n_mobile = state.pairs.n_blocks, blocks.size
     members = np.bincount(blocks, minlength=n_blocks)
-    per_block = members[:, None] * pairs.origins[None, :]
-    curves = {"tmsd": pairs.tmsd / per_block, "rmsd": pairs.rmsd / per_block,
-              "overlap": pairs.hits / per_block,
+    per_block = members[:, None] * pairs["origins"][None, :]
+    curves = {"tmsd": pairs["tmsd"] / per_block, "rmsd": pairs["rmsd"] / per_block,
+              "overlap": pairs["hits"] / per_block,
               "p_voronoi": (voronoi.counts() / (members[:, None] * (T - np.arange(T))))[:, lags]}
     cum = np.concatenate([np.zeros((n_blocks, 1), np.int64),
                           np.cumsum(contact_runs.present, axis=1)], axis=1)
@@ -651,12 +798,12 @@ def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:
     with np.errstate(divide="ignore", invalid="ignore"):
         curves["p_contact"] = np.where(contact_origins > 0,
                                        contact_runs.counts()[:, lags] / contact_origins, np.nan)
-        again = pairs.contacts_again / np.where(pairs.contacts_origin > 0,
-                                                pairs.contacts_origin, np.nan)
-    q1 = pairs.hits.sum(axis=0)
-    n_origins = pairs.origins.astype(np.float64)
-    values = {"chi4": (n_origins * pairs.q2 - q1 * q1) / (n_origins ** 2 * n_mobile),
-              "p_voronoi_again": pairs.same_set / (n_mobile * n_origins),
+        at_origin = state.contact_pairs.at_origin
+        again = state.contact_pairs.again / np.where(at_origin > 0, at_origin, np.nan)
+    q1 = pairs["hits"].sum(axis=0)
+    n_origins = pairs["origins"].astype(np.float64)
+    values = {"chi4": (n_origins * pairs["q2"] - q1 * q1) / (n_origins ** 2 * n_mobile),
+              "p_voronoi_again": pairs["same_set"] / (n_mobile * n_origins),
               "p_contact_again": again, "n_mobile_block": members,
               "p_contact_origins_block": contact_origins}
     for name, block_curves in curves.items():
@@ -669,8 +816,8 @@ def _dataset(run: RunStatics, state: OnePass) -> xr.Dataset:
     survival[-1:] = np.nan
     values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=state.phi,
                   tmsd_cycle=state.tmsd_cycle, contact_survival_cycle=survival)
-    floors = {"tmsd": correlations.precision_floor(state.largest[0], 2),
-              "rmsd": correlations.precision_floor(state.largest[1], 1)}
+    floors = {"tmsd": correlations.precision_floor(largest[0], 2),
+              "rmsd": correlations.precision_floor(largest[1], 1)}
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}

@@ -219,6 +219,12 @@ class Head:
                 raise ValueError(f"{self.path} holds frames on the grid of period "
                                  f"{stored_period}, not {traj_period} "
                                  "(sampling.traj_period): it cannot head this run's store")
+            if traj_period > 1 and stored_bits != (encoding and encoding.significant_bits):
+                # its pairs' sums and held frames are of the coordinates as stored
+                raise ValueError(f"{self.path} is on a period grid with coordinates at "
+                                 f"{stored_bits or 52} bits, and a store on a grid goes on "
+                                 f"only at the same (sampling.traj_bits): it cannot head "
+                                 "this run's store")
             if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
                                                                               taken):
                 raise ValueError(f"{self.path} keeps the forces of its first "
@@ -265,6 +271,18 @@ class TrajEncoding:
         if self.significant_bits and name == "coordinates":
             options.update(quantize_mode="BitRound", significant_digits=self.significant_bits)
         return options
+
+    def stored(self, coordinates: np.ndarray) -> np.ndarray:
+        """``coordinates`` (float64) as the file stores them: rounded as netCDF's
+        BitRound rounds them (half an ulp of the kept bits added to the magnitude,
+        then the dropped bits cleared), so that what is computed from them while they
+        are written equals what is computed from them when they are read."""
+        drop = 52 - (self.significant_bits or 52)
+        if drop <= 0:
+            return coordinates
+        bits = np.ascontiguousarray(coordinates, dtype=np.float64).view(np.uint64)
+        half, cleared = np.uint64(1 << (drop - 1)), ~np.uint64((1 << drop) - 1)
+        return ((bits + half) & cleared).view(np.float64)
 
 
 AMBER = TrajEncoding()
@@ -366,18 +384,21 @@ class _FrameWriter:
             if self.fill == cap:
                 self.flush()
 
-    def copy(self, source, frames: int) -> np.ndarray:
+    def copy(self, source, frames: int, select: np.ndarray | None = None) -> np.ndarray:
         """Append the first ``frames`` frames of ``source`` (an open traj file of the
-        same layout) as they are stored, a slab at a time; return the last frame's
-        rotation (zeros if none), which the frames after them continue from."""
+        same layout) as they are stored, a slab at a time, or of them those where
+        ``select`` (frames,) is True; return the last one's rotation (zeros if none),
+        which the frames after them continue from."""
         self.flush()
+        taken = np.arange(frames) if select is None else np.flatnonzero(select[:frames])
         cap = self.time.size
-        for a in range(0, frames, cap):
-            b = min(a + cap, frames)
-            where = slice(self.index + a, self.index + b)
+        for a in range(0, taken.size, cap):
+            chosen = taken[a:a + cap]
+            where = slice(self.index + a, self.index + a + chosen.size)
+            read = slice(chosen[0], chosen[-1] + 1) if select is None else chosen
             for name, var in self.vars.items():
-                var[where] = source[name][a:b]
-        self.index += frames
+                var[where] = source[name][read]
+        self.index += taken.size
         if not frames:
             return np.zeros(self.rotation.shape[1])
         return np.asarray(source["rotation"][frames - 1], dtype=np.float64)
@@ -401,15 +422,17 @@ class _FrameWriter:
 class SparseTraj:
     """A traj.nc that keeps the frames of some kept cycles only (config
     sampling.traj_period): ``keep`` (n_kept,) bool, True for the cycles whose frame
-    is stored, which must hold every cycle an extension may start from (each chunk's
-    last); ``series`` reads every kept cycle's frame, in cycle order, to the cycle's
-    (phi, TMSD from the cycle before, changed (n,) bool), which the file stores on
-    dim ``cycle`` for every kept cycle (``phi_cycle``, ``tmsd_cycle``,
-    ``voronoi_changed``): what an analysis of the frames needs from every cycle.
-    ``series`` is made by calling it with the disks' radii and wall flags, as
-    analysis.dynamics.aging.FrameSeries; what it makes is called with one frame's
-    (n, 2) positions of all atoms, and its ``readings(blocks, xy_of)`` yields each
-    block with the readings of its frames. ``period`` is recorded (attribute
+    is stored, the last among them; ``series`` reads every kept cycle's frame, in
+    cycle order, to the cycle's (phi, TMSD from the cycle before, changed (n,) bool),
+    which the file stores on dim ``cycle`` for every kept cycle (``phi_cycle``,
+    ``tmsd_cycle``, ``voronoi_changed``), and to whatever else an analysis of the
+    frames needs from every one. ``series`` is made by calling it with the disks'
+    radii and wall flags and ``n_frames``, the kept cycles, as
+    analysis.dynamics.grid_store.GridReader; what it makes has
+    ``readings(blocks, xy_of, rotation_of)``, which yields each block with the
+    readings of its frames, ``variables()``, the other variables it stores and their
+    attributes at the end, and ``resume(ds, cycles)``, which goes on from the first
+    ``cycles`` of a file it wrote. ``period`` is recorded (attribute
     ``traj_period``)."""
 
     keep: np.ndarray
@@ -440,19 +463,20 @@ class _SeriesWriter:
     bytes a cycle) and written at the end, the flags written SERIES_CHUNK cycles at a
     time. ``copy`` takes a head's cycles as stored."""
 
-    def __init__(self, ds, sparse: SparseTraj, radius, wall, first_time: int):
+    def __init__(self, ds, sparse: SparseTraj, radius, wall, first_time: int,
+                 encoding: TrajEncoding):
         self.ds, self.keep, self.next, self.first = ds, sparse.keep, 0, first_time
-        self.series = sparse.series(radius, wall)
         n_cycles, n_atoms = ds.dimensions["cycle"].size, ds.dimensions["atom"].size
+        self.series = sparse.series(radius, wall, n_frames=n_cycles)
+        self.encoding = encoding
         ds["cycle"][:] = first_time + np.arange(n_cycles)
         self.phi, self.tmsd = np.full(n_cycles, np.nan), np.full(n_cycles, np.nan)
         self.flags = np.zeros((SERIES_CHUNK, n_atoms), np.int8)
         self.fill = 0
 
-    def copy(self, source, cycles: int, last_xy) -> None:
-        """The first ``cycles`` cycles of ``source`` (a traj file on the same grid), as
-        stored; ``last_xy`` the positions of the last of them, which the series goes
-        on from."""
+    def copy(self, source, cycles: int) -> None:
+        """The first ``cycles`` cycles of ``source`` (a traj file on the same grid, of
+        those cycles), as stored; the series goes on from them."""
         self.phi[:cycles] = source["phi_cycle"][:cycles]
         self.tmsd[:cycles] = source["tmsd_cycle"][:cycles]
         for a in range(0, cycles, SERIES_CHUNK):
@@ -460,12 +484,14 @@ class _SeriesWriter:
             self.ds["voronoi_changed"][a:b] = source["voronoi_changed"][a:b]
         self.next = cycles
         if cycles:
-            self.series(last_xy)
+            self.series.resume(source, cycles)
 
     def write(self, blocks, writer, steps_per_cycle: int) -> None:
         """Every frame of ``blocks`` (_FrameWriter.add's arguments) to the series, and
         to ``writer`` those the series keeps."""
-        for block, readings in self.series.readings(blocks, _positions):
+        def stored_xy(block):
+            return self.encoding.stored(_positions(block))
+        for block, readings in self.series.readings(blocks, stored_xy, _rotations):
             for reading in readings:
                 self.add(reading)
             kept = self.keep[np.asarray(block[0]) // steps_per_cycle - self.first]
@@ -497,6 +523,14 @@ class _SeriesWriter:
             raise ValueError(f"the series cover {self.next} of {self.phi.size} kept cycles")
         self.ds["phi_cycle"][:] = self.phi
         self.ds["tmsd_cycle"][:] = self.tmsd
+        values, attrs = self.series.variables()
+        for name, (dims, value) in values.items():
+            for dim, size in zip(dims, np.shape(value)):
+                if dim not in self.ds.dimensions:
+                    self.ds.createDimension(dim, size)
+            self.ds.createVariable(name, np.asarray(value).dtype, dims,
+                                   **RECORD_COMPRESSION)[:] = value
+        self.ds.setncatts(attrs)
 
 
 def _amber_attrs(attrs: Mapping) -> dict:
@@ -546,7 +580,7 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
         series = None
         if sparse:
             _series_layout(ds, cycles - transient + 1, n)
-            series = _SeriesWriter(ds, sparse, col["radius"], wall, transient)
+            series = _SeriesWriter(ds, sparse, col["radius"], wall, transient, encoding)
         theta = _copy_head(writer, series, src, head, transient) if src else np.zeros(n)
         blocks = _frame_blocks(static, strobe, strobe_columns, head.cycles, transient, cycles,
                                P, period, theta)
@@ -592,6 +626,10 @@ def _positions(block) -> np.ndarray:
     return np.stack([block[2], block[3]], axis=2)
 
 
+def _rotations(block) -> np.ndarray:
+    return block[5]
+
+
 def _copy_head(writer, series, src, head: Head, transient: int) -> np.ndarray:
     """Copy the frames (and series) ``head`` gives from ``src``; return the rotation
     of its last cycle, which the next frame goes on from."""
@@ -602,9 +640,13 @@ def _copy_head(writer, series, src, head: Head, transient: int) -> np.ndarray:
     if not stored or times[stored - 1] != head.cycles:
         raise ValueError(f"{head.path} holds no frame at cycle {head.cycles}, where this "
                          "store would go on from it")
-    theta = writer.copy(src, stored)
-    series.copy(src, head.frames(transient),
-                np.asarray(src["coordinates"][stored - 1, :, :2], dtype=np.float64))
+    cycles = head.frames(transient)
+    if src.dimensions["cycle"].size != cycles:
+        raise ValueError(f"{head.path} holds the series of {src.dimensions['cycle'].size} "
+                         f"kept cycles, not of the {cycles} this store would go on from")
+    kept_cycles = np.rint(times[:stored] - transient).astype(np.int64)
+    theta = writer.copy(src, stored, series.keep[kept_cycles])
+    series.copy(src, cycles)
     return theta
 
 

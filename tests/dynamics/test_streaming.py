@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.dynamics import aging, correlations as dy, streaming
+from analysis.dynamics import correlations as dy, grid_store, streaming
 from test_dynamics import RNG, _grid, brownian, make_run
 
 # Variables the streamed analysis computes exactly at every lag of its grid.
@@ -102,158 +102,149 @@ def test_streamed_within_the_statistical_error_beyond(walkers):
         assert np.all(diff <= 3 * se + 1e-12), name
 
 
-def test_period_grid_by_hand():
-    """m = 2, P = 16: lags 0-3, then 4, 6 (stride 2), 8, 12 (stride 4) below the
-    stride of P; 16, 24 (stride 8) fall on residues 0 and 8 again."""
-    assert streaming.period_residues(16, dense=2).tolist() == [0, 1, 2, 3, 4, 6, 8, 12]
-    assert np.flatnonzero(streaming.frames_on_period_grid(40, dense=2, period=16)).tolist() \
-        == [0, 1, 2, 3, 4, 6, 8, 12, 16, 17, 18, 19, 20, 22, 24, 28,
-            32, 33, 34, 35, 36, 38, 39]
-    assert streaming.frames_on_period_grid(40, dense=2, period=1).all()
-    assert streaming.frames_on_period_grid(40, dense=4, period=8).all()   # P <= 2 m
-    # the paper's m = 16 at P = 256: 80 frames of 256, under a third
-    assert streaming.period_residues(256).size == 32 + 3 * 16
+def test_short_lags_and_the_period_grid_by_hand():
+    """m = 2, P = 16: lags 0-3, then 4, 6 (stride 2), 8, 12 (stride 4), 16, 24 (stride
+    8) below the stride of P, the store's; 32, 48 (stride 16) and on are the pass's,
+    from the multiples of 16."""
+    lags, strides = streaming.short_lags(2, 16)
+    assert lags.tolist() == [0, 1, 2, 3, 4, 6, 8, 12, 16, 24]
+    assert strides.tolist() == [1, 1, 1, 1, 2, 2, 4, 4, 8, 8]
+    assert streaming.short_lags(16, 1)[0].size == 0            # every frame: none
+    assert streaming.short_lags(16, 256)[0].size == 32 + 7 * 16   # strides 1 .. 128
+    assert np.flatnonzero(streaming.frames_on_period_grid(40, period=16)).tolist() == \
+        [0, 16, 32]
+    assert streaming.frames_on_period_grid(40, period=1).all()
     for bad in (0, 3, 48):
         with pytest.raises(ValueError, match="power of 2"):
-            streaming.period_residues(bad)
+            streaming.short_lags(16, bad)
 
 
-@pytest.fixture(scope="module")
-def thinned(walkers, tmp_path_factory):
-    """The walkers' pass on the grid of P = 16 (m = 4: 12 frames of 16), and the same
-    pass over a copy of the run whose frames off the grid are moved at random: what
-    a trajectory stored on the grid would not hold."""
-    T, side = 150, 20
-    x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
-    rotation = np.arange(T)[:, None] * walkers[2][None, :]
-    traj, contacts = make_run(x, rotation, size=30.0)
-    paths = write_files(tmp_path_factory.mktemp("grid"), traj, contacts)
-    off = ~streaming.frames_on_period_grid(T, dense=4, period=16)
-    assert off.sum() == 150 - (9 * 12 + 6)          # 9 whole periods, then 144-149
-    traj["coordinates"][off, :, :2] += RNG(5).normal(0, 0.3, (off.sum(), traj.sizes["atom"], 2))
-    traj["rotation"][off] += RNG(6).normal(0, 1.0, (off.sum(), traj.sizes["atom"]))
-    moved = write_files(tmp_path_factory.mktemp("moved"), traj, contacts)
-    return (streaming.streamed_dynamics_dataset(*paths, dense=4, period=16),
-            streaming.streamed_dynamics_dataset(*moved, dense=4, period=16))
+def pairs_of(schedule: streaming.OriginSchedule, T: int) -> set:
+    return {(int(o), int(schedule.lags[i])) for k in range(T)
+            for i, o in zip(*schedule.due(k))}
 
 
-def test_thinned_origins_read_no_frame_off_the_grid(thinned):
-    """Every two-time correlation is the same whatever the frames off the grid hold:
-    a run stored on the grid gives them all."""
-    grid, moved = thinned
-    for name in TWO_TIME:
-        np.testing.assert_array_equal(moved[name].values, grid[name].values, err_msg=name)
-    assert grid.attrs["origin_period"] == 16
-
-
-def test_thinned_origins_keep_what_is_exact(walkers, thinned):
-    """The survival functions and aging series do not use origins: unchanged. The
-    ballistic rotor's RMSD, the same from every origin, stays omega^2 t^2."""
-    _, banded, omega = walkers
-    grid, _ = thinned
-    for name in EXACT_AT_EVERY_LAG + AGING:
-        np.testing.assert_array_equal(grid[name].values, banded[name].values, err_msg=name)
-    t = grid["t"].values
-    np.testing.assert_allclose(grid["rmsd"].values, np.mean(omega ** 2) * t ** 2,
-                               rtol=1e-12, atol=1e-15)
-
-
-def test_thinned_origins_are_the_pairs_on_the_grid():
-    """A lag keeps the origins its stride divides whose pair has both frames on the
-    grid; the tail (t >= T - 2m) those of the first 2 m frames whose pair ends on it.
-    m = 4, P = 16: residues 0-7, 8, 10, 12, 14 (114 of the 150 frames)."""
-    T, m, P, n = 150, 4, 16, 3
-    pairs = streaming.OriginPairs(T, np.zeros(n, np.int64), 0.3, m, period=P)
-    contacts = streaming.ContactSurvival(np.zeros(n, np.int64), 1, T)
-    for k in range(T):
-        contacts.add(k, np.empty(0, np.int64))
-        pairs.add(k, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.uint64), contacts)
+@pytest.mark.parametrize("T", [150, 60, 20])
+def test_the_parts_of_the_schedule_are_its_pairs_once_each(T):
+    """m = 4, P = 16: the pairs of the store's parts (short, tail) and the pass's (long)
+    are disjoint and together those of the banded rule, counted by hand: lag t of
+    stride s from every origin that s divides, and from every origin within the run
+    at the last 2 m lags. The pass's pairs begin and end on multiples of 16. At
+    T = 60 the longest short lag, 56, is in the tail (t >= T - 2 m); T = 20 is all
+    tail."""
+    m, P = 4, 16
     lags, strides = streaming.banded_lags(T, m)
-    on = streaming.frames_on_period_grid(T, m, P)
-    by_rule = [sum(1 for o in range(T - t)
-                   if ((o % s == 0 and on[o]) or t >= T - 2 * m) and on[o + t])
-               for t, s in zip(lags, strides)]
-    np.testing.assert_array_equal(pairs.origins, by_rule)
-    assert pairs.origins[0] == 114
-    assert pairs.origins[1] == 9 * 8 + 5     # residues 0-7 of 9 periods, then 144-148
-    assert pairs.origins[lags == 8] == 71    # every even residue: 8 + 8 mod 16 is one
-    assert pairs.origins[lags == 64] == 6    # stride 16 = P: 0, 16, .., 80
-    assert pairs.origins[-1] == 1            # lag 149: origin 0
-    assert all(on[f] for f in pairs.held)
+    by_hand = {(o, int(t)) for t, s in zip(lags, strides) for o in range(T - t)
+               if o % s == 0 or t >= T - 2 * m}
+    parts = {part: pairs_of(streaming.OriginSchedule(T, m, P, part), T)
+             for part in ("short", "tail", "long")}
+    assert pairs_of(streaming.OriginSchedule(T, m), T) == by_hand
+    assert set().union(*parts.values()) == by_hand
+    assert sum(len(p) for p in parts.values()) == len(by_hand)
+    assert all(o % P == 0 and t % P == 0 for o, t in parts["long"])
 
 
-def test_thinned_origins_keep_the_brownian_tmsd(thinned):
-    """TMSD = 4 D t over the fewer origins: within 5 standard errors of one origin's
-    mean over 400 walkers at every lag, and at lag 1 of ten origins' (0, 16, .., 144
-    alone; it has 77)."""
-    grid, _ = thinned
-    t = grid["t"].values[1:]
-    ratio = grid["tmsd"].values[1:] / (4 * 0.005 * t)
-    assert np.all(np.abs(ratio - 1) < 5 / math.sqrt(400))
-    assert abs(ratio[0] - 1) < 5 / math.sqrt(400 * 10)
-
-
-def stored_on_grid(traj: xr.Dataset, keep: np.ndarray, period: int) -> xr.Dataset:
-    """``traj`` as a store on a period grid writes it: the frames of ``keep``, and
-    every cycle's series (aging.FrameSeries, the store's)."""
-    series = aging.FrameSeries(traj["radius"].values, traj["wall"].values == 1)
-    phi, tmsd, changed = zip(*(series(xy[:, :2]) for xy in traj["coordinates"].values))
+def stored_on_grid(traj: xr.Dataset, keep: np.ndarray, period: int, dense: int = 4,
+                   overlap_a: float = dy.OVERLAP_A) -> xr.Dataset:
+    """``traj`` as a store on a period grid writes it: every frame read by the store's
+    own reader (grid_store.GridReader), the frames of ``keep`` kept, the series and
+    sums beside them."""
+    T = traj.sizes["frame"]
+    reader = grid_store.GridReader(traj["radius"].values, traj["wall"].values == 1,
+                                   n_frames=T, period=period, overlap_a=overlap_a,
+                                   dense=dense)
+    xy, rot = traj["coordinates"].values[:, :, :2], traj["rotation"].values
+    blocks = [slice(a, min(a + 64, T)) for a in range(0, T, 64)]
+    phi, tmsd, changed = zip(*(reading for _, readings in reader.readings(
+        blocks, lambda b: xy[b], lambda b: rot[b]) for reading in readings))
+    values, attrs = reader.variables()
     sparse = traj.isel(frame=np.flatnonzero(keep))
     return sparse.assign(
         cycle=("cycle", traj["time"].values), phi_cycle=("cycle", np.array(phi)),
         tmsd_cycle=("cycle", np.r_[tmsd[1:], np.nan]),
-        voronoi_changed=(("cycle", "atom"), np.array(changed, dtype=np.int8))
-    ).assign_attrs(traj_period=period)
+        voronoi_changed=(("cycle", "atom"), np.array(changed, dtype=np.int8)),
+        **values).assign_attrs(traj_period=period, **attrs)
 
 
 @pytest.fixture(scope="module")
 def on_grid(tmp_path_factory):
-    """The walkers' run stored on the grid of P = 16 at m = 4 plus frames 25 and 75
-    off it (as the window's and the chunks' last would be), and stored whole."""
+    """150 frames of 400 Brownian, diffusively rotating walkers stored on the grid of
+    P = 16 at m = 4 with frames 25 and 75 as well (as the window's would be), and
+    stored whole."""
     T, side = 150, 20
     x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
     rotation = np.cumsum(RNG(8).normal(0, 0.1, (T, side * side)), axis=0)
     traj, contacts = make_run(x, rotation, size=30.0)
-    keep = streaming.frames_on_period_grid(T, dense=4, period=16)
-    keep[[25, 75]] = True                       # residues 9 and 11
+    keep = streaming.frames_on_period_grid(T, period=16)
+    keep[[25, 75]] = True
     d = tmp_path_factory.mktemp("on_grid")
     sparse = write_files(d, stored_on_grid(traj, keep, 16), contacts)
     whole = write_files(tmp_path_factory.mktemp("whole"), traj, contacts)
     return sparse, whole, traj, contacts, d
 
 
-def test_a_run_stored_on_a_period_grid_gives_what_its_every_frame_gives(on_grid):
-    """Everything the pass gives, from the stored frames and series, equals what the
-    same pass gives from every frame with the same period: the store keeps all that
-    the analysis reads."""
+def test_a_run_stored_on_a_period_grid_gives_what_every_frame_gives(on_grid):
+    """Every variable of the pass over the 12 stored frames and the store's sums equals
+    that of the pass over all 150, bit for bit: each lag's pairs are summed in one
+    part, in the same order (no short lag reaches the tail at T = 150)."""
     sparse, whole, *_ = on_grid
-    xr.testing.assert_identical(streaming.streamed_dynamics_dataset(*sparse, dense=4),
-                                streaming.streamed_dynamics_dataset(*whole, dense=4, period=16))
+    grid = streaming.streamed_dynamics_dataset(*sparse, dense=4)
+    every = streaming.streamed_dynamics_dataset(*whole, dense=4)
+    assert grid.attrs.pop("origin_period") == 16 and every.attrs.pop("origin_period") == 1
+    xr.testing.assert_identical(grid, every)
+
+
+def test_a_short_run_on_a_period_grid_agrees_where_its_parts_meet(tmp_path):
+    """T = 60: the short lags of the tail (56) are summed in two parts (the store's
+    short and tail), so their sums agree to rounding, the rest exactly."""
+    T, side = 60, 10
+    x = brownian(T, side * side, 0.005, seed=3, start=_grid(side, 1.3, 2.6))
+    traj, contacts = make_run(x, np.cumsum(RNG(3).normal(0, 0.1, (T, side * side)), axis=0),
+                              size=16.0)
+    keep = streaming.frames_on_period_grid(T, period=16)
+    grid = streaming.streamed_dynamics_dataset(*write_files(
+        tmp_path, stored_on_grid(traj, keep, 16), contacts), dense=4)
+    (tmp_path / "whole").mkdir()
+    every = streaming.streamed_dynamics_dataset(*write_files(
+        tmp_path / "whole", traj, contacts), dense=4)
+    for name in TWO_TIME + EXACT_AT_EVERY_LAG + AGING:
+        np.testing.assert_allclose(grid[name].values, every[name].values, rtol=1e-12,
+                                   atol=0, err_msg=name)
 
 
 def test_a_run_on_a_period_grid_takes_the_banded_grid_or_names_the_setting(on_grid,
                                                                            tmp_path):
     """The workflow's pass (m = 16) on a run stored on its grid at P = 64, which the
-    exact analysis would fit in memory; the pass of another m or P is refused."""
+    exact analysis would fit in memory; the exact analysis, another m or another
+    self-overlap distance than the store's are refused by name."""
     sparse, _, traj, contacts, _ = on_grid
     paths = write_files(tmp_path, stored_on_grid(
-        traj, streaming.frames_on_period_grid(150, period=64), 64), contacts)
+        traj, streaming.frames_on_period_grid(150, period=64), 64, dense=16), contacts)
     auto = streaming.dynamics_of_run(*paths, memory_gb=4.0)
     assert auto.attrs["lag_grid"] == "banded" and auto.attrs["origin_period"] == 64
     assert auto.attrs["dense_lags"] == streaming.DENSE_LAGS
     with pytest.raises(ValueError, match="set analysis.lag_grid to auto or banded"):
         streaming.dynamics_of_run(*sparse, lag_grid="all")
-    with pytest.raises(ValueError, match="holds frames on the grid of period 16, not 32"):
-        streaming.streamed_dynamics_dataset(*sparse, period=32)
+    with pytest.raises(ValueError, match="at dense_lags 4, and this analysis asks for 16"):
+        streaming.streamed_dynamics_dataset(*sparse)
+    with pytest.raises(ValueError, match="at overlap_a 0.3, and this analysis asks for 0.5"
+                                         ".*store the run again"):
+        streaming.streamed_dynamics_dataset(*sparse, 0.5, dense=4)
 
 
-def test_a_run_on_a_period_grid_lacking_a_frame_of_it_is_named(on_grid, tmp_path):
+def test_a_run_on_a_period_grid_lacking_a_frame_or_its_sums_is_named(on_grid, tmp_path):
     _, _, traj, contacts, _ = on_grid
-    keep = streaming.frames_on_period_grid(150, dense=4, period=16)
-    keep[37] = False                                  # residue 5 of period 2
+    keep = streaming.frames_on_period_grid(150, period=16)
+    keep[48] = False
     paths = write_files(tmp_path, stored_on_grid(traj, keep, 16), contacts)
-    with pytest.raises(ValueError, match=r"traj.nc lacks 1 frames of its period-16 grid "
-                                         r"at m = 4, from the kept cycle 47"):
+    with pytest.raises(ValueError, match=r"traj.nc lacks 1 frames of its period-16 grid, "
+                                         r"from the kept cycle 58"):
+        streaming.streamed_dynamics_dataset(*paths, dense=4)
+    old = stored_on_grid(traj, keep | True, 16)
+    old = old.drop_vars([v for v in old.variables if v.startswith(("short_", "tail_"))])
+    (tmp_path / "old").mkdir()
+    paths = write_files(tmp_path / "old", old, contacts)
+    with pytest.raises(ValueError, match="without the sums .* store it again"):
         streaming.streamed_dynamics_dataset(*paths, dense=4)
 
 
@@ -445,7 +436,7 @@ def long_run(tmp_path):
 
 @pytest.mark.parametrize("stored, first_read", [
     ("long_run", 64),              # every frame: from the checkpoint's
-    ("on_grid", 4 * 12 + 1)])      # before cycle 64: 4 periods of 12, and 25 off the grid
+    ("on_grid", 5)])               # before cycle 64: 0, 16, 25, 32 and 48
 def test_a_killed_pass_resumes_to_the_uninterrupted_result(stored, first_read, request,
                                                            tmp_path, monkeypatch):
     paths = request.getfixturevalue(stored)
@@ -466,11 +457,11 @@ def test_a_checkpoint_of_other_settings_or_files_is_not_taken_up(long_run, tmp_p
     an unreadable file, leaves the pass to start over."""
     checkpoint = tmp_path / "resume.pickle"
     fresh = streaming.streamed_dynamics_dataset(*long_run, dense=4)
-    settings = dict(overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID, dense=4, period=1)
+    settings = dict(overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID, dense=4)
     key = streaming.checkpoint_key(*long_run, **settings)
     stale = streaming.OnePass(140, dy.OVERLAP_A, dy.BLOCK_GRID, 4)
     stale.frames = 100
-    for other in ({**key, "overlap_a": 0.5}, {**key, "dense": 8}, {**key, "period": 64},
+    for other in ({**key, "overlap_a": 0.5}, {**key, "dense": 8},
                   {**key, "traj": "another file"}, {**key, "contacts": "another file"}):
         streaming.save_checkpoint(checkpoint, other, stale)
         assert streaming.resumed(checkpoint, key) is None
@@ -531,7 +522,7 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
     killed_after_first_save(monkeypatch, long_run, checkpoint)
     assert streaming.resumed(checkpoint, streaming.checkpoint_key(
         *long_run, overlap_a=dy.OVERLAP_A, block_grid=dy.BLOCK_GRID,
-        dense=streaming.DENSE_LAGS, period=1)).frames == 64
+        dense=streaming.DENSE_LAGS)).frames == 64
     read_from = frames_read_from(monkeypatch)
     job = SimpleNamespace(
         input=NamedFiles(traj=str(long_run[0]), cycle_contacts=str(long_run[1])),

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.dynamics import aging
+from analysis.dynamics import aging, grid_store, streaming
+from analysis.dynamics.voronoi import neighbour_set_hashes
 from analysis.store import netcdf
 from analysis.store.dumps import DumpError, is_record_file, iter_record_frames
 from analysis.simulate.engines import lammps
@@ -804,6 +805,16 @@ def traj_in(run, name, encoding=netcdf.AMBER):
     return out / name
 
 
+def cycle_contacts_in(d, out, r):
+    """The synthetic run's cycle_contacts.nc."""
+    netcdf.write_cycle_contacts(out / "cycle_contacts.nc",
+                                [d / f"chunk{k:04d}.cycle_contacts.dump" for k in range(r.n_chunks)],
+                                columns=TEXT_CONTACTS, steps_per_cycle=r.P,
+                                transient=r.transient, cycles=r.cycles, n_atoms=r.n_atoms,
+                                attrs=ATTRS, initial=d / "initial_contacts.dump")
+    return out / "cycle_contacts.nc"
+
+
 def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
     out = run[1]
     traj_in(run, "amber.nc")
@@ -873,21 +884,31 @@ def test_a_compressed_store_extends_from_its_head_exact_or_rounded_alike(tmp_pat
 # -- traj.nc on a period grid (config sampling.traj_period)
 
 class HandSeries:
-    """A stand-in for analysis.dynamics.aging.FrameSeries with answers known from the
-    frames alone: phi = the mean x of the frame, the TMSD = the mean squared move of
-    every atom from the frame before, changed = x above 10."""
+    """A stand-in for analysis.dynamics.grid_store.GridReader with answers known from
+    the frames alone: phi = the mean x of the frame, the TMSD = the mean squared move
+    of every atom from the frame before, changed = x above 10; and one more variable,
+    the sum of every frame's rotations, which a store that extends the file goes on
+    from."""
 
-    def __init__(self, radius, wall):
-        self.previous = None
+    def __init__(self, radius, wall, n_frames):
+        self.previous, self.turned = None, np.zeros(len(radius))
 
-    def __call__(self, xy):
+    def __call__(self, xy, rotation):
         tmsd = np.nan if self.previous is None else ((xy - self.previous) ** 2).sum(1).mean()
         self.previous = xy
+        self.turned = self.turned + rotation
         return xy[:, 0].mean(), tmsd, xy[:, 0] > 10
 
-    def readings(self, blocks, xy_of):
+    def readings(self, blocks, xy_of, rotation_of):
         for block in blocks:
-            yield block, [self(xy) for xy in xy_of(block)]
+            yield block, [self(*frame) for frame in zip(xy_of(block), rotation_of(block))]
+
+    def variables(self):
+        return {"turned": (("atom",), self.turned)}, {"hand_series": 1}
+
+    def resume(self, ds, cycles):
+        self.turned = np.asarray(ds["turned"][:])
+        self.previous = np.asarray(ds["coordinates"][-1, :, :2])
 
 
 SPARSE_RUN = dict(cycles=30, transient=2, window=(2, 4), chunk_cycles=10)
@@ -929,7 +950,8 @@ def test_a_store_on_a_period_grid_keeps_its_frames_and_every_cycles_series(tmp_p
                                       ((xy[1:] - xy[:-1]) ** 2).sum(2).mean(1))
         assert np.isnan(b["tmsd_cycle"][-1])
         np.testing.assert_array_equal(b["voronoi_changed"], xy[:, :, 0] > 10)
-        assert b.attrs["traj_period"] == 8
+        np.testing.assert_allclose(b["turned"], a["rotation"].sum("frame"), rtol=1e-12)
+        assert b.attrs["traj_period"] == 8 and b.attrs["hand_series"] == 1
 
 
 def test_a_store_on_a_period_grid_extends_from_its_head(tmp_path):
@@ -956,26 +978,81 @@ def test_a_store_on_a_period_grid_extends_from_its_head(tmp_path):
                      head=netcdf.Head(tmp_path / "no-end.nc", 20))
 
 
+def grid_reader(workers=0):
+    """The store's own reader at m = 2 (short lags up to 12 at P = 8: pairs across
+    the join at cycle 20 of an extended store), ``workers`` tessellating processes."""
+    return functools.partial(grid_store.GridReader, period=8, overlap_a=0.05, dense=2,
+                             workers=workers)
+
+
+BITS = netcdf.TrajEncoding(compressed=True, significant_bits=20)
+
+
+def grid_keep(n_kept):
+    """The multiples of 8, the window's frames and the last (the workflow's rule,
+    shear_workflow.scripting.frames_kept): the frame 18 of a store through cycle 20
+    is no longer kept once the run goes on to 30."""
+    k = np.arange(n_kept)
+    return streaming.frames_on_period_grid(n_kept, 8) | (k < 3) | (k == n_kept - 1)
+
+
 def test_a_store_on_a_period_grid_tessellates_in_processes_as_in_one(tmp_path):
-    """The store's own series (aging.FrameSeries, a tessellation of every frame) with
-    two processes tessellating ahead writes the file it writes alone, and its series
+    """The store's own reader (a tessellation of every frame, the pairs' sums) with two
+    processes tessellating ahead writes the file it writes alone, and its series
     are those of the frames read one by one from the every-frame file."""
     d = tmp_path / "dumps"
     d.mkdir()
     every = traj_in((d, tmp_path, synthetic_run(d, **SPARSE_RUN)), "every.nc", COMPRESSED)
     stores = {workers: sparse_store(d, tmp_path / f"workers{workers}.nc", range(3), 30,
-                                    keep_of(29), series=functools.partial(
-                                        aging.FrameSeries, workers=workers))
+                                    keep_of(29), series=grid_reader(workers))
               for workers in (0, 2)}
     with xr.open_dataset(stores[0]) as alone, xr.open_dataset(stores[2]) as ahead, \
             xr.open_dataset(every) as a:
         xr.testing.assert_identical(alone, ahead)
-        one_by_one = aging.FrameSeries(a["radius"].values, a["wall"].values == 1)
-        phi, tmsd, changed = zip(*(one_by_one(xy[:, :2]) for xy in a["coordinates"].values))
+        one_by_one = aging.CycleSeries(a["radius"].values, a["wall"].values == 1)
+        mobile = np.flatnonzero(a["wall"].values == 0)
+        xy = a["coordinates"].values[:, :, :2]
+        labels = neighbour_set_hashes(xy, a["radius"].values, mobile)
+        phi, tmsd, changed = zip(*(one_by_one.add(*frame) for frame in zip(xy, labels)))
         np.testing.assert_array_equal(alone["phi_cycle"], phi)
         np.testing.assert_array_equal(alone["tmsd_cycle"][:-1], tmsd[1:])
-        np.testing.assert_array_equal(alone["voronoi_changed"], np.array(changed))
+        flags = np.zeros(xy.shape[:2], dtype=bool)
+        for k, moved in enumerate(changed):
+            flags[k, mobile[moved]] = True
+        np.testing.assert_array_equal(alone["voronoi_changed"], flags)
         assert alone["voronoi_changed"].values.any()
+        assert alone["short_origins"][0] == 29 and alone.attrs["pair_overlap_a"] == 0.05
+        assert alone.sizes["held"] == grid_store.frames_held(29, 8, dense=2)
+
+
+def test_a_store_on_a_period_grid_extends_its_sums_from_its_head(tmp_path):
+    """The store's own reader, coordinates rounded to 20 bits: through cycle 20 first,
+    then to 30 from that file and the last chunk's dumps gives the file of one store
+    of every dump, sums and held frames included; its pass equals the pass over the
+    every-frame file (the sums come from the positions as stored)."""
+    d = tmp_path / "dumps"
+    d.mkdir()
+    r = synthetic_run(d, **SPARSE_RUN)
+    keep29, keep19 = (grid_keep(n) for n in (29, 19))
+    store = functools.partial(sparse_store, d, encoding=BITS, series=grid_reader())
+    whole = store(tmp_path / "whole.nc", range(3), 30, keep29)
+    earlier = store(tmp_path / "earlier.nc", range(2), 20, keep19)
+    extended = store(tmp_path / "extended.nc", [2], 30, keep29, head=netcdf.Head(earlier, 20))
+    with xr.open_dataset(whole) as a, xr.open_dataset(extended) as b:
+        xr.testing.assert_identical(a, b)
+        assert a.sizes["frame"] == keep29.sum() < 29
+    exact = store(tmp_path / "exact.nc", range(2), 20, keep19, encoding=COMPRESSED)
+    with pytest.raises(ValueError, match="exact.nc is on a period grid with coordinates "
+                                         "at 52 bits, .* only at the same"):
+        store(tmp_path / "other.nc", [2], 30, keep29, head=netcdf.Head(exact, 20))
+    every = traj_in((d, tmp_path, r), "every.nc", BITS)
+    contacts = cycle_contacts_in(d, tmp_path, r)
+    on_grid = streaming.streamed_dynamics_dataset(whole, contacts, 0.05, dense=2)
+    at_every = streaming.streamed_dynamics_dataset(every, contacts, 0.05, dense=2)
+    assert on_grid.attrs.pop("origin_period") == 8
+    at_every.attrs.pop("origin_period")
+    xr.testing.assert_allclose(on_grid, at_every, rtol=1e-12, atol=0)
+    assert (on_grid["tmsd"].values[1:] > 0).all()
 
 
 def test_a_store_on_a_period_grid_needs_the_compressed_encoding(tmp_path):

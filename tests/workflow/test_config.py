@@ -483,17 +483,17 @@ def test_a_traj_period_is_a_power_of_2_on_the_compressed_traj_format():
 
 
 def test_the_frames_a_store_on_a_period_grid_keeps():
-    """Kept cycles 41 .. 400 (k = 0 .. 359) at P = 64, m = 16: the grid's residues
-    (0-31, then 32-62 even: 5 whole periods of 48, then 36 of k = 320 .. 359), and off
-    it the window's (k <= 40: constraints, D2min and snapshots read them), each chunk's
-    last (multiples of 100 cycles: where an extension goes on from) and the last."""
+    """Kept cycles 41 .. 400 (k = 0 .. 359) at P = 64: the multiples of 64 (k = 0, 64,
+    .., 320), and off them the window's (k <= 40: constraints, D2min and snapshots
+    read them) and the last (where an extension goes on from); the reader sums its
+    pairs at the self-overlap distance given."""
     from shear_workflow.scripting import sparse_traj
     spec = SimpleNamespace(transient_cycles=41, window_cycles=40, chunk_cycles=100)
-    sparse = sparse_traj(spec, 400, 64)
+    sparse = sparse_traj(spec, 400, 64, overlap_a=0.03)
     assert sparse.period == 64 and sparse.keep.size == 360
     kept = np.arange(41, 401)[sparse.keep]
-    residue = (kept - 41) % 64
-    off_grid = kept[~((residue < 32) | (residue % 2 == 0))]
-    assert off_grid.tolist() == [74, 76, 78, 80, 100, 400]
-    assert sparse.keep.sum() == 5 * 48 + 36 + len(off_grid)
+    assert kept.tolist() == [*range(41, 82), 105, 169, 233, 297, 361, 400]
+    assert sparse.series.keywords == dict(period=64, overlap_a=0.03, workers=0)
+    with pytest.raises(ValueError, match="give overlap_a"):
+        sparse_traj(spec, 400, 64)
     assert sparse_traj(spec, 400, 1) is None

@@ -168,47 +168,51 @@ def test_dynamics_requests_by_hand():
 def test_store_traj_requests_time_by_its_frames_and_grid():
     """The 6e4-cycle paper run (50,001 kept cycles of 10,604 atoms, 5.30e8 atom frames):
     689 s of dumps read and written at 1.3e-6 s each, asked as 5 + 23 = 28 min; on a
-    period grid, with the tessellation, 5.46x that on one thread, 3,763 s: 5 + 125.4 =
-    131 min. A 9e5-cycle run on the grid on one thread (9.44e9 atom frames, 18.6 h)
-    would ask 2,238 min, over a day: it gets the limit."""
+    period grid, with the tessellation and the short-lag pairs, 6.92x that on one
+    thread, 4,770 s: 5 + 159.0 = 164 min. A 9e5-cycle run on the grid on one thread
+    (9.44e9 atom frames, 23.6 h) would ask 2,836 min, over a day: it gets the limit."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.store_traj_minutes(paper, 1, 1440) == 28
-    assert jr.store_traj_minutes(paper, 256, 1440) == 131
+    assert jr.store_traj_minutes(paper, 256, 1440) == 164
     longest = dataclasses.replace(paper, cycles=900_000)
-    assert jr.store_traj_minutes(longest, 256, 10**6) == 2238
+    assert jr.store_traj_minutes(longest, 256, 10**6) == 2836
     assert jr.store_traj_minutes(longest, 256, 1440) == 1440
 
 
 def test_a_store_on_a_period_grid_requests_its_tessellating_processes():
-    """Eight threads on a period grid, seven processes tessellating (4.10x the
-    every-frame store's time, 0.59x each, less than the 1.36x the store's own process
-    keeps): a frame takes 1.36x, so the 6e4-cycle run asks for 5 + 31.2 = 37 min and
-    the 9e5-cycle run (4.6 h) for 5 + 556.2 = 562 min, within a day; two threads, one
-    process, take the tessellation's 4.10x: 5 + 94.2 = 100 min. Memory: 4,000 MB and
-    300 a process."""
+    """Eight threads on a period grid, seven processes tessellating (4.39x the
+    every-frame store's time, 0.63x each, less than the 2.82x the store's own process
+    keeps): a frame takes 2.82x, so the 6e4-cycle run asks for 5 + 64.8 = 70 min and
+    the 9e5-cycle run (9.6 h) for 5 + 1153.3 = 1159 min, within a day; two threads,
+    one process, take the tessellation's 4.39x: 5 + 100.9 = 106 min. Memory: 4,000 MB
+    and 300 a process."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.store_traj_threads(1) == 1 and jr.store_traj_threads(256) == 8
-    assert jr.store_traj_minutes(paper, 256, 1440, threads=8) == 37
-    assert jr.store_traj_minutes(paper, 256, 1440, threads=2) == 100
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=8) == 70
+    assert jr.store_traj_minutes(paper, 256, 1440, threads=2) == 106
     assert jr.store_traj_minutes(paper, 1, 1440, threads=8) == 28
     longest = dataclasses.replace(paper, cycles=900_000)
-    assert jr.store_traj_minutes(longest, 256, 1440, threads=8) == 562
+    assert jr.store_traj_minutes(longest, 256, 1440, threads=8) == 1159
     assert (jr.store_traj_mem_mb(1), jr.store_traj_mem_mb(8)) == (4000, 6100)
 
 
 def test_on_a_period_grid_the_dynamics_requests_its_stored_frames():
-    """The 6e4-cycle paper run at P = 256 (m = 16: 80 residues of 256) stores 195
-    whole periods of 50,001 kept cycles, 15,600 frames, and 53 of the last 81
-    (residues 0-31, 32-62 by 2, 64-80 by 4), 15,653; the window (kept cycles 0-700)
-    adds its 469 off the grid (701 less 160 + 72 on it), and the chunk ends after it
-    (every 100th kept cycle, 493; residues multiples of 4, of which the grid holds 48
-    of 64) 123: 16,245. At 1e-5 s an atom frame that is 1,723 s, asked as 5 + 57.4 =
-    63 min on one thread, 5 + 18.4 = 24 on eight (0.32 of it)."""
+    """The 6e4-cycle paper run at P = 256 stores the frames of the multiples of 256
+    among its 50,001 kept cycles, 196 (0 .. 49,920), the window's 701 (kept cycles
+    0-700) less the 3 of them on the grid, and the last: 895. A frame costs 1e-5 s an
+    atom, a kept cycle without one 0.088 of that: (895 + 0.088 x 49,106) x 0.106 s =
+    553 s, asked as 5 + 18.4 = 24 min on one thread; on eight the stored frames'
+    tessellation runs beside (0.32 of them): 489 s, 5 + 16.3 = 22. The 9e5-cycle run:
+    4,176 frames, 885,825 cycles without, 296 and 286 min."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.stored_frames(paper, 1) == 50_001
-    assert jr.stored_frames(paper, 256) == 16_245
-    assert jr.dynamics_minutes(paper, 1440, 1, traj_period=256) == 63
-    assert jr.dynamics_minutes(paper, 1440, 8, traj_period=256) == 24
+    assert jr.stored_frames(paper, 256) == 895
+    assert jr.dynamics_minutes(paper, 1440, 1, traj_period=256) == 24
+    assert jr.dynamics_minutes(paper, 1440, 8, traj_period=256) == 22
+    longest = dataclasses.replace(paper, cycles=900_000)
+    assert jr.stored_frames(longest, 256) == 4176
+    assert jr.dynamics_minutes(longest, 1440, 1, 256) == 296
+    assert jr.dynamics_minutes(longest, 1440, 8, 256) == 286
 
 
 def test_dynamics_requests_with_tessellating_processes():

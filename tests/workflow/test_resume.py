@@ -223,27 +223,40 @@ FRAME_VARIABLES = ["coordinates", "time", "rotation", "ncontacts", "cell_lengths
 
 def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does(extended,
                                                                                 tmp_path):
-    """The one-copy run of 20 cycles extended to 28, at P = 64: its 27 kept cycles all
-    lie on the grid (the first 2m = 32 frames of the workflow's m = 16), so traj.nc
-    holds every frame and, beside them, every cycle's series, the ones the store
-    computed from the dumps before and after the extension; the banded pass then has
-    every lag from every origin, and the run's scalars are those of the run stored
-    whole and analysed on every lag."""
+    """The one-copy run of 20 cycles extended to 28, at P = 64: of its 27 kept cycles
+    traj.nc holds the frames of the first (the grid's one multiple of 64), of the
+    window and the last, and beside them every cycle's series and the sums of every
+    pair of frames, which the store read from the dumps before and after the
+    extension; the run's scalars are those of the run stored whole and analysed on
+    every lag."""
     from analysis.dynamics import aging
+    from analysis.dynamics.voronoi import neighbour_set_hashes
+    from shear_workflow.scripting import frames_kept
     workdir = one_copy_run_extended(tmp_path / "on-grid", ON_GRID)
     reference = extended[0]
     run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
+    sampling = CONFIG["sampling"]
+    keep = frames_kept(28, sampling["transient_cycles"], sampling["window_cycles"], 64)
     with xr.open_dataset(workdir / run("traj.nc")) as got, \
             xr.open_dataset(reference / run("traj.nc")) as want:
         assert got.attrs["traj_period"] == 64
-        xr.testing.assert_equal(got[FRAME_VARIABLES], want[FRAME_VARIABLES])
+        assert got.sizes["frame"] == keep.sum() < want.sizes["frame"]
+        xr.testing.assert_equal(got[FRAME_VARIABLES],
+                                want[FRAME_VARIABLES].isel(frame=np.flatnonzero(keep)))
         np.testing.assert_array_equal(got["cycle"], np.arange(2, 29))
-        series = aging.FrameSeries(want["radius"].values, want["wall"].values == 1)
-        phi, tmsd, changed = zip(*(series(xy[:, :2]) for xy in want["coordinates"].values))
+        mobile = np.flatnonzero(want["wall"].values == 0)
+        xy = want["coordinates"].values[:, :, :2]
+        series = aging.CycleSeries(want["radius"].values, want["wall"].values == 1)
+        labels = neighbour_set_hashes(xy, want["radius"].values, mobile)
+        phi, tmsd, changed = zip(*(series.add(*frame) for frame in zip(xy, labels)))
         np.testing.assert_array_equal(got["phi_cycle"], phi)
         np.testing.assert_array_equal(got["tmsd_cycle"], np.r_[tmsd[1:], np.nan])
-        np.testing.assert_array_equal(got["voronoi_changed"], np.array(changed))
-        assert np.array(changed).any()
+        flags = np.zeros(xy.shape[:2], dtype=np.int8)
+        for k, moved in enumerate(changed):
+            flags[k, mobile[moved]] = 1
+        np.testing.assert_array_equal(got["voronoi_changed"], flags)
+        assert flags.any()
+        assert got["short_origins"].values[1] == 26       # lag 1: every origin
     with xr.open_dataset(workdir / run("dynamics.nc")) as dynamics:
         assert (dynamics.attrs["lag_grid"], dynamics.attrs["origin_period"]) == ("banded", 64)
     timings = ["wall_seconds", "cpu_seconds", "atom_steps_per_second"]

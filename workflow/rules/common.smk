@@ -139,6 +139,15 @@ def store_traj_threads_of(wildcards):
     return job_resources.store_traj_threads(scene_config(wildcards)["sampling"]["traj_period"])
 
 
+def grid_overlap_a(wildcards):
+    """The self-overlap distance (cm) a store on a period grid sums its pairs at; None
+    for a store of every frame, whose traj.nc the analysis settings do not touch."""
+    cfg = scene_config(wildcards)
+    if cfg["sampling"]["traj_period"] == 1:
+        return None
+    return cfg["analysis"]["overlap_a"] * cfg["model"]["d_small"]
+
+
 def spec_of(wildcards):
     return _spec(wildcards.scene, wildcards.mu, wildcards.seed)
 

@@ -23,6 +23,7 @@ rule store_traj:
         mem_mb=lambda wc, threads: job_resources.store_traj_mem_mb(threads),
     params:
         run=run_for_script,
+        overlap_a=grid_overlap_a,
     script:
         "../scripts/store_traj.py"
 

@@ -8,6 +8,7 @@ with script_log(snakemake.log[0], snakemake.input):
     jobs = snakemake.input.jobs
     store_traj(snakemake.output[0], snakemake.input.initial, chunk_sources(jobs, "strobe"),
                spec, engine, run_cycles(jobs), store_attrs(snakemake), traj_encoding(snakemake),
-               snakemake.params.run["traj_period"], workers=snakemake.threads - 1)
+               snakemake.params.run["traj_period"], workers=snakemake.threads - 1,
+               overlap_a=snakemake.params.overlap_a)
     if not snakemake.params.run["keep_cycle_dumps"]:
         keep_one_copy(snakemake.output[0], jobs, "strobe")

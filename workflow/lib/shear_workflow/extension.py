@@ -20,8 +20,8 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
              lag_grid: str = "auto", memory_gb: float = 4.0, traj_period: int = 1):
     """A StopRule's ``assess(job, k)``: the verdict on chunks 0..k-1 of ``job``'s run.
     Its scratch traj.nc holds every frame; with ``traj_period`` (config
-    sampling.traj_period) the analysis pairs only the frames the run's own store
-    keeps, so that it gives the run's numbers."""
+    sampling.traj_period) above 1 the analysis takes the banded lag grid, as that of
+    the run's own store on the grid does, so that it gives the run's numbers."""
 
     def assess(job, k: int) -> dict:
         cycles = job.bounds[k - 1][1]
@@ -32,8 +32,8 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
             store_cycle_contacts(contacts_path, job.sources(k, "cycle_contacts"), spec,
                                  engine, cycles, data, attrs)
             dynamics = streaming.dynamics_of_run(traj_path, contacts_path, overlap_a,
-                                                 lag_grid=lag_grid, memory_gb=memory_gb,
-                                                 period=traj_period)
+                                                 lag_grid="banded" if traj_period > 1
+                                                 else lag_grid, memory_gb=memory_gb)
         scalars = correlations.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)
         verdict = aging.extension_verdict(scalars, until)
         verdict["scalars"] = {name: scalars[name] for name in

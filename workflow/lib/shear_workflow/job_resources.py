@@ -40,16 +40,24 @@ ATOM_KB = 10  # LAMMPS's per-atom arrays, neighbour lists and contact history, g
 DYNAMICS_SECONDS_PER_ATOM_FRAME = 1.0e-5
 # The store of traj.nc, wall seconds per atom and kept cycle on one core: the dumps
 # read and the frames written (1.1-1.3e-6 on the default and relaxation scenes). On a
-# period grid (sampling.traj_period) every frame is tessellated besides
-# (benchmarks/store_period.py --workers 0 1, the relaxation scene's 12 runs, medians):
-# 5.46x the every-frame store on one core; with one process tessellating ahead 4.10x,
-# the tessellating process's share, the store's own process keeping at most 1.36x
-# (the dumps, the frames written, phi and the series): a frame takes the longer.
+# period grid (sampling.traj_period) every frame is tessellated and its short-lag pairs
+# summed besides (benchmarks/store_period.py --periods 16 256 --workers 0 1, the
+# relaxation scene's 12 runs, medians): 6.92x the every-frame store on one core, 4.39x
+# with one process tessellating ahead. The tessellation alone took 4.10x (the store
+# before it summed pairs, 5.46x, less 1.36x with it in a process of its own), so the
+# store's own process keeps 6.92 - 4.10 = 2.82x (the dumps, the frames written, phi,
+# the series and the pairs): a frame takes the longer of that and the processes'.
 STORE_SECONDS_PER_ATOM_FRAME = 1.3e-6
-GRID_STORE_SERIAL = 5.46
-GRID_STORE_MAIN = 1.36
-GRID_STORE_TESSELLATION = 4.10
+GRID_STORE_SERIAL = 6.92
+GRID_STORE_MAIN = 2.82
+GRID_STORE_TESSELLATION = 4.39
 TESSELLATION_SHARE = 0.68
+# The pass over a store on a period grid: a kept cycle whose frame is not stored (its
+# contacts read, their runs and "present again" pairs, the stored series) costs this
+# share of a frame of the pass over every frame, on one core (store_period.py: the pass
+# took 0.13x its time over every frame with 4.6 % of the frames at P = 256, so
+# (0.13 - 0.046) / 0.954).
+GRID_DYNAMICS_CYCLE = 0.088
 ANALYSIS_BASE_MB = 1024
 WORKER_MB = 300
 # The stores stream their dumps in slabs: memory does not follow the run's length.
@@ -154,14 +162,17 @@ def check_chunk_fits(spec: RunSpec, limit_minutes: int) -> None:
 
 def dynamics_minutes(spec: RunSpec, limit: int, threads: int = 1, traj_period: int = 1) -> int:
     """Wall minutes the dynamics analysis of a run asks for: its stored frames (every
-    kept cycle's, or on a period grid those ``stored_frames`` counts) times atoms at
+    kept cycle's, or on a period grid those ``stored_frames`` counts) and, on a period
+    grid, the other kept cycles (GRID_DYNAMICS_CYCLE of a frame each) times atoms at
     the measured rate, times SAFETY, within ``limit``. With more than one thread the
-    tessellation runs beside the rest, in threads - 1 processes: a frame takes the
-    longer of the two."""
+    tessellation of the stored frames runs beside the rest, in threads - 1 processes:
+    a frame takes the longer of the two."""
     frames = stored_frames(spec, traj_period)
+    without = spec.cycles - spec.transient_cycles + 1 - frames
     share = 1.0 if threads <= 1 else max(TESSELLATION_SHARE / (threads - 1),
                                          1.0 - TESSELLATION_SHARE)
-    seconds = DYNAMICS_SECONDS_PER_ATOM_FRAME * share * spec_atoms(spec) * frames
+    seconds = (DYNAMICS_SECONDS_PER_ATOM_FRAME * spec_atoms(spec)
+               * (share * frames + GRID_DYNAMICS_CYCLE * without))
     return min(limit, math.ceil(STARTUP_MINUTES + SAFETY * seconds / 60))
 
 
@@ -170,22 +181,22 @@ def stored_frames(spec: RunSpec, traj_period: int) -> int:
     (``traj_period`` > 1) those the store keeps."""
     if traj_period == 1:
         return spec.cycles - spec.transient_cycles + 1
-    return _grid_frames(spec.cycles, spec.transient_cycles, spec.window_cycles,
-                        spec.chunk_cycles, traj_period)
+    return _grid_frames(spec.cycles, spec.transient_cycles, spec.window_cycles, traj_period)
 
 
 @functools.lru_cache(maxsize=None)
-def _grid_frames(cycles: int, transient: int, window: int, chunk: int, period: int) -> int:
+def _grid_frames(cycles: int, transient: int, window: int, period: int) -> int:
     # here, not at the top: only a sweep on a period grid needs the store's modules
     from shear_workflow.scripting import frames_kept
-    return int(frames_kept(cycles, transient, window, chunk, period).sum())
+    return int(frames_kept(cycles, transient, window, period).sum())
 
 
 def store_traj_minutes(spec: RunSpec, traj_period: int, limit: int, threads: int = 1) -> int:
     """Wall minutes the store of a run's traj.nc asks for: its kept cycles times atoms
     at the measured rates, times SAFETY, within ``limit``; a store on a period grid
-    (``traj_period`` > 1) tessellates every frame as well, with more than one thread
-    in threads - 1 processes beside the rest: a frame takes the longer of the two."""
+    (``traj_period`` > 1) tessellates every frame and sums its short-lag pairs as
+    well, with more than one thread tessellating in threads - 1 processes beside the
+    rest: a frame takes the longer of the two."""
     frames = spec.cycles - spec.transient_cycles + 1
     factor = 1.0
     if traj_period > 1:

@@ -107,43 +107,49 @@ def traj_encoding(smk) -> netcdf.TrajEncoding:
 
 def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict,
                encoding: netcdf.TrajEncoding = netcdf.AMBER, traj_period: int = 1,
-               workers: int = 0) -> None:
+               workers: int = 0, overlap_a: float | None = None) -> None:
     """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps
     (``strobe``: a shear_workflow.stored.Sources): what the store rule writes and a
     self-extending run's assessment stores alike; on the grid of ``traj_period``
-    (config sampling.traj_period) when it is above 1, ``workers`` processes
-    tessellating its frames."""
+    (config sampling.traj_period) when it is above 1, its pairs summed at the
+    self-overlap distance ``overlap_a`` (cm), ``workers`` processes tessellating its
+    frames."""
     netcdf.write_traj(out, initial, strobe.dumps, static_columns=engine.STATIC_COLUMNS,
                       strobe_columns=engine.STROBE_COLUMNS,
                       steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
                       cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head,
-                      encoding=encoding, sparse=sparse_traj(spec, cycles, traj_period, workers))
+                      encoding=encoding,
+                      sparse=sparse_traj(spec, cycles, traj_period, workers, overlap_a))
 
 
-def sparse_traj(spec, cycles: int, traj_period: int,
-                workers: int = 0) -> netcdf.SparseTraj | None:
-    """How traj.nc keeps its frames at ``traj_period`` > 1 (``frames_kept``), the
-    series of every frame read with ``workers`` tessellating processes."""
+def sparse_traj(spec, cycles: int, traj_period: int, workers: int = 0,
+                overlap_a: float | None = None) -> netcdf.SparseTraj | None:
+    """How traj.nc keeps its frames at ``traj_period`` > 1 (``frames_kept``), every
+    frame read with ``workers`` tessellating processes for the series and the sums of
+    the pairs of frames not kept (at ``overlap_a``, cm)."""
     if traj_period == 1:
         return None
-    from analysis.dynamics import aging  # here: see frames_kept
-    keep = frames_kept(cycles, spec.transient_cycles, spec.window_cycles, spec.chunk_cycles,
-                       traj_period)
-    return netcdf.SparseTraj(keep, functools.partial(aging.FrameSeries, workers=workers),
-                             traj_period)
+    if overlap_a is None:
+        raise ValueError("a store on a period grid sums the self-overlap: give overlap_a")
+    from analysis.dynamics import grid_store  # here: see frames_kept
+    keep = frames_kept(cycles, spec.transient_cycles, spec.window_cycles, traj_period)
+    reader = functools.partial(grid_store.GridReader, period=traj_period, overlap_a=overlap_a,
+                               workers=workers)
+    return netcdf.SparseTraj(keep, reader, traj_period)
 
 
-def frames_kept(cycles: int, transient: int, window: int, chunk: int, period: int) -> np.ndarray:
+def frames_kept(cycles: int, transient: int, window: int, period: int) -> np.ndarray:
     """(kept cycles,) bool: the frames a store on the grid of ``period`` keeps of a run's
-    first ``cycles`` cycles: those of the banded lag grid's period grid
+    first ``cycles`` cycles: the multiples of ``period``, which the dynamics pass pairs
     (analysis.dynamics.streaming.frames_on_period_grid), the measurement window's and
-    its end (constraints, D2min and the snapshots read them), and each chunk's last
-    (where an extension of the run goes on from)."""
+    its end (constraints, D2min and the snapshots read them), and the last (where an
+    extension of the run goes on from)."""
     # here, not at the top: every script imports this module, few need numba's start-up
     from analysis.dynamics import streaming
     kept = np.arange(transient, cycles + 1)
-    return (streaming.frames_on_period_grid(kept.size, streaming.DENSE_LAGS, period)
-            | (kept <= transient + window) | (kept % chunk == 0))
+    keep = streaming.frames_on_period_grid(kept.size, period) | (kept <= transient + window)
+    keep[-1:] = True
+    return keep
 
 
 def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,
