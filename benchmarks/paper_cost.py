@@ -16,7 +16,8 @@ import numpy as np
 from shear_workflow import configuration
 from shear_workflow import job_resources as jr
 from analysis.simulate.protocol import chunk_bounds
-from shear_workflow.scripting import sparse_traj
+from analysis.dynamics.grid_store import frames_held
+from shear_workflow.scripting import frames_kept
 
 CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured on the
@@ -25,12 +26,13 @@ CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
 # contact records 25 C, gzipped quarter frames 24 A, a restart 373 A; a traj frame 36 A
 # in netCDF-3 (TRAJ_AMBER) and, compressed, by the coordinates' bits (TRAJ_COMPRESSED,
 # 52: lossless), and on a period grid (sampling.traj_period) the per-cycle series 0.19 A
-# a kept cycle; in cycle_contacts.nc the pairs 0.6 C and the forces 11 C, contacts.nc
-# 15 C a record.
+# a kept cycle and the pairs' sums and held frames 17 A a held frame (the relaxation
+# scene's 12 runs: 0.10 and 17.2); in cycle_contacts.nc the pairs 0.6 C and the forces
+# 11 C, contacts.nc 15 C a record.
 STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 25, 24, 373
 TRAJ_AMBER, TRAJ_COMPRESSED = 36, {16: 9, 23: 11, 30: 12, 52: 16}
 PAIRS_NC, FORCES_NC, CONTACTS_NC = 0.6, 11, 15
-TRAJ_SERIES = 0.19
+TRAJ_SERIES, TRAJ_HELD = 0.19, 17
 SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
 KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (stored.py)
 
@@ -54,9 +56,11 @@ def run_disk(spec, atoms: int, sampling: dict) -> dict:
     one_copy = not sampling["keep_cycle_dumps"]
     chunks = len(chunk_bounds(spec.cycles, spec.chunk_cycles))
     force_frames = window + 1 if sampling["cycle_forces"] == "window" else kept + 1
-    sparse = sparse_traj(spec, spec.cycles, sampling["traj_period"])
-    traj_frames = kept + 1 if sparse is None else int(sparse.keep.sum())
-    series = 0 if sparse is None else TRAJ_SERIES * atoms * (kept + 1)
+    period = sampling["traj_period"]
+    traj_frames = kept + 1 if period == 1 else int(frames_kept(
+        spec.cycles, spec.transient_cycles, spec.window_cycles, period).sum())
+    series = 0 if period == 1 else atoms * (TRAJ_SERIES * (kept + 1)
+                                            + TRAJ_HELD * frames_held(kept + 1, period))
     return {
         "dumps": (0 if one_copy else (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles)
         + QUARTER_GZ * atoms * window
@@ -91,8 +95,9 @@ def sweep(cfg) -> dict:
 
 
 def analysis_cost(cfg, threads: int = 8) -> None:
-    """The dynamics analyses: the longest run's hours on one core and with ``threads``
-    (the SLURM profile's), the sweep's core-hours, and what a job asks in memory."""
+    """The stores of traj.nc and the dynamics analyses: the longest run's hours on one
+    core and with ``threads`` (the SLURM profile's), the sweep's core-hours, and what
+    a dynamics job asks in memory."""
     specs = [configuration.run_spec(cfg, run) for run in configuration.expand_runs(cfg)]
     limit = 10 ** 9     # the expected time itself: no cap
     period = cfg["sampling"]["traj_period"]
@@ -101,6 +106,12 @@ def analysis_cost(cfg, threads: int = 8) -> None:
     parallel = [(jr.dynamics_minutes(s, limit, threads, period) - jr.STARTUP_MINUTES)
                 / jr.SAFETY / 60
                 for s in specs]
+    stores = [(jr.store_traj_minutes(s, period, limit, t) - jr.STARTUP_MINUTES) / jr.SAFETY
+              / 60 for t in (1, jr.store_traj_threads(period)) for s in specs]
+    store_threads = jr.store_traj_threads(period)
+    print(f"traj.nc stores: longest run {max(stores[:len(specs)]):.1f} h on one core, "
+          f"{max(stores[len(specs):]):.1f} h with {store_threads} threads; the sweep "
+          f"{sum(stores[len(specs):]) * store_threads:,.0f} core-hours at {store_threads}")
     memory_gb = cfg["analysis"]["memory_gb"]
     print(f"dynamics analyses (banded grid beyond {memory_gb:g} GB): longest run "
           f"{max(hours):.0f} h on one core, {max(parallel):.0f} h with {threads} threads; "
@@ -118,15 +129,15 @@ def main() -> None:
     cfg, _ = configuration.load(args.config)
     rows = sweep(cfg)
     factor = 2 / args.speedup2
-    print("| mu | runs | cycles | core-h, 1 rank | core-h, 2 ranks | disk, TB |")
+    print("| mu | runs | cycles | core-h, 1 rank | core-h, 2 ranks | disk, GB |")
     print("|---|---|---|---|---|---|")
     for mu, r in rows.items():
         print(f"| {mu} | {r['runs']:.0f} | {r['cycles']:.3g} | {r['hours']:,.0f} | "
-              f"{r['hours'] * factor:,.0f} | {r['disk'] / 1e12:.2f} |")
+              f"{r['hours'] * factor:,.0f} | {r['disk'] / 1e9:.1f} |")
     total = {k: sum(r[k] for r in rows.values()) for k in ("runs", "cycles", "hours", "disk")}
     print(f"| **all** | {total['runs']:.0f} | {total['cycles']:.3g} | "
           f"{total['hours']:,.0f} | {total['hours'] * factor:,.0f} | "
-          f"{total['disk'] / 1e12:.1f} |")
+          f"{total['disk'] / 1e9:,.0f} |")
     longest = max(r["longest"] for r in rows.values())
     print(f"\nlongest run: {longest / 24:,.0f} days on one rank, "
           f"{longest / 24 / args.speedup2:,.0f} days on two (its chunks run one after another)")
@@ -140,11 +151,12 @@ def main() -> None:
     print(f"temporary contact-sample dumps: up to "
           f"{max(r['temporary'] for r in rows.values()) / 1e9:.0f} GB per run until its analyses")
     analysis_cost(cfg)
-    one = next(iter(configuration.expand_runs(cfg)))
-    spec = configuration.run_spec(cfg, one)
-    disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"])
-    print(f"a run of {one.cycles} cycles: "
-          + ", ".join(f"{k} {v / 1e9:.1f} GB" for k, v in disk.items()))
+    runs = configuration.expand_runs(cfg)
+    for run in (runs[0], max(runs, key=lambda r: r.cycles)):
+        spec = configuration.run_spec(cfg, run)
+        disk = run_disk(spec, jr.spec_atoms(spec), cfg["sampling"])
+        print(f"a run of {run.cycles} cycles: "
+              + ", ".join(f"{k} {v / 1e9:.1f} GB" for k, v in disk.items()))
 
 
 if __name__ == "__main__":

@@ -17,14 +17,16 @@ runs are printed, then scaled to the paper's scene by its atom count and each ru
 cycles (from --config, with its keep_contact_samples, keep_cycle_dumps and
 cycle_forces; a run that keeps no cycle dumps keeps two restarts; with
 sampling.traj_period P > 1, traj.nc keeps the frames of its period grid only, as the
-store would for each run (shear_workflow.scripting.sparse_traj), and its per-cycle
-series, measured by writing them for each run from its frames, every cycle): what
+store would for each run (shear_workflow.scripting.frames_kept), and beside them its
+per-cycle series, the pairs' sums and held frames, measured by writing them for each
+run from its frames, every cycle, at P = 256): what
 each kind would take if it scaled as the disks and cycles do (contacts do: about 2 a
 disk). The totals with the other keep_cycle_dumps setting follow.
 Prints figures, asserts nothing.
 """
 
 import argparse
+import functools
 import re
 import sys
 import tempfile
@@ -42,7 +44,8 @@ from analysis.store import netcdf  # noqa: E402
 from shear_workflow import configuration  # noqa: E402
 from shear_workflow import job_resources as jr  # noqa: E402
 from shear_workflow import stored  # noqa: E402
-from shear_workflow.scripting import sparse_traj  # noqa: E402
+from analysis.dynamics.grid_store import frames_held  # noqa: E402
+from shear_workflow.scripting import frames_kept  # noqa: E402
 
 # engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
 # each is counted per: disk and cycle, disk and window cycle, disk and chunk, cycle
@@ -53,13 +56,16 @@ ENGINE_KINDS = (("strobe frames", r"\.strobe\.dump\.gz$", "cycle"),
                 ("logs, inputs, records", r".", "cycle, not per disk"))
 PER_FRAME = ("traj.nc", "cycle_contacts.nc")
 SERIES = "traj.nc: per-cycle series"  # stored with sampling.traj_period > 1 only
+HELD = "traj.nc: pair sums, held frames"  # on a period grid too, about 170 frames a run
+SERIES_PERIOD = 256  # the grid its bytes are measured at (the sums and held frames)
 CONTACT_FORCES = "cycle_contacts.nc: fn, ft"  # counted apart: cycle_forces may drop them
 PER_WINDOW_CYCLE = ("traj_quarter.nc", "contacts.nc")
 # what sampling.keep_cycle_dumps false does not keep once the run is stored
 CYCLE_DUMPS = ("engine: strobe frames", "engine: cycle contact records")
 UNIT = {**{f"engine: {k}": unit for k, _, unit in ENGINE_KINDS},
         **{k: "frame" for k in PER_FRAME}, **{k: "window" for k in PER_WINDOW_CYCLE},
-        CONTACT_FORCES: "force frame", "traj.nc": "stored frame", SERIES: "frame"}
+        CONTACT_FORCES: "force frame", "traj.nc": "stored frame", SERIES: "frame",
+        HELD: "held frame"}
 
 
 def pair_bytes(path: Path, scratch: Path) -> int:
@@ -94,29 +100,39 @@ def encoded_bytes(path: Path, encoding, scratch: Path) -> int:
     return size
 
 
-def series_bytes(path: Path, scratch: Path) -> int:
-    """The bytes of traj.nc's per-cycle series (sampling.traj_period > 1), computed from
-    its frames as the store computes them (aging.FrameSeries) and written as it writes
-    them: the file with the series less the same file without."""
-    from analysis.dynamics import aging
-    sizes = []
+def grid_bytes(path: Path, scratch: Path, period: int = SERIES_PERIOD) -> tuple[int, int, int]:
+    """(bytes of the per-cycle series, of the pairs' sums and held frames, the held
+    frames) that traj.nc on a period grid stores beside its frames, computed from its
+    frames as the store computes them (grid_store.GridReader at ``period``) and
+    written as it writes them: the differences between the files written with all,
+    with the series alone and with neither."""
+    from analysis.dynamics import correlations, grid_store
     with netCDF4.Dataset(path) as src:
         xy = np.asarray(src["coordinates"][:, :, :2], dtype=np.float64)
+        rotation = np.asarray(src["rotation"][:], dtype=np.float64)
         radius, wall = np.asarray(src["radius"][:]), np.asarray(src["wall"][:]) == 1
-    for with_series in (True, False):
-        out = scratch / f"series-{with_series}.nc"
+    reader = functools.partial(grid_store.GridReader, period=period,
+                               overlap_a=correlations.OVERLAP_A)
+    sizes = {}
+    for written in ("all", "series", "neither"):
+        out = scratch / f"grid-{written}.nc"
         with netCDF4.Dataset(out, "w", format=netcdf.RECORD_FORMAT) as ds:
             ds.createDimension("atom", xy.shape[1])
             netcdf._series_layout(ds, xy.shape[0], xy.shape[1])
-            if with_series:
-                every = netcdf.SparseTraj(np.ones(len(xy), bool), aging.FrameSeries, 1)
-                writer = netcdf._SeriesWriter(ds, every, radius, wall, 0.0)
-                for frame in xy:
-                    writer.add(writer.series(frame))
+            if written != "neither":
+                every = netcdf.SparseTraj(np.ones(len(xy), bool), reader, period)
+                writer = netcdf._SeriesWriter(ds, every, radius, wall, 0.0, netcdf.AMBER)
+                for _, readings in writer.series.readings([slice(None)], lambda b: xy[b],
+                                                          lambda b: rotation[b]):
+                    for reading in readings:
+                        writer.add(reading)
+                held = writer.series.variables()[0]["held_cycle"][1].size
+                if written == "series":
+                    writer.series.variables = lambda: ({}, {})
                 writer.close()
-        sizes.append(out.stat().st_size)
+        sizes[written] = out.stat().st_size
         out.unlink()
-    return sizes[0] - sizes[1]
+    return sizes["series"] - sizes["neither"], sizes["all"] - sizes["series"], held
 
 
 def run_bytes(run: Path, scratch: Path, encoding) -> dict:
@@ -130,7 +146,9 @@ def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     for name in PER_FRAME:
         out[name] = (run / name).stat().st_size / (atoms * frames)
     out["traj.nc"] = encoded_bytes(run / "traj.nc", encoding, scratch) / (atoms * frames)
-    out[SERIES] = series_bytes(run / "traj.nc", scratch) / (atoms * frames)
+    series, held, held_frames = grid_bytes(run / "traj.nc", scratch)
+    out[SERIES] = series / (atoms * frames)
+    out[HELD] = held / (atoms * held_frames)
     pairs = pair_bytes(run / "cycle_contacts.nc", scratch) / (atoms * frames)
     out[CONTACT_FORCES] = out["cycle_contacts.nc"] - pairs
     out["cycle_contacts.nc"] = pairs
@@ -179,12 +197,14 @@ def main():
 
     def scaled(spec, keep_cycle_dumps=keep_dumps, period=traj_period) -> dict:
         frames = spec.cycles - spec.transient_cycles + 1
-        sparse = sparse_traj(spec, spec.cycles, period)
-        stored_frames = frames if sparse is None else int(sparse.keep.sum())
+        sparse = None if period == 1 else frames_kept(spec.cycles, spec.transient_cycles,
+                                                       spec.window_cycles, period)
+        stored_frames = frames if sparse is None else int(sparse.sum())
         force_frames = frames if cfg["sampling"]["cycle_forces"] == "all" else min(
             frames, spec.window_cycles + 1)
         counts = {"frame": atoms * frames, "force frame": atoms * force_frames,
                   "stored frame": atoms * stored_frames,
+                  "held frame": atoms * (frames_held(frames, period) if period > 1 else 0),
                   "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
                   "chunk": atoms * min(-(-spec.cycles // spec.chunk_cycles),
                                        10**9 if keep_cycle_dumps else stored.KEPT_RESTARTS),
@@ -192,7 +212,7 @@ def main():
         return {k: v * counts[UNIT[k]] for k, v in median.items()
                 if (keep_samples or k != "contacts.nc")
                 and (keep_cycle_dumps or k not in CYCLE_DUMPS)
-                and (period > 1 or k != SERIES)}
+                and (period > 1 or k not in (SERIES, HELD))}
 
     print(f"bytes per disk per frame, window cycle, cycle or chunk, medians over the "
           f"{len(runs)} runs of {opts.results}; scaled to {opts.config}"

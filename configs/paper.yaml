@@ -61,9 +61,9 @@ sampling:
   traj_format: compressed   # netCDF-4, lossless: 0.45 of the AMBER netCDF-3's bytes
   traj_bits: 23             # float32's precision, within 1e-3 of the seed noise of every
                             # scalar (docs/cost.md): 0.30 of the netCDF-3 bytes
-  # traj_period: 256 would keep 31 % of a long run's frames (53 GB a 9e5-cycle run, the
-  # sweep 1.10 TB), but the short-lag TMSD and RMSD and their slopes leave the spread
-  # between seeds (docs/cost.md, docs/long-runs.md): not set, every frame is kept.
+  traj_period: 256          # frames of every 256th cycle and the window's; the store sums
+                            # what the analysis needs of the others: lossless, bit for bit
+                            # (docs/long-runs.md), a 9e5-cycle run 0.47 % of its frames
 execution:
   chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
   # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take
