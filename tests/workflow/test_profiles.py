@@ -97,10 +97,14 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     assert chunk["slurm_account"] == "dummy_account"
     assert chunk["slurm_partition"] == "dummy_partition"
     # the dynamics analysis on the profile's eight threads: its memory budget, the
-    # interpreter and seven tessellating processes, and its frames at the measured
-    # rate with the tessellation beside the rest (test_resources.py works both out)
+    # interpreter and seven tessellating processes, and on paper.yaml's period grid
+    # its stored frames with the tessellation beside the rest and its other cycles
+    # (test_resources.py works both out); the store of traj.nc on the grid with its
+    # eight threads, seven tessellating
     dynamics = next(j for j in planned if j["rule"] == "dynamics")
-    assert dynamics["mem_mb"] == "7124" and dynamics["runtime"] == "62"
+    assert dynamics["mem_mb"] == "7124" and dynamics["runtime"] == "22"
+    store = next(j for j in planned if j["rule"] == "store_traj")
+    assert store["mem_mb"] == "6100" and store["runtime"] == "70"
 
 
 @pytest.mark.workflow
