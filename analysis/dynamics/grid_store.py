@@ -19,8 +19,8 @@ import numpy as np
 
 from analysis.dynamics.aging import CycleSeries
 from analysis.dynamics.correlations import BLOCK_GRID, spatial_blocks
-from analysis.dynamics.streaming import (DENSE_LAGS, SUMS, OriginSchedule, PositionPairs,
-                                         largest_magnitudes)
+from analysis.dynamics.streaming import (DENSE_LAGS, OriginSchedule, PositionPairs,
+                                         largest_magnitudes, stored_pairs, unlike_setting)
 from analysis.dynamics.voronoi import hashed_ahead
 
 PER_LAG = ("origins", "q2", "same_set")      # the other sums are per block and lag
@@ -59,10 +59,12 @@ class GridReader:
         ``rotation_of(block)`` their (k, n) rotations. A reading is (phi, the TMSD
         from the frame before, changed (n,) bool: the mobile disks whose neighbour set
         changed)."""
-        for block, labels in hashed_ahead(blocks, xy_of, self.cycles.radius,
-                                          self.mobile_index, self.workers):
+        framed = ((block, xy_of(block), rotation_of(block)) for block in blocks)
+        for (block, xy, rot), labels in hashed_ahead(framed, lambda item: item[1],
+                                                     self.cycles.radius, self.mobile_index,
+                                                     self.workers):
             readings = []
-            for xy_all, rot_all, frame_labels in zip(xy_of(block), rotation_of(block), labels):
+            for xy_all, rot_all, frame_labels in zip(xy, rot, labels):
                 readings.append(self._reading(xy_all, frame_labels))
                 self._pair(xy_all[self.cycles.mobile], rot_all[self.cycles.mobile],
                            frame_labels)
@@ -117,13 +119,14 @@ class GridReader:
         the same grid and settings, of a run of those cycles): its short-lag sums, and
         its held frames for the pairs still to come. The tail's sums are made anew
         for this run's length, from the held frames that end them."""
-        settings = dict(overlap_a=self.overlap_a, block_grid=self.block_grid,
-                        dense_lags=self.dense, period=self.period)
-        for name, value in settings.items():
-            if not np.isclose(float(ds.getncattr(f"pair_{name}")), value, rtol=1e-12, atol=0):
-                raise ValueError(f"{ds.filepath()}: its pairs were summed at {name} "
-                                 f"{float(ds.getncattr(f'pair_{name}')):g}, this store's "
-                                 f"at {value:g}: it cannot head this store")
+        stored = stored_pairs(ds)
+        wanted = dict(overlap_a=self.overlap_a, block_grid=self.block_grid,
+                      dense_lags=self.dense, period=self.period)
+        name = unlike_setting(stored, wanted)
+        if name:
+            raise ValueError(f"{ds.filepath()}: its pairs were summed at {name} "
+                             f"{stored.settings[name]:g}, this store's at {wanted[name]:g}: "
+                             "it cannot head this store")
         held = {int(f): (xy, rot, labels) for f, xy, rot, labels in zip(
             ds["held_cycle"][:], np.asarray(ds["held_coordinates"][:], dtype=np.float64),
             np.asarray(ds["held_rotation"][:], dtype=np.float64),
@@ -133,8 +136,8 @@ class GridReader:
             raise ValueError(f"{ds.filepath()} holds no state of its pairs at its first and "
                              f"last kept cycles")
         self._start(spatial_blocks(held[0][0], self.block_grid))
-        self.short.take({name: np.asarray(ds[f"short_{name}"][:]) for name in SUMS})
-        self.largest = np.asarray(ds.getncattr("pair_largest"), dtype=np.float64)
+        self.short.take(stored.short)
+        self.largest = stored.largest
         self.frames = frames
         self.short.held = {f: held[f] for f in held
                            if self.short.schedule.last_use(f) >= frames}

@@ -420,11 +420,21 @@ class OriginSchedule:
         origin = k - self.lags
         valid = origin >= 0
         divides = valid & (np.maximum(origin, 0) % self.strides == 0)
-        rule = {"all": valid & (self.tail | divides), "short": divides,
-                "tail": valid & self.tail & ~(self.short & divides),
-                "long": divides & ~self.tail & ~self.short}[self.part]
+        if self.part == "all":
+            rule = valid & (self.tail | divides)
+        elif self.part == "short":
+            rule = divides
+        elif self.part == "tail":
+            rule = valid & self.tail & ~(self.short & divides)
+        else:
+            rule = divides & ~self.tail & ~self.short
         due = np.flatnonzero(rule)
         return due, origin[due]
+
+    def release(self, held: dict, k: int) -> None:
+        """Forget the frames of ``held`` (frame -> data) whose last pair ended by k."""
+        for frame in [f for f in held if self.last_use(f) <= k]:
+            del held[frame]
 
     def last_use(self, frame: int) -> int:
         """The last frame that ends a pair from origin ``frame`` (below ``frame``
@@ -483,8 +493,7 @@ class PositionPairs:
             self.q2[due] += q * q
             labels0 = np.stack([self.held[f][2] for f in frames])
             self.same_set[due] += (labels0 == labels[None]).sum(axis=1)
-        for f in [f for f in self.held if self.schedule.last_use(f) <= k]:
-            del self.held[f]
+        self.schedule.release(self.held, k)
 
     def _bins(self, rows: int) -> np.ndarray:
         return (np.arange(rows)[:, None] * self.n_blocks + self.blocks[None, :]).ravel()
@@ -528,8 +537,7 @@ class ContactPairs:
             ids0 = self.held[f]
             self.again[lag_index] += np.count_nonzero(contacts.is_present[ids0])
             self.at_origin[lag_index] += ids0.size
-        for f in [f for f in self.held if self.schedule.last_use(f) <= k]:
-            del self.held[f]
+        self.schedule.release(self.held, k)
 
 
 # ------------------------------------------------------------------ the analysis
@@ -566,10 +574,12 @@ class OnePass:
         n_blocks = int(self.blocks.max()) + 1
         atom_blocks = np.zeros(mobile.size, dtype=np.int64)
         atom_blocks[mobile] = self.blocks
-        part = "long" if self.period > 1 else "all"   # a store on a grid summed the rest
-        self.pairs = PositionPairs(OriginSchedule(self.T, self.dense, self.period, part),
-                                   self.blocks, self.overlap_a)
-        self.contact_pairs = ContactPairs(OriginSchedule(self.T, self.dense))
+        every_pair = OriginSchedule(self.T, self.dense)
+        # on a period grid the store summed the pairs the stored frames cannot give
+        positions = (every_pair if self.period == 1 else
+                     OriginSchedule(self.T, self.dense, self.period, "long"))
+        self.pairs = PositionPairs(positions, self.blocks, self.overlap_a)
+        self.contact_pairs = ContactPairs(every_pair)
         self.voronoi = LabelSurvival(self.blocks, self.T)
         self.contact_runs = ContactSurvival(atom_blocks, n_blocks, self.T)
 
@@ -690,15 +700,25 @@ class StoredPairs:
     settings: dict
 
 
+PAIR_SETTINGS = ("overlap_a", "block_grid", "dense_lags", "period")
+
+
 def stored_pairs(ds) -> StoredPairs:
     """The StoredPairs of an open traj.nc on a period grid."""
     def sums(part):
         return {name: np.asarray(ds[f"{part}_{name}"][:]) for name in SUMS}
-    settings = {name: ds.getncattr(f"pair_{name}")
-                for name in ("overlap_a", "block_grid", "dense_lags")}
+    settings = {name: ds.getncattr(f"pair_{name}") for name in PAIR_SETTINGS}
     return StoredPairs(np.asarray(ds["short_lag"][:]), sums("short"),
                        np.asarray(ds["tail_lag"][:]), sums("tail"),
                        np.asarray(ds.getncattr("pair_largest"), dtype=np.float64), settings)
+
+
+def unlike_setting(stored: StoredPairs, wanted: dict) -> str | None:
+    """The first of ``wanted`` ({PAIR_SETTINGS name: value}) that ``stored`` was made
+    at another value of, else None."""
+    return next((name for name, value in wanted.items()
+                 if not np.isclose(float(stored.settings[name]), value, rtol=1e-12, atol=0)),
+                None)
 
 
 def checked_grid(run: RunStatics, traj_path, overlap_a: float, block_grid: int,
@@ -714,15 +734,16 @@ def checked_grid(run: RunStatics, traj_path, overlap_a: float, block_grid: int,
                              "of the pairs its store read (a store before they were "
                              "kept): store it again")
         stored = stored_pairs(ds)
-    wanted = {"overlap_a": overlap_a, "block_grid": block_grid, "dense_lags": dense}
-    for name, value in wanted.items():
-        if not np.isclose(stored.settings[name], value, rtol=1e-12, atol=0):
-            raise ValueError(
-                f"{traj_path}: its store summed the pairs of the frames it did not keep "
-                f"at {name} {stored.settings[name]:g}, and this analysis asks for "
-                f"{value:g}; on a period grid (sampling.traj_period) that setting is "
-                "the store's: store the run again (analysis.overlap_a is in cm times "
-                "model.d_small)")
+    wanted = dict(overlap_a=overlap_a, block_grid=block_grid, dense_lags=dense,
+                  period=run.period)
+    name = unlike_setting(stored, wanted)
+    if name:
+        raise ValueError(
+            f"{traj_path}: its store summed the pairs of the frames it did not keep "
+            f"at {name} {stored.settings[name]:g}, and this analysis asks for "
+            f"{wanted[name]:g}; on a period grid "
+            "(sampling.traj_period) that setting is the store's: store the run again "
+            "(analysis.overlap_a is in cm times model.d_small)")
     if not (np.array_equal(stored.tail_lags, banded_lags(run.n_frames, dense)[0])
             and np.array_equal(stored.short_lags, short_lags(dense, run.period)[0])):
         raise ValueError(f"{traj_path}: its store's sums are of another run length than "
