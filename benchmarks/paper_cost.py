@@ -58,7 +58,7 @@ def run_disk(spec, atoms: int, sampling: dict) -> dict:
     force_frames = window + 1 if sampling["cycle_forces"] == "window" else kept + 1
     period = sampling["traj_period"]
     traj_frames = kept + 1 if period == 1 else int(frames_kept(
-        spec.cycles, spec.transient_cycles, spec.window_cycles, period).sum())
+        spec.cycles, spec.transient_cycles, spec.window, period).sum())
     series = 0 if period == 1 else atoms * (TRAJ_SERIES * (kept + 1)
                                             + TRAJ_HELD * frames_held(kept + 1, period))
     return {

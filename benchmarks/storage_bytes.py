@@ -198,7 +198,7 @@ def main():
     def scaled(spec, keep_cycle_dumps=keep_dumps, period=traj_period) -> dict:
         frames = spec.cycles - spec.transient_cycles + 1
         sparse = None if period == 1 else frames_kept(spec.cycles, spec.transient_cycles,
-                                                       spec.window_cycles, period)
+                                                       spec.window, period)
         stored_frames = frames if sparse is None else int(sparse.sum())
         force_frames = frames if cfg["sampling"]["cycle_forces"] == "all" else min(
             frames, spec.window_cycles + 1)

@@ -155,7 +155,7 @@ def main():
             for period, workers in variants:
                 path, row = scratch / f"p{period}w{workers}.nc", rows[period, workers]
                 row["kept"].append(frames_kept(cycles, spec.transient_cycles,
-                                               spec.window_cycles, period).mean())
+                                               spec.window, period).mean())
                 row["bytes"].append(path.stat().st_size / base)
                 row["per_cycle"].append(path.stat().st_size / (atoms * kept_cycles))
                 row["store"].append(np.median(stores[period, workers])

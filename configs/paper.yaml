@@ -54,6 +54,7 @@ sweep:
 sampling:
   transient_cycles: 10000   # aging discarded before the kept frames (the paper does not say how much)
   window_cycles: 700        # the paper averages eta over 700 cycles
+  window_at: end            # ... of steady state: each run's last 700 (the default)
   samples_per_cycle: 100    # "we divided the cycle into 100 equal intervals"
   keep_contact_samples: false  # 700 x 100 samples x 2e4 contacts: reduce while streaming
   keep_cycle_dumps: false   # one copy of the per-cycle data: traj.nc and cycle_contacts.nc

@@ -1,8 +1,8 @@
 # The relaxation scene: the paper's headline on one 2-core machine. Relaxation times
 # finite on both sides of the glass zone, censored inside it, two seeds per mu.
 # The default scene's size, drive and sampling (N = 1000, I = 1.8e-3, dt = t_c / 6.4,
-# 100 contact samples a cycle over a 20-cycle window), run 560 cycles so that 500 are
-# kept after a 60-cycle transient.
+# 100 contact samples a cycle over the last 100 cycles), run 560 cycles so that 500
+# are kept after a 60-cycle transient.
 #
 # Which mu, and why (measured on N = 1000 pilots, one seed, 140 kept cycles):
 # - below the zone, 0 to 0.01: tau_cont 37 (0), 31 (1e-3), 132 (3e-3), 110 (0.01)
@@ -26,7 +26,7 @@ protocol:
   settle_time: 0.1
 sampling:
   transient_cycles: 60
-  window_cycles: 20
-  samples_per_cycle: 100
+  window_cycles: 100      # the last 100 cycles (window_at end): eta and C-bar of the
+  samples_per_cycle: 100  # aged pack, five times the default scene's average
 execution:
   chunk_cycles: 100

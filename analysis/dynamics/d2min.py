@@ -69,6 +69,17 @@ def d2min(reference: np.ndarray, current: np.ndarray, cutoff: float = CUTOFF,
     return np.where(ok, per_particle(residual), np.nan)
 
 
+def frame_at(traj: xr.Dataset, cycle: int) -> int:
+    """The index of traj.nc's frame at the start of ``cycle`` (the D2min reference:
+    the first window cycle), on every frame or a period grid alike; ValueError if the
+    file has no frame there."""
+    found = np.flatnonzero(np.asarray(traj["time"].values) == cycle)
+    if not found.size:
+        raise ValueError(f"traj.nc has no frame at cycle {cycle} (its frames run "
+                         f"{float(traj['time'][0]):g} .. {float(traj['time'][-1]):g})")
+    return int(found[0])
+
+
 def d2min_dataset(traj: xr.Dataset, traj_quarter: xr.Dataset, reference_frame: int,
                   cutoff: float = CUTOFF) -> xr.Dataset:
     """The content of ``d2min.nc`` for one run.

@@ -112,6 +112,21 @@ def chunk_span(cycles: int, chunk_cycles: int, k: int) -> tuple[int, int]:
     return c0, min(c0 + chunk_cycles, cycles)
 
 
+def place_window(at, transient: int, window: int, cycles: int) -> int:
+    """The first cycle of a run's measurement window for ``sampling.window_at``:
+    ``"start"``, right after the transient; ``"end"``, the last ``window`` cycles of the
+    run's ``cycles`` (its shortest length: a self-extending run's window stays where it
+    was when the run goes on); an integer, that cycle. The window must lie in the
+    kept cycles: ValueError names what does not fit."""
+    start = {"start": transient, "end": cycles - window}.get(at, at)
+    if isinstance(start, bool) or not isinstance(start, int):
+        raise ValueError(f"window_at must be start, end or a cycle, not {at!r}")
+    if start < transient or start + window > cycles:
+        raise ValueError(f"a window of {window} cycles from cycle {start} does not lie in "
+                         f"the kept cycles {transient}..{cycles}")
+    return start
+
+
 def writes_window(chunk: tuple[int, int], window: tuple[int, int]) -> bool:
     """Whether a chunk [c0, c1) writes window outputs (contact samples, quarter frames):
     the chunk that ends where the window starts writes its first sample (see
@@ -194,6 +209,7 @@ class RunSpec:
     samples_per_cycle: int
     chunk_cycles: int
     ranks: int = 1
+    window_start: int | None = None  # first window cycle; None: right after the transient
 
     @property
     def period(self) -> float:
@@ -205,11 +221,11 @@ class RunSpec:
 
     @property
     def window(self) -> tuple[int, int]:
-        """Measurement window [w0, w1) in cycles: right after the discarded transient.
-
-        Placed at the start rather than the end of the kept cycles so that extending
-        a run never moves it (and never re-runs a finished chunk)."""
-        return self.transient_cycles, self.transient_cycles + self.window_cycles
+        """Measurement window [w0, w1) in cycles, from ``window_start`` (config
+        ``sampling.window_at``, resolved by ``place_window``), right after the
+        discarded transient when that is unset."""
+        w0 = self.transient_cycles if self.window_start is None else self.window_start
+        return w0, w0 + self.window_cycles
 
     @property
     def d_mean(self) -> float:

@@ -182,12 +182,12 @@ class Head:
 
     @contextmanager
     def opened(self, kind: str, n_atoms: int, steps_per_cycle: int, transient: int,
-               force_frames: int | None = None, encoding: TrajEncoding | None = None,
+               force_frames: range | None = None, encoding: TrajEncoding | None = None,
                traj_period: int = 1):
         """The file open for reading (None if there is no head), checked to be a
         ``kind`` store of the same run layout holding the frames it gives, as the
-        store it heads keeps them: a contact store with forces at its first
-        ``force_frames`` frames, a traj store in ``encoding`` on the grid of
+        store it heads keeps them: a contact store with forces at the frames
+        ``force_frames`` (of those it gives), a traj store in ``encoding`` on the grid of
         ``traj_period`` (1: every frame)."""
         if self.path is None or not self.frames(transient):
             yield None
@@ -225,11 +225,11 @@ class Head:
                                  f"{stored_bits or 52} bits, and a store on a grid goes on "
                                  f"only at the same (sampling.traj_bits): it cannot head "
                                  "this run's store")
-            if kind == "contacts" and min(int(ds.force_frames), taken) != min(force_frames,
-                                                                              taken):
-                raise ValueError(f"{self.path} keeps the forces of its first "
-                                 f"{int(ds.force_frames)} frames, not of "
-                                 f"{min(force_frames, taken)} of the {taken} it would give")
+            if kind == "contacts" and (_force_range(ds)[:taken]
+                                       != force_frames[:taken]):
+                raise ValueError(f"{self.path} keeps the forces of its frames "
+                                 f"{_force_range(ds)[:taken]}, not {force_frames[:taken]} "
+                                 f"of the {taken} it would give")
             yield ds
 
 
@@ -854,7 +854,7 @@ def _write_records(ds, blocks: Iterator[ContactFrames], index_name: str) -> None
 def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
                          steps_per_cycle: int, transient: int, cycles: int, n_atoms: int,
                          attrs: Mapping, initial=None, head: Head | None = None,
-                         force_frames: int | None = None) -> None:
+                         force_frames: range | None = None) -> None:
     """Write ``cycle_contacts.nc``: the contacts at every traj.nc frame (t =
     transient .. cycles), ``frame`` indexing traj.nc; its attribute ``frames`` says
     how many.
@@ -862,15 +862,16 @@ def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
     ``dumps`` are the chunks' local dumps in order, with the frames at steps P, ...,
     cycles P (columns id1, id2, fn, ft); ``initial`` the local dump at the start of
     the shear, needed when transient = 0. ``head`` as for write_traj. With
-    ``force_frames``, only the first that many frames keep their forces: ``fn`` and
-    ``ft`` are NaN after them (attribute ``force_frames``; all frames by default).
+    ``force_frames`` (a range of frame indices), only those frames keep their forces:
+    ``fn`` and ``ft`` are NaN at the others (attributes ``force_first_frame`` and
+    ``force_frames``, the first and the count; all frames by default).
     """
     P = steps_per_cycle
     head = head or Head(None, 0)
     first = 0 if transient == 0 and not head.cycles else (head.cycles + 1) * P
     steps = range(first, cycles * P + 1, P)
     frames = max(0, cycles - transient + 1)
-    kept = frames if force_frames is None else min(force_frames, frames)
+    kept = range(frames) if force_frames is None else force_frames[:frames]
     with _atomic_dataset(out, RECORD_FORMAT) as ds, \
             head.opened("contacts", n_atoms, P, transient, kept) as src:
         _global_attrs(ds, attrs, "contacts at every stroboscopic frame of traj.nc",
@@ -881,19 +882,25 @@ def write_cycle_contacts(out, dumps: Sequence, *, columns: Mapping[str, str],
         stored = head.frames(transient) if src else 0
         blocks = _iter_contacts(dumps, steps, columns=columns, n_atoms=n_atoms,
                                 initial=initial, keep_from=transient * P, index=stored)
-        blocks = (_forces_before(block, kept) for block in blocks)
+        blocks = (_forces_within(block, kept) for block in blocks)
         if src:
             blocks = itertools.chain(_stored_records(src, stored), blocks)
         _write_records(ds, blocks, "frame")
-        ds.frames, ds.force_frames = frames, kept
+        ds.frames, ds.force_first_frame, ds.force_frames = frames, kept.start, len(kept)
 
 
-def _forces_before(block: ContactFrames, frames: int) -> ContactFrames:
-    """The block with NaN forces at its frames from ``frames`` on (they are not kept)."""
-    if block.stop > frames:
-        drop = block.frame >= frames
-        block.fn[drop] = np.nan
-        block.ft[drop] = np.nan
+def _force_range(ds) -> range:
+    """The frames whose forces a stored cycle_contacts.nc keeps (a file from before
+    ``force_first_frame`` keeps its first ``force_frames``)."""
+    first = int(getattr(ds, "force_first_frame", 0))
+    return range(first, first + int(ds.force_frames))
+
+
+def _forces_within(block: ContactFrames, frames: range) -> ContactFrames:
+    """The block with NaN forces at its frames outside ``frames`` (they are not kept)."""
+    drop = (block.frame < frames.start) | (block.frame >= frames.stop)
+    block.fn[drop] = np.nan
+    block.ft[drop] = np.nan
     return block
 
 

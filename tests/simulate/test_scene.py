@@ -5,6 +5,7 @@ import pytest
 
 from shear_workflow import configuration
 from analysis.simulate.engines.lammps import atom_types, write_data
+from analysis.simulate.protocol import cycle_period
 from analysis.simulate.scene import build_scene
 
 
@@ -45,5 +46,17 @@ def test_data_file_of_a_still_scene_has_no_velocities(tmp_path):
 
 @pytest.mark.parametrize("spin, expected", [(None, 0.25), (0.0, 0.0), (2.0, 2.0)])
 def test_preparation_spin_defaults_to_half_the_strain_rate(spin, expected):
-    protocol = {"strain_rate": 0.5} if spin is None else {"spin": spin, "strain_rate": 0.5}
+    protocol = {"strain_rate": 0.5, "rate_is": "mean"}
+    if spin is not None:
+        protocol["spin"] = spin
     assert configuration.preparation_spin(protocol) == expected
+
+
+def test_a_peak_strain_rate_is_read_as_the_sinusoids_peak():
+    """rate_is peak: the drive's mean |d gamma / dt| is 2 / pi of its peak, so the
+    paper's 0.1 s^-1 at gamma0 = 0.05 gives T = 2 pi gamma0 / rate = pi s, not 2 s."""
+    protocol = {"strain_rate": 0.1, "rate_is": "peak", "strain_amplitude": 0.05}
+    mean = configuration.mean_strain_rate(protocol)
+    assert mean == pytest.approx(0.2 / np.pi, rel=1e-15)
+    assert cycle_period(0.05, mean) == pytest.approx(np.pi, rel=1e-15)
+    assert configuration.mean_strain_rate(dict(protocol, rate_is="mean")) == 0.1

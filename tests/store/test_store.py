@@ -759,16 +759,19 @@ def test_an_extended_store_copies_its_head_in_slabs(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("held", [None, 2])
-def test_forces_kept_for_the_first_frames_only_leave_every_pair_as_it_was(tmp_path, held):
-    """sampling.cycle_forces window: fn and ft after the window's frames are NaN,
-    whether written at once or after a head; i, j and frame are untouched."""
+def test_forces_kept_for_the_window_frames_only_leave_every_pair_as_it_was(tmp_path, held):
+    """sampling.cycle_forces window: fn and ft outside the window's frames (here frames
+    2..4 of 6, a window that is neither at the start nor at the end) are NaN, whether
+    written at once or after a head; i, j and frame are untouched."""
     d = tmp_path / "dumps"
     d.mkdir()
     r = synthetic_run(d, cycles=7, transient=2, window=(2, 4))
-    write = lambda out, chunks, cycles, head=None, force_frames=3: netcdf.write_cycle_contacts(
-        out, [d / f"chunk{k:04d}.cycle_contacts.dump" for k in chunks], columns=TEXT_CONTACTS,
-        steps_per_cycle=r.P, transient=2, cycles=cycles, n_atoms=r.n_atoms, attrs=ATTRS,
-        head=head, force_frames=force_frames)
+    kept = range(2, 5)
+    write = lambda out, chunks, cycles, head=None, force_frames=kept: \
+        netcdf.write_cycle_contacts(
+            out, [d / f"chunk{k:04d}.cycle_contacts.dump" for k in chunks],
+            columns=TEXT_CONTACTS, steps_per_cycle=r.P, transient=2, cycles=cycles,
+            n_atoms=r.n_atoms, attrs=ATTRS, head=head, force_frames=force_frames)
     write(tmp_path / "all.nc", range(r.n_chunks), 7, force_frames=None)
     if held:
         write(tmp_path / "earlier.nc", range(held), 4)
@@ -778,17 +781,19 @@ def test_forces_kept_for_the_first_frames_only_leave_every_pair_as_it_was(tmp_pa
         write(tmp_path / "window.nc", range(r.n_chunks), 7)
     with xr.open_dataset(tmp_path / "all.nc") as every, \
             xr.open_dataset(tmp_path / "window.nc") as window:
-        assert (every.force_frames, window.force_frames) == (6, 3)
+        assert (every.force_first_frame, every.force_frames) == (0, 6)
+        assert (window.force_first_frame, window.force_frames) == (2, 3)
         for name in ("i", "j", "frame"):
             np.testing.assert_array_equal(window[name], every[name])
-        early = every["frame"].values < 3
+        inside = np.isin(every["frame"].values, kept)
         for name in ("fn", "ft"):
-            np.testing.assert_array_equal(window[name][early], every[name][early])
-            assert np.isnan(window[name][~early]).all() and early.any() and (~early).any()
+            np.testing.assert_array_equal(window[name][inside], every[name][inside])
+            assert np.isnan(window[name][~inside]).all() and inside.any()
+            assert (every["frame"].values < 2).any() and (every["frame"].values > 4).any()
     # a head that dropped forces that the store it would head keeps is refused
     write(tmp_path / "short.nc", range(3), 6)
-    with pytest.raises(ValueError, match=r"keeps the forces of its first 3 frames, not of "
-                                         r"5 of the 5 it would give"):
+    with pytest.raises(ValueError, match=r"keeps the forces of its frames range\(2, 5\), "
+                                         r"not range\(0, 5\) of the 5 it would give"):
         write(tmp_path / "every.nc", [3], 7, netcdf.Head(tmp_path / "short.nc", 6), None)
 
 

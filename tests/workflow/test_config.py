@@ -45,7 +45,7 @@ def with_value(path, value):
     (("protocol", "strain_amplitude"), 0.5, r"protocol\.strain_amplitude: 0\.5 is greater than or equal to the maximum of 0\.5"),
     (("protocol", "strain_amplitude"), 0.0, r"protocol\.strain_amplitude: 0\.0 is less than or equal to the minimum of 0"),
     (("model", "n_mobil"), 100, r"model: unknown key 'n_mobil' \(did you mean 'n_mobile'\?\)"),
-    (("sampling", "window"), 3, r"sampling: unknown key 'window' \(did you mean 'window_cycles'\?\)"),
+    (("sampling", "window_cycle"), 3, r"sampling: unknown key 'window_cycle' \(did you mean 'window_cycles'\?\)"),
 ])
 def test_bad_values_are_rejected_naming_the_key(path, value, expected):
     with pytest.raises(ConfigError, match=expected):
@@ -95,6 +95,30 @@ def test_period_must_be_whole_steps_divisible_by_samples():
 def test_run_shorter_than_transient_plus_window_is_refused():
     with pytest.raises(ConfigError, match=r"fewer than sampling\.transient_cycles"):
         configuration.validate(with_value(("sweep", "cycles"), 4))
+
+
+@pytest.mark.parametrize("at, window", [("end", (7, 10)), ("start", (2, 5)), (4, (4, 7))])
+def test_the_window_lies_where_window_at_says(at, window):
+    """Tiny: transient 2, window 3, 10 cycles. The default, end, is the last three."""
+    cfg, _ = configuration.validate(with_value(("sampling", "window_at"), at))
+    assert configuration.run_spec(cfg, configuration.expand_runs(cfg)[0]).window == window
+
+
+def test_a_self_extending_runs_window_stays_at_the_end_of_its_shortest_length():
+    cfg = with_value(("extension", "max_cycles"), 30)
+    cfg, _ = configuration.validate(cfg)
+    spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
+    assert (spec.cycles, spec.window) == (30, (7, 10))
+
+
+@pytest.mark.parametrize("at, expected", [
+    (1, r"window of 3 cycles from cycle 1 does not lie in the kept cycles 2\.\.10"),
+    (8, r"window of 3 cycles from cycle 8 does not lie in the kept cycles 2\.\.10"),
+    ("middle", r"sampling\.window_at"),
+])
+def test_a_window_outside_the_kept_cycles_is_refused_naming_the_key(at, expected):
+    with pytest.raises(ConfigError, match=expected):
+        configuration.validate(with_value(("sampling", "window_at"), at))
 
 
 def test_a_self_extending_run_is_planned_to_its_cap_and_stops_by_its_rule():
@@ -488,7 +512,7 @@ def test_the_frames_a_store_on_a_period_grid_keeps():
     read them) and the last (where an extension goes on from); the reader sums its
     pairs at the self-overlap distance given."""
     from shear_workflow.scripting import sparse_traj
-    spec = SimpleNamespace(transient_cycles=41, window_cycles=40, chunk_cycles=100)
+    spec = SimpleNamespace(transient_cycles=41, window=(41, 81), chunk_cycles=100)
     sparse = sparse_traj(spec, 400, 64, overlap_a=0.03)
     assert sparse.period == 64 and sparse.keep.size == 360
     kept = np.arange(41, 401)[sparse.keep]

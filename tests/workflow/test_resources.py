@@ -103,14 +103,14 @@ def test_a_retry_asks_for_more_but_never_over_the_limit(paper_spec):
 
 
 def test_the_paper_runs_jobs_are_the_window_alone_and_the_rest_nine_chunks_each(paper_spec):
-    # 60000 cycles in 600 chunks of 100; the window, cycles 10000 to 10700, is written
-    # by chunks 99 (its first sample, at cycle 10000) to 106, each a job of its own.
+    # 60000 cycles in 600 chunks of 100; the window, the last 700 cycles (59300 to
+    # 60000), is written by chunks 592 (its first sample, at cycle 59300) to 599, each
+    # a job of its own.
     jobs = jr.run_jobs(paper_spec, 1440)
     assert jobs[:3] == [(0, 8), (9, 17), (18, 26)]
-    assert jobs[10:20] == [(90, 98), *((k, k) for k in range(99, 107)), (107, 115)]
-    assert jobs[-1] == (593, 599)
-    # 99 chunks before the window in 11 jobs, 8 window jobs, 493 chunks after in 55
-    assert len(jobs) == 11 + 8 + 55
+    assert jobs[64:] == [(576, 584), (585, 591), *((k, k) for k in range(592, 600))]
+    # 592 chunks before the window in 66 jobs (the last of 7), 8 window jobs
+    assert len(jobs) == 66 + 8
 
 
 def test_request_grows_with_steps_and_atoms_and_starts_at_the_start_up():
@@ -198,15 +198,15 @@ def test_a_store_on_a_period_grid_requests_its_tessellating_processes():
 
 def test_on_a_period_grid_the_dynamics_requests_its_stored_frames():
     """The 6e4-cycle paper run at P = 256 stores the frames of the multiples of 256
-    among its 50,001 kept cycles, 196 (0 .. 49,920), the window's 701 (kept cycles
-    0-700) less the 3 of them on the grid, and the last: 895. A frame costs 1e-5 s an
+    among its 50,001 kept cycles, 196 (0 .. 49,920), and the window's 701 (kept cycles
+    49,300-50,000, the last among them) less the 3 of them on the grid: 894. A frame costs 1e-5 s an
     atom, a kept cycle without one 0.088 of that: (895 + 0.088 x 49,106) x 0.106 s =
     553 s, asked as 5 + 18.4 = 24 min on one thread; on eight the stored frames'
     tessellation runs beside (0.32 of them): 489 s, 5 + 16.3 = 22. The 9e5-cycle run:
     4,176 frames, 885,825 cycles without, 296 and 286 min."""
     paper = spec_of(ROOT / "configs" / "paper.yaml")
     assert jr.stored_frames(paper, 1) == 50_001
-    assert jr.stored_frames(paper, 256) == 895
+    assert jr.stored_frames(paper, 256) == 894
     assert jr.dynamics_minutes(paper, 1440, 1, traj_period=256) == 24
     assert jr.dynamics_minutes(paper, 1440, 8, traj_period=256) == 22
     longest = dataclasses.replace(paper, cycles=900_000)

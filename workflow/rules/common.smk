@@ -269,6 +269,7 @@ def prepare_trigger(wildcards):
             "cycles",
             "transient_cycles",
             "window_cycles",
+            "window_start",
             "samples_per_cycle",
             "chunk_cycles",
             "ranks",
@@ -302,9 +303,11 @@ def shear_trigger(wildcards):
     """What an engine job depends on: the run's settings but not its total length
     (extending a run re-runs only its last job, which keeps its finished chunks) or
     its ranks, and the job's chunks' cycles. The settings alone are what each chunk's
-    record holds (shear_job.py)."""
+    record holds (shear_job.py); the window's place is in the records of the chunks
+    that write its outputs, so that a window at the end of a run that is extended
+    re-runs only those."""
     spec = spec_of(wildcards)
-    settings = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks")}
+    settings = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks", "window_start")}
     chunks = range(int(wildcards.first), int(wildcards.last) + 1)
     return dict(
         settings=settings,

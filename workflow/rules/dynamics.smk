@@ -42,6 +42,6 @@ rule d2min:
         benchmark_path("d2min")
     params:
         cutoff=scene_setting("analysis", "d2min_cutoff", scale=("model", "d_small")),
-        reference_frame=0,  # traj.nc starts at the first window cycle
+        reference_cycle=lambda wildcards: spec_of(wildcards).window[0],
     script:
         "../scripts/d2min.py"

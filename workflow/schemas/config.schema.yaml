@@ -68,7 +68,8 @@ properties:
     properties:
       pressure: {type: number, exclusiveMinimum: 0, default: 98100, description: "g s^-2 (force per length)"}
       strain_amplitude: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05}
-      strain_rate: {type: number, exclusiveMinimum: 0, default: 0.1, description: "mean |d gamma / dt|, s^-1"}
+      strain_rate: {type: number, exclusiveMinimum: 0, default: 0.1, description: "the drive's strain rate, s^-1: its mean |d gamma / dt| (T = 4 gamma0 / rate), or its peak with rate_is peak"}
+      rate_is: {type: string, enum: [mean, peak], default: mean, description: "how strain_rate is read: mean (the paper's 0.1 s^-1 gives T = 2 s) or peak (T = 2 pi gamma0 / rate = pi s); docs/model-choices.md"}
       timestep: {type: number, exclusiveMinimum: 0, default: 4.0e-5, description: "s"}
       compaction_time: {type: number, exclusiveMinimum: 0, default: 1.0, description: "s of frictionless compaction"}
       settle_time: {type: number, exclusiveMinimum: 0, default: 0.2, description: "s at the run's mu before the shear"}
@@ -81,7 +82,13 @@ properties:
     default: {}
     properties:
       transient_cycles: {type: integer, minimum: 1, default: 1000, description: "cycles discarded as aging before the kept frames"}
-      window_cycles: {type: integer, minimum: 1, default: 700, description: "measurement window right after the transient"}
+      window_cycles: {type: integer, minimum: 1, default: 700, description: "cycles of the measurement window (contact samples, quarter-cycle frames)"}
+      window_at:
+        description: "where the measurement window lies in the kept cycles: end (the last window_cycles of sweep.cycles, in the steady part; a self-extending run's window stays there), start (right after the transient) or the window's first cycle"
+        default: end
+        oneOf:
+          - {type: string, enum: [start, end]}
+          - {type: integer, minimum: 0}
       samples_per_cycle: {type: integer, minimum: 4, multipleOf: 4, default: 100, description: "a multiple of 4, so that maximal strain is a sample"}
       keep_contact_samples: {type: boolean, default: true}
       keep_dumps: {type: boolean, default: false, description: "keep the raw contact-sample dumps after conversion"}

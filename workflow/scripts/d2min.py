@@ -2,7 +2,7 @@
 
 import xarray as xr
 
-from analysis.dynamics.d2min import d2min_dataset
+from analysis.dynamics.d2min import d2min_dataset, frame_at
 from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_netcdf
 from analysis.store.identity import stamped
@@ -10,7 +10,7 @@ from analysis.store.identity import stamped
 with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.traj) as traj, \
             xr.open_dataset(snakemake.input.traj_quarter) as quarter:
-        dataset = d2min_dataset(traj, quarter, snakemake.params.reference_frame,
+        dataset = d2min_dataset(traj, quarter, frame_at(traj, snakemake.params.reference_cycle),
                                 snakemake.params.cutoff)
         run = traj.attrs
     write_netcdf(stamped(dataset, run), snakemake.output[0])

@@ -19,7 +19,8 @@ import jsonschema
 import yaml
 
 from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
-                               hertz_contact_time, protocol_steps, cycle_period)
+                                        cycle_period, hertz_contact_time, place_window,
+                                        protocol_steps)
 from analysis.simulate.scene import build_scene
 
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
@@ -275,7 +276,7 @@ def _check_timestep(cfg: dict) -> list[str]:
 
 def _check_sampling(cfg: dict) -> None:
     protocol, sampling = cfg["protocol"], cfg["sampling"]
-    period = cycle_period(protocol["strain_amplitude"], protocol["strain_rate"])
+    period = cycle_period(protocol["strain_amplitude"], mean_strain_rate(protocol))
     if not period / protocol["timestep"] <= MAX_STEPS:
         raise ConfigError(
             f"config error at protocol.timestep / protocol.strain_rate: a cycle of "
@@ -312,6 +313,12 @@ def _check_sampling(cfg: dict) -> None:
                 f"config error at sweep: the run mu={run.mu_label} seed={run.seed} has "
                 f"{run.cycles} cycles, fewer than sampling.transient_cycles + "
                 f"sampling.window_cycles = {needed}")
+        try:
+            place_window(sampling["window_at"], sampling["transient_cycles"],
+                         sampling["window_cycles"], run.cycles)
+        except ValueError as err:
+            raise ConfigError(f"config error at sampling.window_at: for the run "
+                              f"mu={run.mu_label} seed={run.seed}, {err}") from None
 
 
 MAX_STEPS = 2**63 - 1  # an engine's timestep counter (LAMMPS' bigint)
@@ -329,7 +336,8 @@ def _check_sizes(cfg: dict) -> None:
                 f"config error at protocol.{key}: {protocol[key]:g} s is "
                 f"{protocol[key] / dt:.3g} timesteps of {dt:g} s, more than an engine "
                 f"counts ({MAX_STEPS})")
-    per_cycle = round(cycle_period(protocol["strain_amplitude"], protocol["strain_rate"]) / dt)
+    per_cycle = round(cycle_period(protocol["strain_amplitude"], mean_strain_rate(protocol))
+                      / dt)
     for run in expand_runs(cfg):
         cycles = planned_cycles(cfg, run)
         if cycles * per_cycle > MAX_STEPS:
@@ -414,21 +422,32 @@ def run_spec(cfg: dict, run: Run) -> RunSpec:
         small_fraction=model["small_fraction"], density=model["density"],
         kn=model["kn"], gamma_n=model["gamma_n"],
         pressure=protocol["pressure"], strain_amplitude=protocol["strain_amplitude"],
-        strain_rate=protocol["strain_rate"], timestep=protocol["timestep"],
+        strain_rate=mean_strain_rate(protocol), timestep=protocol["timestep"],
         compaction_time=protocol["compaction_time"], settle_time=protocol["settle_time"],
         compaction_mu=protocol["compaction_mu"], spin=preparation_spin(protocol),
         transient_cycles=sampling["transient_cycles"],
         window_cycles=sampling["window_cycles"],
+        window_start=place_window(sampling["window_at"], sampling["transient_cycles"],
+                                  sampling["window_cycles"], run.cycles),
         samples_per_cycle=sampling["samples_per_cycle"],
         chunk_cycles=execution["chunk_cycles"], ranks=execution["ranks"],
     )
 
 
+def mean_strain_rate(protocol: dict) -> float:
+    """The drive's mean |d gamma / dt| (s^-1), what RunSpec.strain_rate holds:
+    ``protocol.strain_rate`` itself, or with ``protocol.rate_is: peak`` that rate read
+    as the sinusoid's peak, 2 / pi of it (docs/model-choices.md)."""
+    rate = protocol["strain_rate"]
+    return rate * 2.0 / math.pi if protocol["rate_is"] == "peak" else rate
+
+
 def preparation_spin(protocol: dict) -> float:
     """The rms angular velocity (rad/s) the disks are created with: ``protocol.spin``,
-    or when that is unset half the strain rate, the mean shear flow's rotation rate."""
+    or when that is unset half the mean strain rate, the mean shear flow's rotation
+    rate."""
     spin = protocol.get("spin")
-    return 0.5 * protocol["strain_rate"] if spin is None else float(spin)
+    return 0.5 * mean_strain_rate(protocol) if spin is None else float(spin)
 
 
 def config_sha256(cfg: dict) -> str:

@@ -181,11 +181,11 @@ def stored_frames(spec: RunSpec, traj_period: int) -> int:
     (``traj_period`` > 1) those the store keeps."""
     if traj_period == 1:
         return spec.cycles - spec.transient_cycles + 1
-    return _grid_frames(spec.cycles, spec.transient_cycles, spec.window_cycles, traj_period)
+    return _grid_frames(spec.cycles, spec.transient_cycles, spec.window, traj_period)
 
 
 @functools.lru_cache(maxsize=None)
-def _grid_frames(cycles: int, transient: int, window: int, period: int) -> int:
+def _grid_frames(cycles: int, transient: int, window: tuple[int, int], period: int) -> int:
     # here, not at the top: only a sweep on a period grid needs the store's modules
     from shear_workflow.scripting import frames_kept
     return int(frames_kept(cycles, transient, window, period).sum())

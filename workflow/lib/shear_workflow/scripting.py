@@ -132,22 +132,24 @@ def sparse_traj(spec, cycles: int, traj_period: int, workers: int = 0,
     if overlap_a is None:
         raise ValueError("a store on a period grid sums the self-overlap: give overlap_a")
     from analysis.dynamics import grid_store  # here: see frames_kept
-    keep = frames_kept(cycles, spec.transient_cycles, spec.window_cycles, traj_period)
+    keep = frames_kept(cycles, spec.transient_cycles, spec.window, traj_period)
     reader = functools.partial(grid_store.GridReader, period=traj_period, overlap_a=overlap_a,
                                workers=workers)
     return netcdf.SparseTraj(keep, reader, traj_period)
 
 
-def frames_kept(cycles: int, transient: int, window: int, period: int) -> np.ndarray:
+def frames_kept(cycles: int, transient: int, window: tuple[int, int],
+                period: int) -> np.ndarray:
     """(kept cycles,) bool: the frames a store on the grid of ``period`` keeps of a run's
     first ``cycles`` cycles: the multiples of ``period``, which the dynamics pass pairs
     (analysis.dynamics.streaming.frames_on_period_grid), the measurement window's and
-    its end (constraints, D2min and the snapshots read them), and the last (where an
-    extension of the run goes on from)."""
+    its end (``window`` [w0, w1) in cycles: constraints, D2min and the snapshots read
+    them), and the last (where an extension of the run goes on from)."""
     # here, not at the top: every script imports this module, few need numba's start-up
     from analysis.dynamics import streaming
     kept = np.arange(transient, cycles + 1)
-    keep = streaming.frames_on_period_grid(kept.size, period) | (kept <= transient + window)
+    w0, w1 = window
+    keep = streaming.frames_on_period_grid(kept.size, period) | ((kept >= w0) & (kept <= w1))
     keep[-1:] = True
     return keep
 
@@ -158,7 +160,8 @@ def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: d
     records (a Sources; ``data``: the run's scene data file, for the atom count); as
     store_traj. ``forces`` (config sampling.cycle_forces): the frames that keep them,
     all or the measurement window's."""
-    window_frames = spec.window_cycles + 1  # the frames at both ends of its cycles
+    w0, w1 = spec.window  # its frames at both ends of its cycles, as frame indices
+    window_frames = range(w0 - spec.transient_cycles, w1 - spec.transient_cycles + 1)
     netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CONTACT_COLUMNS,
                                 steps_per_cycle=spec.steps.per_cycle,
                                 transient=spec.transient_cycles, cycles=cycles,

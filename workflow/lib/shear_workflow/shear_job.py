@@ -10,8 +10,9 @@ still matches is finished and never run again, so:
   finished chunk's restart;
 - a run extended to more cycles gets a new last job, which finds the chunks it shares
   with the old one finished and runs only the rest;
-- a changed setting (a params trigger) invalidates every record, and a chunk re-run
-  from a restart that differs invalidates those after it.
+- a changed setting (a params trigger) invalidates every record, a moved measurement
+  window the records of the chunks that write its outputs, and a chunk re-run from a
+  restart that differs invalidates those after it.
 
 The job's own output is its manifest (engine/shear{first}-{last}.json, the records of
 its chunks, written when all are finished), which is what Snakemake tracks and later
@@ -77,12 +78,18 @@ class ShearJob:
     def in_window(self, k: int) -> bool:
         return writes_window(self.bounds[k], self.spec.window)
 
+    def window_of(self, k: int) -> list[int] | bool:
+        """What chunk ``k``'s record says of the window: the window [w0, w1) whose
+        outputs it writes, or False. Not the job's trigger: a window that moves (a run
+        with its window at the end, extended) re-runs only the chunks it touches."""
+        return list(self.spec.window) if self.in_window(k) else False
+
     # -- what is finished ----------------------------------------------------------
 
     def expected_record(self, k: int) -> dict:
         return {"chunk": k, "cycles": list(self.bounds[k]), "trigger": self.trigger,
                 "previous_restart": recorded_digest(self.previous_restart(k)),
-                "window": self.in_window(k), "files": self.files(k)}
+                "window": self.window_of(k), "files": self.files(k)}
 
     def finished(self, k: int, samples: Path) -> bool:
         """Whether chunk ``k`` is finished as this job would run it: its record matches
