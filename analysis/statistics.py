@@ -105,7 +105,7 @@ def _interval(replicates: np.ndarray, confidence: float) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
+def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 1.0,
                   per_decade: int = 10, zero_floor: float = 0.0, n_boot: int = N_BOOT,
                   seed: int = 0, confidence: float = CONFIDENCE) -> dict:
     """Long-time slope of log y vs log t with its bootstrap confidence interval.
@@ -119,7 +119,8 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
 
     A curve that never exceeds ``zero_floor`` at lags >= 1 is identically zero (e.g. the
     RMSD at mu = 0): its slope is undefined and is returned as NaN with ``zero`` True,
-    never a fit to round-off. Returns slope, lo, hi, decades (spanned by the fit), zero.
+    never a fit to round-off. Returns slope, lo, hi, decades (spanned by the fit),
+    lag_min and lag_max (its first and last lag; NaN without two), zero.
     """
     t = np.asarray(t)
     y = np.asarray(y, dtype=np.float64)
@@ -127,7 +128,9 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 3.0,
     lags = t[idx]
     used = float(np.log10(lags[-1] / lags[0])) if lags.size > 1 else 0.0
     zero = bool(t[-1] >= 1 and np.nanmax(y[t >= 1]) <= zero_floor)
-    out = dict(slope=float("nan"), lo=float("nan"), hi=float("nan"), decades=used, zero=zero)
+    ends = (float(lags[0]), float(lags[-1])) if lags.size > 1 else (float("nan"),) * 2
+    out = dict(slope=float("nan"), lo=float("nan"), hi=float("nan"), decades=used,
+               lag_min=ends[0], lag_max=ends[1], zero=zero)
     if zero or lags.size < 2:
         return out
     out["slope"] = float(loglog_slope(lags, y[idx]))

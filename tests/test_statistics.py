@@ -66,7 +66,11 @@ def test_slope_with_ci_exact_power_law():
     fit = st.slope_with_ci(t, y, _blocks_of(y), np.ones(8))
     assert fit["slope"] == pytest.approx(1.5, abs=1e-12)
     assert fit["lo"] == pytest.approx(1.5, abs=1e-9) and fit["hi"] == pytest.approx(1.5, abs=1e-9)
-    assert fit["decades"] == pytest.approx(math.log10(399)) and not fit["zero"]
+    # the last decade by default: lags 40 .. 399
+    assert fit["decades"] == pytest.approx(math.log10(399 / 40)) and not fit["zero"]
+    assert (fit["lag_min"], fit["lag_max"]) == (40, 399)
+    every = st.slope_with_ci(t, y, _blocks_of(y), np.ones(8), decades=3)
+    assert every["decades"] == pytest.approx(math.log10(399)) and every["lag_min"] == 1
 
 
 def test_slope_with_ci_noisy_blocks_bracket_the_slope():

@@ -9,9 +9,19 @@ cycles must show that it is there. Every run has, at the start of each kept cycl
   |r_i(k + 1) - r_i(k)|^2 (NaN at the last frame);
 - ``contact_survival_cycle``: the fraction of the mobile-mobile contacts of frame k
   still present at frame k + 1, the one-cycle decay of the contact persistence (NaN at
-  the last frame and where frame k has no contact).
+  the last frame and where frame k has no contact);
+- ``moving_cycle``: the fraction of the mobile disks that move more than ``MOVE_DS``
+  small diameters from frame k to k + 1 (NaN at the last frame). A cycle is *quiet*
+  when fewer than ``QUIET_MOVING`` of them move: at N = 1000 the whole pack goes quiet
+  and flares up together, which the mean one-cycle TMSD alone does not show;
+- ``wall_height_cycle``: the top wall's mean height above the bottom wall's, the
+  pack's compaction under the constant pressure.
 
-Each series is cut into ``BLOCKS`` successive blocks of cycles and a straight line is
+For the eye (and the aging figure) the series are also averaged over blocks of
+``AGE_BLOCK`` cycles (``age_series``), the quiet cycles counted as a fraction of each
+block's cycles.
+
+For the verdict each series is cut into ``BLOCKS`` successive blocks of cycles and a straight line is
 fitted to the block means against the blocks' mid-cycles (ordinary least squares). The
 drift is the line's change over the kept cycles, its standard error that of the slope
 times the span, from the residual scatter of the block means: batch means, so
@@ -25,14 +35,44 @@ undefined series (phi of a pack too small for a bulk) is left out of it.
 """
 
 import numpy as np
+import xarray as xr
 from scipy import stats
 
 from analysis.constraints.structure import bulk_packing_fraction
-from analysis.dynamics.outputs import AGING_SERIES
+from analysis.declarations import variables
+from analysis.dynamics.outputs import AGING_SERIES, DYNAMICS_NC
 
 BLOCKS = 8
 CONFIDENCE = 0.99
 T_LIMIT = float(stats.t.ppf(0.5 + CONFIDENCE / 2, BLOCKS - 2))
+MOVE_DS = 0.05       # a disk moved in a cycle: its displacement exceeds 0.05 d_s
+QUIET_MOVING = 0.05  # a quiet cycle: fewer than 5 % of the mobile disks moved
+AGE_BLOCK = 10       # cycles a block of the aging figure's series averages over
+
+
+def moving_fraction(x: np.ndarray, d_small: float) -> np.ndarray:
+    """(T,) fraction of the particles of ``x`` (T, N, 2) that move more than
+    ``MOVE_DS`` d_small from frame k to k + 1; NaN at k = T-1."""
+    out = np.full(len(x), np.nan)
+    if len(x) > 1:
+        step2 = np.sum((x[1:] - x[:-1]) ** 2, axis=-1)
+        out[:-1] = np.mean(step2 > (MOVE_DS * d_small) ** 2, axis=-1)
+    return out
+
+
+def wall_rows(atom_type: np.ndarray, flag_values, flag_meanings: str) -> tuple:
+    """(top, bottom) masks of the wall atoms, read off traj.nc's ``type`` variable by
+    its CF flag meanings (``top_wall``, ``bottom_wall``), not by the engine's numbers."""
+    meaning = dict(zip(flag_meanings.split(), np.asarray(flag_values).tolist()))
+    atom_type = np.asarray(atom_type)
+    return atom_type == meaning["top_wall"], atom_type == meaning["bottom_wall"]
+
+
+def wall_height(y: np.ndarray, top: np.ndarray, bottom: np.ndarray) -> np.ndarray:
+    """(T,) the top wall's mean height above the bottom wall's, for heights ``y``
+    (T, n_atoms) or (n_atoms,) (then a scalar array)."""
+    y = np.asarray(y, dtype=np.float64)
+    return y[..., top].mean(axis=-1) - y[..., bottom].mean(axis=-1)
 
 
 def one_cycle_tmsd(x: np.ndarray) -> np.ndarray:
@@ -62,12 +102,14 @@ def contacts_per_frame(i, j, frame, n_frames: int) -> tuple[np.ndarray, np.ndarr
             np.bincount(at, weights=kept, minlength=n_frames).astype(np.int64))
 
 
-def cycle_series(xy: np.ndarray, radius: np.ndarray, wall: np.ndarray, i, j, frame) -> dict:
-    """The four per-cycle series of the module docstring, {name: (T,) array}.
+def cycle_series(xy: np.ndarray, radius: np.ndarray, wall: np.ndarray, walls: tuple,
+                 i, j, frame) -> dict:
+    """The per-cycle series of the module docstring, {name: (T,) array}.
 
     ``xy`` (T, n, 2) positions of all atoms at the kept cycles' starts, ``radius`` and
-    ``wall`` (n,) (wall True for wall particles), and the mobile-mobile contact records
-    (i, j, frame) of cycle_contacts.nc."""
+    ``wall`` (n,) (wall True for wall particles), ``walls`` the (top, bottom) masks of
+    ``wall_rows``, and the mobile-mobile contact records (i, j, frame) of
+    cycle_contacts.nc."""
     mobile = ~np.asarray(wall, dtype=bool)
     present, kept = contacts_per_frame(i, j, frame, len(xy))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -78,6 +120,8 @@ def cycle_series(xy: np.ndarray, radius: np.ndarray, wall: np.ndarray, i, j, fra
         "phi_cycle": np.array([bulk_phi(f, radius, wall) for f in xy]),
         "tmsd_cycle": one_cycle_tmsd(xy[:, mobile]),
         "contact_survival_cycle": survival,
+        "moving_cycle": moving_fraction(xy[:, mobile], 2 * np.min(radius[mobile])),
+        "wall_height_cycle": wall_height(xy[..., 1], *walls),
     }
 
 
@@ -115,6 +159,65 @@ class CycleSeries:
             changed = np.flatnonzero(labels != labels0)
         self.previous = xy, labels
         return phi, tmsd, changed
+
+
+def age_series(cycle: np.ndarray, series: dict, block: int = AGE_BLOCK) -> dict:
+    """The aging figure's series in blocks of ``block`` successive kept cycles (the
+    last block may be shorter), {name: (n_blocks,) array}: ``age_cycle``, the block's
+    mean cycle; ``age_tmsd``, its mean one-cycle TMSD; ``age_quiet``, the fraction of
+    its cycles that are quiet (of those with a ``moving_cycle``); ``age_broken``, the
+    mobile-mobile contacts broken per cycle and mobile disk, Z (1 - survival) / 2;
+    ``age_z`` and ``age_wall_height``, its mean Z and wall height. NaN values are left
+    out of each mean; a block without any gives NaN."""
+    cycle = np.asarray(cycle, dtype=np.float64)
+    starts = np.arange(0, cycle.size, block)
+    moving = np.asarray(series["moving_cycle"], dtype=np.float64)
+    quiet = np.where(np.isfinite(moving), moving < QUIET_MOVING, np.nan)
+    broken = 0.5 * series["z_cycle"] * (1.0 - series["contact_survival_cycle"])
+    columns = {"age_cycle": cycle, "age_tmsd": series["tmsd_cycle"], "age_quiet": quiet,
+               "age_broken": broken, "age_z": series["z_cycle"],
+               "age_wall_height": series["wall_height_cycle"]}
+    return {name: _block_means(np.asarray(values, dtype=np.float64), starts)
+            for name, values in columns.items()}
+
+
+def with_age_series(dyn: xr.Dataset, block: int = AGE_BLOCK) -> xr.Dataset:
+    """dynamics.nc's dataset with the ``age_series`` of its per-cycle series (dim
+    ``age``), in blocks of ``block`` cycles (config ``analysis.age_block``)."""
+    series = {name: dyn[name].values for name in AGING_SERIES}
+    values = age_series(dyn["cycle"].values, series, block)
+    return dyn.assign(variables(DYNAMICS_NC, values)).assign_attrs(age_block=block)
+
+
+def _block_means(values: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    if not starts.size:
+        return np.empty(0)
+    finite = np.isfinite(values)
+    sums = np.add.reduceat(np.where(finite, values, 0.0), starts)
+    counts = np.add.reduceat(finite.astype(np.int64), starts)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(counts > 0, sums / counts, np.nan)
+
+
+def quiet_fraction(moving: np.ndarray) -> float:
+    """The fraction of the cycles with a ``moving_cycle`` that are quiet."""
+    moving = np.asarray(moving, dtype=np.float64)
+    moving = moving[np.isfinite(moving)]
+    return float(np.mean(moving < QUIET_MOVING)) if moving.size else float("nan")
+
+
+def compaction_msd(height: np.ndarray, lag: int) -> float:
+    """The TMSD at ``lag`` cycles that the pack's mean affine compaction alone gives:
+    in an affine compaction a disk at height y above the bottom wall moves by
+    (y / h) dh when the wall height h changes by dh, so over disks spread evenly
+    between the walls (<(y / h)^2> = 1/3) and every origin k it is
+    (1/3) <(h(k + lag) - h(k))^2>. NaN where no origin has both heights."""
+    height = np.asarray(height, dtype=np.float64)
+    if lag < 1 or lag >= height.size:
+        return float("nan")
+    change = height[lag:] - height[:-lag]
+    change = change[np.isfinite(change)]
+    return float(np.mean(change ** 2) / 3.0) if change.size else float("nan")
 
 
 def drift(cycle: np.ndarray, values: np.ndarray, blocks: int = BLOCKS) -> tuple[float, float]:

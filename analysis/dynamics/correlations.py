@@ -29,6 +29,8 @@ from analysis.dynamics.voronoi import neighbour_set_hashes
 
 OVERLAP_A = 0.3    # cm, 0.3 d_s: self-overlap threshold (paper)
 TMSD_LEVEL = 0.1   # cm^2, 0.1 d_s^2: tau_TMSD threshold (paper)
+CAGE = 0.01        # cm^2, (0.1 d_s)^2: a caged run's late TMSD stays below it
+SLOPE_DECADES = 1.0  # the long-time slopes' fit: the last decade of lags
 BLOCK_GRID = 4     # bootstrap blocks: a BLOCK_GRID x BLOCK_GRID grid over the pack
 
 
@@ -488,7 +490,10 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
         values[f"{name}_block"] = block_curves
     values.update(again, chi4=chi4, n_mobile_block=members,
                   p_contact_origins_block=contact_origins)
-    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, *contacts[:3]))
+    walls = aging.wall_rows(traj["type"].values, traj["type"].attrs["flag_values"],
+                            traj["type"].attrs["flag_meanings"])
+    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, walls,
+                                     *contacts[:3]))
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()
              for key in (name, f"{name}_block")}
     attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}
@@ -500,16 +505,22 @@ def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
 
 
 def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
-                     decades: float = 3.0, n_boot: int = statistics.N_BOOT,
-                     seed: int = 0) -> dict:
+                     decades: float = SLOPE_DECADES, cage: float = CAGE,
+                     n_boot: int = statistics.N_BOOT, seed: int = 0) -> dict:
     """The run's dynamics scalars from a ``dynamics_dataset``: those declared in
     ``outputs.SCALARS`` (outputs.md) and ``outputs.EXTRA_SCALARS``.
 
     - ``tmsd_slope``, ``rmsd_slope`` (+ ``_lo``, ``_hi``, 95% CI): long-time slope of
-      log MSD vs log t over the last ``decades`` decades of lag
-      (``statistics.slope_with_ci``); extras ``<name>_slope_decades`` (decades the fit
-      spans, fewer than ``decades`` for a short run) and ``<name>_zero`` (True for an
-      identically zero curve, whose slope is NaN).
+      log MSD vs log t over the last ``decades`` decades of lag (config
+      ``analysis.slope_decades``; ``statistics.slope_with_ci``), as the paper fits
+      its last decades; extras ``<name>_slope_decades`` (decades the fit spans, fewer
+      than ``decades`` for a short run), ``<name>_slope_lag_min``, ``_lag_max`` (its
+      lags) and ``<name>_zero`` (True for an identically zero curve, whose slope is
+      NaN).
+    - ``tmsd_late``: the TMSD at the longest lag; ``tmsd_late_decompacted``: less the
+      part the pack's affine compaction gives (``aging.compaction_msd`` of the wall
+      height); ``tmsd_cage``: ``cage`` (cm^2), the level a caged run stays below.
+    - ``quiet_fraction``: the share of quiet cycles (``aging.quiet_fraction``).
     - ``tmsd_1``, ``rmsd_1``: the MSDs at t = 1 (NaN for a run of one frame).
     - ``tau_cont``, ``tau_vor``, ``tau_qs``: first fall of p_contact, p_voronoi, overlap
       to 1/e; ``tau_tmsd``: first rise of the TMSD to ``tmsd_level`` cm^2
@@ -531,9 +542,14 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                                        n_boot=n_boot, seed=seed)
         out.update({f"{name}_slope": fit["slope"], f"{name}_slope_lo": fit["lo"],
                     f"{name}_slope_hi": fit["hi"], f"{name}_slope_decades": fit["decades"],
-                    f"{name}_zero": fit["zero"]})
+                    f"{name}_slope_lag_min": fit["lag_min"],
+                    f"{name}_slope_lag_max": fit["lag_max"], f"{name}_zero": fit["zero"]})
     for name in ("tmsd", "rmsd"):
         out[f"{name}_1"] = float(dyn[name].values[1]) if t.size > 1 else float("nan")
+    late = float(dyn["tmsd"].values[-1]) if t.size > 1 else float("nan")
+    compaction = aging.compaction_msd(dyn["wall_height_cycle"].values, int(t[-1]))
+    out.update(tmsd_late=late, tmsd_late_decompacted=late - compaction, tmsd_cage=cage,
+               quiet_fraction=aging.quiet_fraction(dyn["moving_cycle"].values))
     crossings = {"tau_cont": ("p_contact", np.exp(-1.0), False),
                  "tau_vor": ("p_voronoi", np.exp(-1.0), False),
                  "tau_qs": ("overlap", np.exp(-1.0), False),

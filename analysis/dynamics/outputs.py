@@ -41,6 +41,20 @@ DYNAMICS_NC = (
              ("cycle",)),
     Quantity("contact_survival_cycle", "1", "fraction of the cycle's starting contacts "
              "present at the next cycle's start", ("cycle",)),
+    Quantity("moving_cycle", "1", "fraction of the mobile disks that move more than "
+             "0.05 d_s in the cycle", ("cycle",)),
+    Quantity("wall_height_cycle", "centimeter", "top wall's mean height above the bottom "
+             "wall's at the cycle's start", ("cycle",)),
+    # The same in blocks of cycles (analysis.dynamics.aging.age_series): the aging figure.
+    Quantity("age_cycle", "cycle", "mean kept cycle of the block", ("age",)),
+    Quantity("age_tmsd", "centimeter^2", "block mean of the one-cycle TMSD", ("age",)),
+    Quantity("age_quiet", "1", "fraction of the block's cycles that are quiet (fewer than "
+             "5 % of the mobile disks move more than 0.05 d_s)", ("age",)),
+    Quantity("age_broken", "1", "mobile-mobile contacts broken per cycle and mobile disk, "
+             "block mean", ("age",)),
+    Quantity("age_z", "1", "block mean of Z at the cycles' starts", ("age",)),
+    Quantity("age_wall_height", "centimeter", "block mean of the top wall's height",
+             ("age",)),
     Quantity("cycle", "cycle", "time of the kept cycle's start frame", ("cycle",)),
     Quantity("t", "cycle", "time lag", ("t",)),
     Quantity("block", "1", "spatial block of the cluster bootstrap", ("block",)),
@@ -95,9 +109,11 @@ SCALARS = (
     _at_one_cycle(TMSD), _at_one_cycle(RMSD),
     *(q for tau in RELAXATION_TIMES for q in _censorable(tau)),
 )
-AGING_SERIES = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle")
+AGING_SERIES = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle",
+                "moving_cycle", "wall_height_cycle")
 _SERIES_UNITS = {"z_cycle": "1", "phi_cycle": "1", "tmsd_cycle": "centimeter^2",
-                 "contact_survival_cycle": "1"}
+                 "contact_survival_cycle": "1", "moving_cycle": "1",
+                 "wall_height_cycle": "centimeter"}
 # Beside the contract: the steady-state verdict and the drifts it rests on.
 STEADY_STATE = (
     Quantity("steady", "1", "True when every per-cycle series drifts less than its own "
@@ -109,12 +125,24 @@ STEADY_STATE = (
         Quantity(f"drift_{name}_se", _SERIES_UNITS[name], f"standard error of "
                  f"drift_{name}, from the block means' scatter about the line"))),
 )
-# Beside the contract: how far each slope's fit reaches, and which curves are zero.
+# Beside the contract: the lags each slope's fit spans, which curves are zero, the
+# late TMSD beside the cage size and the pack's compaction, and the quiet cycles.
 EXTRA_SCALARS = (
     *(q for curve in (TMSD, RMSD) for q in (
         Quantity(f"{curve.name}_slope_decades", "1",
                  f"decades of lag the fit of {curve.name}_slope spans"),
+        Quantity(f"{curve.name}_slope_lag_min", "cycle",
+                 f"shortest lag of the fit of {curve.name}_slope"),
+        Quantity(f"{curve.name}_slope_lag_max", "cycle",
+                 f"longest lag of the fit of {curve.name}_slope"),
         Quantity(f"{curve.name}_zero", "1",
                  f"True for an identically zero {curve.name} curve (its slope is NaN)"))),
+    Quantity("tmsd_late", "centimeter^2", "tmsd at the run's longest lag"),
+    Quantity("tmsd_late_decompacted", "centimeter^2", "tmsd_late less what the pack's "
+             "mean affine compaction under the top wall alone gives at that lag"),
+    Quantity("tmsd_cage", "centimeter^2", "the cage size squared (analysis.cage_size): "
+             "a caged run's tmsd_late stays below it"),
+    Quantity("quiet_fraction", "1", "fraction of the kept cycles that are quiet (fewer "
+             "than 5 % of the mobile disks move more than 0.05 d_s)"),
     *STEADY_STATE,
 )

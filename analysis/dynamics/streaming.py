@@ -187,6 +187,7 @@ class RunStatics:
     radius: np.ndarray      # (n_atoms,)
     mobile: np.ndarray      # (n_atoms,) bool
     attrs: dict
+    walls: tuple            # (top, bottom) wall masks (aging.wall_rows)
     stored: np.ndarray | None = None   # the kept cycles of the frames, if not every one
     period: int = 1
 
@@ -200,9 +201,12 @@ def read_statics(traj_path) -> RunStatics:
             stored = np.rint(frame_time - time[0]).astype(np.int64)
             period = int(ds.getncattr("traj_period"))
         correlations.check_one_cycle_apart(time, str(traj_path))
+        kind = ds["type"]
+        walls = aging.wall_rows(kind[:], kind.getncattr("flag_values"),
+                                kind.getncattr("flag_meanings"))
         return RunStatics(time.size, time, np.asarray(ds["radius"][:], dtype=np.float64),
                           np.asarray(ds["wall"][:]) == 0,
-                          {k: ds.getncattr(k) for k in ds.ncattrs()}, stored, period)
+                          {k: ds.getncattr(k) for k in ds.ncattrs()}, walls, stored, period)
 
 
 def stored_series(traj_path, mobile: np.ndarray, first: int = 0,
@@ -567,6 +571,10 @@ class OnePass:
         self.series = None                  # aging.CycleSeries, when read off the frames
         self.phi = np.empty(n_frames)
         self.tmsd_cycle = np.full(n_frames, np.nan)
+        # read off the held frames: on a period grid, NaN at the cycles it dropped
+        self.moving = np.full(n_frames, np.nan)
+        self.wall_height = np.full(n_frames, np.nan)
+        self.held_before = None                             # (k, mobile xy) of the last
         self.largest = np.zeros(2)                          # max |x|, max |rotation|
 
     def _start(self, xy_all, mobile) -> None:
@@ -603,8 +611,20 @@ class OnePass:
             xy, rot = xy_all[mobile], rot_all[mobile]
             self.largest = np.maximum(self.largest, largest_magnitudes(xy, rot))
             self.pairs.add(k, xy, rot, labels)
+            self._motion(k, xy, xy_all, run)
         self.voronoi.add(k, changed)
         self.frames += 1
+
+
+    def _motion(self, k: int, xy, xy_all, run: RunStatics) -> None:
+        """The wall height at frame k and the disks that moved since frame k - 1, if
+        that frame was held too (``aging.moving_fraction``, ``aging.wall_height``)."""
+        self.wall_height[k] = aging.wall_height(xy_all[:, 1], *run.walls)
+        if self.held_before is not None and self.held_before[0] == k - 1:
+            d_small = 2 * run.radius[run.mobile].min()
+            self.moving[k - 1] = aging.moving_fraction(
+                np.stack([self.held_before[1], xy]), d_small)[0]
+        self.held_before = k, xy
 
 
 def _file_identity(path) -> str:
@@ -836,7 +856,8 @@ def _dataset(run: RunStatics, state: OnePass, stored: StoredPairs | None = None)
         survival = np.where(present > 0, contact_runs.kept_next / present, np.nan)
     survival[-1:] = np.nan
     values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=state.phi,
-                  tmsd_cycle=state.tmsd_cycle, contact_survival_cycle=survival)
+                  tmsd_cycle=state.tmsd_cycle, contact_survival_cycle=survival,
+                  moving_cycle=state.moving, wall_height_cycle=state.wall_height)
     floors = {"tmsd": correlations.precision_floor(largest[0], 2),
               "rmsd": correlations.precision_floor(largest[1], 1)}
     extra = {key: {"zero_floor": floor} for name, floor in floors.items()

@@ -75,18 +75,77 @@ def test_contacts_per_frame_by_hand():
 
 
 def test_cycle_series_of_a_hand_built_run():
-    # three mobile disks moving right at 0.1 cm a cycle between two wall disks; one
-    # mobile-mobile contact (0, 1) at frames 0 and 1
+    # three mobile disks (d_s = 1) moving right at 0.1 cm a cycle, the third only from
+    # frame 1 on, between a bottom wall disk at y = 0 and a top one at y = 30 that
+    # comes down 0.5 cm a cycle; one mobile-mobile contact (0, 1) at frames 0 and 1
     T = 4
     x0 = np.array([[10.0, 10.0], [11.0, 10.0], [12.0, 10.0], [0.0, 0.0], [30.0, 30.0]])
-    xy = np.stack([x0 + np.array([0.1 * k, 0.0]) * [[1], [1], [1], [0], [0]] for k in range(T)])
+    xy = np.stack([x0 + k * np.array([[0.1, 0], [0.1, 0], [0, 0], [0, 0], [0, -0.5]])
+                   for k in range(T)])
+    xy[2:, 2, 0] += 0.1 * np.arange(1, T - 1)
     wall = np.array([False, False, False, True, True])
+    walls = (np.arange(5) == 4, np.arange(5) == 3)
     rec = np.array([(0, 1, 0), (0, 1, 1)])
-    got = aging.cycle_series(xy, np.full(5, 0.5), wall, rec[:, 0], rec[:, 1], rec[:, 2])
+    got = aging.cycle_series(xy, np.full(5, 0.5), wall, walls, rec[:, 0], rec[:, 1],
+                             rec[:, 2])
     np.testing.assert_allclose(got["z_cycle"], [2 / 3, 2 / 3, 0, 0])
-    np.testing.assert_allclose(got["tmsd_cycle"], [0.01, 0.01, 0.01, np.nan])
+    np.testing.assert_allclose(got["tmsd_cycle"], [0.02 / 3, 0.01, 0.01, np.nan])
     np.testing.assert_allclose(got["contact_survival_cycle"], [1.0, 0.0, np.nan, np.nan])
+    np.testing.assert_allclose(got["moving_cycle"], [2 / 3, 1.0, 1.0, np.nan])
+    np.testing.assert_allclose(got["wall_height_cycle"], [30, 29.5, 29, 28.5])
     assert np.isnan(got["phi_cycle"]).all()   # three disks have no bulk
+
+
+def test_a_disk_moves_when_it_goes_further_than_a_twentieth_of_d_s():
+    x = np.zeros((3, 4, 2))
+    x[1:, :, 0] = [0.049, 0.051, -0.06, 0.0]     # d_s = 1: two of four moved
+    x[2] = x[1]                                   # then all still
+    np.testing.assert_allclose(aging.moving_fraction(x, 1.0), [0.5, 0.0, np.nan])
+    np.testing.assert_allclose(aging.moving_fraction(x, 2.0), [0.0, 0.0, np.nan])
+
+
+def test_wall_rows_are_read_by_their_flag_meanings_not_their_numbers():
+    kinds = np.array([1, 2, 3, 4, 5, 4, 3])
+    top, bottom = aging.wall_rows(kinds, [1, 2, 3, 4, 5],
+                                  "small_disk big_disk bottom_wall top_wall side_wall")
+    assert top.tolist() == [False, False, False, True, False, True, False]
+    assert bottom.tolist() == [False, False, True, False, False, False, True]
+    top, _ = aging.wall_rows(kinds, [5, 4, 3, 2, 1],
+                             "small_disk big_disk bottom_wall top_wall side_wall")
+    assert np.flatnonzero(top).tolist() == [1]
+
+
+def test_age_series_in_blocks_of_ten_cycles():
+    """25 cycles: blocks 0-9, 10-19, 20-24. Cycles 10-19 quiet (2 % moving), the rest
+    busy (50 %); Z = 4 with half the contacts kept: Z (1 - s) / 2 = 1 broken a disk."""
+    cycle = np.arange(100, 125.0)
+    moving = np.where((cycle >= 110) & (cycle < 120), 0.02, 0.5)
+    moving[-1] = np.nan                                       # the last cycle has none
+    series = {"tmsd_cycle": np.where(moving < 0.05, 1e-5, 1e-3), "moving_cycle": moving,
+              "z_cycle": np.full(25, 4.0), "contact_survival_cycle": np.full(25, 0.5),
+              "wall_height_cycle": 30 - 0.01 * (cycle - 100)}
+    got = aging.age_series(cycle, series)
+    np.testing.assert_allclose(got["age_cycle"], [104.5, 114.5, 122])
+    np.testing.assert_allclose(got["age_quiet"], [0, 1, 0])
+    np.testing.assert_allclose(got["age_broken"], [1, 1, 1])
+    np.testing.assert_allclose(got["age_tmsd"], [1e-3, 1e-5, 1e-3])
+    np.testing.assert_allclose(got["age_wall_height"], [29.955, 29.855, 29.78])
+    assert aging.quiet_fraction(moving) == pytest.approx(10 / 24, abs=1e-15)
+    assert np.isnan(aging.quiet_fraction(np.full(3, np.nan)))
+
+
+def test_the_compaction_msd_of_an_affinely_compacting_pack():
+    """Disks spread evenly over the height, the pack compacting affinely: the
+    measured MSD at a lag equals (1/3) <dh^2> to the discreteness of the heights."""
+    rng = np.random.default_rng(1)
+    y0 = rng.uniform(0, 30, 200_000)
+    height = 30 - 0.02 * np.arange(50) - 0.001 * np.arange(50) ** 2
+    y = y0[None, :] * (height / height[0])[:, None]
+    lag = 20
+    measured = np.mean((y[lag:] - y[:-lag]) ** 2)
+    # the sample's <(y / h)^2> is 1/3 to 1/sqrt(N): 0.3 %
+    assert aging.compaction_msd(height, lag) == pytest.approx(measured, rel=5e-3)
+    assert np.isnan(aging.compaction_msd(height, 50)) and np.isnan(aging.compaction_msd(height, 0))
 
 
 def test_an_extension_verdict_needs_every_criterion():

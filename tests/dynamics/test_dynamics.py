@@ -11,13 +11,17 @@ import xarray as xr
 from scipy.spatial import cKDTree
 
 from analysis.declarations import differences
-from analysis.dynamics import correlations as dy, outputs
+from analysis.dynamics import aging, correlations as dy, outputs
 from analysis import statistics as st
 
 RNG = np.random.default_rng
 
 
 # ---------------------------------------------------------------- synthetic runs
+
+TYPE_FLAGS = {"flag_values": np.array([1, 2, 3, 4, 5], np.int32),
+              "flag_meanings": "small_disk big_disk bottom_wall top_wall side_wall"}
+
 
 def _wall_ring(size, spacing=1.0):
     """Wall particles on a square ring around [0, size]^2 (they touch their
@@ -39,11 +43,15 @@ def make_run(x, rotation, size, t0=10):
     xy = np.concatenate([x, np.broadcast_to(ring, (T,) + ring.shape)], axis=1)
     n_atoms = xy.shape[1]
     wall = np.r_[np.zeros(N, np.int8), np.ones(len(ring), np.int8)]
+    side = (len(ring) - 2) // 4 + 1              # the ring: bottom row, top row, sides
+    kind = np.r_[np.ones(N), np.full(side, 3), np.full(side, 4),
+                 np.full(len(ring) - 2 * side, 5)].astype(np.int32)
     coords = np.concatenate([xy, np.zeros((T, n_atoms, 1))], axis=2)
     rot = np.concatenate([rotation, np.zeros((T, len(ring)))], axis=1)
     traj = xr.Dataset(
         {"coordinates": (("frame", "atom", "spatial"), coords, {"units": "centimeter"}),
          "radius": ("atom", np.full(n_atoms, 0.5)), "wall": ("atom", wall),
+         "type": ("atom", kind, TYPE_FLAGS),
          "rotation": (("frame", "atom"), rot),
          "ncontacts": (("frame", "atom"), np.zeros((T, n_atoms), np.int32)),
          "cell_lengths": (("frame", "cell_spatial"), np.full((T, 3), size + 2.0))},
@@ -133,8 +141,35 @@ def test_brownian_slope_one_within_its_ci(brownian_run):
     *_, scalars = brownian_run
     assert scalars["tmsd_slope_lo"] <= 1.0 <= scalars["tmsd_slope_hi"]
     assert abs(scalars["tmsd_slope"] - 1.0) < 0.05
-    assert scalars["tmsd_slope_decades"] == pytest.approx(math.log10(199))
+    # the last decade of the 199 lags: 20 .. 199 (analysis.slope_decades = 1)
+    assert scalars["tmsd_slope_decades"] == pytest.approx(math.log10(199 / 20))
+    assert (scalars["tmsd_slope_lag_min"], scalars["tmsd_slope_lag_max"]) == (20, 199)
     assert not scalars["tmsd_zero"]
+
+
+def test_a_caged_then_diffusive_walker_has_a_late_slope_of_one():
+    """1000 walkers in an AR(1) cage (plateau 4 s^2) whose centre diffuses with
+    D = s^2 / 15 a cycle: TMSD(t) = 4 s^2 (1 - phi^t) + 4 D t, the cage's crossover at
+    t = 15. Over the last decade of 5000 lags the analytic curve's log-log slope is
+    ln((1 + 5000/15) / (1 + 500/15)) / ln 10 = 0.988; the sampling error of a slope
+    over one decade at 1000 walkers (a few % at the longest lags) is about 0.02, so
+    the late slope is 1 within 0.05. Fitted over every lag from 1, as before, the
+    crossover pulls it to about 0.75: the all-lag slope says 'sub-diffusive' of a
+    walker that diffuses."""
+    T, N, phi, s = 5001, 1000, 0.3, 0.05
+    rng = RNG(21)
+    centre = np.cumsum(rng.normal(0, s * math.sqrt(2 / 15), (T, N, 2)),  # 4 D = 2 var
+                       axis=0)
+    x = _ornstein_uhlenbeck(T, N, phi, s, seed=22) + centre
+    tmsd = dy.msd(x)
+    blocks = dy.spatial_blocks(x[0])
+    block_curves, members = dy.msd(x, blocks), np.bincount(blocks)
+    late = st.slope_with_ci(np.arange(T), tmsd, block_curves, members, n_boot=200)
+    every = st.slope_with_ci(np.arange(T), tmsd, block_curves, members, n_boot=200,
+                             decades=math.log10(T - 1))
+    assert (late["lag_min"], late["lag_max"]) == (500, 5000)
+    assert abs(late["slope"] - 1.0) < 0.05
+    assert every["slope"] < 0.85 and every["hi"] < 0.9
 
 
 def test_slope_ci_covers_the_true_slope():
@@ -186,7 +221,8 @@ def test_caged_particle_plateau_and_flat_slope():
     # 200 particles x 700+ nearly independent origins: sub-percent noise
     np.testing.assert_allclose(tmsd[t], 4 * s * s * (1 - phi ** t), rtol=0.03)
     blocks = dy.spatial_blocks(x[0])
-    fit = st.slope_with_ci(np.arange(T), tmsd, dy.msd(x, blocks), np.bincount(blocks))
+    fit = st.slope_with_ci(np.arange(T), tmsd, dy.msd(x, blocks), np.bincount(blocks),
+                           decades=3.0)
     assert fit["decades"] == pytest.approx(3.0)
     # the fit starts at lag 1, where the cage is 70% full: a small positive slope
     assert np.isfinite([fit["slope"], fit["lo"], fit["hi"]]).all()
@@ -422,6 +458,7 @@ EXTRAS = {q.name for q in outputs.EXTRA_SCALARS}
 
 def test_dynamics_dataset_writes_what_it_declares(brownian_run, tmp_path):
     *_, dyn, _ = brownian_run
+    dyn = aging.with_age_series(dyn)   # what the dynamics rule adds before it writes
     assert differences(dyn, outputs.DYNAMICS_NC, overlap_a=dy.OVERLAP_A) == []
     assert dyn["overlap"].attrs["long_name"] == f"self-overlap Q_s, threshold {dy.OVERLAP_A} cm"
     for name in ("tmsd", "rmsd", "tmsd_block", "rmsd_block"):

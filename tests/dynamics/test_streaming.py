@@ -191,7 +191,15 @@ def test_a_run_stored_on_a_period_grid_gives_what_every_frame_gives(on_grid):
     grid = streaming.streamed_dynamics_dataset(*sparse, dense=4)
     every = streaming.streamed_dynamics_dataset(*whole, dense=4)
     assert grid.attrs.pop("origin_period") == 16 and every.attrs.pop("origin_period") == 1
-    xr.testing.assert_identical(grid, every)
+    # the two series read off the frames alone are there where the frames are: the
+    # wall height at each stored frame, the moving disks where the next one is stored
+    # too (not on this grid), NaN elsewhere
+    held = np.isfinite(grid["wall_height_cycle"].values)
+    assert held.sum() == 12 and np.isnan(grid["moving_cycle"].values).all()
+    np.testing.assert_array_equal(grid["wall_height_cycle"].values[held],
+                                  every["wall_height_cycle"].values[held])
+    frame_read = ["wall_height_cycle", "moving_cycle"]
+    xr.testing.assert_identical(grid.drop_vars(frame_read), every.drop_vars(frame_read))
 
 
 def test_a_short_run_on_a_period_grid_agrees_where_its_parts_meet(tmp_path):
@@ -528,7 +536,8 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
         input=NamedFiles(traj=str(long_run[0]), cycle_contacts=str(long_run[1])),
         output=NamedFiles(dataset=str(out / "dynamics.nc"), scalars=str(out / "dynamics.json")),
         log=[str(out / "dynamics.log")], threads=1,
-        params=SimpleNamespace(overlap_a=dy.OVERLAP_A, lag_grid="banded", memory_gb=4.0))
+        params=SimpleNamespace(overlap_a=dy.OVERLAP_A, lag_grid="banded", memory_gb=4.0,
+                               slope_decades=1.0, cage_size=0.1, age_block=10))
     runpy.run_path(str(script), init_globals={"snakemake": job})
     assert read_from == [64]
     assert not checkpoint.exists()

@@ -24,6 +24,9 @@ rule dynamics:
         overlap_a=scene_setting("analysis", "overlap_a", scale=("model", "d_small")),
         lag_grid=scene_setting("analysis", "lag_grid"),
         memory_gb=scene_setting("analysis", "memory_gb"),
+        slope_decades=scene_setting("analysis", "slope_decades"),
+        cage_size=scene_setting("analysis", "cage_size", scale=("model", "d_small")),
+        age_block=scene_setting("analysis", "age_block"),
     script:
         "../scripts/dynamics.py"
 

@@ -131,6 +131,9 @@ properties:
       eps: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6, description: "Coulomb-edge tolerance"}
       lag_grid: {type: string, enum: [auto, all, banded], default: auto, description: "dynamics lags: all (every lag and origin, the run in memory), banded (one pass over the frames, bounded memory: every lag below 32 cycles, then 16 an octave over fewer origins), auto (all when it fits memory_gb)"}
       memory_gb: {type: number, exclusiveMinimum: 0, default: 4, description: "memory the dynamics analysis may use (GB): above it, lag_grid auto takes the banded grid"}
+      slope_decades: {type: number, exclusiveMinimum: 0, default: 1, description: "the long-time MSD slopes are fitted over the last this many decades of each run's lags, [t_max / 10^k, t_max] (the paper: its last three of 6e4 cycles)"}
+      cage_size: {type: number, exclusiveMinimum: 0, default: 0.1, description: "in d_s: a caged run's late TMSD stays below its square (the glass zone's second test)"}
+      age_block: {type: integer, minimum: 1, default: 10, description: "cycles a block of the aging series averages over (dynamics.nc age_*, the aging figure)"}
   speed_vs_error:
     description: >
       The speed-against-error study (target `speed_vs_error`): a reference scene and
