@@ -16,7 +16,22 @@ replacement. Blocks (not single particles) are the resampled unit because displa
 in a sheared pack are spatially correlated; a block is many particle diameters wide.
 The interval is the percentile interval of the replicates. It measures the sampling
 variability of the particles within the run; the run-to-run variability enters through
-``aggregate_by_mu``, which uses a t interval over runs.
+``aggregate_by_mu``.
+
+Uncertainty over the runs of one mu
+-----------------------------------
+A bare Student t over two seeds (quantile 12.7) decides nothing unless the two agree
+to a few hundredths, and throws away what each run knows of itself. ``seed_interval``
+combines both: with n runs of values y_i and within-run standard errors se_i (from
+their own intervals), the mean's variance is the larger of what the runs' own errors
+give, mean(se_i^2) / n, and what their spread gives, s^2 / n. Where the spread is
+within the runs' errors (the seeds agree) the interval is mean -+ q_n sqrt(mean(se_i^2)
+/ n), else the t interval over seeds. q_n (``AGREEMENT_QUANTILE``) is above the normal
+1.96 for few seeds because seeds can agree by chance when they truly differ; it is the
+smallest quantile whose 95 % intervals cover at least 0.94 at every between-seed spread
+(0 to 20 within-run errors) in ``benchmarks/seed_coverage.py``, which prints the
+coverage of both intervals on synthetic sweeps. The bare t interval stays beside it
+(``X_lo_seeds``, ``X_hi_seeds``).
 """
 
 from collections.abc import Iterator
@@ -198,6 +213,30 @@ def crossing_time_with_ci(t, y, block_values, block_weights, level: float, *,
     return out
 
 
+# q_n of seed_interval for n runs (module docstring; benchmarks/seed_coverage.py): from
+# four runs on the normal quantile covers (the calibration gives 1.9 for four).
+AGREEMENT_QUANTILE = {2: 4.3, 3: 2.3}
+NORMAL_QUANTILE = float(stats.norm.ppf(0.975))
+
+
+def seed_interval(values, lo, hi, confidence: float = CONFIDENCE,
+                  quantile: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The interval of the mean of ``values`` over runs (the last axis, n >= 2) from
+    the runs' own intervals [lo, hi] and their spread (module docstring); vectorised
+    over leading axes. ``quantile`` replaces q_n (for its calibration). A row with a
+    run whose interval is not finite has only the spread: the t interval over runs."""
+    values, lo, hi = (np.asarray(v, dtype=np.float64) for v in (values, lo, hi))
+    n = values.shape[-1]
+    mean = values.mean(axis=-1)
+    spread = values.var(axis=-1, ddof=1) / n
+    t_half = stats.t.ppf((1 + confidence) / 2, n - 1) * np.sqrt(spread)
+    within = np.mean(((hi - lo) / (2 * NORMAL_QUANTILE)) ** 2, axis=-1) / n
+    q = AGREEMENT_QUANTILE.get(n, NORMAL_QUANTILE) if quantile is None else quantile
+    agree = np.isfinite(within) & (spread <= within)
+    half = np.where(agree, q * np.sqrt(np.where(agree, within, 0.0)), t_half)
+    return mean - half, mean + half
+
+
 # Flags that hold for a mu only when they hold in every run (the steady-state verdict);
 # every other flag holds when it does in any run (a censored time, a zero curve).
 EVERY_RUN_FLAGS = ("steady",)
@@ -210,11 +249,13 @@ def aggregate_by_mu(summary: pd.DataFrame, confidence: float = CONFIDENCE) -> pd
 
     - ``mu`` is the group key; ``seed`` is dropped; ``n_runs`` counts the rows.
     - A column ``X`` that comes with ``X_lo`` and ``X_hi`` (slopes, relaxation times) is
-      averaged over the runs where it is finite, with a t interval over those runs,
-      mean -+ t_{(1+confidence)/2, n-1} s / sqrt(n) (s the sample standard deviation);
-      with a single run, that run's own ``X_lo``/``X_hi``. If ``X_censored`` is True in
-      any run the mean is a lower bound: ``X_censored`` True, ``X_lo`` = the mean,
-      ``X_hi`` NaN (the convention of ``crossing_time_with_ci``).
+      averaged over the runs where it is finite, with the interval of
+      ``seed_interval`` (the runs' own intervals and their spread), and beside it the
+      bare t interval over those runs, ``X_lo_seeds``, ``X_hi_seeds``: mean -+
+      t_{(1+confidence)/2, n-1} s / sqrt(n) (s the sample standard deviation); with a
+      single run, that run's own ``X_lo``/``X_hi`` (and no t interval). If
+      ``X_censored`` is True in any run the mean is a lower bound: ``X_censored`` True,
+      ``X_lo`` = the mean, ``X_hi`` NaN (the convention of ``crossing_time_with_ci``).
     - Columns ending in ``_censored`` and boolean columns are flags: True if True in any
       run; those of ``EVERY_RUN_FLAGS`` are True if True in every run, False if False in
       one, and None when no run says False but one cannot tell (an empty value).
@@ -276,16 +317,21 @@ def _ci_over_runs(runs: pd.DataFrame, c: str, confidence: float) -> dict:
     mean = float(values[finite].mean()) if n else float("nan")
     flag = f"{c}_censored"
     censored = flag in runs and bool(runs[flag].fillna(False).astype(bool).any())
+    seeds = (float("nan"), float("nan"))
+    if n >= 2 and not censored:
+        half = stats.t.ppf((1 + confidence) / 2, n - 1) * values[finite].std(ddof=1) / np.sqrt(n)
+        seeds = (mean - half, mean + half)
     if censored:
         lo, hi = mean, float("nan")
     elif n >= 2:
-        half = stats.t.ppf((1 + confidence) / 2, n - 1) * values[finite].std(ddof=1) / np.sqrt(n)
-        lo, hi = mean - half, mean + half
+        ends = (runs.loc[finite, f"{c}_{side}"].astype(float) for side in ("lo", "hi"))
+        lo, hi = map(float, seed_interval(values[finite], *ends, confidence))
     elif n == 1:
         lo, hi = (float(runs.loc[finite, f"{c}_{side}"].iloc[0]) for side in ("lo", "hi"))
     else:
         lo = hi = float("nan")
-    return {c: mean, f"{c}_lo": lo, f"{c}_hi": hi}
+    return {c: mean, f"{c}_lo": lo, f"{c}_hi": hi,
+            f"{c}_lo_seeds": seeds[0], f"{c}_hi_seeds": seeds[1]}
 
 
 # ---------------------------------------------------- line fits with lower bounds

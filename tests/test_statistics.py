@@ -309,3 +309,41 @@ def test_censored_line_fit_needs_three_exact_points():
     x, y = _line(n=4)
     assert st.censored_line_fit(x, y, np.array([0, 0, 1, 1], bool)) is None
     assert st.censored_line_fit(np.ones(4), y, np.zeros(4, bool)) is None
+
+
+def test_seed_interval_of_two_seeds_that_agree_within_their_errors():
+    """Slopes 0.02 and 0.08, each +-1.96 x 0.05: the spread (s^2 / 2 = 9e-4) is within
+    the runs' errors (0.05^2 / 2 = 1.25e-3), so the half-width is q_2 = 4.3 times
+    sqrt(1.25e-3) = 0.152, where the t over two seeds gives 12.71 x 0.03 = 0.381."""
+    y = np.array([0.02, 0.08])
+    lo, hi = st.seed_interval(y, y - 1.96 * 0.05, y + 1.96 * 0.05)
+    half = 4.3 * np.sqrt(0.05 ** 2 * (1.96 / st.NORMAL_QUANTILE) ** 2 / 2)
+    assert (lo, hi) == pytest.approx((0.05 - half, 0.05 + half), abs=1e-12)
+    assert half == pytest.approx(0.152, abs=1e-3)
+
+
+def test_seed_interval_of_seeds_that_disagree_is_the_t_interval_over_them():
+    """One seed caged (0.0 +- 0.02), the other creeping (0.7 +- 0.02): the spread is
+    far beyond the runs' errors, and the interval is the t over the two seeds,
+    0.35 -+ 12.706 x 0.35 = [-4.10, 4.80]; so it is where a run's interval is unknown."""
+    y = np.array([0.0, 0.7])
+    t_half = sps.t.ppf(0.975, 1) * 0.35
+    lo, hi = st.seed_interval(y, y - 0.02, y + 0.02)
+    assert (lo, hi) == pytest.approx((0.35 - t_half, 0.35 + t_half), rel=1e-12)
+    agree = np.array([0.30, 0.31])
+    lo, hi = st.seed_interval(agree, agree - 1.0, [np.nan, 1.31])
+    assert hi - lo == pytest.approx(2 * sps.t.ppf(0.975, 1) * 0.005, rel=1e-12)
+
+
+def test_aggregate_by_mu_keeps_the_bare_t_interval_beside_the_combined_one():
+    table = pd.DataFrame({"mu": [0.1, 0.1, 1.0], "seed": [1, 2, 1],
+                          "x": [0.02, 0.08, 0.5], "x_lo": [-0.078, -0.018, 0.4],
+                          "x_hi": [0.118, 0.178, 0.6]})
+    agg = st.aggregate_by_mu(table).set_index("mu")
+    t_half = sps.t.ppf(0.975, 1) * 0.03
+    assert (agg.loc[0.1, "x_lo_seeds"], agg.loc[0.1, "x_hi_seeds"]) == pytest.approx(
+        (0.05 - t_half, 0.05 + t_half), rel=1e-12)
+    assert agg.loc[0.1, "x_hi"] - agg.loc[0.1, "x_lo"] < agg.loc[0.1, "x_hi_seeds"] - \
+        agg.loc[0.1, "x_lo_seeds"]
+    assert (agg.loc[1.0, "x_lo"], agg.loc[1.0, "x_hi"]) == (0.4, 0.6)   # one run: its own
+    assert np.isnan(agg.loc[1.0, "x_lo_seeds"])

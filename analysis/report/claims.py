@@ -23,10 +23,13 @@ Choices where the paper is qualitative:
   goes the wrong way by more than max(2 sqrt(s_k^2 + s_k+1^2), floor), and the net
   change from the smallest to the largest mu goes the claimed way by more than the
   floor. Floors: 0.02 for probabilities (eta), 0.005 for phi, 0.05 for Z-bar.
-- **Glass zone** (``glass_zone``): the mu whose long-time TMSD slope is near 0, i.e.
-  the upper end of its 95% interval is below ``GLASS_SLOPE`` = 0.2 (the slope
-  itself where the run gives no interval). mu_min and mu_max are the smallest and
-  largest such mu.
+- **Glass zone** (``glass_zone``): the mu whose pack is caged (``tables.caged``):
+  the late TMSD slope is near 0, the upper end of its 95% interval below
+  ``GLASS_SLOPE`` = 0.2 (the slope itself where the run gives no interval), and the
+  late TMSD below the cage size squared (config ``analysis.cage_size``, 0.1 d_s).
+  mu_min and mu_max are the smallest and largest such mu. Per mu, the interval
+  combines each run's own with the spread between seeds
+  (``statistics.seed_interval``).
 - **Relaxation times**: a censored time is a lower bound. A time is re-entrant when
   its largest value over the interior mu exceeds, by a factor ``REENTRANT_FACTOR`` =
   2, an uncensored value on each side (a censored side value cannot be shown
@@ -196,6 +199,10 @@ def _glass_zone_exists(agg):
     bound = np.where(np.isfinite(hi), hi, slope)
     zone = glass_zone(agg)
     evidence = f"TMSD slope (upper 95% bound) at mu {_pairs(mu, bound)}"
+    late = column(agg, "tmsd_late")[keep]
+    if np.isfinite(late).any():
+        evidence += f"; late TMSD (cm^2) {_pairs(mu, late)} against the cage " \
+                    f"{_fmt(np.nanmax(column(agg, 'tmsd_cage')))}"
     if zone is not None:
         return HOLDS, evidence + f"; glass zone mu = {_fmt(zone[0])}..{_fmt(zone[1])}"
     if not np.any((mu >= PAPER_MU_MIN) & (mu <= PAPER_MU_MAX)):
@@ -374,10 +381,11 @@ CLAIMS = (
           f"relative deviation <= {100 * MEAN_FIELD_TOL:g}% at every mu", _mean_field),
     Claim("TMSD(t=1) is non-monotonic in mu with a minimum inside the glass zone",
           f"interior minimum, exceeded by a factor >= {TMSD1_FACTOR:g} and by 2 sigma on "
-          f"both sides; glass zone: upper 95% bound of the TMSD slope < {GLASS_SLOPE}",
-          _tmsd1_minimum),
+          f"both sides; glass zone: upper 95% bound of the late TMSD slope < "
+          f"{GLASS_SLOPE} and the late TMSD in the cage", _tmsd1_minimum),
     Claim("A glass zone exists where the long-time TMSD slope is near 0",
-          f"upper 95% bound of the slope < {GLASS_SLOPE} at some mu", _glass_zone_exists),
+          f"upper 95% bound of the late slope < {GLASS_SLOPE} and late TMSD below the "
+          f"cage size squared at some mu", _glass_zone_exists),
     Claim("eta_break is low except for a rise at the largest mu",
           f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
           f"median of the others by more than 2 sigma", _eta_break_low),

@@ -32,14 +32,24 @@ def flag(agg: pd.DataFrame, name: str) -> np.ndarray:
     return agg[name].fillna(False).astype(bool).to_numpy()
 
 
-def glass_zone(agg: pd.DataFrame, threshold: float = GLASS_SLOPE):
-    """(mu_min, mu_max) of the glass zone, or None if no mu has a long-time TMSD
-    slope near 0: the upper end of its 95% interval (the slope itself where a run
-    gives none) below ``threshold``. ``agg`` is one row per mu."""
-    mu = column(agg, "mu")
+def caged(agg: pd.DataFrame, threshold: float = GLASS_SLOPE) -> np.ndarray:
+    """(n_mu,) bool: the mu whose pack is caged. Both parts hold: the late TMSD slope
+    is near 0, the upper end of its 95% interval (the slope itself where a run gives
+    none) below ``threshold``, and the disks stay in their cages, the late TMSD
+    (``tmsd_late``) below the cage size squared (``tmsd_cage``, config
+    analysis.cage_size): a slow creep far past the cage has a small slope too. A
+    summary from before tmsd_late was measured is judged by the slope alone."""
     slope, hi = column(agg, "tmsd_slope"), column(agg, "tmsd_slope_hi")
     bound = np.where(np.isfinite(hi), hi, slope)
-    glassy = np.isfinite(bound) & (bound < threshold)
+    late, cage = column(agg, "tmsd_late"), column(agg, "tmsd_cage")
+    in_cage = ~np.isfinite(cage) | (late < cage)
+    return np.isfinite(bound) & (bound < threshold) & in_cage
+
+
+def glass_zone(agg: pd.DataFrame, threshold: float = GLASS_SLOPE):
+    """(mu_min, mu_max) of the glass zone, the smallest and largest caged mu
+    (``caged``), or None if no mu is caged. ``agg`` is one row per mu."""
+    mu, glassy = column(agg, "mu"), caged(agg, threshold)
     if not glassy.any():
         return None
     return float(mu[glassy].min()), float(mu[glassy].max())

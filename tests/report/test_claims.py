@@ -251,3 +251,17 @@ def test_concordance_counts_only_pairs_whose_order_is_known():
     assert c == 0.5  # ties in score count half
     (c,), pairs = claims.concordance(score, time, np.ones(4, bool))
     assert pairs == 0 and np.isnan(c)
+
+
+def test_caged_needs_a_flat_slope_and_a_late_tmsd_inside_the_cage():
+    """Four mu: caged (slope bound 0.1, late TMSD 0.004 cm^2 < 0.01), creeping slowly
+    (bound 0.15 but late TMSD 0.05: far past the cage), diffusing (bound 0.9), and an
+    old summary without tmsd_late (judged by its slope, 0.1)."""
+    from analysis.report.tables import caged, glass_zone
+    agg = pd.DataFrame({"mu": [0.01, 0.03, 1.0, 2.0],
+                        "tmsd_slope": [0.05, 0.1, 0.8, 0.05],
+                        "tmsd_slope_hi": [0.1, 0.15, 0.9, 0.1],
+                        "tmsd_late": [0.004, 0.05, 1.0, np.nan],
+                        "tmsd_cage": [0.01, 0.01, 0.01, np.nan]})
+    assert caged(agg).tolist() == [True, False, False, True]
+    assert glass_zone(agg.iloc[:3]) == (0.01, 0.01)

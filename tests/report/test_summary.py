@@ -27,8 +27,11 @@ OUTPUTS_MD_SCALARS = [
     "wall_pressure", "wall_seconds", "atom_steps_per_second",
 ]
 STEADY_STATE = ["steady"] + [f"drift_{name}{se}" for name in (
-    "z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle") for se in ("", "_se")]
-EXTENSIONS = ["tmsd_slope_decades", "tmsd_zero", "rmsd_slope_decades", "rmsd_zero",
+    "z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle", "moving_cycle",
+    "wall_height_cycle") for se in ("", "_se")]
+EXTENSIONS = [*(f"{curve}_{name}" for curve in ("tmsd", "rmsd") for name in (
+                  "slope_decades", "slope_lag_min", "slope_lag_max", "zero")),
+              "tmsd_late", "tmsd_late_decompacted", "tmsd_cage", "quiet_fraction",
               *STEADY_STATE, "cpu_seconds"]
 
 
