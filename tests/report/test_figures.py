@@ -106,7 +106,14 @@ def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
         "overlap": ("t", np.exp(-t / (500 if glass else 5))),
         "p_voronoi": ("t", np.exp(-t / (400 if glass else 4))),
         "p_contact": ("t", np.exp(-t / (300 if glass else 3))),
-        "chi4": ("t", 5 * t * np.exp(-t / 8) * (0.1 if glass else 1))},
+        "chi4": ("t", 5 * t * np.exp(-t / 8) * (0.1 if glass else 1)),
+        # the aging series in blocks: a glassy pack slows down and goes quiet
+        "age_cycle": ("age", 10 + 10 * np.arange(4) + 4.5),
+        "age_tmsd": ("age", (1e-4 if glass else 1e-2) * np.array([4, 2, 1, 1.0])),
+        "age_quiet": ("age", np.array([0, 0.3, 0.8, 0.9]) if glass else np.zeros(4)),
+        "age_broken": ("age", np.full(4, 0.01 if glass else 0.4)),
+        "age_z": ("age", np.full(4, 3.5)),
+        "age_wall_height": ("age", 31.0 - 0.001 * np.arange(4))},
         coords={"t": t})
     d2 = np.where(wall == 1, 0.0, rng.lognormal(-6, 1.5, n))
     d2[:3] = np.nan
@@ -595,3 +602,16 @@ def test_fig1_insets_draw_the_fitted_branches():
         np.testing.assert_allclose(y, law(np.asarray(x), row["value"], row["prefactor"]),
                                    rtol=1e-12)
         assert any("paper" in t.get_text() for t in ax.texts)
+
+
+def test_ed_aging_draws_a_column_per_mu_and_a_line_per_run(paper_figures, paper_runs):
+    fig = paper_figures["ed_aging"]
+    mus = sorted(paper_runs)
+    visible = [ax for ax in fig.axes if ax.get_visible() and ax.get_lines()]
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    assert len(titles) == len(mus)
+    runs = sum(len(paper_runs[m]) for m in mus)
+    # five rows; the wall height row has its zero line besides the runs' lines
+    assert sum(len(ax.get_lines()) for ax in visible) == 5 * runs + len(mus)
+    wall = [ax for ax in visible if "wall" in ax.get_ylabel()]
+    assert wall and all(line.get_ydata()[0] == 0 for line in wall[0].get_lines()[:-1])

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from matplotlib.figure import Figure
 
-from analysis.report.figures import extended, maps, paper
+from analysis.report.figures import aging, extended, maps, paper
 from analysis.report.figures.inputs import FigureInputs
 
 MAIN, EXTENDED = "Main", "Extended Data"
@@ -68,4 +68,6 @@ FIGURES = {entry.name: entry for entry in (
     FigureEntry("ed_forces", EXTENDED, ("constraints",),
                 lambda data: extended.ed_forces(data.by_mu("constraints"))),
     FigureEntry("ed_force_network", EXTENDED, (SUMMARY, *MAP_FILES), _ed_force_network),
+    FigureEntry("ed_aging", EXTENDED, ("dynamics",),
+                lambda data: aging.ed_aging(data.by_mu("dynamics"))),
 )}

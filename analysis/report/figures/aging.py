@@ -1,0 +1,87 @@
+"""The Extended Data figure of aging: ``ed_aging``, the block series of dynamics.nc
+(``age_*``, ``analysis.dynamics.aging.age_series``) against the kept cycles, one
+column per mu, one row per series, the seeds as lines.
+
+Whether a run has settled is read here: a mobility that falls block after block, a
+pack that goes quiet in whole blocks (at N = 1000 it flares up and goes quiet
+together), a wall still coming down."""
+
+from collections.abc import Mapping
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from analysis.dynamics.aging import QUIET_MOVING
+from analysis.report.figures.axes import format_mu
+from analysis.report.figures.curves import curve_mus
+from analysis.report.figures.style import DOUBLE_MM, OKABE_ITO, empty, has_data, new_figure, styled
+
+# (variable, y label, log axis) of each row; the wall height is drawn as its change
+# from the run's first block, in d_s = 1 cm.
+ROWS = (("age_tmsd", "one-cycle\nTMSD (cm$^2$)", True),
+        ("age_quiet", "quiet\ncycles", False),
+        ("age_broken", "contacts broken\n/ cycle / disk", False),
+        ("age_z", "$Z$", False),
+        ("age_wall_height", "wall height\nchange (cm)", False))
+SEED_COLOURS = tuple(OKABE_ITO[c] for c in ("blue", "vermillion", "green", "purple",
+                                            "orange", "sky", "black"))
+MAX_COLUMNS = 6        # mu a row of panels holds; more wrap to a second group
+ROW_MM = 17.0
+
+
+@styled
+def ed_aging(dynamics: Mapping) -> Figure:
+    """Extended Data: the aging series of every run, a column per mu (wrapped after
+    ``MAX_COLUMNS``), rows ``ROWS``, each seed its colour."""
+    mus = curve_mus(dynamics)
+    groups = max(1, -(-len(mus) // MAX_COLUMNS))
+    columns = max(1, -(-len(mus) // groups))
+    fig = new_figure(DOUBLE_MM, 14 + groups * len(ROWS) * ROW_MM)
+    axes = fig.subplots(groups * len(ROWS), columns, squeeze=False, sharex="col")
+    seeds = sorted({_seed(ds) for m in mus for ds in dynamics[m]})
+    colour = {s: SEED_COLOURS[k % len(SEED_COLOURS)] for k, s in enumerate(seeds)}
+    for k in range(groups * columns):
+        block = axes[(k // columns) * len(ROWS):(k // columns + 1) * len(ROWS), k % columns]
+        if k >= len(mus):
+            for ax in block:
+                ax.set_visible(False)
+            continue
+        _column(block, dynamics[mus[k]], colour)
+        block[0].set_title(rf"$\mu$ = {format_mu(mus[k])}")
+        block[-1].set_xlabel("cycle")
+    for row in range(groups * len(ROWS)):
+        axes[row, 0].set_ylabel(ROWS[row % len(ROWS)][1])
+    if seeds:
+        handles = [Line2D([], [], color=colour[s], lw=1.0, label=f"seed {s}") for s in seeds]
+        handles.append(Line2D([], [], lw=0, label=f"quiet cycle: fewer than "
+                              f"{QUIET_MOVING:.0%} of the disks move more than "
+                              r"0.05 $d_s$"))
+        fig.legend(handles=handles, loc="outside lower center", ncols=len(handles))
+    return fig
+
+
+def _column(block, runs, colour) -> None:
+    """The rows of one mu: each run's series as a line of its seed's colour."""
+    for ax, (var, _, log) in zip(block, ROWS):
+        for ds in runs:
+            if var not in ds.variables:
+                continue
+            x, y = ds["age_cycle"].values, ds[var].values.astype(float)
+            if var == "age_wall_height":
+                y = y - y[np.isfinite(y)][0] if np.isfinite(y).any() else y
+            keep = np.isfinite(y) & (y > 0 if log else True)
+            ax.plot(x[keep], y[keep], color=colour[_seed(ds)], lw=0.8)
+        if not has_data(ax):
+            empty(ax, "no series")
+            continue
+        if log:
+            ax.set_yscale("log")
+        if var == "age_quiet":
+            ax.set_ylim(-0.05, 1.05)
+        if var == "age_wall_height":
+            ax.axhline(0.0, color="0.5", lw=0.6, ls="--", zorder=0.5)
+
+
+def _seed(ds) -> int:
+    return int(ds.attrs.get("seed", ds.coords["seed"].item() if "seed" in ds.coords else 0))
