@@ -22,7 +22,7 @@ from PIL import Image
 
 from analysis.constraints.percolation import CONTACT_CLASSES
 from analysis.dynamics.outputs import TAUS
-from analysis.report.figures import extended, maps, paper, snapshot, style
+from analysis.report.figures import aging, extended, maps, paper, snapshot, style
 from analysis.report.figures.axes import format_mu, mu_axis
 from analysis.report.figures.inputs import FigureInputs
 from analysis.report.figures.registry import FIGURES, SUMMARY
@@ -478,7 +478,8 @@ def test_empty_and_missing_inputs_draw_notes_not_data(tmp_path):
             "ed_structure": extended.ed_structure(empty),
             "ed_chi4": extended.ed_chi4({0.1: [xr.Dataset()]}),
             "ed_forces": extended.ed_forces({0.1: xr.Dataset()}),
-            "ed_force_network": maps.ed_force_network({})}
+            "ed_force_network": maps.ed_force_network({}),
+            "ed_aging": aging.ed_aging({0.1: [xr.Dataset()]})}
     for name, fig in figs.items():
         assert not any(style.has_data(ax) for ax in fig.axes), name
         assert any(ax.texts for ax in fig.axes) or legend_texts(fig), name

@@ -1056,7 +1056,9 @@ def test_a_store_on_a_period_grid_extends_its_sums_from_its_head(tmp_path):
     at_every = streaming.streamed_dynamics_dataset(every, contacts, 0.05, dense=2)
     assert on_grid.attrs.pop("origin_period") == 8
     at_every.attrs.pop("origin_period")
-    xr.testing.assert_allclose(on_grid, at_every, rtol=1e-12, atol=0)
+    frame_read = ["moving_cycle", "wall_height_cycle"]  # there where the frames are only
+    xr.testing.assert_allclose(on_grid.drop_vars(frame_read), at_every.drop_vars(frame_read),
+                               rtol=1e-12, atol=0)
     assert (on_grid["tmsd"].values[1:] > 0).all()
 
 

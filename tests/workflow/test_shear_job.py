@@ -268,11 +268,14 @@ def test_the_status_table_shows_a_run_that_stopped_early_as_done_at_its_length(t
     cfg, _ = configuration.validate(cfg)
     run = configuration.expand_runs(cfg)[0]
     jobs = job_resources.run_jobs(configuration.run_spec(cfg, run), 1440)
-    assert jobs == [(0, 0), (1, 4)]  # planned to the cap: chunks of 5 up to 25 cycles
+    # planned to the cap: chunks of 5 up to 25 cycles, the window (cycles 7-10, the end
+    # of the shortest length) a job of its own
+    assert jobs == [(0, 0), (1, 1), (2, 4)]
     engine = Path(layout.engine_dir("tiny", "0.1", 1, results=tmp_path))
     engine.mkdir(parents=True)
-    for (first, last), chunks in zip(jobs, ([(0, 5)], [(5, 10), (10, 15)])):
-        records = [{"chunk": k, "cycles": list(c), "window": k == 0, "files": {}}
+    for (first, last), chunks in zip(jobs, ([(0, 5)], [(5, 10)], [(10, 15)])):
+        records = [{"chunk": k, "cycles": list(c), "window": [7, 10] if k == 1 else False,
+                    "files": {}}
                    for k, c in enumerate(chunks, start=first)]
         shear_job.write_manifest(engine / layout.shear_job_basename(".json", first, last),
                                  first, last, records)

@@ -152,3 +152,25 @@ def test_a_runs_files_merge_on_atom_and_runs_stack(tiny_run, tiny_config):
             for r in configuration.expand_runs(tiny_config)]
     stacked = xr.combine_nested(runs, concat_dim="run")
     assert sorted(stacked.mu.values) == sorted(tiny_config["sweep"]["mu"])
+
+
+def test_each_runs_slope_is_a_plain_fit_of_its_own_curve_over_its_last_decade(tiny_run,
+                                                                              tiny_config):
+    """summary.csv's tmsd_slope against an ordinary least-squares line of log tmsd on
+    log t over every lag in [t_max / 10, t_max] of the run's dynamics.nc: the shipped
+    fit takes 11 log-spaced lags of that decade, which weigh its long end less, so the
+    two differ by the curvature over one decade, within 0.06 (the issue's tolerance for
+    the default scene); the lags it used are recorded."""
+    scene = tiny_config["scene"]
+    table = pd.read_csv(tiny_run / layout.scene_file("summary.csv", scene))
+    for run in configuration.expand_runs(tiny_config):
+        row = table[(table.mu == run.mu) & (table.seed == run.seed)].iloc[0]
+        with xr.open_dataset(tiny_run / layout.run_file("dynamics.nc", scene, run.mu_label,
+                                                        run.seed)) as dyn:
+            t, y = dyn["t"].values, dyn["tmsd"].values
+            assert {"age_tmsd", "age_quiet", "moving_cycle"} <= set(dyn.variables)
+        late = (t >= t[-1] / 10) & (t >= 1)
+        plain = np.polyfit(np.log(t[late]), np.log(y[late]), 1)[0]
+        assert abs(row["tmsd_slope"] - plain) < 0.06, run
+        assert (row["tmsd_slope_lag_min"], row["tmsd_slope_lag_max"]) == (1, t[-1])
+        assert row["tmsd_cage"] == pytest.approx(0.01)
