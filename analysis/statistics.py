@@ -46,22 +46,16 @@ N_BOOT = 1000
 BOOT_CHUNK = 128  # replicates evaluated at once, bounds memory to BOOT_CHUNK x n_lags
 
 
-def log_spaced_lags(t_max: int, decades: float = 3.0,
-                    per_decade: int = 10) -> tuple[np.ndarray, float]:
-    """Integer lags for a long-time fit and the number of decades they span.
-
-    The lags run from ``max(1, t_max / 10**decades)`` to ``t_max`` on a geometric grid of
-    ``per_decade`` points a decade, rounded to integers and deduplicated, so that every
-    decade weighs the same in the fit however many integer lags it holds. A run shorter
-    than ``decades`` decades uses all it has, from lag 1. Fewer than two distinct lags
-    (``t_max < 2``) give no lags and 0 decades.
-    """
-    if t_max < 2:
-        return np.array([], dtype=np.int64), 0.0
-    t_min = max(1.0, t_max / 10.0**decades)
-    n = int(np.ceil(np.log10(t_max / t_min) * per_decade)) + 1
-    lags = np.unique(np.rint(np.geomspace(t_min, t_max, n)).astype(np.int64))
-    return lags, float(np.log10(lags[-1] / lags[0]))
+def fit_lags(t: np.ndarray, decades: float) -> np.ndarray:
+    """Indices of the lags ``t`` (increasing, from 0) a long-time fit takes: every
+    stored lag in the last ``decades`` decades, [max(1, t_max / 10^decades), t_max] (a
+    run shorter than that uses all it has from lag 1). Every lag, not a log-spaced
+    subset: the fit is the plain least-squares line of the curve's late part, and on a
+    banded grid (a long run) the stored lags are log-spaced already."""
+    t = np.asarray(t)
+    if t.size < 2 or t[-1] < 2:
+        return np.array([], dtype=np.int64)
+    return np.flatnonzero(t >= max(1.0, t[-1] / 10.0**decades))
 
 
 def loglog_slope(t: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -121,16 +115,15 @@ def _interval(replicates: np.ndarray, confidence: float) -> tuple[float, float]:
 
 
 def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 1.0,
-                  per_decade: int = 10, zero_floor: float = 0.0, n_boot: int = N_BOOT,
-                  seed: int = 0, confidence: float = CONFIDENCE) -> dict:
+                  zero_floor: float = 0.0, n_boot: int = N_BOOT, seed: int = 0,
+                  confidence: float = CONFIDENCE) -> dict:
     """Long-time slope of log y vs log t with its bootstrap confidence interval.
 
-    The fit is ordinary least squares of log y on log t at ``log_spaced_lags`` over the
-    last ``decades`` decades of lag (fewer if the run is shorter); the interval is the
-    percentile interval of the same fit on cluster-bootstrap replicates of the curve
+    The fit is ordinary least squares of log y on log t at every stored lag of the
+    last ``decades`` decades (``fit_lags``; fewer if the run is shorter); the interval
+    is the percentile interval of the same fit on cluster-bootstrap replicates of the curve
     (module docstring). ``t`` are the increasing integer lags of ``y`` from 0: every
-    lag 0 .. T-1, or a sparser grid (the banded lags of a long run), where each point
-    of the fit's grid takes the first stored lag at or above it.
+    lag 0 .. T-1, or a sparser grid (the banded lags of a long run).
 
     A curve that never exceeds ``zero_floor`` at lags >= 1 is identically zero (e.g. the
     RMSD at mu = 0): its slope is undefined and is returned as NaN with ``zero`` True,
@@ -139,7 +132,7 @@ def slope_with_ci(t, y, block_values, block_weights, *, decades: float = 1.0,
     """
     t = np.asarray(t)
     y = np.asarray(y, dtype=np.float64)
-    idx = np.unique(np.searchsorted(t, log_spaced_lags(int(t[-1]), decades, per_decade)[0]))
+    idx = fit_lags(t, decades)
     lags = t[idx]
     used = float(np.log10(lags[-1] / lags[0])) if lags.size > 1 else 0.0
     zero = bool(t[-1] >= 1 and np.nanmax(y[t >= 1]) <= zero_floor)

@@ -14,22 +14,20 @@ from analysis.dynamics.outputs import TAUS
 from analysis.report.summary import QUANTITIES
 
 
-def test_log_spaced_lags_cover_last_three_decades():
-    lags, decades = st.log_spaced_lags(10_000)
-    assert lags[0] == 10 and lags[-1] == 10_000
-    assert decades == pytest.approx(3.0)
-    # about 10 points a decade, equal spacing in log t
-    assert 25 <= lags.size <= 31
-    assert np.ptp(np.diff(np.log10(lags[5:]))) < 0.02
+def test_fit_lags_are_every_stored_lag_of_the_last_decades():
+    t = np.arange(10_001)
+    idx = st.fit_lags(t, 1.0)
+    assert t[idx[0]] == 1000 and t[idx[-1]] == 10_000 and idx.size == 9001
+    assert t[st.fit_lags(t, 3.0)[0]] == 10
+    # a banded grid: the stored lags in range, whatever their spacing
+    banded = np.array([0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 99])
+    assert banded[st.fit_lags(banded, 1.0)].tolist() == [12, 16, 24, 32, 48, 64, 99]
 
 
-def test_log_spaced_lags_short_run_uses_what_it_has():
-    lags, decades = st.log_spaced_lags(200)
-    assert lags[0] == 1 and lags[-1] == 200
-    assert decades == pytest.approx(math.log10(200))
-    assert np.all(np.diff(lags) > 0)
-    lags, decades = st.log_spaced_lags(1)
-    assert lags.size == 0 and decades == 0.0
+def test_fit_lags_of_a_short_run_use_what_it_has():
+    assert np.arange(201)[st.fit_lags(np.arange(201), 3.0)].tolist() == list(range(1, 201))
+    assert st.fit_lags(np.arange(2), 1.0).size == 0    # one lag: no fit
+    assert st.fit_lags(np.arange(3), 1.0).tolist() == [1, 2]
 
 
 def test_loglog_slope_of_power_laws_rowwise():

@@ -153,9 +153,9 @@ def test_a_caged_then_diffusive_walker_has_a_late_slope_of_one():
     t = 15. Over the last decade of 5000 lags the analytic curve's log-log slope is
     ln((1 + 5000/15) / (1 + 500/15)) / ln 10 = 0.988; the sampling error of a slope
     over one decade at 1000 walkers (a few % at the longest lags) is about 0.02, so
-    the late slope is 1 within 0.05. Fitted over every lag from 1, as before, the
-    crossover pulls it to about 0.75: the all-lag slope says 'sub-diffusive' of a
-    walker that diffuses."""
+    the late slope is 1 within 0.05. Fitted as before, on lags log-spaced from 1 (each
+    decade weighing the same), the crossover pulls it to 0.77: that slope says
+    'sub-diffusive' of a walker that diffuses."""
     T, N, phi, s = 5001, 1000, 0.3, 0.05
     rng = RNG(21)
     centre = np.cumsum(rng.normal(0, s * math.sqrt(2 / 15), (T, N, 2)),  # 4 D = 2 var
@@ -165,11 +165,10 @@ def test_a_caged_then_diffusive_walker_has_a_late_slope_of_one():
     blocks = dy.spatial_blocks(x[0])
     block_curves, members = dy.msd(x, blocks), np.bincount(blocks)
     late = st.slope_with_ci(np.arange(T), tmsd, block_curves, members, n_boot=200)
-    every = st.slope_with_ci(np.arange(T), tmsd, block_curves, members, n_boot=200,
-                             decades=math.log10(T - 1))
     assert (late["lag_min"], late["lag_max"]) == (500, 5000)
-    assert abs(late["slope"] - 1.0) < 0.05
-    assert every["slope"] < 0.85 and every["hi"] < 0.9
+    assert abs(late["slope"] - 1.0) < 0.05 and late["lo"] <= 1.0 <= late["hi"]
+    before = np.unique(np.rint(np.geomspace(1, T - 1, 38)).astype(int))
+    assert st.loglog_slope(before, tmsd[before]) < 0.85
 
 
 def test_slope_ci_covers_the_true_slope():
