@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from analysis.dynamics.aging import QUIET_MOVING
-from analysis.report.figures.axes import format_mu
+from analysis.report.figures.axes import format_mu, log_scale
 from analysis.report.figures.curves import curve_mus
 from analysis.report.figures.style import DOUBLE_MM, OKABE_ITO, empty, has_data, new_figure, styled
 
@@ -76,7 +76,7 @@ def _column(block, runs, colour) -> None:
             empty(ax, "no series")
             continue
         if log:
-            ax.set_yscale("log")
+            log_scale(ax, "y")
         if var == "age_quiet":
             ax.set_ylim(-0.05, 1.05)
         if var == "age_wall_height":
@@ -85,3 +85,63 @@ def _column(block, runs, colour) -> None:
 
 def _seed(ds) -> int:
     return int(ds.attrs.get("seed", ds.coords["seed"].item() if "seed" in ds.coords else 0))
+
+
+# The study's figure: (variable, y label, log) of each row.
+STUDY_ROWS = (("age_tmsd", "one-cycle TMSD (cm$^2$)", True),
+              ("age_quiet", "quiet cycles", False),
+              ("age_wall_height", "wall height change (cm)", False))
+
+
+@styled
+def study_aging(arms: Mapping) -> Figure:
+    """The aging-and-size study: for each arm ({label: [dynamics.nc of each run]}), a
+    column of ``STUDY_ROWS`` against the kept cycles, each seed its colour; the rows
+    share their y axis across arms, so that arms compare at equal age."""
+    labels = list(arms)
+    fig = new_figure(DOUBLE_MM, 20 + len(STUDY_ROWS) * 30)
+    axes = fig.subplots(len(STUDY_ROWS), max(1, len(labels)), squeeze=False,
+                        sharey="row")
+    seeds = sorted({_seed(ds) for runs in arms.values() for ds in runs})
+    colour = {s: SEED_COLOURS[k % len(SEED_COLOURS)] for k, s in enumerate(seeds)}
+    for k, label in enumerate(labels):
+        for ax, (var, _, log) in zip(axes[:, k], STUDY_ROWS):
+            for ds in arms[label]:
+                x, y = ds["age_cycle"].values, ds[var].values.astype(float)
+                if var == "age_wall_height" and np.isfinite(y).any():
+                    y = y - y[np.isfinite(y)][0]
+                keep = np.isfinite(y) & (y > 0 if log else True)
+                ax.plot(x[keep], y[keep], color=colour[_seed(ds)], lw=0.7)
+            if log and has_data(ax):
+                ax.set_yscale("log")
+        axes[0, k].set_title(label)
+        axes[-1, k].set_xlabel("cycle")
+    for ax, (_, ylabel, _) in zip(axes[:, 0], STUDY_ROWS):
+        ax.set_ylabel(ylabel)
+    if seeds:
+        fig.legend(handles=[Line2D([], [], color=colour[s], lw=1.0, label=f"seed {s}")
+                            for s in seeds], loc="outside lower center", ncols=len(seeds))
+    return fig
+
+
+@styled
+def cbar_early_late(pairs: Mapping) -> Figure:
+    """The C-bar^i PDF of the young and the aged pack: for each panel label, (early,
+    late) constraints.nc lists, each run's PDF a line (early dashed, late solid)."""
+    fig = new_figure(DOUBLE_MM, 60)
+    axes = fig.subplots(1, max(1, len(pairs)), squeeze=False)[0]
+    for ax, (label, (early, late)) in zip(axes, pairs.items()):
+        seeds = sorted({_seed(ds) for ds in (*early, *late)})
+        for runs, ls, when in ((early, "--", "early"), (late, "-", "late")):
+            for ds in runs:
+                ax.plot(ds["cbar_bin"].values, ds["cbar_particle_pdf"].values, ls=ls,
+                        color=SEED_COLOURS[seeds.index(_seed(ds)) % len(SEED_COLOURS)],
+                        lw=0.8, label=f"seed {_seed(ds)}, {when}")
+        ax.set_title(label)
+        ax.set_xlabel(r"$\bar C^i$")
+        if has_data(ax):
+            ax.legend()
+        else:
+            empty(ax, "no runs")
+    axes[0].set_ylabel("PDF")
+    return fig

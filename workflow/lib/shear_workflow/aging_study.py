@@ -1,0 +1,89 @@
+"""The aging-and-size study (docs/studies/aging-size/): run its arms, then summarise
+them into the committed table, verdicts and figures.
+
+    .venv/bin/python -m shear_workflow.aging_study run [--cores 2]
+    .venv/bin/python -m shear_workflow.aging_study summarise [--results results]
+
+``run`` runs each arm's scene (configs/studies/aging-size/<arm>.yaml) with Snakemake in
+turn; a killed run resumes with the same command. ``summarise`` reads the arms' results
+and writes docs/studies/aging-size/: runs.csv (``aging_study.run_row`` per run),
+verdicts.csv (``aging_study.verdicts``), aging.png (the block series of every arm) and
+cbar_pdf.png (C-bar^i early against late).
+"""
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import xarray as xr
+
+from analysis.report import aging_study
+from analysis.report.figures import aging as figures
+from analysis.report.figures.style import save
+from analysis.store.atomic import write_csv
+from shear_workflow import configuration, layout
+
+ROOT = Path(__file__).resolve().parents[3]
+CONFIGS = ROOT / "configs" / "studies" / "aging-size"
+OUT = ROOT / "docs" / "studies" / "aging-size"
+# arm label -> config; the order is the figures'
+ARMS = {"S1": "s1.yaml", "S1-early": "s1-early.yaml", "S2": "s2.yaml", "S3": "s3.yaml",
+        "S4": "s4.yaml"}
+ROLES = dict(long_arm="S1", small="S1", large="S2", rate="S3", zone="S4")
+
+
+def run(cores: int) -> None:
+    for arm, name in ARMS.items():
+        print(f"arm {arm}: {name}", flush=True)
+        subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores),
+                        "--configfile", str(CONFIGS / name)], cwd=ROOT, check=True)
+
+
+def arm_files(arm: str, kind: str, results: Path) -> list:
+    """The ``kind`` file (dynamics.nc, constraints.nc) of each run of the arm that has
+    it, opened, and the arm's summary.csv rows in the same order."""
+    cfg, _ = configuration.load(CONFIGS / ARMS[arm])
+    table = pd.read_csv(layout.scene_file("summary.csv", cfg["scene"], results=results))
+    found = []
+    for run in configuration.expand_runs(cfg):
+        path = Path(layout.run_file(kind, cfg["scene"], run.mu_label, run.seed,
+                                    results=results))
+        row = table[(table.mu == run.mu) & (table.seed == run.seed)]
+        if path.exists() and len(row):
+            found.append((xr.load_dataset(path), row.iloc[0]))
+    return found
+
+
+def summarise(results: Path) -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    dynamics = {arm: arm_files(arm, "dynamics.nc", results) for arm in ARMS}
+    rows = [aging_study.run_row(arm, summary, dyn)
+            for arm, runs in dynamics.items() for dyn, summary in runs]
+    table = pd.DataFrame(rows)
+    write_csv(table, OUT / "runs.csv")
+    write_csv(aging_study.verdicts(table, **ROLES), OUT / "verdicts.csv")
+    save(figures.study_aging({arm: [d for d, _ in runs] for arm, runs in dynamics.items()
+                              if runs and arm != "S1-early"}), OUT / "aging",
+         formats=("png",))
+    constraints = {arm: [c for c, _ in arm_files(arm, "constraints.nc", results)]
+                   for arm in ("S1-early", "S1", "S4")}
+    save(figures.cbar_early_late({r"$\mu$ = 0, N = 1000 (S1)":
+                                  (constraints["S1-early"], constraints["S1"])}),
+         OUT / "cbar_pdf", formats=("png",))
+    print(pd.read_csv(OUT / "verdicts.csv").to_string(index=False))
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("run").add_argument("--cores", type=int, default=2)
+    sub.add_parser("summarise").add_argument("--results", type=Path,
+                                             default=ROOT / "results")
+    args = parser.parse_args(argv)
+    run(args.cores) if args.command == "run" else summarise(args.results.resolve())
+
+
+if __name__ == "__main__":
+    main()
