@@ -356,7 +356,8 @@ class Claim(NamedTuple):
 
 CLAIMS = (
     Claim("Every run is in steady state over its kept cycles (the paper's premise)",
-          f"no drift of Z, phi, the one-cycle TMSD or the one-cycle contact survival beyond "
+          f"no drift of Z, phi, the one-cycle TMSD, the one-cycle contact survival, the "
+          f"share of disks that move or the wall height beyond "
           f"{aging.T_LIMIT:.2f} standard errors of its {aging.BLOCKS} block means "
           f"(Student t, {aging.CONFIDENCE:.0%}; analysis.dynamics.aging)",
           _steady),
