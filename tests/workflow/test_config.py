@@ -38,7 +38,7 @@ def with_value(path, value):
 @pytest.mark.parametrize("path, value, expected", [
     (("sweep", "mu"), [0, -0.1], r"sweep\.mu\[1\]: mu = -0\.1 .*>= 0"),
     (("sweep", "mu"), ["abc"], r"sweep\.mu\[0\]: 'abc' is not a number"),
-    (("model", "n_mobile"), 0, r"model\.n_mobile: 0 is less than the minimum of 1"),
+    (("model", "n_mobile"), 0, r"model\.n_mobile: 0 is less than the minimum of 20"),
     (("model", "n_mobile"), -5, r"model\.n_mobile"),
     (("sweep", "cycles"), 0, r"sweep\.cycles: 0 is less than the minimum of 1"),
     (("sweep", "cycles"), 2.5, r"sweep\.cycles: 2\.5 is not of type 'integer'"),
@@ -521,3 +521,68 @@ def test_the_frames_a_store_on_a_period_grid_keeps():
     with pytest.raises(ValueError, match="give overlap_a"):
         sparse_traj(spec, 400, 64)
     assert sparse_traj(spec, 400, 1) is None
+
+
+# -- names that become paths, seeds, the YAML itself (issue "Nothing wrong gets through,
+# second round")
+
+@pytest.mark.parametrize("name", ["..", ".", ".hidden", "tiny\n", "a" * 65, "a/b", ""])
+def test_a_scene_name_that_is_no_single_folder_is_refused(name):
+    with pytest.raises(ConfigError, match=r"config error at scene"):
+        configuration.validate(with_value(("scene",), name))
+
+
+def test_a_study_name_that_leaves_results_is_refused_and_good_names_pass():
+    cfg = with_value(("speed_vs_error",), {"name": "..", "reference": {}, "knobs": {}})
+    with pytest.raises(ConfigError, match=r"config error at speed_vs_error\.name: '\.\.'"):
+        configuration.validate(cfg)
+    configuration.validate(with_value(("scene",), "my.scene-2_b"))
+
+
+@pytest.mark.parametrize("path", ["/etc/passwd", "../../etc/passwd"])
+def test_a_scene_file_outside_the_workflow_is_refused_before_it_is_read(path):
+    study = {"reference": {"sweep": {"mu": [0.1], "seeds": [1, 2]}}, "knobs": {},
+             "scenes": [path]}
+    cfg = with_value(("speed_vs_error",), study)
+    with pytest.raises(ConfigError, match=r"speed_vs_error\.scenes\[0\]: .* is not inside"):
+        configuration.validate(cfg)
+
+
+def test_seeds_are_those_every_file_holds_exactly():
+    """2^31 - 1 is the largest seed netCDF-3's int32 attribute holds; 2^31 would be
+    stored as -2^31, and 2^32 + 1 as 1 (another run's seed)."""
+    cfg, _ = configuration.validate(with_value(("sweep", "seeds"), [2**31 - 1]))
+    assert configuration.expand_runs(cfg)[0].seed == 2**31 - 1
+    for seed in (2**31, 2**32 + 1):
+        with pytest.raises(ConfigError, match=r"sweep\.seeds\[0\]"):
+            configuration.validate(with_value(("sweep", "seeds"), [seed]))
+    table = {"runs": {"0.1": [10, 10]}, "first_seed": 2**31 - 1}
+    with pytest.raises(ConfigError, match=r"sweep\.first_seed: its runs take seeds up to "
+                                          r"2147483648"):
+        configuration.validate(with_value(("sweep",), table))
+
+
+def test_the_largest_seed_survives_a_netcdf3_attribute(tmp_path):
+    import netCDF4
+    path = tmp_path / "seed.nc"
+    with netCDF4.Dataset(path, "w", format="NETCDF3_64BIT_OFFSET") as ds:
+        ds.seed = 2**31 - 1
+    with netCDF4.Dataset(path) as ds:
+        assert int(ds.seed) == 2**31 - 1
+
+
+def test_a_pack_too_small_for_its_walls_is_refused_naming_the_key():
+    with pytest.raises(ConfigError, match=r"model\.n_mobile"):
+        configuration.validate(with_value(("model", "n_mobile"), 19))
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("scene: a\nscene: b\n", r"line 2, column 1: the key 'scene' is given twice"),
+    ("a: &x [1, 2]\nb: *x\n", r"line 2, column 4: aliases \(\*name\) are not allowed"),
+    ("scene: a\n\tsweep: {}\n", r"line 2, column 1: found character '\\t'"),
+])
+def test_a_config_file_is_read_strictly_naming_file_and_line(tmp_path, text, expected):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=rf"bad\.yaml, {expected}"):
+        configuration.load(path)

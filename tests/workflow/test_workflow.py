@@ -174,3 +174,19 @@ def test_each_runs_slope_is_a_plain_fit_of_its_own_curve_over_its_last_decade(ti
         assert abs(row["tmsd_slope"] - plain) < 0.06, run
         assert (row["tmsd_slope_lag_min"], row["tmsd_slope_lag_max"]) == (1, t[-1])
         assert row["tmsd_cage"] == pytest.approx(0.01)
+
+
+def test_a_scene_folder_that_links_to_another_is_refused_before_any_job(tmp_path):
+    """results/tiny as a link to another scene's folder would give tiny that scene's
+    runs; results/ itself may be a link (to a scratch disk), and is followed."""
+    scratch = tmp_path / "scratch"
+    (scratch / "other").mkdir(parents=True)
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "results").symlink_to(scratch)
+    assert snakemake(work, "--dry-run", "--quiet").returncode == 0
+    (scratch / "tiny").symlink_to(scratch / "other")
+    proc = snakemake(work, "--dry-run", "--quiet", check=False)
+    said = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "results/tiny is a link to" in said and "Traceback" not in said, said

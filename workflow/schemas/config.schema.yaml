@@ -30,7 +30,7 @@ properties:
       seeds:
         type: array
         minItems: 1
-        items: {type: integer, minimum: 1}
+        items: {type: integer, minimum: 1, maximum: 2147483647, description: "at most 2^31 - 1: what every file holds exactly (netCDF-3's int32 attributes)"}
         default: [1]
       cycles:
         type: integer
@@ -43,7 +43,7 @@ properties:
           type: array
           minItems: 1
           items: {type: integer, minimum: 1}
-      first_seed: {type: integer, minimum: 1, default: 1}
+      first_seed: {type: integer, minimum: 1, maximum: 2147483647, default: 1, description: "the first run's seed of a runs table (seeds at most 2^31 - 1)"}
     oneOf:
       - required: [mu, cycles]
         not: {required: [runs]}
@@ -54,7 +54,7 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      n_mobile: {type: integer, minimum: 1, maximum: 10000000, default: 10000, description: "mobile disks (at most 10^7: the planner lays out the cell to count its atoms)"}
+      n_mobile: {type: integer, minimum: 20, maximum: 10000000, default: 10000, description: "mobile disks, at least 20 (fewer leave the top wall a rigid body of one or two disks and the pack no bulk) and at most 10^7 (the planner lays out the cell to count its atoms)"}
       d_small: {type: number, exclusiveMinimum: 0, default: 1.0, description: "cm"}
       d_big: {type: number, exclusiveMinimum: 0, default: 1.4, description: "cm"}
       small_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.6666666666666666}
@@ -168,7 +168,7 @@ properties:
         properties:
           timestep: {type: array, items: {type: number, exclusiveMinimum: 0}}
           strain_rate: {type: array, items: {type: number, exclusiveMinimum: 0}}
-          n_mobile: {type: array, items: {type: integer, minimum: 1, maximum: 10000000}}
+          n_mobile: {type: array, items: {type: integer, minimum: 20, maximum: 10000000}}
           samples_per_cycle: {type: array, items: {type: integer, minimum: 4, multipleOf: 4}}
           window_cycles: {type: array, items: {type: integer, minimum: 1}}
       scenes:

@@ -11,6 +11,7 @@ import functools
 import hashlib
 import json
 import math
+import re
 import warnings as warnings_module
 from dataclasses import dataclass
 from pathlib import Path
@@ -176,10 +177,55 @@ WORKFLOW_DIR = SCHEMA_PATH.parents[2]  # what the study's scene files are relati
 
 def _check_scene_files(raw: dict) -> None:
     for k, path in enumerate((raw.get("speed_vs_error") or {}).get("scenes", [])):
+        if not (WORKFLOW_DIR / path).resolve().is_relative_to(WORKFLOW_DIR.resolve()):
+            raise ConfigError(f"config error at speed_vs_error.scenes[{k}]: {path!r} is "
+                              f"not inside the workflow's folder {WORKFLOW_DIR}: name the "
+                              "scene's config file relative to it")
         if not (WORKFLOW_DIR / path).is_file():
             raise ConfigError(f"config error at speed_vs_error.scenes[{k}]: no config file "
                               f"{path!r} in {WORKFLOW_DIR} (the paths are relative to the "
                               "workflow)")
+
+
+MAX_SEED = 2**31 - 1   # netCDF-3 holds a run's seed as an int32 attribute
+# A name that becomes a folder (a scene, a study): a letter or digit first, so never
+# '.' or '..' or hidden, then letters, digits, '_', '.', '-'; short enough for any
+# file system with the file names under it.
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+MAX_MU_LABEL = 32
+
+
+def _check_names(raw: dict) -> None:
+    """Every name that becomes a path stays one folder inside results/: the scene and
+    the study's name match ``NAME`` whole (a trailing newline included), and mu labels
+    are at most ``MAX_MU_LABEL`` characters."""
+    named = [("scene", raw.get("scene"))]
+    study = raw.get("speed_vs_error")
+    if isinstance(study, dict) and "name" in study:
+        named.append(("speed_vs_error.name", study["name"]))
+    for where, name in named:
+        if isinstance(name, str) and not NAME.fullmatch(name):
+            raise ConfigError(
+                f"config error at {where}: {name!r} cannot name a folder under results/: "
+                "use 1 to 64 letters, digits, '_', '.' or '-', starting with a letter or "
+                "digit")
+    for at, sweep in _sweeps(raw):
+        runs = sweep.get("runs")
+        for key in runs if isinstance(runs, dict) else {}:
+            if len(str(key)) > MAX_MU_LABEL:
+                raise ConfigError(f"config error at {at}.runs: the mu {str(key)[:20]!r}... "
+                                  f"is longer than {MAX_MU_LABEL} characters")
+
+
+def _check_seeds(cfg: dict) -> None:
+    """A runs table's seeds (first_seed, first_seed + 1, ...) stay within MAX_SEED."""
+    sweep = cfg["sweep"]
+    if "runs" in sweep:
+        last = sweep["first_seed"] + sum(len(v) for v in sweep["runs"].values()) - 1
+        if last > MAX_SEED:
+            raise ConfigError(f"config error at sweep.first_seed: its runs take seeds up to "
+                              f"{last}, beyond {MAX_SEED}, the largest every file holds "
+                              "exactly")
 
 
 def _first_repeat(values, key=lambda v: v):
@@ -224,6 +270,7 @@ def validate(raw: dict) -> tuple[dict, list[str]]:
     if not isinstance(raw, dict):
         raise ConfigError("config error: the config must be a mapping of keys to values")
     schema = _schema()
+    _check_names(raw)
     raw = _coerced(raw, schema)
     _check_mu_values(raw)
     errors = list(_VALIDATOR(schema).iter_errors(raw))
@@ -235,6 +282,7 @@ def validate(raw: dict) -> tuple[dict, list[str]]:
     _check_no_repeats(raw)
     _check_scene_files(raw)
     cfg = _fill_defaults(raw, schema)
+    _check_seeds(cfg)
     warnings = _check_timestep(cfg)
     _check_sampling(cfg)
     _check_sizes(cfg)
@@ -455,15 +503,49 @@ def config_sha256(cfg: dict) -> str:
     return hashlib.sha256(json.dumps(cfg, sort_keys=True).encode()).hexdigest()
 
 
-def load(path) -> tuple[dict, list[str]]:
-    """Read and validate a YAML config file; errors name the file too."""
+class _StrictLoader(yaml.SafeLoader):
+    """YAML as a config needs it: a key given twice and an alias (``*name``, which can
+    expand a small file into gigabytes) are errors with their line, not the last
+    value silently or a hang."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.events.AliasEvent):
+            mark = self.peek_event().start_mark
+            raise yaml.constructor.ConstructorError(
+                None, None, "aliases (*name) are not allowed in a config: write the "
+                "value out", mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def read_yaml(path):
+    """The YAML config file ``path`` read strictly (``_StrictLoader``); ConfigError
+    naming the file and line of what is wrong."""
     path = Path(path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        return yaml.load(path.read_text(), Loader=_StrictLoader)
     except OSError as err:
         raise ConfigError(f"{path}: cannot be read: {err.strerror}") from None
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark
+        raise ConfigError(f"{path}, line {mark.line + 1}, column {mark.column + 1}: "
+                          f"{err.problem}") from None
     except yaml.YAMLError as err:
         raise ConfigError(f"{path}: not valid YAML: {err}") from None
+
+
+def load(path) -> tuple[dict, list[str]]:
+    """Read and validate a YAML config file; errors name the file too."""
+    raw = read_yaml(path)
     try:
         return validate(raw)
     except ConfigError as err:
