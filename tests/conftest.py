@@ -20,9 +20,17 @@ SMALL_CHUNKED_SCENE = {
     "model": {"n_mobile": 200},
     "protocol": {"strain_rate": 1.0, "timestep": 5.0e-5, "compaction_time": 0.4,
                  "settle_time": 0.05},
-    "sampling": {"transient_cycles": 2, "window_cycles": 3, "samples_per_cycle": 20},
+    "sampling": {"transient_cycles": 2, "window_cycles": 3, "samples_per_cycle": 20,
+                 "window_at": "start"},
     "execution": {"chunk_cycles": 5},
 }
+
+@pytest.fixture(autouse=True, scope="session")
+def _checkpoint_key(tmp_path_factory):
+    """The dynamics checkpoints' signing key in a folder of the session's, not the
+    user's own (analysis.dynamics.streaming.checkpoint_key_file)."""
+    os.environ["XDG_DATA_HOME"] = str(tmp_path_factory.mktemp("xdg-data"))
+
 
 # The tiers a test is put in by hand; a test in none of them is fast.
 TIERS = frozenset({"engine", "workflow", "slow", "slurm"})

@@ -52,12 +52,17 @@ gives what it gives from every frame (equal sums, lag by lag), nothing given up.
 
 Resuming: a 9e5-frame run of 10^4 disks takes about a day on one core, longer than
 many schedulers let a job run. With ``checkpoint``, the pass's whole state (the
-accumulators and the frames read) is pickled there every ``checkpoint_seconds``, and a
-pass that finds a checkpoint of the same files and settings goes on from its frame:
-the result is the one uninterrupted pass gives, bit for bit.
+accumulators and the frames read) is pickled there every ``checkpoint_seconds``, signed
+with a key of the user's kept outside results/ (``checkpoint_key_file``), and a pass
+that finds a checkpoint it signed, of the same files and settings, goes on from its
+frame: the result is the one uninterrupted pass gives, bit for bit.
 """
 
+import hashlib
+import hmac
+import os
 import pickle
+import secrets
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -85,6 +90,7 @@ EXACT_BYTES_PER_ATOM_FRAME = 450
 EXACT_BYTES_PER_FRAME_PAIR = 8
 ORIGIN_ZERO = 1 << 62      # the stride no frame but 0 is a multiple of
 CHECKPOINT_SECONDS = 1800  # a killed pass loses at most this much, plus one save
+SIGNATURE_BYTES = 32       # a checkpoint starts with its HMAC-SHA256
 
 
 def exact_analysis_bytes(n_frames: int, n_atoms: int) -> int:
@@ -643,22 +649,48 @@ def checkpoint_key(traj_path, contacts_path, **settings) -> dict:
             **settings}
 
 
+def checkpoint_key_file() -> Path:
+    """The secret that signs this user's checkpoints, made on first use (32 random
+    bytes, readable by the user alone), outside results/: whoever may write a shared
+    results folder cannot forge a checkpoint the pass would unpickle."""
+    base = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+    path = base / "frictional-disk-shear" / "checkpoint.key"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path, digest=False) as tmp:
+            tmp.write_bytes(secrets.token_bytes(32))
+            tmp.chmod(0o600)
+    return path
+
+
+def _signature(body: bytes) -> bytes:
+    return hmac.new(checkpoint_key_file().read_bytes(), body, hashlib.sha256).digest()
+
+
 def save_checkpoint(path, key: dict, state: OnePass) -> None:
-    with atomic_path(path, digest=False) as tmp, open(tmp, "wb") as fh:
-        pickle.dump({"key": key, "state": state}, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    """The pass's state, pickled and signed (HMAC-SHA256 with ``checkpoint_key_file``)."""
+    body = pickle.dumps({"key": key, "state": state}, protocol=pickle.HIGHEST_PROTOCOL)
+    with atomic_path(path, digest=False) as tmp:
+        tmp.write_bytes(_signature(body) + body)
 
 
 def resumed(path, key: dict) -> OnePass | None:
     """The state a checkpoint at ``path`` holds if it was made from ``key``'s files and
     settings, else None (no checkpoint, another run's or an unreadable one: the pass
-    starts over, and its next save replaces it). The checkpoint is the workflow's own
-    file: unpickling runs what it says."""
+    starts over, and its next save replaces it). Only a checkpoint this user's key
+    signed is unpickled: a file planted in results/ is never run."""
     if path is None or not Path(path).exists():
         return None
     try:
-        with open(path, "rb") as fh:
-            saved = pickle.load(fh)
-    except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError):
+        data = Path(path).read_bytes()
+    except OSError:
+        return None
+    signature, body = data[:SIGNATURE_BYTES], data[SIGNATURE_BYTES:]
+    if not hmac.compare_digest(signature, _signature(body)):
+        return None
+    try:
+        saved = pickle.loads(body)
+    except (EOFError, pickle.UnpicklingError, AttributeError, ImportError):
         return None
     return saved["state"] if isinstance(saved, dict) and saved.get("key") == key else None
 

@@ -4,6 +4,8 @@ statistical error elsewhere."""
 
 import math
 
+import os
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -479,6 +481,35 @@ def test_a_checkpoint_of_other_settings_or_files_is_not_taken_up(long_run, tmp_p
     assert streaming.resumed(checkpoint, key) is None
     streaming.save_checkpoint(checkpoint, key, stale)
     assert streaming.resumed(checkpoint, key).frames == 100
+
+
+class _Planted:
+    """What a stranger who may write results/ could leave there: a pickle whose
+    loading runs a command."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.marker}",))
+
+
+def test_a_planted_checkpoint_is_never_unpickled(long_run, tmp_path):
+    """A pickle planted as the checkpoint, bare or with a signature made with another
+    key, is not loaded (its command does not run) and the pass starts over; the pass's
+    own signed checkpoint is taken up."""
+    import pickle
+    checkpoint, marker = tmp_path / ".dynamics.resume.pickle", tmp_path / "ran"
+    key = streaming.checkpoint_key(*long_run)
+    body = pickle.dumps({"key": key, "state": _Planted(marker)})
+    for planted in (body, bytes(32) + body, b"\x01" * 32 + body):
+        checkpoint.write_bytes(planted)
+        assert streaming.resumed(checkpoint, key) is None
+        assert not marker.exists()
+    state = streaming.OnePass(140, dy.OVERLAP_A, dy.BLOCK_GRID, 4)
+    streaming.save_checkpoint(checkpoint, key, state)
+    assert streaming.resumed(checkpoint, key).frames == 0
+    assert (streaming.checkpoint_key_file().stat().st_mode & 0o077) == 0
 
 
 def test_a_file_changed_since_the_checkpoint_changes_its_key(long_run):

@@ -131,6 +131,25 @@ def test_extending_a_run_runs_only_its_new_and_grown_chunks(engine_dir):
         "chunk 3 cycles 15-20", "chunk 4 cycles 20-25", "chunk 5 cycles 25-28"]
 
 
+def test_a_window_at_the_end_moves_with_an_extension_and_runs_only_its_new_chunks(
+        engine_dir):
+    """sampling.window_at end: 20 cycles, window 17-20 (chunk 3); extended to 30,
+    window 27-30 (chunk 5). Chunk 3 wrote the old window's outputs and stays finished,
+    its record now saying it writes none, so that the window's readers take chunk 5
+    alone."""
+    import dataclasses
+    at_end = lambda cycles, base: dataclasses.replace(spec(cycles), window_start=base - 3)
+    run_all(engine_dir, at_end(20, 20), StandInEngine())
+    longer = StandInEngine()
+    manifests = run_all(engine_dir, at_end(30, 30), longer)
+    assert longer.ran == [4, 5]
+    assert shear_job.chunk_paths(manifests, "quarter", window_only=True) == [
+        str(engine_dir / "chunk0005.quarter.dump.gz")]
+    records = [json.loads((engine_dir / f"chunk{k:04d}.done.json").read_text())
+               for k in range(6)]
+    assert [r["window"] for r in records] == [False] * 5 + [[27, 30]]
+
+
 def test_a_rerun_chunk_removes_the_manifests_that_listed_it(engine_dir):
     run_all(engine_dir, spec(cycles=18), StandInEngine())
     stale = engine_dir / "shear0001-0003.json"  # lists chunk 3 as cycles 15 to 18

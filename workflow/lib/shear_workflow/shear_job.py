@@ -11,8 +11,9 @@ still matches is finished and never run again, so:
 - a run extended to more cycles gets a new last job, which finds the chunks it shares
   with the old one finished and runs only the rest;
 - a changed setting (a params trigger) invalidates every record, a moved measurement
-  window the records of the chunks that write its outputs, and a chunk re-run from a
-  restart that differs invalidates those after it.
+  window the records of the chunks that must now write its outputs (a chunk that wrote
+  the old window's stays finished), and a chunk re-run from a restart that differs
+  invalidates those after it.
 
 The job's own output is its manifest (engine/shear{first}-{last}.json, the records of
 its chunks, written when all are finished), which is what Snakemake tracks and later
@@ -95,7 +96,8 @@ class ShearJob:
         """Whether chunk ``k`` is finished as this job would run it: its record matches
         and its files (and, for a window chunk, its samples) are there."""
         path = self.record_path(k)
-        if not path.exists() or json.loads(path.read_text()) != self.expected_record(k):
+        if not path.exists() or not _same_run(json.loads(path.read_text()),
+                                              self.expected_record(k)):
             return False
         record = self.expected_record(k)
         kept = [self.dir / name for key, name in record["files"].items()
@@ -135,11 +137,19 @@ class ShearJob:
                 break
             if self.finished(k, samples):
                 log.info("chunk %d: finished before, kept", k)
+                self._settle_window(k)
             else:
                 log.info("chunk %d: cycles %d to %d", k, *self.bounds[k])
                 self._run_chunk(k, templates, geometry, samples, progress_path)
             records.append(json.loads(self.record_path(k).read_text()))
         return records
+
+    def _settle_window(self, k: int) -> None:
+        """A kept chunk that wrote the outputs of a window no longer its own records
+        that it writes none: later jobs that read the window's files by the records
+        (chunk_paths, window_only) must not take its old ones."""
+        if json.loads(self.record_path(k).read_text()) != self.expected_record(k):
+            write_json(self.record_path(k), self.expected_record(k))
 
     def _run_chunk(self, k, templates, geometry, samples: Path, progress_path):
         # Unfinished until its record is rewritten; and no other job's manifest (one of a
@@ -291,6 +301,16 @@ def manifest_chunks(manifests) -> list[dict]:
 def run_cycles(manifests) -> int:
     """The cycles the run's chunks hold: its length, which a self-extending run decides."""
     return manifest_chunks(manifests)[-1]["cycles"][1]
+
+
+def _same_run(recorded: dict, expected: dict) -> bool:
+    """Whether a chunk's record is what this job would write: every field alike, but
+    a chunk that wrote window outputs no longer asked of it (the window moved on when
+    its run was extended) is finished all the same: its other files are the same."""
+    window, wrote = expected["window"], recorded.get("window")
+    rest = {k: v for k, v in recorded.items() if k != "window"}
+    return rest == {k: v for k, v in expected.items() if k != "window"} and (
+        wrote == window or (window is False and wrote not in (None, False)))
 
 
 def chunk_paths(manifests, key: str, *, window_only: bool = False) -> list[str]:
