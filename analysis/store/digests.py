@@ -7,8 +7,10 @@ xxhash library): it guards against damage, not against an adversary, and at abou
 9 GB/s against SHA-256's 1.2 GB/s on this machine it costs what reading the file
 costs. It goes into ``<file>.xxh128`` in xxhsum's format (``xxhsum -c`` checks it as
 well). It is written before the file is moved into place, so a file under its real
-name always has its digest; a file without one (made before digests, or by hand) is
-read unchecked.
+name always has its digest. A data file a job reads without one (its sidecar deleted,
+or the file put there by hand) is refused like a damaged one (``verify_all``); only
+files that carry no results are read without (``UNDIGESTED``: logs, figures, pages,
+rendered inputs).
 
 A file that fails the check is moved aside to ``<file>.damaged`` (kept for a look,
 never read again), and ``DamagedFile`` says so and how to make it again: the user's
@@ -19,6 +21,7 @@ This module has side effects by design (it reads whole files and renames them); 
 rest of the library stays pure.
 """
 
+import fnmatch
 import mmap
 import os
 from pathlib import Path
@@ -30,15 +33,31 @@ class DamagedFile(RuntimeError):
     """A stored file does not hold what was written to it."""
 
 
+# What a job may read without a recorded digest: files that carry no results (the
+# engine's and Snakemake's logs, figures, report pages, rendered inputs).
+UNDIGESTED = ("*.log", "log.*", "*.log.*", "*.png", "*.pdf", "*.html", "*.in", "*.py")
+
+
 def digest_path(path) -> Path:
     path = Path(path)
     return path.with_name(path.name + ".xxh128")
 
 
 def recorded(path) -> str | None:
-    """The digest recorded beside ``path`` when it was written (None if none)."""
+    """The digest recorded beside ``path`` when it was written (None if none);
+    DamagedFile for a sidecar that holds none."""
     sidecar = digest_path(path)
-    return sidecar.read_text().split()[0] if sidecar.exists() else None
+    if not sidecar.exists():
+        return None
+    try:
+        fields = sidecar.read_text().split()
+    except (OSError, UnicodeDecodeError) as err:
+        raise DamagedFile(f"{sidecar} cannot be read ({err}): the digest of {Path(path).name} "
+                          "is lost; make the file again with --force") from None
+    if len(fields) != 2 or len(fields[0]) != 32:
+        raise DamagedFile(f"{sidecar} holds no digest of {Path(path).name} (empty or not "
+                          "xxhsum's format): make the file again with --force")
+    return fields[0]
 
 
 def digest(path) -> str:
@@ -90,5 +109,14 @@ def verify(path, on_damage=None) -> None:
 
 
 def verify_all(paths) -> None:
+    """``verify`` each of a job's inputs, and refuse a data file that has no recorded
+    digest (it was not written by a job of this workflow, or its digest went)."""
     for path in paths:
+        path = Path(path)
+        if path.is_file() and recorded(path) is None and not any(
+                fnmatch.fnmatch(path.name, pattern) for pattern in UNDIGESTED):
+            raise DamagedFile(
+                f"{path} has no recorded digest ({digest_path(path).name}): it was not "
+                "written by a job of this workflow, or its digest was removed, so what it "
+                f"holds cannot be trusted. Make it again with `--force {path}`.")
         verify(path)

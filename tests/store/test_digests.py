@@ -48,11 +48,30 @@ def test_a_damaged_file_is_named_and_moved_aside(tmp_path):
     assert (tmp_path / "traj.nc.damaged").exists()
 
 
-def test_a_file_without_a_digest_is_read_unchecked(tmp_path):
+def test_a_data_file_without_a_digest_is_refused_as_input(tmp_path):
+    """verify alone checks what is recorded; a job's inputs (verify_all) must have a
+    digest unless they carry no results (a log, a figure): a traj.nc edited and its
+    sidecar deleted no longer flows into dynamics.nc."""
     f = tmp_path / "made_by_hand.nc"
     f.write_bytes(b"anything")
     digests.verify(f)
+    with pytest.raises(digests.DamagedFile, match=r"made_by_hand\.nc has no recorded digest "
+                                                  r".*`--force .*made_by_hand\.nc`"):
+        digests.verify_all([f])
+    for name in ("log.prepare.lammps", "chunk0001.log.lammps", "fig1.png", "dynamics.log",
+                 "prepare.in", "report.html"):
+        (tmp_path / name).write_text("no results")
+        digests.verify_all([tmp_path / name])
     assert f.exists()
+
+
+@pytest.mark.parametrize("content", ["", "not a digest\n", "abc  traj.nc\n"])
+def test_a_sidecar_without_a_digest_is_named(tmp_path, content):
+    f = tmp_path / "traj.nc"
+    f.write_bytes(b"frames")
+    digests.digest_path(f).write_text(content)
+    with pytest.raises(digests.DamagedFile, match=r"traj\.nc\.xxh128 holds no digest"):
+        digests.verify_all([f])
 
 
 def test_store_writers_record_the_digest_of_what_they_wrote(tmp_path):
