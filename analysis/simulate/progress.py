@@ -5,13 +5,14 @@ A record is written by the chunk that is running (from the engine's log, every f
 seconds) and when a chunk ends. A record that still says "running" belongs to a job
 that was killed (SIGKILL, node lost, time limit) when its process is gone (checked on
 the host that wrote it) or, seen from another host, when its heartbeat is older than
-``STALE_SECONDS``: it is reported as failed, with the cycle it had reached.
+``STALE_SECONDS``: it is reported as failed, with the cycle it had reached. A job
+stopped by SIGTERM (Ctrl-C in Snakemake, a scheduler's cancel) says "stopped".
 """
 
 import math
 
 STALE_SECONDS = 120.0
-STATES = ("done", "running", "waiting", "failed")
+STATES = ("done", "running", "waiting", "failed", "stopped")
 
 
 def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,

@@ -6,6 +6,7 @@ damaged run does. The real engine's resume is tests/workflow/test_resume.py."""
 import gzip
 import json
 import logging
+import re
 from pathlib import Path
 
 import pytest
@@ -391,3 +392,33 @@ def test_a_chunk_whose_restart_went_with_the_store_cannot_run_again_and_says_so(
     with pytest.raises(stored.DroppedDump, match=r"chunk 2 cannot run: the restart it starts "
                        r"from, .*chunk0001.restart, went when the run was stored"):
         run_all(engine_dir, spec(), StandInEngine())
+
+
+def test_a_job_sent_sigterm_says_stopped_and_takes_its_engine_with_it(tmp_path):
+    """SIGTERM (Snakemake's Ctrl-C, a scheduler's cancel) in the job's process, while
+    its engine (here `sleep 30`) runs: the engine is killed at once, JobStopped is
+    raised, and the chunk's progress record says "stopped"."""
+    import os
+    import signal
+    import threading
+    import time
+    from analysis.simulate.engines.shared import run_process
+    from shear_workflow.scripting import JobStopped, stop_on_sigterm
+    started = time.monotonic()
+    threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGTERM)).start()
+    with stop_on_sigterm(), pytest.raises(JobStopped):
+        run_process(["sleep", "30"], "stand-in", re.compile("ERROR.*"), "in", "log",
+                    cwd=tmp_path, poll_seconds=0.1)
+    assert time.monotonic() - started < 5
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # put back
+
+    class Stopping(StandInEngine):
+        def run_chunk(self, workdir, spec, templates, chunk, geometry, names, on_step=None):
+            raise JobStopped("stopped by SIGTERM")
+    (tmp_path / "prepared.restart").write_text("prepared")
+    digests.record(tmp_path / "prepared.restart")
+    with pytest.raises(JobStopped):
+        run_job(tmp_path, spec(), (0, 0), Stopping())
+    record = json.loads((tmp_path / "progress.json").read_text())
+    assert record["state"] == "stopped" and record["message"] == "stopped by SIGTERM"
+    assert not (tmp_path / "chunk0000.done.json").exists()

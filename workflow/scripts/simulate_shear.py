@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 from shear_workflow.extension import assessor
-from shear_workflow.scripting import engine_templates, job_run, script_log, store_attrs
+from shear_workflow.scripting import (engine_templates, job_run, script_log,
+                                      stop_on_sigterm, store_attrs)
 from shear_workflow.shear_job import ShearJob, StopRule, write_manifest
 
 
@@ -22,7 +23,7 @@ def stop_rule(spec, engine):
     return StopRule(rule["min_cycles"], rule["until"], assess)
 
 
-with script_log(snakemake.log.script, snakemake.input) as log:
+with script_log(snakemake.log.script, snakemake.input) as log, stop_on_sigterm():
     spec, engine = job_run(snakemake)
     first, last = int(snakemake.wildcards.first), int(snakemake.wildcards.last)
     out = snakemake.output

@@ -74,14 +74,18 @@ def run_process(cmd: list[str], engine: str, errors: re.Pattern, input_file, log
     log = Path(cwd or ".", log_file)
     with subprocess.Popen(cmd, cwd=cwd, env=engine_env(ranks), stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True) as proc:
-        while True:
-            try:
-                stdout, stderr = proc.communicate(timeout=poll_seconds)
-                break
-            except subprocess.TimeoutExpired:
-                step = last_step(log)
-                if on_step is not None and step is not None:
-                    on_step(step)
+        try:
+            while True:
+                try:
+                    stdout, stderr = proc.communicate(timeout=poll_seconds)
+                    break
+                except subprocess.TimeoutExpired:
+                    step = last_step(log)
+                    if on_step is not None and step is not None:
+                        on_step(step)
+        except BaseException:  # stopped (SIGTERM) or interrupted: the engine goes too
+            proc.kill()
+            raise
     text = log.read_text(errors="replace") if log.exists() else ""
     found = errors.findall(text + stdout + stderr)
     if proc.returncode != 0 or any(e.startswith("ERROR") for e in found):

@@ -5,6 +5,7 @@ import contextlib
 import functools
 import logging
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -51,6 +52,23 @@ def script_log(path, inputs=()):
         logging.error("%s\n%s", err, traceback.format_exc())
         print(f"error: {err}", file=sys.stderr)
         raise
+
+
+class JobStopped(Exception):
+    """The job was sent SIGTERM (Snakemake's Ctrl-C, a scheduler's cancel)."""
+
+
+@contextlib.contextmanager
+def stop_on_sigterm():
+    """SIGTERM raises JobStopped in the job's process, so that it can say so in the
+    run's progress record and stop its engine, rather than vanish mid-write."""
+    def stop(signum, frame):
+        raise JobStopped("stopped by SIGTERM")
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class ChunkProgress:

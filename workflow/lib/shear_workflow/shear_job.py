@@ -30,7 +30,7 @@ from analysis.simulate.protocol import chunk_bounds, writes_window
 from analysis.store import digests
 from analysis.store.atomic import write_json
 from shear_workflow import layout, stored
-from shear_workflow.scripting import ChunkProgress
+from shear_workflow.scripting import ChunkProgress, JobStopped
 
 # The files a chunk keeps, by the engine adapter's output key. The per-cycle frames
 # are kept gzipped (a fifth of their size); the contact records as they come.
@@ -176,6 +176,9 @@ class ShearJob:
                                   on_step=progress.on_step)
         except self.engine.EngineError as err:
             progress.write(first_cycle, "failed", str(err))
+            raise
+        except JobStopped as err:
+            progress.write(first_cycle, "stopped", str(err))
             raise
         # An engine that had nothing to write (no contacts, a chunk outside the window)
         # leaves an empty file, not a missing one.
