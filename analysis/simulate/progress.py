@@ -84,5 +84,7 @@ def progress_table(rows: list[dict]) -> str:
             f"{done:>8.1f}/{planned:<8d} {done / planned:>6.1%} "
             f"{(f'{rate:.0f}' if rate else '-'):>9} {_duration(eta):>13}")
     counts = {s: sum(r["state"] == s for r in rows) for s in STATES}
+    if not counts["stopped"]:  # a state most tables never have
+        del counts["stopped"]
     lines.append("  ".join(f"{s}: {n}" for s, n in counts.items()))
     return "\n".join(lines)
