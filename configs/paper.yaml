@@ -69,5 +69,5 @@ execution:
   chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
   # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take
   # two years of wall time, one engine job after another, and the sweep 21,347 engine
-  # jobs; at eight, 115 days and 3,629 jobs of up to 62 chunks (docs/cluster.md).
+  # jobs; at eight, 115 days and 3,613 jobs of up to 62 chunks (docs/cluster.md).
   ranks: 8

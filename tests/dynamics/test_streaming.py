@@ -554,9 +554,15 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
         def __init__(self, **files):
             super().__init__(files.values())
             self.__dict__.update(files)
+    import shutil
+    from analysis.store import digests
     script = Path(__file__).parents[2] / "workflow" / "scripts" / "dynamics.py"
     out = tmp_path / "run"
     out.mkdir()
+    # the script reads its inputs as a job does: stored files with their digests
+    long_run = tuple(Path(shutil.copy(path, out / Path(path).name)) for path in long_run)
+    for path in long_run:
+        digests.record(path)
     checkpoint = out / ".dynamics.resume.pickle"
     killed_after_first_save(monkeypatch, long_run, checkpoint)
     assert streaming.resumed(checkpoint, streaming.checkpoint_key(

@@ -160,9 +160,9 @@ def test_the_executor_refuses_mpi_with_one_task_and_places_one_core_per_rank():
 
 def paper_jobs_by_hand(cycles: int) -> int:
     """Engine jobs of one paper run at eight ranks under 24 h: 100-cycle chunks, 62 to a
-    job (test_resources.py); chunks 0-98 before the window (2 jobs), the window's
-    chunks 99-106 alone (8), the rest, from chunk 107, 62 at a time."""
-    return 2 + 8 + -(-(cycles // 100 - 107) // 62)
+    job (test_resources.py); the window, the run's last 700 cycles, is written by its
+    last 8 chunks, each alone (8 jobs), and the chunks before them go 62 at a time."""
+    return -(-(cycles // 100 - 8) // 62) + 8
 
 
 @pytest.mark.workflow
@@ -178,6 +178,6 @@ def test_the_shipped_paper_config_plans_its_table(tmp_path):
     assert proc.returncode == 0, proc.stderr[-4000:]
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", proc.stdout + proc.stderr, re.M))
     assert int(counts["simulate_prepare"]) == 71
-    assert int(counts["simulate_shear"]) == sum(map(paper_jobs_by_hand, table)) == 3629
+    assert int(counts["simulate_shear"]) == sum(map(paper_jobs_by_hand, table)) == 3613
     for rule in ("store_traj", "dynamics", "constraints", "summary_run"):
         assert int(counts[rule]) == 71, rule

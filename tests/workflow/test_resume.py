@@ -236,7 +236,8 @@ def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does
     reference = extended[0]
     run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)
     sampling = CONFIG["sampling"]
-    keep = frames_kept(28, sampling["transient_cycles"], sampling["window_cycles"], 64)
+    w0 = sampling["transient_cycles"]  # the window at the start (window_at: start)
+    keep = frames_kept(28, w0, (w0, w0 + sampling["window_cycles"]), 64)
     with xr.open_dataset(workdir / run("traj.nc")) as got, \
             xr.open_dataset(reference / run("traj.nc")) as want:
         assert got.attrs["traj_period"] == 64

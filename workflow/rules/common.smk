@@ -59,20 +59,26 @@ except EngineError as err:
 # wildcard; scene-level rules (tables, figures, report) are this config's scene's.
 SCENES = study.scene_configs(CFG, workflow.basedir)
 STUDY = study.plan(CFG, workflow.basedir)
+
+
 def _check_results_folders(scenes):
     """results/ writable, and each scene's folder its own: a folder under results/
     that is a link to another (results/tiny2 -> results/tiny) would hand one scene's
     runs to another. results/ itself may be a link (to a scratch disk)."""
     root = Path(layout.RESULTS)
     if root.exists() and not os.access(root, os.W_OK | os.X_OK):
-        raise WorkflowError(f"{root.absolute()} is not writable: the workflow writes every "
-                            "output there (make it writable, or run from a copy)")
+        raise WorkflowError(
+            f"{root.absolute()} is not writable: the workflow writes every "
+            "output there (make it writable, or run from a copy)"
+        )
     for scene in scenes:
         folder = Path(layout.scene_dir(scene))
         own = root.resolve() / folder.relative_to(root)
         if folder.exists() and folder.resolve() != own:
-            raise WorkflowError(f"{folder} is a link to {folder.resolve()}: a scene's runs "
-                                "must be its own; remove the link or name another scene")
+            raise WorkflowError(
+                f"{folder} is a link to {folder.resolve()}: a scene's runs "
+                "must be its own; remove the link or name another scene"
+            )
 
 
 _check_results_folders(SCENES)
