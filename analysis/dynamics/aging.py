@@ -238,11 +238,16 @@ def drift(cycle: np.ndarray, values: np.ndarray, blocks: int = BLOCKS) -> tuple[
     return float(fit.slope * span), float(fit.stderr * span)
 
 
-def steady_state(cycle: np.ndarray, series: dict) -> dict:
+def steady_state(cycle: np.ndarray, series: dict, leave_out=()) -> dict:
     """The verdict and its figures: ``drift_<name>``, ``drift_<name>_se`` per
-    observable, ``steady`` (True, False, or None when a series is too short)."""
+    observable, ``steady`` (True, False, or None when a series is too short). The
+    series in ``leave_out`` (those read off frames a period grid did not keep) have
+    NaN figures and no say."""
     out, verdicts = {}, []
     for name in AGING_SERIES:
+        if name in leave_out:
+            out[f"drift_{name}"] = out[f"drift_{name}_se"] = float("nan")
+            continue
         d, se = drift(cycle, series[name])
         out[f"drift_{name}"], out[f"drift_{name}_se"] = d, se
         if np.isfinite(series[name]).any():   # an undefined series (no bulk) has no say

@@ -521,6 +521,9 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
       part the pack's affine compaction gives (``aging.compaction_msd`` of the wall
       height); ``tmsd_cage``: ``cage`` (cm^2), the level a caged run stays below.
     - ``quiet_fraction``: the share of quiet cycles (``aging.quiet_fraction``).
+    On a period grid (attribute ``origin_period`` > 1) the series read off frames
+    alone (``outputs.FRAME_READ_SERIES``) are not there at every cycle: their drifts
+    and quiet_fraction are NaN and the steady test goes without them.
     - ``tmsd_1``, ``rmsd_1``: the MSDs at t = 1 (NaN for a run of one frame).
     - ``tau_cont``, ``tau_vor``, ``tau_qs``: first fall of p_contact, p_voronoi, overlap
       to 1/e; ``tau_tmsd``: first rise of the TMSD to ``tmsd_level`` cm^2
@@ -548,8 +551,10 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
         out[f"{name}_1"] = float(dyn[name].values[1]) if t.size > 1 else float("nan")
     late = float(dyn["tmsd"].values[-1]) if t.size > 1 else float("nan")
     compaction = aging.compaction_msd(dyn["wall_height_cycle"].values, int(t[-1]))
+    on_grid = int(dyn.attrs.get("origin_period", 1)) > 1   # frames of some cycles only
     out.update(tmsd_late=late, tmsd_late_decompacted=late - compaction, tmsd_cage=cage,
-               quiet_fraction=aging.quiet_fraction(dyn["moving_cycle"].values))
+               quiet_fraction=float("nan") if on_grid else
+               aging.quiet_fraction(dyn["moving_cycle"].values))
     crossings = {"tau_cont": ("p_contact", np.exp(-1.0), False),
                  "tau_vor": ("p_voronoi", np.exp(-1.0), False),
                  "tau_qs": ("overlap", np.exp(-1.0), False),
@@ -563,7 +568,8 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
         out.update({tau: res["tau"], f"{tau}_lo": res["lo"], f"{tau}_hi": res["hi"],
                     f"{tau}_censored": res["censored"]})
     out.update(aging.steady_state(dyn["cycle"].values,
-                                  {name: dyn[name].values for name in outputs.AGING_SERIES}))
+                                  {name: dyn[name].values for name in outputs.AGING_SERIES},
+                                  outputs.FRAME_READ_SERIES if on_grid else ()))
     return {k: _plain(v) for k, v in out.items()}
 
 

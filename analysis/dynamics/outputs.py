@@ -111,6 +111,9 @@ SCALARS = (
 )
 AGING_SERIES = ("z_cycle", "phi_cycle", "tmsd_cycle", "contact_survival_cycle",
                 "moving_cycle", "wall_height_cycle")
+# Read off the frames alone: on a period grid (sampling.traj_period) only where the
+# stored frames are, so left out of what a run on a grid reports.
+FRAME_READ_SERIES = ("moving_cycle", "wall_height_cycle")
 _SERIES_UNITS = {"z_cycle": "1", "phi_cycle": "1", "tmsd_cycle": "centimeter^2",
                  "contact_survival_cycle": "1", "moving_cycle": "1",
                  "wall_height_cycle": "centimeter"}

@@ -230,6 +230,7 @@ def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does
     extension; the run's scalars are those of the run stored whole and analysed on
     every lag."""
     from analysis.dynamics import aging
+    from analysis.dynamics.outputs import FRAME_READ_SERIES
     from analysis.dynamics.voronoi import neighbour_set_hashes
     from shear_workflow.scripting import frames_kept
     workdir = one_copy_run_extended(tmp_path / "on-grid", ON_GRID)
@@ -261,7 +262,11 @@ def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does
     with xr.open_dataset(workdir / run("dynamics.nc")) as dynamics:
         assert (dynamics.attrs["lag_grid"], dynamics.attrs["origin_period"]) == ("banded", 64)
     timings = ["wall_seconds", "cpu_seconds", "atom_steps_per_second"]
+    # read off the frames alone: not at every cycle on a grid, so NaN there
+    frame_read = ["quiet_fraction", *(f"drift_{name}{se}" for name in FRAME_READ_SERIES
+                                      for se in ("", "_se"))]
     got, want = (pd.read_csv(d / layout.scene_file("summary.csv", CONFIG["scene"]))
                  .query("mu == 0.1").drop(columns=timings).reset_index(drop=True)
                  for d in (workdir, reference))
-    pd.testing.assert_frame_equal(got, want)
+    assert got[frame_read].isna().all(axis=None) and want[frame_read].notna().all(axis=None)
+    pd.testing.assert_frame_equal(got.drop(columns=frame_read), want.drop(columns=frame_read))
