@@ -37,6 +37,19 @@ def disk_full_named(target):
         raise
 
 
+def remove_temporaries(folder) -> tuple[int, int]:
+    """Remove every writer's temporary (hidden ``.*.part``) under ``folder``; (files,
+    bytes) removed. Only for a folder no live writer uses: a killed writer leaves its
+    temporary (a paper-scale traj.nc's is up to about 100 GB), and nothing else does."""
+    files = size = 0
+    for tmp in Path(folder).rglob(".*.part"):
+        if tmp.is_file():
+            size += tmp.stat().st_size
+            tmp.unlink(missing_ok=True)
+            files += 1
+    return files, size
+
+
 @contextlib.contextmanager
 def atomic_path(path, digest: bool = True):
     """Yield a hidden temporary path beside ``path``; when the block completes, fsync

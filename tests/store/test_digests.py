@@ -74,6 +74,25 @@ def test_a_sidecar_without_a_digest_is_named(tmp_path, content):
         digests.verify_all([f])
 
 
+def test_a_killed_writers_temporaries_and_only_they_are_removed(tmp_path):
+    run = tmp_path / "runs" / "mu0" / "seed1"
+    run.mkdir(parents=True)
+    with pytest.raises(KeyboardInterrupt):  # a writer interrupted mid-way cleans up ...
+        with atomic.atomic_path(run / "traj.nc") as tmp:
+            tmp.write_bytes(b"x" * 10)
+            raise KeyboardInterrupt
+    assert not list(run.iterdir())
+    # ... but a SIGKILL leaves its temporary behind, beside what must stay
+    (run / ".traj.nc.4242.0badc0de.part").write_bytes(b"x" * 1000)
+    (run / "engine").mkdir()
+    (run / "engine" / ".chunk0001.strobe.dump.gz.part").write_bytes(b"x" * 24)
+    kept = [run / "traj.nc", run / "a.part", run / ".hidden"]
+    for path in kept:
+        path.write_text("complete")
+    assert atomic.remove_temporaries(tmp_path) == (2, 1024)
+    assert sorted(p.name for p in run.rglob("*") if p.is_file()) == sorted(p.name for p in kept)
+
+
 def test_store_writers_record_the_digest_of_what_they_wrote(tmp_path):
     out = tmp_path / "x.nc"
     with netcdf._atomic_dataset(out, "NETCDF4") as ds:

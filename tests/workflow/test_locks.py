@@ -209,3 +209,87 @@ def test_the_workflows_dry_run_never_clears(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:]
     assert "a dry run leaves them, the next real run removes them" in proc.stdout
     assert lock_files(tmp_path) == ["0.output.lock"] and len(owner_records(tmp_path)) == 1
+
+
+# -- the workflow's own lock on each results folder a run writes (issue 31, fault 5)
+
+TWO_SCENES = f"""
+import sys
+sys.path.insert(0, {str(LIB)!r})
+from shear_workflow import locks
+locks.guard(workflow, logger)
+
+onstart:
+    for message in locks.hold_run_folders(workflow):
+        logger.info(message)
+
+rule slow:
+    output: "results/a/x"
+    shell: "sleep {{config[sleep]}}; touch {{output}}"
+
+rule fast:
+    output: "results/b/y"
+    shell: "touch {{output}}"
+"""
+
+
+def test_the_folders_a_run_writes_are_the_ones_right_under_results():
+    assert locks.top_folders(["results/tiny/runs/mu0/seed1/traj.nc", "results/tiny/summary.csv",
+                              "results/study/fine/summary.csv", "results", "elsewhere/x"]) == {
+        locks.Path("results/tiny"), locks.Path("results/study")}
+
+
+def test_a_folder_held_by_a_live_process_is_refused_with_its_holder(tmp_path):
+    holder = subprocess.Popen([sys.executable, "-c", (
+        f"import sys, time; sys.path.insert(0, {str(LIB)!r}); from shear_workflow import locks; "
+        f"locks.hold_folders([{str(tmp_path / 'a')!r}]); print('held', flush=True); "
+        "time.sleep(60)")], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(locks.FolderBusy, match=f"is in use by pid {holder.pid} on host"):
+            locks.hold_folders([tmp_path / "a"])
+    finally:
+        holder.kill()
+        holder.wait()
+    locks.hold_folders([tmp_path / "a"])  # a killed holder's lock went with it
+    assert tmp_path / "a" in locks._HELD
+    os.close(locks._HELD.pop(tmp_path / "a"))
+
+
+@pytest.mark.workflow
+def test_another_scenes_run_ending_leaves_a_live_runs_folder_locked(tmp_path):
+    """Run A (slow, results/a) and run B (results/b) side by side: B's end removes
+    Snakemake's lock directory, A's included; a second run of A is still refused,
+    by the lock A holds on results/a, before it runs anything."""
+    (tmp_path / "Snakefile").write_text(TWO_SCENES)
+
+    def run(target, *args, sleep=0, wait=True):
+        cmd = [sys.executable, "-m", "snakemake", target, *args, "--cores", "1", "-s",
+               str(tmp_path / "Snakefile"), "--directory", str(tmp_path), "--config",
+               f"sleep={sleep}"]
+        if not wait:
+            return subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL, start_new_session=True)
+        return subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=50)
+
+    first = run("results/a/x", sleep=30, wait=False)
+    try:
+        for _ in range(200):
+            if lock_files(tmp_path) and (tmp_path / "results" / "a" / locks.FOLDER_LOCK).exists():
+                break
+            time.sleep(0.1)
+        leftover = tmp_path / "results" / "b" / "runs" / ".traj.nc.4242.0badc0de.part"
+        leftover.parent.mkdir(parents=True)
+        leftover.write_bytes(b"half a file of a killed store")
+        ended = run("results/b/y")
+        assert ended.returncode == 0
+        assert not leftover.exists(), "a killed writer's temporary goes with the next run"
+        assert "removed 1 temporary file(s)" in ended.stdout + ended.stderr
+        assert not lock_files(tmp_path), "B's end took A's Snakemake locks with it"
+        second = run("results/a/x", "--forcerun", "slow")
+        said = second.stdout + second.stderr
+        assert second.returncode != 0
+        assert f"results/a is in use by pid {first.pid}" in said, said
+        assert not (tmp_path / "results" / "a" / "x").exists()
+    finally:
+        kill(first)

@@ -15,7 +15,8 @@ from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
 from analysis.store import digests
 from analysis.store.atomic import atomic_path
 from analysis.store.netcdf import Head
-from shear_workflow import configuration, job_resources, layout, shear_job, status, stored
+from shear_workflow import (configuration, job_resources, layout, run_identity, shear_job,
+                            status, stored)
 from shear_workflow.shear_job import ShearJob
 from conftest import TINY
 
@@ -64,12 +65,17 @@ def engine_dir(tmp_path):
     return tmp_path
 
 
+def identity_of(spec):
+    return run_identity.of("stand-in", "stand-in", spec)
+
+
 def run_job(engine_dir, spec, job, engine, settings=SETTINGS):
     """Run one engine job as simulate_shear.py does; return its manifest's path."""
     first, last = job
     manifest = engine_dir / layout.shear_job_basename(".json", first, last)
     samples = engine_dir / layout.shear_job_basename(".samples.contacts", first, last)
-    records = ShearJob(engine_dir, spec, engine, first, last, settings, ".log.stand-in").run(
+    records = ShearJob(engine_dir, spec, engine, first, last, settings, ".log.stand-in",
+                       identity=identity_of(spec)).run(
         None, {}, samples, engine_dir / "progress.json", LOG)
     shear_job.write_manifest(manifest, first, last, records)
     return manifest
@@ -206,6 +212,77 @@ def test_manifests_with_a_gap_are_refused(engine_dir):
         shear_job.chunk_paths(manifests[1:], "strobe")
 
 
+# -- run identity: a chunk goes on only from a restart its own run wrote
+
+def put_other_runs_restart(engine_dir, k=0):
+    """Chunk k's restart replaced by another run's, its digest with it (a copy by hand)."""
+    restart = engine_dir / f"chunk{k:04d}.restart"
+    restart.write_text("chunk 0 cycles 0-5 from [the mu = 1 run]\n")
+    digests.record(restart)
+
+
+def test_another_runs_restart_in_a_job_makes_the_chunk_that_wrote_it_run_again(engine_dir):
+    s = spec()
+    run_job(engine_dir, s, (0, 0), StandInEngine())
+    put_other_runs_restart(engine_dir)  # chunk 1, in the next job, is not run yet
+    with pytest.raises(run_identity.IdentityError, match="not the restart chunk 0 of this run"):
+        run_job(engine_dir, s, (1, 3), StandInEngine())
+    assert not (engine_dir / "shear0000-0000.json").exists()
+    engine = StandInEngine()
+    manifests = run_all(engine_dir, s, engine)
+    assert engine.ran == [0, 1, 2, 3]
+    again = engine_dir / "again"
+    again.mkdir()
+    (again / "prepared.restart").write_text("prepared")
+    digests.record(again / "prepared.restart")
+    assert strobe_lines(manifests) == strobe_lines(run_all(again, s, StandInEngine()))
+
+
+def test_another_runs_restart_within_a_job_is_rerun_there(engine_dir):
+    s = spec(cycles=28)
+    run_job(engine_dir, s, (0, 0), StandInEngine())
+    run_job(engine_dir, s, (1, 1), StandInEngine())
+    put_other_runs_restart(engine_dir, k=1)
+    engine = StandInEngine()
+    run_job(engine_dir, s, (1, 3), engine)  # chunk 1's record no longer holds: it runs
+    assert engine.ran == [1, 2, 3]
+
+
+def test_a_chunk_record_of_another_run_is_not_finished(engine_dir):
+    import dataclasses
+    run_all(engine_dir, spec(), StandInEngine())
+    engine = StandInEngine()  # the same settings and files, another seed's identity
+    run_job(engine_dir, dataclasses.replace(spec(), seed=2), (0, 0), engine)
+    assert engine.ran == [0]
+
+
+def test_a_preparation_restart_that_is_not_the_runs_own_is_refused(tmp_path):
+    run_dir = tmp_path / "run"
+    engine_dir = run_dir / "engine"
+    engine_dir.mkdir(parents=True)
+    (engine_dir / "prepared.restart").write_text("prepared")
+    digests.record(engine_dir / "prepared.restart")
+    run_identity.record(run_dir, identity_of(spec()),
+                        prepared_restart=digests.recorded(engine_dir / "prepared.restart"))
+    (engine_dir / "prepared.restart").write_text("another run's preparation")
+    digests.record(engine_dir / "prepared.restart")
+    with pytest.raises(run_identity.IdentityError, match="not the restart this run's prep"):
+        run_job(engine_dir, spec(), (0, 0), StandInEngine())
+
+
+def test_a_manifest_missing_a_chunk_record_is_refused(engine_dir):
+    manifests = run_all(engine_dir, spec(), StandInEngine())
+    manifest = json.loads(manifests[1].read_text())
+    manifest["chunks"] = manifest["chunks"][:1] + manifest["chunks"][2:]  # chunk 2 gone
+    manifests[1].write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match=r"incomplete: it holds chunks \[1, 3\] of its 1 to 3"):
+        shear_job.chunk_paths(manifests, "strobe")
+    manifest["chunks"] = manifest["chunks"][:1]  # the last ones gone: not a stopped run
+    manifests[1].write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match=r"incomplete: it holds chunks \[1\]"):
+        shear_job.chunk_paths(manifests, "strobe")
+
+
 class Assessor:
     """A stand-in assessment: the criteria hold from chunk ``met_from`` on (never if
     None); it counts its calls."""
@@ -228,8 +305,8 @@ def run_extending(engine_dir, assess, min_cycles=10, cap=40, until=("steady",)):
         manifest = engine_dir / layout.shear_job_basename(".json", first, last)
         samples = engine_dir / layout.shear_job_basename(".samples.contacts", first, last)
         records = ShearJob(engine_dir, s, StandInEngine(), first, last, SETTINGS,
-                           ".log.stand-in").run(None, {}, samples, engine_dir / "p.json", LOG,
-                                                stop=stop)
+                           ".log.stand-in", identity=identity_of(s)).run(
+            None, {}, samples, engine_dir / "p.json", LOG, stop=stop)
         shear_job.write_manifest(manifest, first, last, records)
         manifests.append(manifest)
     return manifests

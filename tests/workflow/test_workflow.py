@@ -190,3 +190,26 @@ def test_a_scene_folder_that_links_to_another_is_refused_before_any_job(tmp_path
     said = proc.stdout + proc.stderr
     assert proc.returncode != 0
     assert "results/tiny is a link to" in said and "Traceback" not in said, said
+
+
+@pytest.mark.parametrize("change, said", [
+    ({"model": {"n_mobile": 300}}, "n_mobile: 200 -> 300"),
+    ({"engine": "liggghts"}, "engine: lammps -> liggghts"),
+])
+def test_other_physics_over_a_scenes_runs_is_refused_even_without_snakemakes_records(
+        tiny_run, tiny_config, tmp_path, change, said):
+    """Issue 31: a copy of the results without .snakemake/ (a fresh clone, another
+    machine) and a config that changes the physics: refused before any job, with
+    what changed and how to name a new scene, never a re-run in place."""
+    import shutil
+    shutil.copytree(tiny_run / "results", tmp_path / "results")
+    assert planned_jobs(tmp_path) == {}, "the same config: nothing to do"
+    cfg = {**tiny_config, **{k: {**tiny_config[k], **v} if isinstance(v, dict) else v
+                             for k, v in change.items()}}
+    path = tmp_path / "changed.yaml"
+    path.write_text(json.dumps(cfg))
+    proc = snakemake(tmp_path, "--dry-run", "--quiet", config=path, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "Traceback" not in out, out
+    assert "hold runs made with other physics" in out and said in out, out
+    assert "--config scene=" in out

@@ -18,11 +18,22 @@ from shear_workflow import job_resources
 from analysis.simulate.protocol import chunk_span, writes_window
 from analysis.store import digests
 from shear_workflow import locks
+from shear_workflow import run_identity
 from shear_workflow.scripting import git_commit
 
 # A killed run left its locks: re-running the same command must resume, not fail;
 # locks whose owner may be alive stay, with who holds them and how to unlock by hand.
 locks.guard(workflow, logger)
+
+
+onstart:
+    # Before the first job: hold every results folder this run writes, for its life
+    # (another run's end cannot remove these locks, as it does Snakemake's own).
+    try:
+        for message in locks.hold_run_folders(workflow):
+            logger.info(message)
+    except locks.FolderBusy as err:
+        raise WorkflowError(str(err)) from None
 
 
 def _validated(raw):
@@ -87,6 +98,26 @@ RUNS = {
     for scene, scene_cfg in SCENES.items()
     for run in configuration.expand_runs(scene_cfg)
 }
+
+
+def _check_identities():
+    """Each run folder that exists holds the run the config asks for, before any job
+    and whether or not .snakemake/ remembers (shear_workflow/run_identity.py)."""
+    wanted = {
+        layout.run_dir(scene, mu, seed): run_identity.of(
+            scene, SCENES[scene]["engine"], configuration.run_spec(SCENES[scene], run)
+        )
+        for (scene, mu, seed), run in RUNS.items()
+        if os.path.isdir(layout.run_dir(scene, mu, seed))
+    }
+    try:
+        run_identity.check_runs(wanted)
+    except (run_identity.IdentityError, digests.DamagedFile) as err:
+        raise WorkflowError(str(err)) from None
+
+
+if workflow.is_main_process:
+    _check_identities()
 CONFIG_SHA256 = configuration.config_sha256(SCENES[SCENE])
 GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
 RANKS = CFG["execution"]["ranks"]
@@ -223,6 +254,7 @@ def run_for_script(wildcards, threads):
         engine=cfg["engine"],
         scene=cfg["scene"],
         config_sha256=configuration.config_sha256(cfg),
+        identity=run_identity.of(cfg["scene"], cfg["engine"], spec_of(wildcards)),
         keep_cycle_dumps=cfg["sampling"]["keep_cycle_dumps"],
         cycle_forces=cfg["sampling"]["cycle_forces"],
         traj_format=cfg["sampling"]["traj_format"],
@@ -293,22 +325,9 @@ def window_samples(wildcards):
 
 
 def prepare_trigger(wildcards):
-    """What the preparation depends on (a change re-runs it and everything after)."""
-    spec = spec_of(wildcards)
-    return {
-        k: v
-        for k, v in vars(spec).items()
-        if k
-        not in (
-            "cycles",
-            "transient_cycles",
-            "window_cycles",
-            "window_start",
-            "samples_per_cycle",
-            "chunk_cycles",
-            "ranks",
-        )
-    }
+    """What the preparation depends on (a change re-runs it and everything after):
+    the run's physics, which its identity holds."""
+    return run_identity.physics(spec_of(wildcards))
 
 
 def stop_policy(wildcards):
@@ -375,10 +394,12 @@ def measured_table():
     """The study table this scene's error is read from: a run one, else the
     committed one, else "" (the page then says how to measure it). A param, not an
     input: as an input it would pull the study's hour of runs into every scene's DAG
-    whenever the code they depend on changes."""
+    whenever the code they depend on changes. Relative to the working directory where
+    it can be: a param that held the clone's absolute path would re-run the page in a
+    moved clone."""
     for path in (STUDY_TABLE, os.path.join(workflow.basedir, layout.COMMITTED_TABLE)):
         if os.path.exists(path):
-            return path
+            return os.path.relpath(path)
     return ""
 
 

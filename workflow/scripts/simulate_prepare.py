@@ -4,11 +4,14 @@ to rest (thin: the work is in analysis/)."""
 from pathlib import Path
 
 from analysis.store import digests
+from shear_workflow import run_identity
 from shear_workflow.scripting import engine_templates, job_run, script_log
 
 with script_log(snakemake.log.script, snakemake.input):
     spec, engine = job_run(snakemake)
     out = snakemake.output
+    run_dir, identity = Path(out.input).parents[1], snakemake.params.run["identity"]
+    run_identity.record(run_dir, identity)  # refused if the folder holds another run
     names = {key: Path(out[key]).name for key in
              ("data", "input", "atoms", "geometry", "restart")}
     names["log"] = Path(snakemake.log.engine).name
@@ -17,3 +20,4 @@ with script_log(snakemake.log.script, snakemake.input):
     spec.check_settled(geometry["ke_per_atom"])
     for key in ("data", "atoms", "geometry", "restart"):  # checked before a chunk reads them
         digests.record(out[key])
+    run_identity.record(run_dir, identity, prepared_restart=digests.recorded(out.restart))

@@ -29,6 +29,7 @@ with script_log(snakemake.log.script, snakemake.input) as log, stop_on_sigterm()
     out = snakemake.output
     job = ShearJob(Path(out.manifest).parent, spec, engine, first, last,
                    trigger=snakemake.params.trigger["settings"],
+                   identity=snakemake.params.run["identity"],
                    log_suffix=snakemake.params.log_suffix)
     geometry = json.loads(Path(snakemake.input.geometry).read_text())
     samples = Path(out.samples)

@@ -17,9 +17,18 @@ whose owner is alive, on another host, in another PID namespace (a container,
 ``unshare``), or unknown (no record) are left in place, with a message that says who
 holds them and how to unlock by hand. A dry run only reports; it never removes or
 records anything.
+
+Snakemake's own locks are not enough where two runs share a working directory: when
+one ends, Snakemake removes the whole lock directory, the other's locks with it. So
+every run also holds a lock of its own on each folder under results/ that its jobs
+write (``hold_folders``, from the Snakefile's onstart hook): an flock on
+``results/<scene>/.workflow.lock``, which only the holding process's end releases
+(a SIGKILL too) and no other run can remove. A run that needs a folder another live
+run holds is refused before its first job, with who holds it.
 """
 
 import atexit
+import fcntl
 import json
 import os
 import socket
@@ -28,6 +37,8 @@ import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
+
+from analysis.store import atomic
 
 LOCK_DIR = Path(".snakemake") / "locks"
 RECORD_PREFIX = "owner."  # Snakemake reads only <n>.input.lock / <n>.output.lock
@@ -276,3 +287,59 @@ def guard(workflow, logger) -> None:
         logger.warning(message)
     if not dryrun:
         write_record(".")
+
+
+FOLDER_LOCK = ".workflow.lock"
+_HELD: dict[Path, int] = {}  # folder -> the open descriptor that holds its flock
+
+
+class FolderBusy(RuntimeError):
+    """A results folder this run would write is held by another live run."""
+
+
+def top_folders(paths, results="results") -> set[Path]:
+    """The folders right under ``results`` that ``paths`` (a run's outputs) lie in:
+    one per scene, one per study (its variants' scenes are inside)."""
+    root = Path(results)
+    found = set()
+    for path in map(Path, paths):
+        if len(path.parts) > len(root.parts) + 1 and path.parts[:len(root.parts)] == root.parts:
+            found.add(root / path.parts[len(root.parts)])
+    return found
+
+
+def hold_folders(folders) -> None:
+    """Hold the lock of each folder for the life of this process (module docstring);
+    FolderBusy naming the holder if another live process holds one."""
+    for folder in sorted(map(Path, folders)):
+        if folder in _HELD:
+            continue
+        folder.mkdir(parents=True, exist_ok=True)
+        fd = os.open(folder / FOLDER_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _read_record(folder / FOLDER_LOCK)
+            os.close(fd)
+            who = Owner(holder, "alive", "holds it").describe() if holder else "another run"
+            raise FolderBusy(f"{folder} is in use by {who}: this run would write there. Wait "
+                             "for that run to end, or stop it; its lock goes with it") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, (json.dumps(this_process(), indent=1) + "\n").encode())
+        _HELD[folder] = fd
+
+
+def hold_run_folders(workflow) -> list[str]:
+    """The onstart hook: hold the folders of every job this run will execute, then
+    remove the temporaries that killed writers left there (no live writer can use a
+    held folder). Returns what was removed, to be logged."""
+    outputs = (f for job in workflow.dag.needrun_jobs() for f in job.output)
+    folders = top_folders(outputs)
+    hold_folders(folders)
+    messages = []
+    for folder in sorted(folders):
+        files, size = atomic.remove_temporaries(folder)
+        if files:
+            messages.append(f"removed {files} temporary file(s) ({size / 1e6:.1f} MB) that "
+                            f"killed writers left in {folder}")
+    return messages

@@ -2,8 +2,9 @@
 
 Each chunk leaves its files under its own name (engine/chunk{k}.*), their digests, and
 last a record of what it ran (engine/chunk{k}.done.json: its cycles, the settings it
-depends on and the digest of the restart it started from). A chunk with a record that
-still matches is finished and never run again, so:
+depends on, its run's identity (run_identity.py), the digest of the restart it started
+from and of the one it wrote). A chunk with a record that still matches is finished and
+never run again, so:
 
 - a job killed mid-way (SIGKILL, time limit, node lost) loses only its running chunk:
   its re-run, with the same command or as Snakemake's retry, starts from the last
@@ -13,7 +14,13 @@ still matches is finished and never run again, so:
 - a changed setting (a params trigger) invalidates every record, a moved measurement
   window the records of the chunks that must now write its outputs (a chunk that wrote
   the old window's stays finished), and a chunk re-run from a restart that differs
-  invalidates those after it.
+  invalidates those after it;
+- a chunk starts only from a restart its own run wrote: one put in its place (another
+  run's, with its digest) is not the one the chunk before recorded, so that chunk runs
+  again (a chunk 0 whose prepared restart is not the run's is refused).
+
+Records written before run identities (no "run" or "restart_digest" field) are taken
+as their run's.
 
 The job's own output is its manifest (engine/shear{first}-{last}.json, the records of
 its chunks, written when all are finished), which is what Snakemake tracks and later
@@ -29,7 +36,7 @@ from pathlib import Path
 from analysis.simulate.protocol import chunk_bounds, writes_window
 from analysis.store import digests
 from analysis.store.atomic import write_json
-from shear_workflow import layout, stored
+from shear_workflow import layout, run_identity, stored
 from shear_workflow.scripting import ChunkProgress, JobStopped
 
 # The files a chunk keeps, by the engine adapter's output key. The per-cycle frames
@@ -55,8 +62,9 @@ class ShearJob:
     """The chunks first..last of one run, in its engine directory ``engine_dir``."""
 
     def __init__(self, engine_dir, spec, engine, first: int, last: int, trigger: dict,
-                 log_suffix: str):
+                 log_suffix: str, *, identity: dict):
         self.dir, self.spec, self.engine = Path(engine_dir), spec, engine
+        self.run_digest = run_identity.digest(identity)
         self.log_suffix = log_suffix  # the engine's logs carry its name (.log.lammps)
         self.first, self.last = first, last
         self.trigger = trigger_digest(trigger)
@@ -89,15 +97,17 @@ class ShearJob:
 
     def expected_record(self, k: int) -> dict:
         return {"chunk": k, "cycles": list(self.bounds[k]), "trigger": self.trigger,
-                "previous_restart": recorded_digest(self.previous_restart(k)),
+                "run": self.run_digest, "previous_restart": recorded_digest(self.previous_restart(k)),
                 "window": self.window_of(k), "files": self.files(k)}
 
     def finished(self, k: int, samples: Path) -> bool:
         """Whether chunk ``k`` is finished as this job would run it: its record matches
         and its files (and, for a window chunk, its samples) are there."""
         path = self.record_path(k)
-        if not path.exists() or not _same_run(json.loads(path.read_text()),
-                                              self.expected_record(k)):
+        if not path.exists():
+            return False
+        written = json.loads(path.read_text())
+        if not _same_run(written, self.expected_record(k)) or not self._wrote_restart(written):
             return False
         record = self.expected_record(k)
         kept = [self.dir / name for key, name in record["files"].items()
@@ -106,6 +116,35 @@ class ShearJob:
         if self.in_window(k):
             kept.append(samples)
         return all(p.exists() and digests.digest_path(p).exists() for p in kept)
+
+    def _wrote_restart(self, record: dict) -> bool:
+        """Whether the chunk's restart (where it is kept) is the one it recorded."""
+        restart = self.dir / record["files"]["restart"]
+        want = record.get("restart_digest")
+        return want is None or not restart.exists() or recorded_digest(restart) == want
+
+    def _check_start(self, k: int) -> None:
+        """Refuse to start chunk ``k`` from a restart its run did not write."""
+        start = self.previous_restart(k)
+        if k == 0:
+            kept = run_identity.recorded(self.dir.parent)
+            want = kept and kept.get("prepared_restart")
+            if want and recorded_digest(start) != want:
+                raise run_identity.IdentityError(
+                    f"{start} is not the restart this run's preparation wrote (its digest "
+                    f"differs from the one in {run_identity.path(self.dir.parent)}): delete "
+                    f"the run's folder {self.dir.parent} to make it again")
+            return
+        path = self.record_path(k - 1)
+        before = json.loads(path.read_text()) if path.exists() else None
+        if before is None or before.get("run", self.run_digest) != self.run_digest or not (
+                self._wrote_restart(before)):
+            invalidate(self.dir, k - 1)
+            raise run_identity.IdentityError(
+                f"{start} is not the restart chunk {k - 1} of this run wrote (another "
+                f"run's, or put there by hand). Chunk {k - 1}'s record and the engine-job "
+                "manifest that lists it were removed: your snakemake command, run again, "
+                "re-runs that chunk and what is made from it.")
 
     def sources(self, k: int, key: str) -> stored.Sources:
         """Where a store of the chunks before ``k`` reads their dumps ``key`` from."""
@@ -148,8 +187,10 @@ class ShearJob:
         """A kept chunk that wrote the outputs of a window no longer its own records
         that it writes none: later jobs that read the window's files by the records
         (chunk_paths, window_only) must not take its old ones."""
-        if json.loads(self.record_path(k).read_text()) != self.expected_record(k):
-            write_json(self.record_path(k), self.expected_record(k))
+        written = json.loads(self.record_path(k).read_text())
+        settled = {**written, **self.expected_record(k)}
+        if written != settled:
+            write_json(self.record_path(k), settled)
 
     def _run_chunk(self, k, templates, geometry, samples: Path, progress_path):
         # Unfinished until its record is rewritten; and no other job's manifest (one of a
@@ -165,6 +206,7 @@ class ShearJob:
             _verify_chunk_file(self.dir, k - 1, self.previous_restart(k))
         else:
             digests.verify(self.previous_restart(k))
+        self._check_start(k)
         kept = self.files(k)
         names = {key: name.removesuffix(".gz") for key, name in kept.items()}
         names.update(samples=samples.name, previous_restart=self.previous_restart(k).name)
@@ -190,7 +232,8 @@ class ShearJob:
             digests.record(self.dir / name)
         if self.in_window(k):
             digests.record(samples)
-        write_json(self.record_path(k), self.expected_record(k))
+        write_json(self.record_path(k), dict(
+            self.expected_record(k), restart_digest=recorded_digest(self.dir / kept["restart"])))
         progress.write(last_cycle, "done")
 
 
@@ -282,14 +325,35 @@ def _gzip_into_place(raw: Path, target: Path) -> None:
 
 
 def write_manifest(path, first: int, last: int, records: list[dict]) -> None:
-    write_json(path, {"first": first, "last": last, "chunks": records})
+    """The job's manifest: its chunks' records, fewer than first..last only where a
+    self-extending run stopped ("stopped")."""
+    stopped = len(records) < last - first + 1
+    write_json(path, {"first": first, "last": last, "stopped": stopped, "chunks": records})
+
+
+def _manifest_records(path) -> list[dict]:
+    """A manifest's chunk records; ValueError unless they are its chunks first..last
+    (up to where its run stopped; a manifest written before "stopped" was recorded may
+    end early)."""
+    manifest = json.loads(Path(path).read_text())
+    records, first, last = manifest["chunks"], manifest["first"], manifest["last"]
+    chunks = [r["chunk"] for r in records]
+    whole = list(range(first, last + 1))
+    if chunks != (whole[:len(chunks)] if manifest.get("stopped", True) else whole):
+        raise ValueError(f"the job manifest {path} is incomplete: it holds chunks {chunks} "
+                         f"of its {first} to {last}; delete it and run your command again")
+    return records
 
 
 def manifest_chunks(manifests) -> list[dict]:
     """The chunk records of a run's job manifests, in chunk order; ValueError unless
-    they cover the run's cycles from 0 without gap or overlap (no cycle lost or doubled)."""
-    records = sorted((r for m in manifests for r in json.loads(Path(m).read_text())["chunks"]),
+    each manifest is complete and together they cover the run's cycles from 0 without
+    gap or overlap (no cycle lost or doubled)."""
+    records = sorted((r for m in manifests for r in _manifest_records(m)),
                      key=lambda r: r["chunk"])
+    if len({r["run"] for r in records if "run" in r}) > 1:
+        raise ValueError(f"the job manifests {[str(m) for m in manifests]} hold chunks of "
+                         "different runs")
     cycle = 0
     for index, record in enumerate(records):
         c0, c1 = record["cycles"]
@@ -311,7 +375,8 @@ def _same_run(recorded: dict, expected: dict) -> bool:
     a chunk that wrote window outputs no longer asked of it (the window moved on when
     its run was extended) is finished all the same: its other files are the same."""
     window, wrote = expected["window"], recorded.get("window")
-    rest = {k: v for k, v in recorded.items() if k != "window"}
+    recorded = {"run": expected["run"], **recorded}  # an older record: its run's
+    rest = {k: v for k, v in recorded.items() if k not in ("window", "restart_digest")}
     return rest == {k: v for k, v in expected.items() if k != "window"} and (
         wrote == window or (window is False and wrote not in (None, False)))
 
