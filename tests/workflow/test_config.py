@@ -532,6 +532,21 @@ def test_a_scene_name_that_is_no_single_folder_is_refused(name):
         configuration.validate(with_value(("scene",), name))
 
 
+def test_a_sweep_too_large_to_plan_is_refused_before_it_is_expanded(monkeypatch):
+    mus = [i * 1e-5 for i in range(100_000)]
+    seen = configuration._coerced
+
+    def walked(*args):  # the schema's walk over the list takes seconds at this size
+        raise AssertionError("the sweep was walked before its size was checked")
+
+    monkeypatch.setattr(configuration, "_coerced", walked)
+    with pytest.raises(ConfigError, match=r"config error at sweep: 100000 runs, more than the "
+                       r"2000"):
+        configuration.validate(with_value(("sweep", "mu"), mus))
+    monkeypatch.setattr(configuration, "_coerced", seen)
+    configuration.validate(with_value(("sweep", "mu"), mus[:2000]))  # one seed: at the cap
+
+
 def test_a_study_name_that_leaves_results_is_refused_and_good_names_pass():
     cfg = with_value(("speed_vs_error",), {"name": "..", "reference": {}, "knobs": {}})
     with pytest.raises(ConfigError, match=r"config error at speed_vs_error\.name: '\.\.'"):

@@ -217,6 +217,26 @@ def _check_names(raw: dict) -> None:
                                   f"is longer than {MAX_MU_LABEL} characters")
 
 
+# Runs one config may plan: Snakemake's plan of 1000 runs (12,000 jobs) takes about
+# a minute here and grows faster than linearly; the paper's sweep is 71 runs.
+MAX_RUNS = 2000
+
+
+def _check_sweep_size(raw: dict) -> None:
+    """Refuse a sweep of more than MAX_RUNS runs before anything expands it."""
+    for at, sweep in _sweeps(raw):
+        mus, seeds, runs = (sweep.get(k) for k in ("mu", "seeds", "runs"))
+        if isinstance(runs, dict):
+            count = sum(len(v) if isinstance(v, list) else 1 for v in runs.values())
+        else:
+            count = (len(mus) if isinstance(mus, list) else 1) * (
+                len(seeds) if isinstance(seeds, list) else 1)
+        if count > MAX_RUNS:
+            raise ConfigError(f"config error at {at}: {count} runs, more than the {MAX_RUNS} "
+                              "one config may plan (planning grows faster than the runs); "
+                              "split the sweep into several scenes")
+
+
 def _check_seeds(cfg: dict) -> None:
     """A runs table's seeds (first_seed, first_seed + 1, ...) stay within MAX_SEED."""
     sweep = cfg["sweep"]
@@ -271,6 +291,7 @@ def validate(raw: dict) -> tuple[dict, list[str]]:
         raise ConfigError("config error: the config must be a mapping of keys to values")
     schema = _schema()
     _check_names(raw)
+    _check_sweep_size(raw)
     raw = _coerced(raw, schema)
     _check_mu_values(raw)
     errors = list(_VALIDATOR(schema).iter_errors(raw))

@@ -1,0 +1,46 @@
+"""Check config files as the workflow reads them, before Snakemake does.
+
+    .venv/bin/shear-check configs/my-sweep.yaml [more.yaml ...]
+
+Snakemake reads a config file itself before the workflow sees it, and for a YAML
+syntax error (a tab, an unclosed bracket) says only "Config file is not valid JSON or
+YAML"; a `--config` key with a dot (`sweep.cycles=20`) ends in its traceback. This
+reads each file strictly (the file and line of a syntax error, a key given twice, an
+alias) and validates it as a run would (the key of a bad value), then says what it
+plans: the scene, the engine and the runs. Exit status 0 if every file passes, 2 if
+one does not.
+"""
+
+import argparse
+import sys
+
+from shear_workflow import configuration
+
+
+def describe(cfg: dict) -> str:
+    runs = configuration.expand_runs(cfg)
+    mus = sorted({run.mu for run in runs})
+    return (f"scene {cfg['scene']} on {cfg['engine']}: {len(runs)} runs, mu "
+            f"{mus[0]:g} to {mus[-1]:g}, {max(r.cycles for r in runs)} cycles at most")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("configs", nargs="+", help="config files (YAML)")
+    args = parser.parse_args(argv)
+    status = 0
+    for path in args.configs:
+        try:
+            cfg, warnings = configuration.load(path)
+        except configuration.ConfigError as err:
+            print(err, file=sys.stderr)
+            status = 2
+            continue
+        print(f"{path}: {describe(cfg)}")
+        for message in warnings:
+            print(f"{path}: warning: {message}")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
