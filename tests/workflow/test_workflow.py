@@ -213,3 +213,29 @@ def test_other_physics_over_a_scenes_runs_is_refused_even_without_snakemakes_rec
     assert proc.returncode != 0 and "Traceback" not in out, out
     assert "hold runs made with other physics" in out and said in out, out
     assert "--config scene=" in out
+
+
+def test_a_moved_clone_has_nothing_to_do(tiny_run, tiny_config, tmp_path):
+    """Issue 31: no job's params hold the clone's absolute path, so a finished scene
+    and the clone it was made with, both moved elsewhere, plan nothing."""
+    import shutil
+    import subprocess
+    import sys
+    from conftest import ROOT, TINY
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    clone = tmp_path / "clone"
+    for name in files:
+        if (ROOT / name).is_file():
+            (clone / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, clone / name)
+    git = ROOT / ".git"  # the same commit: the provenance page names it
+    (shutil.copytree if git.is_dir() else shutil.copy2)(git, clone / ".git")
+    work = tmp_path / "work"
+    shutil.copytree(tiny_run, work, symlinks=True)
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--dry-run", "--quiet", "rules",
+                           "--cores", "2", "-s", str(clone / "Snakefile"), "--directory",
+                           str(work), "--configfile", str(clone / TINY.relative_to(ROOT))],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Nothing to be done" in proc.stdout + proc.stderr, proc.stdout[-3000:]

@@ -394,12 +394,10 @@ def measured_table():
     """The study table this scene's error is read from: a run one, else the
     committed one, else "" (the page then says how to measure it). A param, not an
     input: as an input it would pull the study's hour of runs into every scene's DAG
-    whenever the code they depend on changes. Relative to the working directory where
-    it can be: a param that held the clone's absolute path would re-run the page in a
-    moved clone."""
+    whenever the code they depend on changes."""
     for path in (STUDY_TABLE, os.path.join(workflow.basedir, layout.COMMITTED_TABLE)):
         if os.path.exists(path):
-            return os.path.relpath(path)
+            return path
     return ""
 
 

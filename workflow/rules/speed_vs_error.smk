@@ -72,7 +72,10 @@ rule scene_error:
         scene_log("scene_error"),
     params:
         highlight=SCENE,
-        table=lambda wildcards: measured_table(),
+        # Where the table is (an absolute path for the committed one) is no trigger: a
+        # moved clone must not re-run the page. A param of the job's threads is left
+        # out of Snakemake's params trigger; the table's digest is the trigger.
+        table=lambda wildcards, threads: measured_table(),
         table_digest=measured_table_digest,
     script:
         "../scripts/speed_vs_error_figure.py"
