@@ -6,13 +6,17 @@ seconds) and when a chunk ends. A record that still says "running" belongs to a 
 that was killed (SIGKILL, node lost, time limit) when its process is gone (checked on
 the host that wrote it) or, seen from another host, when its heartbeat is older than
 ``STALE_SECONDS``: it is reported as failed, with the cycle it had reached. A job
-stopped by SIGTERM (Ctrl-C in Snakemake, a scheduler's cancel) says "stopped".
+stopped by SIGTERM (Ctrl-C in Snakemake, a scheduler's cancel) says "stopped". A run
+whose last record is a finished chunk is "between" jobs: its next engine job has not
+started (the scheduler runs other runs' jobs first); "waiting" has not started at all.
 """
 
 import math
 
 STALE_SECONDS = 120.0
-STATES = ("done", "running", "waiting", "failed", "stopped")
+STATES = ("done", "running", "waiting", "failed", "stopped")  # of a record
+TABLE_STATES = ("done", "running", "between", "waiting", "failed", "stopped")  # of a run
+RARE_STATES = ("between", "stopped")  # counted only where there are some
 
 
 def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
@@ -54,7 +58,7 @@ def run_state(record: dict | None, finished: bool, now: float, alive=None,
         if known is False or (known is None and now - record["updated_at"] > stale_seconds):
             return "failed"
     if record["state"] == "done":  # a chunk finished and the next has not started
-        return "waiting"
+        return "between"
     return record["state"]
 
 
@@ -83,8 +87,30 @@ def progress_table(rows: list[dict]) -> str:
             f"{row['mu']:>10} {row['seed']:>5} {row['state']:>8} "
             f"{done:>8.1f}/{planned:<8d} {done / planned:>6.1%} "
             f"{(f'{rate:.0f}' if rate else '-'):>9} {_duration(eta):>13}")
-    counts = {s: sum(r["state"] == s for r in rows) for s in STATES}
-    if not counts["stopped"]:  # a state most tables never have
-        del counts["stopped"]
+    counts = {s: sum(r["state"] == s for r in rows) for s in TABLE_STATES}
+    counts = {s: n for s, n in counts.items() if n or s not in RARE_STATES}
     lines.append("  ".join(f"{s}: {n}" for s, n in counts.items()))
+    lines.append(total_line(scene_total(rows)))
     return "\n".join(lines)
+
+
+def scene_total(rows: list[dict]) -> dict:
+    """The scene's cycles done and planned, and its ETA: the cycles left over the
+    summed rate of the runs running now (so it assumes as many run side by side until
+    the end; None while none runs)."""
+    done = sum(r.get("cycles_done", 0.0) for r in rows)
+    planned = sum(r["cycles_planned"] for r in rows)
+    rate = sum(r.get("cycles_per_hour") or 0.0 for r in rows if r["state"] == "running")
+    left = planned - done
+    eta = 0.0 if left <= 0 else (left / rate * 3600.0 if rate > 0 else None)
+    return {"cycles_done": done, "cycles_planned": planned, "cycles_per_hour": rate,
+            "running": sum(r["state"] == "running" for r in rows), "eta_seconds": eta}
+
+
+def total_line(total: dict) -> str:
+    done, planned = total["cycles_done"], total["cycles_planned"]
+    line = f"scene: {done:.0f} of {planned} cycles ({done / planned:.1%})"
+    if total["running"]:
+        line += (f", {total['running']} running at {total['cycles_per_hour']:.0f} cycles/h "
+                 f"in all: ETA {_duration(total['eta_seconds'])}")
+    return line

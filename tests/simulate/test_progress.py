@@ -35,7 +35,7 @@ def test_unknown_state_is_refused():
     ("running", False, False, 0, "failed"),                    # its process is gone
     ("running", False, None, 0, "running"),                    # other host, fresh
     ("running", False, None, 2 * STALE_SECONDS, "failed"),     # other host, stale
-    ("done", False, None, 0, "waiting"),                       # between chunks
+    ("done", False, None, 0, "between"),                       # between jobs
     ("failed", False, None, 0, "failed"),
 ])
 def test_run_state(rec, finished, alive, age, expected):
@@ -49,9 +49,46 @@ def test_table_lists_every_run_and_counts_states():
             dict(mu="0", seed=2, state="done", cycles_done=100.0, cycles_planned=100)]
     text = progress_table(rows)
     lines = text.splitlines()
-    assert len(lines) == 2 + 3 + 1
+    assert len(lines) == 2 + 3 + 2
     assert "running" in lines[2] and "30.0/100" in lines[2] and "0:42:00" in lines[2]
-    assert lines[-1] == "done: 1  running: 1  waiting: 1  failed: 0"
+    assert lines[-2] == "done: 1  running: 1  waiting: 1  failed: 0"
+    # 170 cycles left at the one running run's 100 cycles/h
+    assert lines[-1] == "scene: 130 of 300 cycles (43.3%), 1 running at 100 cycles/h in all: ETA 1:42:00"
+
+
+def test_a_run_between_jobs_is_counted_and_the_total_has_no_eta_while_none_runs():
+    rows = [dict(mu="0.1", seed=1, state="between", cycles_done=40.0, cycles_planned=100),
+            dict(mu="1.0", seed=1, state="waiting", cycles_planned=100)]
+    lines = progress_table(rows).splitlines()
+    assert lines[-2] == "done: 0  running: 0  between: 1  waiting: 1  failed: 0"
+    assert lines[-1] == "scene: 40 of 200 cycles (20.0%)"
+
+
+def test_status_takes_a_configfile_and_refuses_a_missing_results_folder(tmp_path, capsys):
+    from shear_workflow import status
+    from conftest import TINY
+    assert status.main(["--configfile", str(TINY), "--results", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "scene: 0 of 30 cycles (0.0%)"
+    assert status.main([str(TINY), "--results", str(tmp_path / "nowhere")]) == 2
+    assert "nowhere: no such results folder" in capsys.readouterr().err
+
+
+def test_status_survives_a_closed_pipe(tmp_path):
+    """`| head -1` closes the pipe after one line; a table larger than the pipe's
+    buffer (1500 runs, about 120 kB) is still being written then."""
+    import json
+    import subprocess
+    import sys
+    from shear_workflow import configuration
+    from conftest import TINY
+    cfg, _ = configuration.load(TINY)
+    cfg["sweep"]["mu"] = [round(0.001 * k, 3) for k in range(1500)]
+    many = tmp_path / "many.yaml"
+    many.write_text(json.dumps(cfg))
+    proc = subprocess.run(f"{sys.executable} -m shear_workflow.status {many} --results "
+                          f"{tmp_path} | head -1", shell=True, capture_output=True, text=True)
+    assert proc.stdout.split() == ["mu", "seed", "state", "cycles", "done", "cyc/h", "ETA"]
+    assert "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_a_long_eta_reads_in_days():

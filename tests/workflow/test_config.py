@@ -430,8 +430,10 @@ def test_the_workflow_names_the_key_instead_of_a_traceback(tmp_path, edit, expec
     bad.write_text(yaml.safe_dump(with_value((section, key), value)))
     proc = snakemake(tmp_path, "-n", config=bad, check=False)
     assert proc.returncode != 0
-    assert expected in proc.stderr + proc.stdout
-    assert "Traceback" not in proc.stderr + proc.stdout
+    said = proc.stderr + proc.stdout
+    assert f"error: {expected}" in said
+    # the message alone: no traceback, no Snakefile frames, no raw schema
+    assert "Traceback" not in said and 'File "' not in said and "{'type'" not in said, said
     assert not (tmp_path / "results").exists()
 
 
@@ -601,3 +603,21 @@ def test_a_config_file_is_read_strictly_naming_file_and_line(tmp_path, text, exp
     path.write_text(text)
     with pytest.raises(ConfigError, match=rf"bad\.yaml, {expected}"):
         configuration.load(path)
+
+
+@pytest.mark.parametrize("schema, words", [
+    ({"type": "integer", "minimum": 20, "maximum": 10_000_000}, "an integer from 20 to 10000000"),
+    ({"type": "number", "exclusiveMinimum": 0}, "a number > 0"),
+    ({"type": "number", "minimum": 0.5}, "a number >= 0.5"),
+    ({"enum": ["end", "start"]}, "one of end, start"),
+    ({"type": ["integer", "null"], "minimum": 1}, "an integer or empty (null) >= 1"),
+])
+def test_what_a_key_allows_is_said_in_words(schema, words):
+    assert configuration.allowed_words(schema) == words
+
+
+def test_a_bad_value_says_what_is_allowed_in_words_not_the_schema():
+    with pytest.raises(ConfigError) as err:
+        configuration.validate(with_value(("model", "n_mobile"), 5))
+    assert str(err.value) == ("config error at model.n_mobile: 5 is less than the minimum of "
+                              "20; allowed: an integer from 20 to 10000000")

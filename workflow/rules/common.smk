@@ -36,11 +36,18 @@ onstart:
         raise WorkflowError(str(err)) from None
 
 
+def refuse(message):
+    """Stop the plan, before any job, with ``message`` alone: a WorkflowError would
+    add the Snakefile's own lines (file, line, frames) to what is the user's to fix."""
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
 def _validated(raw):
     try:
         cfg, warnings = configuration.validate(raw)
     except configuration.ConfigError as err:
-        raise WorkflowError(str(err)) from None
+        refuse(str(err))
     for message in warnings:
         logger.warning(f"config warning: {message}")
     return cfg
@@ -53,7 +60,7 @@ def _read_strictly(paths):
         try:
             configuration.read_yaml(path)
         except configuration.ConfigError as err:
-            raise WorkflowError(str(err)) from None
+            refuse(str(err))
 
 
 _read_strictly(workflow.overwrite_configfiles or [f"{workflow.basedir}/config.yaml"])
@@ -64,7 +71,7 @@ try:
     for message in adapter(CFG["engine"]).check_installation():
         logger.warning(f"engine warning: {message}")
 except EngineError as err:
-    raise WorkflowError(str(err)) from None
+    refuse(str(err))
 # Every scene this config defines: its own, then its speed-vs-error study's
 # variants (results/{study}/{variant}/). Run-level rules take the scene as a
 # wildcard; scene-level rules (tables, figures, report) are this config's scene's.
@@ -78,7 +85,7 @@ def _check_results_folders(scenes):
     runs to another. results/ itself may be a link (to a scratch disk)."""
     root = Path(layout.RESULTS)
     if root.exists() and not os.access(root, os.W_OK | os.X_OK):
-        raise WorkflowError(
+        refuse(
             f"{root.absolute()} is not writable: the workflow writes every "
             "output there (make it writable, or run from a copy)"
         )
@@ -86,7 +93,7 @@ def _check_results_folders(scenes):
         folder = Path(layout.scene_dir(scene))
         own = root.resolve() / folder.relative_to(root)
         if folder.exists() and folder.resolve() != own:
-            raise WorkflowError(
+            refuse(
                 f"{folder} is a link to {folder.resolve()}: a scene's runs "
                 "must be its own; remove the link or name another scene"
             )
@@ -113,7 +120,7 @@ def _check_identities():
     try:
         run_identity.check_runs(wanted)
     except (run_identity.IdentityError, digests.DamagedFile) as err:
-        raise WorkflowError(str(err)) from None
+        refuse(str(err))
 
 
 if workflow.is_main_process:

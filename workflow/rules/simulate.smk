@@ -18,7 +18,7 @@ try:
         configuration.run_spec(CFG, next(iter(RUNS.values()))), TIME_LIMIT
     )
 except ValueError as err:
-    raise WorkflowError(str(err)) from None
+    refuse(str(err))
 
 
 rule simulate_prepare:

@@ -77,10 +77,40 @@ def _describe(error: jsonschema.ValidationError) -> str:
                 "`seeds`) or a `runs` table {mu: [cycles, ...]}, not both")
     if error.validator == "required":
         return f"config error at {where}: {error.message}"
-    schema = error.schema
-    allowed = {k: schema[k] for k in ("type", "minimum", "exclusiveMinimum", "maximum",
-                                      "exclusiveMaximum", "multipleOf", "enum", "pattern") if k in schema}
-    return f"config error at {where}: {error.message} (allowed: {allowed})"
+    allowed = allowed_words(error.schema)
+    return f"config error at {where}: {error.message}" + (f"; allowed: {allowed}" if allowed else "")
+
+
+_KINDS = {"integer": "an integer", "number": "a number", "string": "a string",
+          "boolean": "true or false", "array": "a list", "object": "a mapping of keys",
+          "null": "empty (null)"}
+
+
+def _num(value) -> str:
+    return str(int(value)) if float(value).is_integer() and abs(value) < 1e15 else f"{value:g}"
+
+
+def allowed_words(schema: dict) -> str:
+    """What a schema node allows, in words: 'an integer from 20 to 10000000',
+    'a number > 0', 'one of end, start', ..."""
+    if "enum" in schema:
+        return "one of " + ", ".join(map(str, schema["enum"]))
+    kinds = schema.get("type")
+    kinds = [kinds] if isinstance(kinds, str) else list(kinds or [])
+    words = " or ".join(_KINDS.get(k, k) for k in kinds)
+    low = (f">= {_num(schema['minimum'])}" if "minimum" in schema else
+           f"> {_num(schema['exclusiveMinimum'])}" if "exclusiveMinimum" in schema else None)
+    high = (f"<= {_num(schema['maximum'])}" if "maximum" in schema else
+            f"< {_num(schema['exclusiveMaximum'])}" if "exclusiveMaximum" in schema else None)
+    if "minimum" in schema and "maximum" in schema:
+        words += f" from {_num(schema['minimum'])} to {_num(schema['maximum'])}"
+    else:
+        words += "".join(f" {bound}" for bound in (low, high) if bound)
+    if "multipleOf" in schema:
+        words += f", a multiple of {_num(schema['multipleOf'])}"
+    if "pattern" in schema:
+        words += f" matching {schema['pattern']}"
+    return words.strip()
 
 
 # YAML 1.2's spellings of a boolean, as `--config 'sampling={keep_dumps: true}'`

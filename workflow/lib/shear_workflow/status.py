@@ -1,12 +1,13 @@
 """Print the state of every run of a scene: done / running / waiting / failed, with
 progress and ETA.
 
-    .venv/bin/python -m shear_workflow.status [CONFIG] [--results DIR] [--json]
+    .venv/bin/shear-status [CONFIG | --configfile CONFIG] [--results DIR] [--json]
 
 CONFIG defaults to config.yaml; DIR to ./results. Reads only files, so it works while
-Snakemake runs (or after it was killed) and on a cluster's login node. ``--json``
-prints the rows as a JSON list instead (every field of each run's progress.json plus
-mu, seed, state, cycles_planned; an unknown ETA is null), for scripts and monitors.
+Snakemake runs (or after it was killed) and on a cluster's login node. The table ends
+with the scene's total and ETA. ``--json`` prints the rows as a JSON list instead
+(every field of each run's progress.json plus mu, seed, state, cycles_planned; an
+unknown ETA is null), for scripts and monitors.
 """
 
 import argparse
@@ -63,23 +64,38 @@ def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     return rows
 
 
+def _finite(row: dict) -> dict:
+    return {k: (v if not isinstance(v, float) or math.isfinite(v) else None)
+            for k, v in row.items()}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="State of every run of a scene.")
-    parser.add_argument("config", nargs="?", default="config.yaml")
+    parser.add_argument("config", nargs="?", help="the scene's config (default config.yaml)")
+    parser.add_argument("--configfile", help="the same, spelt as for snakemake")
     parser.add_argument("--results", default=layout.RESULTS, type=Path)
     parser.add_argument("--json", action="store_true", help="machine-readable rows")
     args = parser.parse_args(argv)
+    if args.config and args.configfile and args.config != args.configfile:
+        parser.error("give the config once: as CONFIG or as --configfile")
+    if not args.results.is_dir():
+        print(f"{args.results}: no such results folder (run from the repository, or "
+              "give --results)", file=sys.stderr)
+        return 2
     try:
-        cfg, _ = configuration.load(args.config)
+        cfg, _ = configuration.load(args.config or args.configfile or "config.yaml")
     except configuration.ConfigError as err:
         print(err, file=sys.stderr)
         return 2
     rows = run_rows(cfg, args.results, time.time())
     if args.json:
-        print(json.dumps([{k: (v if not isinstance(v, float) or math.isfinite(v) else None)
-                           for k, v in row.items()} for row in rows], indent=1))
+        text = json.dumps([_finite(row) for row in rows], indent=1)
     else:
-        print(progress_table(rows))
+        text = progress_table(rows)
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # `| head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 
