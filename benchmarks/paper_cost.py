@@ -2,7 +2,8 @@
 run's wall time, the engine jobs planned, disk per run, and the dynamics analysis's
 time and memory, from the measured throughput and MPI speed-up, the measured
 analysis rate (workflow/lib/shear_workflow/job_resources.py) and the measured bytes
-per output (docs/cost.md). Prints the tables of docs/cluster.md.
+per output (docs/cost.md; the disk model is shear_workflow.cost's). Prints the tables
+of docs/cluster.md.
 
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
       [--speedup2 1.85]
@@ -11,65 +12,9 @@ Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
 import argparse
 from collections import defaultdict
 
-import numpy as np
-
 from shear_workflow import configuration
 from shear_workflow import job_resources as jr
-from analysis.simulate.protocol import chunk_bounds
-from analysis.dynamics.grid_store import frames_held
-from shear_workflow.scripting import frames_kept
-
-CONTACTS_PER_MOBILE = 2.0  # measured on the default scene: C is about 2 N
-# Bytes per atom (A) or contact (C) and per cycle, frame or chunk, measured on the
-# default scene (benchmarks/storage_bytes.py, medians of its 8 runs; 2000 contacts
-# among 1208 atoms, docs/cost.md): gzipped strobe frames 24 A, LAMMPS's force-time
-# contact records 25 C, gzipped quarter frames 24 A, a restart 373 A; a traj frame 36 A
-# in netCDF-3 (TRAJ_AMBER) and, compressed, by the coordinates' bits (TRAJ_COMPRESSED,
-# 52: lossless), and on a period grid (sampling.traj_period) the per-cycle series 0.19 A
-# a kept cycle and the pairs' sums and held frames 17 A a held frame (the relaxation
-# scene's 12 runs: 0.10 and 17.2); in cycle_contacts.nc the pairs 0.6 C and the forces
-# 11 C, contacts.nc 15 C a record.
-STROBE_GZ, CYCLE_CONTACTS, QUARTER_GZ, RESTART = 24, 25, 24, 373
-TRAJ_AMBER, TRAJ_COMPRESSED = 36, {16: 9, 23: 11, 30: 12, 52: 16}
-PAIRS_NC, FORCES_NC, CONTACTS_NC = 0.6, 11, 15
-TRAJ_SERIES, TRAJ_HELD = 0.19, 17
-SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
-KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (stored.py)
-
-
-def traj_frame_bytes(sampling: dict) -> float:
-    """Bytes per atom of a traj frame in the config's encoding (between the measured
-    bit counts, interpolated)."""
-    if sampling["traj_format"] == "amber":
-        return TRAJ_AMBER
-    bits = sorted(TRAJ_COMPRESSED)
-    return float(np.interp(sampling.get("traj_bits", 52), bits,
-                           [TRAJ_COMPRESSED[b] for b in bits]))
-
-
-def run_disk(spec, atoms: int, sampling: dict) -> dict:
-    """Bytes a run leaves on disk, by kind, and the temporary sample dumps."""
-    contacts = CONTACTS_PER_MOBILE * spec.n_mobile
-    kept = spec.cycles - spec.transient_cycles
-    window = min(spec.window_cycles, max(kept, 0))
-    samples = contacts * spec.samples_per_cycle * window
-    one_copy = not sampling["keep_cycle_dumps"]
-    chunks = len(chunk_bounds(spec.cycles, spec.chunk_cycles))
-    force_frames = window + 1 if sampling["cycle_forces"] == "window" else kept + 1
-    period = sampling["traj_period"]
-    traj_frames = kept + 1 if period == 1 else int(frames_kept(
-        spec.cycles, spec.transient_cycles, spec.window, period).sum())
-    series = 0 if period == 1 else atoms * (TRAJ_SERIES * (kept + 1)
-                                            + TRAJ_HELD * frames_held(kept + 1, period))
-    return {
-        "dumps": (0 if one_copy else (STROBE_GZ * atoms + CYCLE_CONTACTS * contacts) * spec.cycles)
-        + QUARTER_GZ * atoms * window
-        + RESTART * atoms * (min(chunks, KEPT_RESTARTS) if one_copy else chunks),
-        "netcdf": traj_frame_bytes(sampling) * atoms * (traj_frames + window) + series
-        + PAIRS_NC * contacts * (kept + 1) + FORCES_NC * contacts * force_frames,
-        "contacts_nc": CONTACTS_NC * samples if sampling["keep_contact_samples"] else 0,
-        "temporary": SAMPLE_RECORDS * samples,
-    }
+from shear_workflow.cost import run_disk
 
 
 def sweep(cfg) -> dict:

@@ -71,3 +71,6 @@ execution:
   # two years of wall time, one engine job after another, and the sweep 21,347 engine
   # jobs; at eight, 115 days and 3,613 jobs of up to 62 chunks (docs/cluster.md).
   ranks: 8
+  # The sweep is 4.6e5 core-hours: asked for explicitly (the workflow refuses a scene
+  # estimated above max_hours of wall time on the cores it is given).
+  max_hours: 1.0e+6

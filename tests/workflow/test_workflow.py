@@ -239,3 +239,19 @@ def test_a_moved_clone_has_nothing_to_do(tiny_run, tiny_config, tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Nothing to be done" in proc.stdout + proc.stderr, proc.stdout[-3000:]
+
+
+def test_a_plan_says_its_cost_and_a_scene_over_budget_does_not_start(tiny_config, tmp_path):
+    """Issue 33: every plan prints what is left will cost; a real run estimated above
+    execution.max_hours stops before any job, a dry run says it would."""
+    dry = snakemake(tmp_path, "--dry-run", "--quiet")
+    assert "scene tiny: 3 of 3 runs to simulate, about" in dry.stdout + dry.stderr
+    cfg = dict(tiny_config, execution=dict(tiny_config["execution"], max_hours=0.001))
+    path = tmp_path / "tight.yaml"
+    path.write_text(json.dumps(cfg))
+    said = snakemake(tmp_path, "--dry-run", "--quiet", config=path)
+    assert "a real run would stop here: scene tiny would take about" in said.stdout + said.stderr
+    real = snakemake(tmp_path, config=path, check=False)
+    assert real.returncode != 0
+    assert "error: scene tiny would take about" in real.stderr and "max_hours" in real.stderr
+    assert not (tmp_path / "results").exists(), "stopped before any job"

@@ -19,6 +19,8 @@ from analysis.simulate.protocol import chunk_span, writes_window
 from analysis.store import digests
 from shear_workflow import locks
 from shear_workflow import run_identity
+from shear_workflow import cost
+from shear_workflow import status
 from shear_workflow.scripting import git_commit
 
 # A killed run left its locks: re-running the same command must resume, not fail;
@@ -125,6 +127,39 @@ def _check_identities():
 
 if workflow.is_main_process:
     _check_identities()
+
+
+def _announce_cost():
+    """Before any job: what is left of this scene will cost (shear_workflow/cost.py);
+    a real run estimated above execution.max_hours of wall time is refused."""
+    resources = workflow.resource_settings
+    cores = resources.cores or resources.nodes or 1
+    estimate = cost.scene_cost(CFG, cores, lambda run: status.run_finished(CFG, run))
+    logger.info(estimate.line(SCENE))
+    for section in ("model", "protocol"):
+        if section not in config:
+            logger.warning(
+                f"config warning: the config gives no `{section}`, so it takes the paper's "
+                f"defaults for it ({_defaults(section)}): see docs/config.md"
+            )
+    dryrun = getattr(workflow.output_settings, "dryrun", True) is not False
+    try:
+        cost.check_budget(estimate, CFG["execution"]["max_hours"], SCENE)
+    except ValueError as err:
+        if not dryrun:
+            refuse(str(err))
+        logger.warning(f"a real run would stop here: {err}")
+
+
+def _defaults(section):
+    shown = {"model": ("n_mobile",), "protocol": ("strain_rate", "timestep")}[section]
+    return ", ".join(f"{key} {CFG[section][key]:g}" for key in shown)
+
+
+# (Not for --lint, which reads the Snakefile to check it, plans nothing and would
+# print the cost among its findings; Snakemake tells the Snakefile only by argv.)
+if workflow.is_main_process and "--lint" not in sys.argv:
+    _announce_cost()
 CONFIG_SHA256 = configuration.config_sha256(SCENES[SCENE])
 GIT_COMMIT = git_commit()  # for the report only: never a rule param of a run's job
 RANKS = CFG["execution"]["ranks"]

@@ -104,6 +104,7 @@ properties:
     properties:
       chunk_cycles: {type: integer, minimum: 1, default: 100, description: "cycles per restartable chunk: the most a killed engine job loses"}
       ranks: {type: integer, minimum: 1, default: 1, description: "MPI ranks per engine job"}
+      max_hours: {type: number, exclusiveMinimum: 0, default: 8, description: "the most wall time a run of the workflow may be estimated to take on its cores for what is left of the scene (workflow/lib/shear_workflow/cost.py); a larger scene is refused until this is raised"}
       time_limit_minutes: {type: integer, minimum: 10, default: 1440, description: "the scheduler's wall-time limit per job: an engine job runs as many chunks as fit it; a chunk asking for more stops the workflow before it runs"}
   extension:
     description: >

@@ -41,17 +41,27 @@ def process_alive(record: dict):
     return not (stat.exists() and stat.read_text().rsplit(")", 1)[-1].split()[0] == "Z")
 
 
+def run_manifests(cfg: dict, run, results=layout.RESULTS) -> list[Path]:
+    """The manifests of the run's engine jobs, in order (existing or not)."""
+    spec = configuration.run_spec(cfg, run)
+    limit = cfg["execution"]["time_limit_minutes"]
+    return [Path(layout.shear_job_file(".json", cfg["scene"], run.mu_label, run.seed,
+                                       first, last, results=results))
+            for first, last in job_resources.run_jobs(spec, limit)]
+
+
+def run_finished(cfg: dict, run, results=layout.RESULTS) -> bool:
+    """Whether the run's engine is done: its last engine job wrote its manifest (a
+    self-extending run that stopped early has written its later jobs', empty, too)."""
+    return run_manifests(cfg, run, results)[-1].exists()
+
+
 def run_rows(cfg: dict, results: Path, now: float) -> list[dict]:
     rows = []
-    limit = cfg["execution"]["time_limit_minutes"]
     for run in configuration.expand_runs(cfg):
         where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed, results=results)
         spec = configuration.run_spec(cfg, run)
-        # done once its last engine job wrote its manifest (a self-extending run that
-        # stopped early has written its later jobs' manifests, empty, too)
-        manifests = [Path(layout.shear_job_file(".json", cfg["scene"], run.mu_label, run.seed,
-                                                first, last, results=results))
-                     for first, last in job_resources.run_jobs(spec, limit)]
+        manifests = run_manifests(cfg, run, results)
         finished = manifests[-1].exists()
         path = Path(layout.run_file("progress.json", **where))
         record = json.loads(path.read_text()) if path.exists() else None
