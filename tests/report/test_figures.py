@@ -291,12 +291,13 @@ def test_figure_inputs_open_a_path_only_when_it_is_read(tmp_path):
 
 # ------------------------------------------------------- what is drawn: Main
 def test_the_mu_whose_runs_are_not_steady_are_named_in_figs_1_2_and_ed(paper_summary):
-    # one seed of mu = 0.1 drifted: every panel of Fig. 1 says so; a steady sweep says nothing
+    # one seed of mu = 0.1 drifted: Fig. 1 says so once, under panel c, for the whole
+    # figure; a steady sweep says nothing
     summary = paper_summary.copy()
     assert not any("not steady" in t for t in legend_texts(paper.fig1(summary)))
     summary["steady"] = ~((summary["mu"] == 0.1) & (summary["seed"] == 2))
     texts = legend_texts(paper.fig1(summary))
-    assert texts.count(r"not steady: $\mu$ = 0.1") == 3
+    assert texts.count(r"not steady: $\mu$ = 0.1") == 1
     # and Fig. 2 (its eta panel) and the Extended Data times over tau_cont
     for fig in (paper.fig2(summary, {}), extended.ed_structure(summary)):
         assert legend_texts(fig).count(r"not steady: $\mu$ = 0.1") == 1
@@ -616,3 +617,35 @@ def test_ed_aging_draws_a_column_per_mu_and_a_line_per_run(paper_figures, paper_
     assert sum(len(ax.get_lines()) for ax in visible) == 5 * runs + len(mus)
     wall = [ax for ax in visible if "wall" in ax.get_ylabel()]
     assert wall and all(line.get_ydata()[0] == 0 for line in wall[0].get_lines()[:-1])
+
+
+# ------------------------------------------------------------ legibility
+def test_the_legibility_check_finds_overlapping_and_cut_text():
+    from analysis.report.figures import legibility
+    fig = style.new_figure(60, 40)
+    ax = fig.add_subplot()
+    ax.text(0.5, 0.5, "first label", transform=ax.transAxes)
+    ax.text(0.52, 0.5, "second label", transform=ax.transAxes)
+    assert any("'first label' overlaps 'second label'" in f or
+               "'second label' overlaps 'first label'" in f for f in legibility.collisions(fig))
+    ax.texts[1].set_position((0.5, 0.2))
+    assert legibility.collisions(fig) == []
+    ax.text(1.3, 0.9, "past the edge", transform=ax.transAxes)
+    assert legibility.collisions(fig) == ["'past the edge' is cut by the figure's edge"]
+
+
+def test_every_figure_of_a_synthetic_sweep_is_legible(paper_figures):
+    from analysis.report.figures import legibility
+    found = {name: legibility.collisions(fig) for name, fig in paper_figures.items()}
+    assert not any(found.values()), {k: v for k, v in found.items() if v}
+
+
+@pytest.mark.parametrize("summary", ["default-scene/summary.csv", "relaxation/summary.csv"])
+def test_fig1_of_a_real_scene_is_legible(summary):
+    """The committed summaries: the default scene's has a glass zone, fitted branches
+    and their notes in the insets (once over the data and past the figure's edge, with
+    the inset's tick labels run together); the relaxation scene's has eleven mu."""
+    from analysis.report.figures import legibility
+    from conftest import ROOT
+    fig = paper.fig1(pd.read_csv(ROOT / "docs" / summary))
+    assert legibility.collisions(fig) == []

@@ -255,3 +255,21 @@ def test_a_plan_says_its_cost_and_a_scene_over_budget_does_not_start(tiny_config
     assert real.returncode != 0
     assert "error: scene tiny would take about" in real.stderr and "max_hours" in real.stderr
     assert not (tmp_path / "results").exists(), "stopped before any job"
+
+
+def test_every_figure_of_the_tiny_scene_is_legible(tiny_run, tiny_config):
+    """Issue 33: each registered figure drawn from the tiny scene's real files (as
+    its rule gives them) has no text over another and none past the figure's edge."""
+    from analysis.report.figures import legibility
+    from analysis.report.figures.inputs import FigureInputs
+    from analysis.report.figures.registry import FIGURES, SUMMARY
+    scene = tiny_config["scene"]
+    runs = configuration.expand_runs(tiny_config)
+    summary = pd.read_csv(tiny_run / layout.scene_file("summary.csv", scene))
+    for name, entry in FIGURES.items():
+        files = {kind: [tiny_run / layout.run_file(f"{kind}.nc", scene, r.mu_label, r.seed)
+                        for r in runs] for kind in entry.reads if kind != SUMMARY}
+        files = {k: v for k, v in files.items() if all(p.exists() for p in v)}
+        with FigureInputs(summary, files, [r.mu for r in runs]) as inputs:
+            found = legibility.collisions(entry.draw(inputs))
+        assert found == [], (name, found)

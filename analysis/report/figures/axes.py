@@ -20,7 +20,7 @@ from analysis.report.figures.style import GLASS_GREY, empty, has_data
 # symlog's linear part [0, linthresh] spans linscale / (1 - 1/base) decades
 # (matplotlib's SymmetricalLogTransform): 0.9 makes [0, mu_1] exactly one decade.
 LINSCALE = 0.9
-MU_LABELS = 4         # at most this many labelled decades on a mu axis (~45 mm wide)
+LABEL_MM = 11         # a labelled decade ("10^-3" and its gap) takes this much width
 MU_PAD = 10 ** 0.35   # the axis reaches this factor beyond the largest mu
 # The // break between mu = 0 and mu_1, in marker coordinates.
 _BREAK = MPath([(-1.0, -1.0), (-0.2, 1.0), (0.2, -1.0), (1.0, 1.0)],
@@ -93,12 +93,19 @@ def _mu_scale(ax, lo: float, hi: float, has_zero: bool) -> float:
     return lo / MU_PAD
 
 
+def width_mm(ax) -> float:
+    """The width of ``ax`` in mm, as its figure's grid places it."""
+    return ax.get_position().width * ax.figure.get_figwidth() * 25.4
+
+
 def _mu_ticks(ax, positive, first: float, last: float, has_zero: bool) -> None:
-    """At most ``MU_LABELS`` labelled decades in [first, last] (and 0), minor ticks
-    at the other decades and at 2..9 times each."""
+    """As many labelled decades in [first, last] (and 0) as the axes' width holds
+    (one per ``LABEL_MM``), every other one or fewer beyond; minor ticks at the other
+    decades and at 2..9 times each."""
     k0, k1 = int(np.ceil(np.log10(first) - 1e-9)), int(np.floor(np.log10(last) + 1e-9))
     decades = np.arange(k0, k1 + 1)
-    stride = max(1, int(np.ceil(decades.size / MU_LABELS)))
+    labels = max(2, int(width_mm(ax) // LABEL_MM) - has_zero)
+    stride = max(1, int(np.ceil(decades.size / labels)))
     majors = [10.0 ** k for k in decades[::stride]] if decades.size else list(positive)
     minors = [m * 10.0 ** k for k in range(k0 - 1, k1 + 1) for m in range(2, 10)
               if first <= m * 10.0 ** k <= last]
@@ -131,7 +138,9 @@ def log_scale(ax, which: str) -> None:
     lo, hi = ax.get_xlim() if which == "x" else ax.get_ylim()
     if hi / lo < 100:
         k = np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
-        ticks = [m * 10 ** e for e in k for m in (1, 2, 5) if lo <= m * 10 ** e <= hi]
+        # 1, 2, 5 x 10^k where the axis is wide enough for them, else 1 x 10^k
+        steps = (1, 2, 5) if which == "y" or width_mm(ax) > 3 * LABEL_MM else (1,)
+        ticks = [m * 10 ** e for e in k for m in steps if lo <= m * 10 ** e <= hi]
         axis.set_major_locator(ticker.FixedLocator(ticks) if len(ticks) >= 2
                                else ticker.MaxNLocator(3))
         axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))

@@ -79,7 +79,7 @@ def _slopes_panel(ax, agg) -> None:
         empty(ax)
     ax.set_ylabel("long-time slope of log MSD")
     panel(ax, "a")
-    legend(ax, notes + unsteady_note(agg))
+    legend(ax, notes)
 
 
 def _msd_at_one_panel(ax, agg) -> None:
@@ -94,7 +94,7 @@ def _msd_at_one_panel(ax, agg) -> None:
     log_y(ax)
     ax.set_ylabel("MSD($t$ = 1)")
     panel(ax, "b")
-    legend(ax, notes + unsteady_note(agg))
+    legend(ax, notes)
 
 
 def _taus_panel(ax, agg) -> None:
@@ -109,6 +109,8 @@ def _taus_panel(ax, agg) -> None:
     log_y(ax)
     ax.set_ylabel(r"relaxation time $\tau$ (cycles)")
     panel(ax, "c")
+    # the runs that are not steady once, for the whole figure, under its widest panel:
+    # under each, the note widened the narrow panels' legends past the figure's edge
     legend(ax, notes + unsteady_note(agg),
            censored=any(flag(agg, f"{name}_censored").any() for name in TAUS))
 
@@ -151,6 +153,8 @@ def _tau_insets(left, right, agg, zone, fitted):
             value, lo, hi, cens = centred_censor(agg, name)
             series(ax, x[keep], value[keep], lo=lo[keep], hi=hi[keep], censored=cens[keep],
                    log=True, color=c, marker=m, lw=0.8)
+    left.set_xlabel(r"$\mu$")
+    right.set_xlabel(r"$\mu - \mu_{\max}$")
     for ax, guide in ((left, "exp"), (right, "power")):
         if not has_data(ax):
             note(ax, "no $\\mu$ here")
@@ -159,8 +163,6 @@ def _tau_insets(left, right, agg, zone, fitted):
             continue
         _inset_guides(ax, guide)
         _fitted_branches(ax, fitted, "growth_rate" if guide == "exp" else "decay_exponent")
-    left.set_xlabel(r"$\mu$")
-    right.set_xlabel(r"$\mu - \mu_{\max}$")
 
 
 def _inset_guides(ax, guide: str) -> None:
@@ -186,6 +188,11 @@ def _inset_guides(ax, guide: str) -> None:
                 zorder=0.5)
 
 
+def _short(value: float) -> str:
+    """A fitted number for a narrow inset: whole from 10 on, two digits below."""
+    return f"{value:.0f}" if abs(value) >= 10 else f"{value:.2g}"
+
+
 def _fitted_branches(ax, fitted, quantity: str) -> None:
     """Each time's fitted branch ``quantity`` across the inset, dashed in its colour,
     and in the corner the first fitted time's parameter (95% interval) beside the
@@ -202,12 +209,13 @@ def _fitted_branches(ax, fitted, quantity: str) -> None:
         else:
             x = np.geomspace(lo, hi, 30)
             ax.plot(x, row.prefactor * x ** -row.value, color=c, lw=0.7, ls="--")
-        lines.append(f"{label}: {symbol} = {row.value:.3g} [{row.lo:.3g}, {row.hi:.3g}]")
-    if lines:
+        lines.append(f"{label}: {symbol} = {_short(row.value)} "
+                     f"[{_short(row.lo)}, {_short(row.hi)}]")
+    if lines:  # under the axis label: no corner of an inset is free of data
         paper = rows["paper"].iloc[0]
-        y, va = (0.97, "top") if quantity == "growth_rate" else (0.03, "bottom")  # the free corner
-        ax.text(0.03, y, f"{lines[0]}\npaper: {symbol} = {paper:g}", transform=ax.transAxes,
-                ha="left", va=va, fontsize=4.5, color="0.2")
+        ax.annotate(f"{lines[0]}\npaper: {symbol} = {paper:g}", (0.5, 0.0),
+                    xycoords=ax.xaxis.label, xytext=(0, -1), textcoords="offset points",
+                    ha="center", va="top", fontsize=4.5, color="0.2", linespacing=1.1)
 
 
 # ------------------------------------------------------------------ figure 2
