@@ -19,4 +19,11 @@ summary.json); the builders, the summary table, the report and the tests read th
 Outside ``simulate.engines`` and ``store``, functions take numpy arrays or xarray
 Datasets (plus explicit parameters) and return Datasets, tables or figures; nothing
 reads a config file, knows a results path or imports snakemake.
+
+``open_scene(results/<scene>, kind)`` (``store.scene``) opens a scene's runs as one
+Dataset stacked on (mu, seed): the way in for a user's own analysis.
 """
+
+from analysis.store.scene import open_scene
+
+__all__ = ["open_scene"]
