@@ -5,6 +5,8 @@ import math
 
 import pandas as pd
 
+from analysis.statistics import EVERY_RUN_FLAGS, aggregate_by_mu
+
 from analysis.constraints import outputs as constraints
 from analysis.declarations import Quantity, by_name
 from analysis.dynamics import outputs as dynamics
@@ -29,10 +31,10 @@ RUN_KEYS = tuple(q.name for q in RUN_COLUMNS)
 HEADER = """# summary.csv: the columns
 
 One row per run. Made from the stages' declarations (`analysis/<stage>/outputs.py`)
-by `python -m analysis.report.summary > docs/summary-columns.md`; a test checks that
-it is current. Undefined values are empty (`null` in summary.json). Units are CF
-(UDUNITS) strings, cgs; time in shear cycles; "1" is a number without units, a count
-or a flag.
+by `python -m analysis.report.summary > docs/summary-columns.md` (this table and
+summary_by_mu.csv's below); a test checks that it is current. Undefined values are
+empty (`null` in summary.json). Units are CF (UDUNITS) strings, cgs; time in shear
+cycles; "1" is a number without units, a count or a flag.
 
 """
 
@@ -81,5 +83,71 @@ def column_dictionary() -> str:
     return "\n".join(lines) + "\n"
 
 
+BY_MU_HEADER = """
+# summary_by_mu.csv: the columns
+
+One row per mu: the runs of summary.csv averaged (`analysis.statistics.aggregate_by_mu`),
+each column's units those of the column it is made from.
+
+"""
+
+
+def _by_mu_meaning(column: str, quantities: dict, with_ci: set) -> tuple[str, str]:
+    """(units, meaning) of a summary_by_mu.csv column."""
+    if column == "n_runs":
+        return "1", "runs of this mu averaged"
+    if column == "mu":
+        return "1", "friction coefficient: one row each"
+    for suffix, words in (("_lo_seeds", "lower end of the bare Student t interval over "
+                                        "runs (95%) of the mean of"),
+                          ("_hi_seeds", "upper end of the bare Student t interval over "
+                                        "runs (95%) of the mean of"),
+                          ("_lo", "lower end of the 95% interval of the mean (the runs' own "
+                                  "intervals and their spread: statistics.seed_interval) of"),
+                          ("_hi", "upper end of the 95% interval of the mean (the runs' own "
+                                  "intervals and their spread: statistics.seed_interval) of"),
+                          ("_std", "sample standard deviation over runs of")):
+        base = column.removesuffix(suffix)
+        if column.endswith(suffix) and base in quantities and (
+                suffix == "_std" or base in with_ci):
+            return quantities[base].units, f"{words} {base}"
+    q = quantities[column]
+    if column in EVERY_RUN_FLAGS:
+        return q.units, f"True if True in every run, False if False in one: {q.long_name}"
+    if column.endswith("_censored"):
+        return q.units, f"True if True in any run (the mean is then a lower bound): {q.long_name}"
+    if q.long_name.startswith("True"):
+        return q.units, f"True if True in any run: {q.long_name}"
+    return q.units, f"mean over runs: {q.long_name}"
+
+
+def by_mu_columns() -> list[str]:
+    """summary_by_mu.csv's columns, in order (those of ``by_mu_dictionary``)."""
+    return [line.split(" | ")[0].strip("| `") for line in by_mu_dictionary().splitlines()[2:]]
+
+
+def by_mu_dictionary() -> str:
+    """summary_by_mu.csv's columns as a Markdown table, in the file's order: made by
+    averaging a two-run table of every summary.csv column."""
+    extras = sorted(set(QUANTITIES) - set(SCALARS))
+    quantities = {**by_name(RUN_COLUMNS), **QUANTITIES}
+    names = [*RUN_KEYS, *SCALARS, *extras]
+    # a flag's declared meaning says when it is True (steady, *_censored, *_zero)
+    runs = pd.DataFrame({name: ([True, False] if quantities[name].long_name.startswith("True")
+                                else [1.0, 2.0]) for name in names})
+    runs["mu"], runs["seed"] = 0.1, [1, 2]
+    with_ci = {n for n in names if f"{n}_lo" in names and f"{n}_hi" in names}
+    lines = ["| column | units | meaning |", "|---|---|---|"]
+    for column in aggregate_by_mu(runs).columns:
+        units, meaning = _by_mu_meaning(column, quantities, with_ci)
+        lines.append(f"| `{column}` | {units} | {meaning} |")
+    return "\n".join(lines) + "\n"
+
+
+def dictionaries() -> str:
+    """docs/summary-columns.md: both tables' columns."""
+    return HEADER + column_dictionary() + BY_MU_HEADER + by_mu_dictionary()
+
+
 if __name__ == "__main__":  # python -m analysis.report.summary > docs/summary-columns.md
-    print(HEADER + column_dictionary(), end="")
+    print(dictionaries(), end="")

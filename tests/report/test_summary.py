@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from analysis.report.summary import (HEADER, QUANTITIES, RUN_KEYS, SCALARS, column_dictionary,
-                                     run_summary, scene_table)
+from analysis.report.summary import (QUANTITIES, RUN_KEYS, SCALARS, column_dictionary,
+                                     dictionaries, run_summary, scene_table)
 
 # The contract: outputs.md, "Scalars", spelt out once here so that a change to any
 # stage's declarations that renames, drops or reorders a column fails.
@@ -84,11 +84,11 @@ def test_scene_table_columns_runs_then_contract_then_extras_alphabetically():
     assert math.isnan(table["atom_steps_per_second"].iloc[0])   # no engine time
 
 
-def test_the_committed_column_dictionary_is_current():
+def test_the_committed_column_dictionaries_are_current():
     # docs/summary-columns.md is made from the declarations; a scalar added, renamed or
     # re-described without re-making it fails here (the command is in its header).
     committed = (Path(__file__).resolve().parents[2] / "docs" / "summary-columns.md").read_text()
-    assert committed == HEADER + column_dictionary()
+    assert committed == dictionaries()
 
 
 def test_the_column_dictionary_lists_every_column_in_table_order_with_units():

@@ -273,3 +273,13 @@ def test_every_figure_of_the_tiny_scene_is_legible(tiny_run, tiny_config):
         with FigureInputs(summary, files, [r.mu for r in runs]) as inputs:
             found = legibility.collisions(entry.draw(inputs))
         assert found == [], (name, found)
+
+
+def test_the_tiny_scenes_tables_have_the_documented_columns(tiny_run, tiny_config):
+    """docs/summary-columns.md lists every column of summary.csv and of
+    summary_by_mu.csv, in the files' order (issue 33: 41 _std columns were missing)."""
+    from analysis.report.summary import by_mu_columns
+    scene = tiny_config["scene"]
+    by_mu = pd.read_csv(tiny_run / layout.scene_file("summary_by_mu.csv", scene))
+    assert list(by_mu.columns) == by_mu_columns()
+    assert list(by_mu.mu) == sorted(by_mu.mu)
