@@ -60,7 +60,8 @@ def status(workdir, config):
     proc = subprocess.run([sys.executable, "-m", "shear_workflow.status", str(config), "--results",
                            str(workdir / layout.RESULTS)], capture_output=True, text=True,
                           check=True)
-    return {line.split()[0]: line.split()[2] for line in proc.stdout.splitlines()[2:-1]}
+    # the rows, between the header and the counts and scene-total lines
+    return {line.split()[0]: line.split()[2] for line in proc.stdout.splitlines()[2:-2]}
 
 
 def start_and_kill(workdir, config, mu, when_chunk_done):
@@ -104,7 +105,8 @@ def test_status_after_the_kill(killed):
     workdir, config, _ = killed
     states = status(workdir, config)
     assert states["0.1"] == "failed"  # its job's process is gone
-    assert states["1.0"] in ("waiting", "done")  # one core: before or after mu = 0.1
+    # one core: before mu = 0.1, between its jobs, or after it
+    assert states["1.0"] in ("waiting", "between", "done")
 
 
 def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
