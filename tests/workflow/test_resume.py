@@ -191,6 +191,7 @@ def one_copy_run_extended(workdir, config):
     return workdir
 
 
+@pytest.mark.slow  # 3 min each: a run stored and extended twice over
 def test_an_extended_one_copy_run_stores_what_a_run_with_every_dump_stores(extended,
                                                                           tmp_path):
     workdir = one_copy_run_extended(tmp_path / "one-copy", ONE_COPY)
@@ -223,6 +224,7 @@ ON_GRID = dict(ONE_COPY, sampling=dict(ONE_COPY["sampling"], traj_period=64))
 FRAME_VARIABLES = ["coordinates", "time", "rotation", "ncontacts", "cell_lengths"]
 
 
+@pytest.mark.slow  # 3 min each: a run stored and extended twice over
 def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does(extended,
                                                                                 tmp_path):
     """The one-copy run of 20 cycles extended to 28, at P = 64: of its 27 kept cycles
