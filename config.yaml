@@ -5,7 +5,7 @@
 # speed-against-error study below (docs/speed-vs-error.md): those two knobs
 # buy 4.4x and 1.9x for a C-bar shift of +0.4% and nothing beyond the noise, while
 # fewer contact samples would buy nothing and bias eta_lock by +58% (40 a cycle).
-# Eight mu values from 0 to 1, 180 cycles. About 11 minutes on two cores.
+# Eight mu values from 0 to 1, 180 cycles. About 12 minutes on two cores (docs/cost.md).
 scene: default
 sweep:
   mu: [0, 0.001, 0.01, 0.02, 0.05, 0.1, 0.2, 1.0]
