@@ -20,8 +20,10 @@ from shear_workflow import configuration
 def describe(cfg: dict) -> str:
     runs = configuration.expand_runs(cfg)
     mus = sorted({run.mu for run in runs})
-    return (f"scene {cfg['scene']} on {cfg['engine']}: {len(runs)} runs, mu "
-            f"{mus[0]:g} to {mus[-1]:g}, {max(r.cycles for r in runs)} cycles at most")
+    span = f"mu {mus[0]:g}" if len(mus) == 1 else f"mu {mus[0]:g} to {mus[-1]:g}"
+    count = "1 run" if len(runs) == 1 else f"{len(runs)} runs"
+    return (f"scene {cfg['scene']} on {cfg['engine']}: {count}, {span}, "
+            f"{max(r.cycles for r in runs)} cycles at most")
 
 
 def main(argv=None) -> int:
