@@ -142,11 +142,10 @@ def _announce_cost():
                 f"config warning: the config gives no `{section}`, so it takes the paper's "
                 f"defaults for it ({_defaults(section)}): see docs/config.md"
             )
-    dryrun = getattr(workflow.output_settings, "dryrun", True) is not False
     try:
         cost.check_budget(estimate, CFG["execution"]["max_hours"], SCENE)
     except ValueError as err:
-        if not dryrun:
+        if not locks.is_dry_run(workflow):
             refuse(str(err))
         logger.warning(f"a real run would stop here: {err}")
 

@@ -274,15 +274,20 @@ def write_record(directory=".") -> Path:
     return path
 
 
+def is_dry_run(workflow) -> bool:
+    """Whether this Snakemake only plans. ``workflow.dryrun`` is not yet known while
+    the Snakefile is read (it is False until the execution starts); the output
+    settings already say it. Where this Snakemake cannot tell: a dry run, so that
+    nothing is cleared or refused on a guess."""
+    return getattr(getattr(workflow, "output_settings", None), "dryrun", True) is not False
+
+
 def guard(workflow, logger) -> None:
     """The start-up check of a Snakefile (main process only): clear the locks of a
-    killed run, report locks that may be live, and record this run as an owner.
-    ``workflow.dryrun`` is not yet known while the Snakefile is read (it is False
-    until the execution starts); the output settings already say it."""
+    killed run, report locks that may be live, and record this run as an owner."""
     if not workflow.is_main_process:
         return
-    # Where this Snakemake cannot tell, behave as a dry run: clear nothing.
-    dryrun = getattr(getattr(workflow, "output_settings", None), "dryrun", True) is not False
+    dryrun = is_dry_run(workflow)
     for message in check_locks(".", dryrun=dryrun):
         logger.warning(message)
     if not dryrun:

@@ -56,7 +56,7 @@ def path(run_dir) -> Path:
 
 
 def recorded(run_dir) -> dict | None:
-    """The run folder's record (identity, digest, prepared restart), None if it has
+    """The run folder's record (identity, prepared restart's digest), None if it has
     none; a damaged or unreadable record is refused by name."""
     file = path(run_dir)
     if not file.exists():
@@ -82,11 +82,8 @@ def differences(found: dict, wanted: dict) -> list[str]:
 
 def record(run_dir, identity: dict, prepared_restart: str | None = None) -> None:
     """Write the run folder's record; IdentityError if it holds another run's."""
-    kept = recorded(run_dir)
-    if kept is not None and kept["identity"] != identity:
-        raise IdentityError(_refusal([(Path(run_dir), differences(kept["identity"], identity))]))
-    write_json(path(run_dir), {"identity": identity, "digest": digest(identity),
-                               "prepared_restart": prepared_restart})
+    check_runs({run_dir: identity})
+    write_json(path(run_dir), {"identity": identity, "prepared_restart": prepared_restart})
     digests.record(path(run_dir))
 
 

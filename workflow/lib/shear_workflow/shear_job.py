@@ -139,12 +139,9 @@ class ShearJob:
         before = json.loads(path.read_text()) if path.exists() else None
         if before is None or before.get("run", self.run_digest) != self.run_digest or not (
                 self._wrote_restart(before)):
-            invalidate(self.dir, k - 1)
             raise run_identity.IdentityError(
                 f"{start} is not the restart chunk {k - 1} of this run wrote (another "
-                f"run's, or put there by hand). Chunk {k - 1}'s record and the engine-job "
-                "manifest that lists it were removed: your snakemake command, run again, "
-                "re-runs that chunk and what is made from it.")
+                f"run's, or put there by hand). {_rerun_chunk(self.dir, k - 1)}")
 
     def sources(self, k: int, key: str) -> stored.Sources:
         """Where a store of the chunks before ``k`` reads their dumps ``key`` from."""
@@ -257,13 +254,14 @@ def _verify_chunk_file(engine_dir, k: int, path) -> None:
     """digests.verify for a file of chunk ``k``; a damaged one also makes the chunk
     unfinished, so that the same command re-runs it (from the restart before it)."""
 
-    def rerun_chunk():
-        invalidate(engine_dir, k)
-        return (f"Chunk {k}'s record and the engine-job manifest that lists it were "
-                "removed: your snakemake command, run again, re-runs that chunk and what "
-                "is made from it.")
+    digests.verify(path, on_damage=lambda: _rerun_chunk(engine_dir, k))
 
-    digests.verify(path, on_damage=rerun_chunk)
+
+def _rerun_chunk(engine_dir, k: int) -> str:
+    """Make chunk ``k`` unfinished (``invalidate``) and say how it is made again."""
+    invalidate(engine_dir, k)
+    return (f"Chunk {k}'s record and the engine-job manifest that lists it were removed: "
+            "your snakemake command, run again, re-runs that chunk and what is made from it.")
 
 
 class StopRule:
