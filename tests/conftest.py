@@ -33,7 +33,7 @@ def _checkpoint_key(tmp_path_factory):
 
 
 # The tiers a test is put in by hand; a test in none of them is fast.
-TIERS = frozenset({"engine", "workflow", "slow", "slurm"})
+TIERS = frozenset({"engine", "workflow", "setup", "slow", "slurm"})
 # What a fast test must not start (matched on a program's or an argument's file name, so
 # `python -m snakemake` counts): the engines as the environment names them (read now,
 # before a test can change it), Debian's names, their MPI launchers, Snakemake.

@@ -1,6 +1,7 @@
 """Check config files as the workflow reads them, before Snakemake does.
 
     .venv/bin/shear-check configs/my-sweep.yaml [more.yaml ...]
+    .venv/bin/shear-check --engines
 
 Snakemake reads a config file itself before the workflow sees it, and for a YAML
 syntax error (a tab, an unclosed bracket) says only "Config file is not valid JSON or
@@ -9,12 +10,21 @@ reads each file strictly (the file and line of a syntax error, a key given twice
 alias) and validates it as a run would (the key of a bad value), then says what it
 plans: the scene, the engine and the runs. Exit status 0 if every file passes, 2 if
 one does not.
+
+``--engines`` checks the engine executables instead, as a run does before its first job
+(Debian's ``lmp`` and ``liggghts``, or what SHEAR_LAMMPS / SHEAR_LIGGGHTS name): LAMMPS,
+the default engine, must pass (exit 2 if not); a missing LIGGGHTS is a note, since only
+scenes with ``engine: liggghts`` need it.
 """
 
 import argparse
+import shutil
 import sys
 
+from analysis.simulate.engines import ENGINES, EngineError, adapter
 from shear_workflow import configuration
+
+REQUIRED_ENGINE = "lammps"  # the default scene's
 
 
 def describe(cfg: dict) -> str:
@@ -26,10 +36,35 @@ def describe(cfg: dict) -> str:
             f"{max(r.cycles for r in runs)} cycles at most")
 
 
+def check_engines() -> int:
+    """Print what each engine's installation check says; 2 if LAMMPS fails."""
+    status = 0
+    for engine in ENGINES:
+        module = adapter(engine)
+        try:
+            warnings = module.check_installation()
+        except EngineError as err:
+            required = engine == REQUIRED_ENGINE
+            print(f"{engine}: {'error' if required else 'note'}: {err}"
+                  + ("" if required else f" (only scenes with engine: {engine} need it)"))
+            status = 2 if required else status
+            continue
+        print(f"{engine}: {shutil.which(module.BINARY)} passes")
+        for message in warnings:
+            print(f"{engine}: warning: {message}")
+    return status
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("configs", nargs="+", help="config files (YAML)")
+    parser.add_argument("configs", nargs="*", help="config files (YAML)")
+    parser.add_argument("--engines", action="store_true",
+                        help="check the engine executables instead")
     args = parser.parse_args(argv)
+    if args.engines:
+        return check_engines()
+    if not args.configs:
+        parser.error("name config files to check, or --engines")
     status = 0
     for path in args.configs:
         try:
