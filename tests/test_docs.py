@@ -2,8 +2,11 @@
 the repository (a page moved or renamed leaves no dangling link)."""
 
 import re
+import subprocess
+import sys
 
 import pytest
+import yaml
 
 from conftest import ROOT
 
@@ -34,25 +37,78 @@ def test_ci_runs_exactly_the_readmes_test_command():
     assert command.endswith(".venv/bin/python -m pytest")
 
 
-# Where the default scene's wall time is stated, and how (issue 33: it read 10, 11,
-# 12 and 12-16 minutes in four places). The measurement is docs/cost.md's; the others
-# round it.
-DEFAULT_SCENE_TIME = [
-    ("README.md", r"about (\d+) minutes on 2 cores and"),
-    ("README.md", r"\| default \| `config.yaml` \| 1000 \| [^|]+ \| (\d+) min \|"),
-    ("config.yaml", r"About (\d+) minutes on two cores"),
-    ("docs/default-scene.md", r"runs in\s+about (\d+) minutes on two cores"),
-    ("docs/cost.md", r"`scene default: 8 of 8 runs to simulate, about [0-9.]+\s+CPU-hours, (\d+) min"),
+# Where a measured number is quoted, and how it is rounded there (issue 33: the default
+# scene's time read 10, 11, 12 and 12-16 minutes in four places). The measurements are
+# docs/measurements.yaml's; each quote is a page, a pattern whose groups are the
+# numbers, and what they must read.
+MEASURED = yaml.safe_load((ROOT / "docs" / "measurements.yaml").read_text())
+
+
+def _minutes(seconds):
+    return str(round(seconds / 60))
+
+
+def _hours_minutes(seconds):
+    return (str(int(seconds // 3600)), str(round(seconds % 3600 / 60)))
+
+
+def _min_s(seconds):
+    return (str(int(seconds // 60)), str(int(seconds % 60)))
+
+
+DEFAULT, RELAXATION = MEASURED["default_scene"], MEASURED["relaxation_scene"]
+TESTS, PAPER = MEASURED["tests"], MEASURED["paper_sweep"]
+QUOTES = [
+    ("README.md", r"about (\d+) minutes on 2 cores and ([0-9.]+) GB in `results/default/`",
+     (_minutes(DEFAULT["wall_s"]), str(DEFAULT["disk_gb"]))),
+    ("README.md", r"\| default \| `config.yaml` \| 1000 \| [^|]+ \| (\d+) min \|",
+     (_minutes(DEFAULT["wall_s"]),)),
+    ("config.yaml", r"About (\d+) minutes on two cores", (_minutes(DEFAULT["wall_s"]),)),
+    ("docs/default-scene.md", r"runs in\s+about (\d+) minutes on two cores",
+     (_minutes(DEFAULT["wall_s"]),)),
+    ("docs/cost.md", r"\*\*Default scene\*\*: the whole `snakemake --cores 2` \(8 runs, "
+     r"figures, report pages\)\s+took (\d+) min (\d+) s", _min_s(DEFAULT["wall_s"])),
+    # the estimate, rounded, is the measured time (the resource model's test says how near)
+    ("docs/cost.md", r"`scene default: 8 of 8 runs to simulate, about [0-9.]+\s+CPU-hours, "
+     r"(\d+) min", (_minutes(DEFAULT["wall_s"]),)),
+    ("README.md", r"It took (\d+) h (\d+) min on 2 cores \(([0-9,]+) CPU-s; ([0-9.]+) GB\)",
+     (*_hours_minutes(RELAXATION["wall_s"]), f"{RELAXATION['cpu_s']:,}",
+      str(RELAXATION["disk_gb"]))),
+    ("README.md", r"\| relaxation \| [^|]+ \| 1000 \| [^|]+ \| (\d+) h (\d+) min \|",
+     _hours_minutes(RELAXATION["wall_s"])),
+    ("README.md", r"\(second command\): (\d+) tests in (\d+) to (\d+) minutes",
+     (str(TESTS["default_count"]), *map(str, TESTS["default_minutes"]))),
+    ("README.md", r"checks\s+the library alone in about (\d+) minutes",
+     (str(TESTS["fast_minutes"]),)),
+    ("docs/testing.md", r"`slurm`: (\d+) tests in (\d+) to (\d+) minutes",
+     (str(TESTS["default_count"]), *map(str, TESTS["default_minutes"]))),
+    ("docs/testing.md", r"\(about (\d+) tests, (\d+) minutes on 2 cores\)",
+     (str(TESTS["fast_count"]), str(TESTS["fast_minutes"]))),
+    ("README.md", r"the sweep's dry run takes (\d+) s", (str(PAPER["dry_run_s"]),)),
+    ("docs/cluster.md", r"no site file\) takes (\d+) s", (str(PAPER["dry_run_s"]),)),
+    ("README.md", r"run in ([0-9.]+) GB and a 9e5-cycle one in (\d+) GB \(the sweep ([0-9.]+) "
+     r"TB\)", (str(PAPER["disk_gb_6e4_cycles"]), _minutes(PAPER["disk_gb_9e5_cycles"] * 60),
+               str(PAPER["disk_tb"]))),
+    ("docs/cluster.md", r"([0-9.]+) GB per run of 6e4 cycles, ([0-9.]+) GB for a 9e5-cycle run, "
+     r"([0-9.]+) TB for the sweep", (str(PAPER["disk_gb_6e4_cycles"]),
+                                     str(PAPER["disk_gb_9e5_cycles"]), str(PAPER["disk_tb"]))),
 ]
 
 
-def test_the_default_scenes_wall_time_is_the_measured_one_everywhere():
-    measured = re.search(r"\*\*Default scene\*\*: the whole `snakemake --cores 2` \(8 runs, "
-                         r"figures, report pages\)\s+took (\d+) min (\d+) s",
-                         (ROOT / "docs" / "cost.md").read_text())
-    assert measured, "docs/cost.md no longer states the default scene's measured time"
-    minutes = round(int(measured[1]) + int(measured[2]) / 60)
-    for name, pattern in DEFAULT_SCENE_TIME:
-        found = re.search(pattern, (ROOT / name).read_text())
-        assert found, f"{name} no longer states the default scene's time as /{pattern}/"
-        assert int(found[1]) == minutes, f"{name} says {found[1]} min, docs/cost.md {minutes}"
+@pytest.mark.parametrize("name, pattern, want", QUOTES,
+                         ids=[f"{q[0]}:{i}" for i, q in enumerate(QUOTES)])
+def test_a_quoted_measurement_reads_as_measured(name, pattern, want):
+    found = re.search(pattern, (ROOT / name).read_text())
+    assert found, f"{name} no longer quotes it as /{pattern}/ (docs/measurements.yaml)"
+    assert found.groups() == want, (f"{name} says {found.groups()}, docs/measurements.yaml "
+                                    f"{want}")
+
+
+def test_the_test_counts_are_todays():
+    # Counted without running: a new test changes the quoted count only by a few, so
+    # the file is kept within 3 % (a big change of the suite updates it).
+    counted = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q",
+                              "-p", "no:cacheprovider"], cwd=ROOT, capture_output=True,
+                             text=True).stdout.splitlines()[-1]
+    default = int(re.match(r"(\d+)(/\d+)? tests? collected", counted)[1])
+    assert abs(default - TESTS["default_count"]) <= 0.03 * default, counted
