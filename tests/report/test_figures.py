@@ -22,12 +22,14 @@ from PIL import Image
 
 from analysis.constraints.percolation import CONTACT_CLASSES
 from analysis.dynamics.outputs import TAUS
-from analysis.report.figures import aging, extended, maps, paper, snapshot, style
+from analysis.report import claims
+from analysis.report.figures import aging, axes, extended, maps, paper, series, snapshot, style
 from analysis.report.figures.axes import format_mu, mu_axis
 from analysis.report.figures.inputs import FigureInputs
 from analysis.report.figures.registry import FIGURES, SUMMARY
 from analysis.report.figures.style import TAU_STYLES
 from analysis.report.fits import fits_table
+from analysis.statistics import aggregate_by_mu
 from conftest import ROOT
 from test_claims import paper_like_summary
 
@@ -323,6 +325,26 @@ def test_fig1_plots_the_summarys_slopes_msd_and_relaxation_times(paper_figures, 
     open_markers = [line for line in c.lines if line.get_markerfacecolor() == "white"]
     assert len(open_markers) == len(TAUS)
     assert all(list(line.get_xdata()) == [0.05] for line in open_markers)
+
+
+def test_fig1_shows_each_run_and_the_papers_zone(paper_figures, paper_summary):
+    a, b = panel_axes(paper_figures["fig1"], "a"), panel_axes(paper_figures["fig1"], "b")
+    blue = colors.to_rgba(style.OKABE_ITO["blue"])
+    faint = [line for line in a.lines if line.get_linestyle() == "None"
+             and line.get_markersize() == series.SEED_MARKER
+             and colors.to_rgba(line.get_markeredgecolor()) == blue]
+    points = sorted(zip(np.concatenate([p.get_xdata() for p in faint]),
+                        np.concatenate([p.get_ydata() for p in faint])))
+    want = sorted(zip(paper_summary["mu"], paper_summary["tmsd_slope"]))
+    np.testing.assert_allclose(points, want)  # two seeds at each mu, each its own marker
+    for ax in (a, b):  # the paper's edges: vertical dashed lines at 0.02 and 0.2
+        edges = [line.get_xdata()[0] for line in ax.lines
+                 if line.get_color() == axes.PAPER_COLOUR and len(line.get_xdata()) == 2]
+        assert edges == [claims.PAPER_MU_MIN, claims.PAPER_MU_MAX]
+    assert r"paper's $\mu_{\min}$, $\mu_{\max}$" in legend_texts(paper_figures["fig1"])
+    aggregated = paper.fig1(aggregate_by_mu(paper_summary))  # no runs left: no markers
+    assert not [line for line in panel_axes(aggregated, "a").lines
+                if line.get_markersize() == series.SEED_MARKER]
 
 
 def test_fig2_plots_coordination_eta_and_the_cbar_pdf_of_the_runs(paper_figures,

@@ -8,7 +8,8 @@ a // mark on the axis says that this stretch is not logarithmic. Without mu = 0 
 axis is plainly logarithmic.
 
 The glass zone mu_min..mu_max (``tables.glass_zone``: upper 95% bound of the TMSD
-slope < 0.2) is a light grey band in every panel against mu.
+slope < 0.2) is a light grey band in every panel against mu; where a figure sets the
+paper's beside it, the paper's edges are thin dashed dark-grey lines (``paper_zone``).
 """
 
 import numpy as np
@@ -20,6 +21,7 @@ from analysis.report.figures.style import GLASS_GREY, empty, has_data
 # symlog's linear part [0, linthresh] spans linscale / (1 - 1/base) decades
 # (matplotlib's SymmetricalLogTransform): 0.9 makes [0, mu_1] exactly one decade.
 LINSCALE = 0.9
+PAPER_COLOUR = "0.3"  # the paper's values drawn beside the sweep's
 LABEL_MM = 11         # a labelled decade ("10^-3" and its gap) takes this much width
 MU_PAD = 10 ** 0.35   # the axis reaches this factor beyond the largest mu
 # The // break between mu = 0 and mu_1, in marker coordinates.
@@ -125,6 +127,18 @@ def glass_band(ax, zone) -> None:
         ax.axvspan(zone[0], zone[1], color=GLASS_GREY, lw=0, zorder=0)
     else:
         ax.axvline(zone[0], color=GLASS_GREY, lw=3, zorder=0)
+
+
+def paper_zone(ax, mu_min: float, mu_max: float) -> None:
+    """The paper's glass-zone edges as thin dashed lines, to set the sweep's own zone
+    (``glass_band``) beside; an edge outside the sweep's axis, or a panel without data,
+    gets none."""
+    if not has_data(ax):
+        return
+    lo, hi = sorted(ax.get_xlim())
+    for edge in (mu_min, mu_max):
+        if lo < edge < hi:
+            ax.axvline(edge, color=PAPER_COLOUR, lw=0.7, ls=(0, (3, 2)), zorder=0.5)
 
 
 def log_scale(ax, which: str) -> None:

@@ -5,7 +5,9 @@ Fig. 4 (percolation; its map, panel b, is drawn by ``maps.strain_map``).
   (std over runs) with a mu^-2 guide, c tau_cont, tau_vor, tau_qs, tau_tmsd (95% CI)
   with the paper's two insets, drawn beside the panel: log tau against linear mu
   up to mu_min with exp(200 mu) guides, and tau against mu - mu_max for mu > mu_max
-  with a slope -3 guide.
+  with a slope -3 guide. Each run's own value is a small faint marker behind its mu's
+  mean (from a per-run summary), and the paper's zone edges, mu = 0.02 and 0.2, are
+  dashed lines beside the sweep's grey band.
 - ``fig2(summary, constraints)``: a C-bar, C^pp, Z-bar (solid: cycle average, dashed:
   gamma = 0, dotted: gamma = gamma0) and the mean field Z-bar C-bar / 2, b eta,
   c PDF of C-bar^i with a zoom.
@@ -28,11 +30,13 @@ from matplotlib.lines import Line2D
 
 from analysis.constraints.percolation import CONTACT_CLASSES
 from analysis.dynamics.outputs import TAUS
-from analysis.report.figures.axes import glass_band, log_scale, log_y, mu_axis
+from analysis.report.claims import PAPER_MU_MAX, PAPER_MU_MIN
+from analysis.report.figures.axes import (PAPER_COLOUR, glass_band, log_scale, log_y,
+                                          mu_axis, paper_zone)
 from analysis.report.figures.curves import choose_mus, curve_mus, mean_curve, mu_colours, mu_key
 from analysis.report.figures.maps import strain_map
-from analysis.report.figures.series import (centred_censor, legend, missing_note, series,
-                                            unsteady_note)
+from analysis.report.figures.series import (SEED_ALPHA, SEED_MARKER, centred_censor, legend,
+                                            missing_note, seed_points, series, unsteady_note)
 from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, TAU_STYLES, empty, has_data,
                                            legend_under, new_figure, note, panel, styled)
 from analysis.report.fits import fits_table
@@ -54,27 +58,35 @@ def fig1(summary: pd.DataFrame) -> Figure:
     fig = new_figure(DOUBLE_MM, 68)
     axd = fig.subplot_mosaic([["a", "b", "c", "l"], ["a", "b", "c", "r"]],
                              width_ratios=[1, 1, 1.1, 0.75])
-    _slopes_panel(axd["a"], agg)
-    _msd_at_one_panel(axd["b"], agg)
-    _taus_panel(axd["c"], agg)
+    _slopes_panel(axd["a"], agg, summary)
+    _msd_at_one_panel(axd["b"], agg, summary)
+    _taus_panel(axd["c"], agg, summary)
     for key in "abc":
         glass_band(axd[key], zone)
         mu_axis(axd[key], mu)
+        paper_zone(axd[key], PAPER_MU_MIN, PAPER_MU_MAX)
     _tau_insets(axd["l"], axd["r"], agg, zone, fits_table(summary))
     return fig
 
 
-def _slopes_panel(ax, agg) -> None:
-    """Fig. 1a: long-time slopes of log TMSD and log RMSD, levels 0, 1, 2 dotted."""
+def _slopes_panel(ax, agg, runs) -> None:
+    """Fig. 1a: long-time slopes of log TMSD and log RMSD, levels 0, 1, 2 dotted; the
+    legend also keys the figure's run markers and the paper's zone edges."""
     mu, notes = column(agg, "mu"), []
     for name, c, m, label in (("tmsd", OKABE_ITO["blue"], "o", "TMSD"),
                               ("rmsd", OKABE_ITO["orange"], "s", "RMSD")):
+        seed_points(ax, runs, f"{name}_slope", color=c, marker=m)
         miss = series(ax, mu, column(agg, f"{name}_slope"), lo=column(agg, f"{name}_slope_lo"),
                       hi=column(agg, f"{name}_slope_hi"), color=c, marker=m, label=label)
         notes += missing_note(f"{label} slope", miss)
     if has_data(ax):  # caged, diffusive, ballistic
         for level in (0, 1, 2):
             ax.axhline(level, color="0.75", lw=0.5, ls=":", zorder=0)
+        if "n_runs" not in runs.columns:
+            ax.plot([], [], ls="none", marker="o", ms=SEED_MARKER, color="0.3",
+                    alpha=SEED_ALPHA, label="one run")
+        ax.plot([], [], color=PAPER_COLOUR, lw=0.7, ls=(0, (3, 2)),
+                label=r"paper's $\mu_{\min}$, $\mu_{\max}$")
     else:
         empty(ax)
     ax.set_ylabel("long-time slope of log MSD")
@@ -82,11 +94,12 @@ def _slopes_panel(ax, agg) -> None:
     legend(ax, notes)
 
 
-def _msd_at_one_panel(ax, agg) -> None:
+def _msd_at_one_panel(ax, agg, runs) -> None:
     """Fig. 1b: TMSD and RMSD at t = 1 cycle, with a mu^-2 guide."""
     mu, notes = column(agg, "mu"), []
     for name, c, m, label in (("tmsd", OKABE_ITO["blue"], "o", r"TMSD (cm$^2$)"),
                               ("rmsd", OKABE_ITO["orange"], "s", r"RMSD (rad$^2$)")):
+        seed_points(ax, runs, f"{name}_1", log=True, color=c, marker=m)
         miss = series(ax, mu, column(agg, f"{name}_1"), err=column(agg, f"{name}_1_std"),
                       log=True, color=c, marker=m, label=label)
         notes += missing_note(label.split()[0], miss)
@@ -97,11 +110,12 @@ def _msd_at_one_panel(ax, agg) -> None:
     legend(ax, notes)
 
 
-def _taus_panel(ax, agg) -> None:
+def _taus_panel(ax, agg, runs) -> None:
     """Fig. 1c: every relaxation time of ``TAUS``, censored ones as lower bounds."""
     mu, notes = column(agg, "mu"), []
     for name in TAUS:
         c, m, label = TAU_STYLES[name]
+        seed_points(ax, runs, name, log=True, color=c, marker=m)
         value, lo, hi, cens = centred_censor(agg, name)
         miss = series(ax, mu, value, lo=lo, hi=hi, censored=cens, log=True, color=c,
                       marker=m, label=label)
@@ -142,7 +156,7 @@ def _tau_insets(left, right, agg, zone, fitted):
     panel(right, "c", r"$\mu > \mu_{\max}$")
     if zone is None:
         for ax in (left, right):
-            note(ax, "no glass zone:\n" + r"$\mu_{\min}$, $\mu_{\max}$ undefined")
+            note(ax, "no glass zone:\n" + r"$\mu_{\min}$, $\mu_{\max}$" + "\nundefined")
             ax.set_xticks([])
             ax.set_yticks([])
         return

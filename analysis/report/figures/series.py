@@ -18,6 +18,7 @@ from analysis.report.figures.axes import format_mu
 from analysis.report.figures.style import has_data, legend_under
 
 LOG_FLOOR = 1e-2      # a log-axis error bar reaching <= 0 is drawn down to this x value
+SEED_MARKER, SEED_ALPHA = 2.5, 0.55  # one run's value: small and faint behind the mean
 # An arrow from just above the marker upwards: a censored value is a lower bound.
 _UP = MPath([(0, 0.3), (0, 1), (-0.3, 0.65), (0, 1), (0.3, 0.65)],
             [MPath.MOVETO, MPath.LINETO, MPath.MOVETO, MPath.LINETO, MPath.LINETO])
@@ -47,6 +48,22 @@ def series(ax, x, y, *, lo=None, hi=None, err=None, censored=None, log=False,
         ax.plot(xs[cs], ys[cs], ls="none", marker=_UP, markersize=14, mfc="none",
                 mec=color, mew=0.8)
     return missing
+
+
+def seed_points(ax, runs: pd.DataFrame, name: str, *, log=False, color="black",
+                marker="o") -> None:
+    """Each run's own value of ``name`` as a small faint marker behind the mean (open
+    where the run's value is censored, a lower bound): the seeds' scatter at a glance.
+    Nothing for an aggregated table (``n_runs``: one row per mu, no runs left)."""
+    if runs.empty or "n_runs" in runs.columns or name not in runs.columns:
+        return
+    x, y = column(runs, "mu"), column(runs, name)
+    ok = np.isfinite(x) & np.isfinite(y) & ((y > 0) if log else True)
+    cens = flag(runs, f"{name}_censored") & ok
+    for group, face in ((ok & ~cens, color), (cens, "none")):
+        if group.any():
+            ax.plot(x[group], y[group], ls="none", marker=marker, ms=SEED_MARKER, mfc=face,
+                    mec=color, mew=0.5, alpha=SEED_ALPHA, zorder=1.5)
 
 
 def _bounds(y, lo, hi, err):
