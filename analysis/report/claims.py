@@ -265,8 +265,9 @@ def _steady(agg):
     mu = agg["mu"].to_numpy()
     undecided = [m for m, v in zip(mu, verdict) if v is None or pd.isna(v)]
     unsteady = [m for m, v in zip(mu, verdict) if m not in undecided and not bool(v)]
-    evidence = (f"not steady at mu {', '.join(map(_fmt, unsteady)) or 'none'}; "
-                f"too short to tell at mu {', '.join(map(_fmt, undecided)) or 'none'}")
+    parts = [f"not steady at mu {', '.join(map(_fmt, unsteady))}" if unsteady else "",
+             f"too short to tell at mu {', '.join(map(_fmt, undecided))}" if undecided else ""]
+    evidence = "; ".join(filter(None, parts)) or "steady at every mu"
     if unsteady:
         return FAILS, evidence
     return (UNDECIDED if undecided else HOLDS), evidence

@@ -1,8 +1,12 @@
 """Standalone HTML pages for the report (claims, provenance, a scene's error): one
 style, one page builder, one table format. The provenance page is
-``analysis.report.provenance``."""
+``analysis.report.provenance``. And the report's first page: ``headline_rst``, the
+headline (Fig. 1 and the claims' verdicts) that the report's front text includes.
+"""
 
+import base64
 import html
+import textwrap
 
 import pandas as pd
 
@@ -51,11 +55,52 @@ def claims_table(claims: pd.DataFrame) -> str:
     return f"<table><tr>{head}</tr>\n" + "\n".join(rows) + "\n</table>"
 
 
+# The report's front text sits in a narrow column beside the rule graph, in a box that
+# centres it vertically, so that a front text taller than the window loses its top
+# beyond reach of the scroll bar. The headline widens the column and tops the box (CSS
+# :has: only a front text with a headline), and styles its own table: the report's
+# stylesheet knows none of STYLE's classes.
+HEADLINE_CSS = (".prose:has(#headline) { max-width: 60rem; } "
+                ".h-screen.items-center:has(#headline) { align-items: flex-start; } "
+                "#headline table { font-size: 12px; border-collapse: collapse; } "
+                "#headline th, #headline td { border: 1px solid #ccc; padding: 2px 6px; "
+                "vertical-align: top; text-align: left; }")
+VERDICT_COLOUR = {"holds": "#dff0d8", "does not hold": "#f8d7da", "not enough data": "#eeeeee"}
+
+
+def verdict_counts(claims: pd.DataFrame) -> str:
+    """'3 holds, 1 does not hold, 2 not enough data'."""
+    counts = claims["verdict"].value_counts()
+    return ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICT_CLASS)
+
+
+def headline_rst(scene: str, claims: pd.DataFrame, fig1_png: bytes) -> str:
+    """The report's headline, as reStructuredText for its front text to include:
+    Fig. 1 (embedded, so the page stands alone) and one row per claim with its
+    verdict, before the pipeline's description."""
+    rows = "\n".join(
+        f"<tr><td>{html.escape(str(r.claim))}</td><td style='background: "
+        f"{VERDICT_COLOUR.get(r.verdict, '#eeeeee')}'>{html.escape(str(r.verdict))}</td>"
+        f"<td>{html.escape(str(r.evidence))}</td></tr>" for r in claims.itertuples(index=False))
+    # in lines of 76 characters: docutils refuses a line over 10,000, and a URL parser
+    # drops the newlines of a data URI
+    image = base64.encodebytes(fig1_png).decode("ascii").strip()
+    body = (f"<style>{HEADLINE_CSS}</style>\n<div id='headline'>\n"
+            f"<img src='data:image/png;base64,{image}' alt='Fig. 1 of scene "
+            f"{html.escape(scene)}' style='width: 100%; max-width: 100%'>\n"
+            f"<p><b>The paper's claims on scene {html.escape(scene)}</b>: "
+            f"{html.escape(verdict_counts(claims))} (Claims: the tolerances and the fits; "
+            f"Figures: every figure with its caption).</p>\n"
+            f"<table><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{rows}\n</table>"
+            "\n</div>")
+    return (f"Headline: Fig. 1 and the claims\n{'-' * 31}\n\n.. raw:: html\n\n"
+            + textwrap.indent(body, "   ") + "\n")
+
+
 def claims_page(scene: str, claims: pd.DataFrame, fits: pd.DataFrame) -> str:
     """claims.html: how many claims hold, the table, and the fits of the relaxation
     branches (``analysis.report.fits``) beside the paper's values."""
-    counts = claims["verdict"].value_counts()
-    summary = ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICT_CLASS)
+    summary = verdict_counts(claims)
     fitted = (table(fits) if len(fits) else
               "<p>No glass zone in this scene: mu_min and mu_max, and so the branches, "
               "are undefined.</p>")

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from analysis.report.figures.registry import FIGURES
@@ -101,6 +102,32 @@ def test_every_result_of_the_report_is_shown(browser, report):
     ARTEFACTS.mkdir(parents=True, exist_ok=True)
     assert browser.save_screenshot(str(ARTEFACTS / "report-fig1.png"))
     assert shown == 1
+    assert console_errors(browser) == []
+
+
+FIRST_PAGE = """const h = document.getElementById("headline");
+if (!h) return null;
+const fig = h.querySelector("img");
+return {figure: fig && fig.complete ? fig.naturalWidth : 0,
+  shown_width: fig ? fig.getBoundingClientRect().width : 0,
+  rows: h.querySelectorAll("tr").length - 1,
+  verdicts: Array.from(h.querySelectorAll("tr td:nth-child(2)")).map(td => td.textContent),
+  top: h.getBoundingClientRect().top}"""
+
+
+def test_the_first_page_leads_with_fig1_and_the_claims(browser, report):
+    # What a reader sees on opening the report, before any click: Fig. 1 decoded at a
+    # readable width, then one row per claim of claims.csv with its verdict.
+    open_page(browser, report)
+    time.sleep(1)
+    first = browser.execute_script(FIRST_PAGE)
+    assert first is not None, "the report's first page has no headline"
+    claims = pd.read_csv(report.parent / "report" / "claims.csv")
+    assert first["figure"] > 0 and first["shown_width"] >= 600, first
+    assert first["rows"] == len(claims) and first["verdicts"] == list(claims["verdict"])
+    assert first["top"] < 400  # under the title and one paragraph, above the pipeline
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    assert browser.save_screenshot(str(ARTEFACTS / "report-first-page.png"))
     assert console_errors(browser) == []
 
 

@@ -4,17 +4,22 @@ benchmark files are summed per rule; the claims page colours each verdict; the e
 page says how to measure what is missing. The workflow has a rule for every figure of
 the registry, and a slow test builds the real Snakemake report of the tiny scene."""
 
+import base64
+import io
+import re
 import subprocess
 import sys
 
 import pandas as pd
 import pytest
+from docutils.core import publish_parts
+from PIL import Image
 
 from analysis.report import provenance
 from analysis.report.claims import evaluate_claims
 from analysis.report.fits import fits_table
 from analysis.report.figures.registry import FIGURES
-from analysis.report.pages import claims_page, error_page
+from analysis.report.pages import claims_page, error_page, headline_rst, verdict_counts
 from analysis.report.speed_vs_error import error_table
 from conftest import ROOT, TINY, snakemake
 from test_claims import paper_like_summary
@@ -137,6 +142,24 @@ def test_claims_page_colours_each_verdict():
     caged_nowhere = one.assign(tmsd_slope=1.0, tmsd_slope_lo=0.9, tmsd_slope_hi=1.1)
     text = claims_page("tiny", evaluate_claims(caged_nowhere), fits_table(caged_nowhere))
     assert "No glass zone in this scene" in text
+
+
+def test_the_headline_renders_as_the_report_renders_its_front_text():
+    # docutils as Snakemake's report calls it (an include of the file, raw HTML on):
+    # the figure whole, every claim with its verdict coloured, no line refused.
+    png = io.BytesIO()
+    Image.new("RGB", (300, 100), "white").save(png, format="PNG")
+    claims = evaluate_claims(paper_like_summary())
+    rst = headline_rst("tiny", claims, png.getvalue())
+    assert max(map(len, rst.splitlines())) < 10_000  # docutils' line-length limit
+    body = publish_parts(rst, writer="html",
+                         settings_overrides={"report_level": 2, "halt_level": 2})["body"]
+    (uri,) = re.findall(r"src='data:image/png;base64,([^']+)'", body)
+    assert base64.b64decode(re.sub(r"\s", "", uri)) == png.getvalue()
+    assert body.count("<tr><td>") == len(claims)
+    for verdict in claims["verdict"]:
+        assert f"'>{verdict}</td>" in body
+    assert verdict_counts(claims) in body
 
 
 def test_error_page_without_a_table_says_how_to_measure_it():

@@ -8,7 +8,8 @@ report: "../report/workflow.rst"
 
 FIGURE_FILES = [figure_path(name, ext) for name in registry.FIGURES for ext in ("png", "pdf")]
 REPORT_FILES = [
-    report_path(name) for name in ("claims.csv", "fits.csv", "claims.html", "provenance.html")
+    report_path(name)
+    for name in ("claims.csv", "fits.csv", "claims.html", "provenance.html", "headline.rst")
 ]
 
 for _figure in registry.FIGURES.values():
@@ -50,6 +51,24 @@ rule claims:
         scene_log("claims"),
     benchmark:
         scene_benchmark_path("claims")
+    params:
+        scene=SCENE,
+    script:
+        "../scripts/figures_report.py"
+
+
+rule headline:
+    """The report's first page: Fig. 1 and the claims' verdicts, which the report's
+    front text (workflow/report/workflow.rst) includes."""
+    input:
+        claims=report_path("claims.csv"),
+        fig1=figure_path("fig1", "png"),
+    output:
+        report_path("headline.rst"),
+    log:
+        scene_log("headline"),
+    benchmark:
+        scene_benchmark_path("headline")
     params:
         scene=SCENE,
     script:

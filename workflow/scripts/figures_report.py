@@ -1,25 +1,33 @@
 """The report's tables: the claims and the fits they test (rule ``claims``: claims.csv,
-fits.csv and claims.html, ``analysis.report.pages``) and the provenance (rule ``provenance``: provenance.html,
-``analysis.report.provenance``)."""
+fits.csv and claims.html, ``analysis.report.pages``), the headline of its first page
+(rule ``headline``: headline.rst) and the provenance (rule ``provenance``:
+provenance.html, ``analysis.report.provenance``)."""
+
+from pathlib import Path
+
 
 import pandas as pd
 
 from analysis.report.claims import evaluate_claims
 from analysis.report.fits import fits_table
-from analysis.report.pages import claims_page
+from analysis.report.pages import claims_page, headline_rst
 from analysis.report.provenance import scene_provenance
 from analysis.store.atomic import atomic_path, write_csv
 from shear_workflow.scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input):
     inp, params = snakemake.input, snakemake.params
-    summary = pd.read_csv(inp.summary)
-    if snakemake.rule == "claims":
+    if snakemake.rule == "headline":
+        text = headline_rst(params.scene, pd.read_csv(inp.claims), Path(inp.fig1).read_bytes())
+        output = snakemake.output[0]
+    elif snakemake.rule == "claims":
+        summary = pd.read_csv(inp.summary)
         claims, fits = evaluate_claims(summary), fits_table(summary)
         write_csv(claims, snakemake.output.table)
         write_csv(fits, snakemake.output.fits)
         text, output = claims_page(params.scene, claims, fits), snakemake.output.html
     else:
+        summary = pd.read_csv(inp.summary)
         text = scene_provenance(
             scene=params.scene, scene_dir=params.scene_dir, benchmark_dir=params.benchmark_dir,
             config=params.config,
