@@ -5,7 +5,8 @@ A record is written by the chunk that is running (from the engine's log, every f
 seconds) and when a chunk ends. A record that still says "running" belongs to a job
 that was killed (SIGKILL, node lost, time limit) when its process is gone (checked on
 the host that wrote it) or, seen from another host, when its heartbeat is older than
-``STALE_SECONDS``: it is reported as failed, with the cycle it had reached. A job
+``STALE_SECONDS``: it is reported as "killed", with the cycle it had reached (the same
+command resumes it); "failed" is a chunk whose engine ended in an error. A job
 stopped by SIGTERM (Ctrl-C in Snakemake, a scheduler's cancel) says "stopped". A run
 whose last record is a finished chunk is "between" jobs: its next engine job has not
 started (the scheduler runs other runs' jobs first); "waiting" has not started at all.
@@ -15,8 +16,8 @@ import math
 
 STALE_SECONDS = 120.0
 STATES = ("done", "running", "waiting", "failed", "stopped")  # of a record
-TABLE_STATES = ("done", "running", "between", "waiting", "failed", "stopped")  # of a run
-RARE_STATES = ("between", "stopped")  # counted only where there are some
+TABLE_STATES = ("done", "running", "between", "waiting", "killed", "failed", "stopped")
+RARE_STATES = ("between", "killed", "stopped")  # counted only where there are some
 
 
 def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
@@ -43,7 +44,7 @@ def progress_record(*, cycles_done: float, cycles_planned: int, chunk: int,
 
 def run_state(record: dict | None, finished: bool, now: float, alive=None,
               stale_seconds: float = STALE_SECONDS) -> str:
-    """done / running / waiting / failed for the table.
+    """done / running / between / waiting / killed / failed / stopped for the table.
 
     ``finished``: the run's last chunk has completed (it left its record).
     ``alive(record)``: True or False when the writing process can be checked (same
@@ -56,7 +57,7 @@ def run_state(record: dict | None, finished: bool, now: float, alive=None,
     if record["state"] == "running":
         known = alive(record) if alive else None
         if known is False or (known is None and now - record["updated_at"] > stale_seconds):
-            return "failed"
+            return "killed"
     if record["state"] == "done":  # a chunk finished and the next has not started
         return "between"
     return record["state"]

@@ -32,9 +32,9 @@ def test_unknown_state_is_refused():
     (None, True, None, 0, "done"),
     ("running", True, None, 0, "done"),
     ("running", False, True, 10 * STALE_SECONDS, "running"),  # alive beats an old heartbeat
-    ("running", False, False, 0, "failed"),                    # its process is gone
+    ("running", False, False, 0, "killed"),                    # its process is gone
     ("running", False, None, 0, "running"),                    # other host, fresh
-    ("running", False, None, 2 * STALE_SECONDS, "failed"),     # other host, stale
+    ("running", False, None, 2 * STALE_SECONDS, "killed"),     # other host, stale
     ("done", False, None, 0, "between"),                       # between jobs
     ("failed", False, None, 0, "failed"),
 ])

@@ -104,7 +104,7 @@ def killed(tmp_path_factory):
 def test_status_after_the_kill(killed):
     workdir, config, _ = killed
     states = status(workdir, config)
-    assert states["0.1"] == "failed"  # its job's process is gone
+    assert states["0.1"] == "killed"  # its job's process is gone
     # one core: before mu = 0.1, between its jobs, or after it
     assert states["1.0"] in ("waiting", "between", "done")
 

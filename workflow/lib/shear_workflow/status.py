@@ -1,5 +1,5 @@
-"""Print the state of every run of a scene: done / running / waiting / failed, with
-progress and ETA.
+"""Print the state of every run of a scene (done, running, between jobs, waiting,
+killed, failed, stopped), with progress and ETA.
 
     .venv/bin/shear-status [CONFIG | --configfile CONFIG] [--results DIR] [--json]
 
