@@ -112,3 +112,15 @@ def test_the_test_counts_are_todays():
                              text=True).stdout.splitlines()[-1]
     default = int(re.match(r"(\d+)(/\d+)? tests? collected", counted)[1])
     assert abs(default - TESTS["default_count"]) <= 0.03 * default, counted
+
+
+def test_no_file_points_outside_the_repository():
+    # A user who clones the project has only the project: the physics, the contract and
+    # the paper's values are its own pages (docs/physics.md, docs/outputs.md).
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.split()
+    outside = [name for name in tracked if (ROOT / name).is_file()
+               and name != "tests/test_docs.py"
+               and re.search(r"\.\./shared|/work/shared", (ROOT / name).read_text(errors="ignore"))]
+    assert outside == []
+    assert (ROOT / "docs" / "physics.md").exists()

@@ -2,7 +2,7 @@
 Extended Data Figs. 3a, 3b, 5): a streaming reduction of the intra-cycle contact
 samples of ``contacts.nc`` into ``constraints.nc`` and the run's scalars.
 
-Definitions (physics.md, the paper's Methods and Supplementary Information):
+Definitions (docs/physics.md, the paper's Methods and Supplementary Information):
 
 - State of a contact at a sample (``contact_states``): broken (Fn = 0) C = 0,
   sliding |Ft| >= mu (1 - eps) |Fn| C = 1, locked |Ft| < mu (1 - eps) |Fn| C = 2,
@@ -28,7 +28,7 @@ Definitions (physics.md, the paper's Methods and Supplementary Information):
 
 Wall contacts. The network analysed is that of the N mobile particles: wall-mobile
 contacts are left out of every constraint and coordination observable (Z, C-bar^ij,
-C-bar^i, C^pp, C-bar, C', eta, force PDFs, percolation), as physics.md asks for Z,
+C-bar^i, C^pp, C-bar, C', eta, force PDFs, percolation), as docs/physics.md asks for Z,
 so that C^pp = Z-bar C' / 2 holds on one contact set and the bulk statistics are not
 mixed with the wall layers'. The only exception is the rattler fraction, where a
 mobile disk's wall contacts count (it is held by them).

@@ -1,4 +1,4 @@
-"""The state of a contact at one sample, from its force magnitudes (physics.md):
+"""The state of a contact at one sample, from its force magnitudes (docs/physics.md):
 broken C = 0 (Fn = 0), sliding C = 1 (|Ft| >= mu (1 - eps) |Fn|), locked C = 2
 (|Ft| < mu (1 - eps) |Fn|), with the Coulomb-edge tolerance eps = 1e-6.
 

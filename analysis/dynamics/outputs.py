@@ -9,7 +9,7 @@ from analysis.statistics import CONFIDENCE
 TMSD = Quantity("tmsd", "centimeter^2", "translational mean squared displacement", ("t",))
 RMSD = Quantity("rmsd", "radian^2", "rotational mean squared displacement", ("t",))
 OVERLAP = Quantity("overlap", "1", "self-overlap Q_s, threshold {overlap_a} cm", ("t",))
-# Persistence as survival (physics.md): still intact at every frame since the origin.
+# Persistence as survival (docs/physics.md): still intact at every frame since the origin.
 P_VORONOI = Quantity("p_voronoi", "1", "radical Voronoi neighbour-set persistence: "
                      "fraction of sets unchanged since the origin", ("t",))
 P_CONTACT = Quantity("p_contact", "1", "mobile-mobile contact persistence: fraction of "
