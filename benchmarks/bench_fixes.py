@@ -2,6 +2,12 @@
 side by side with copies that each leave one part out, from the same restart.
 
 Run:  .venv/bin/python benchmarks/bench_fixes.py [--n 1000 10000] [--repeats 3]
+      .venv/bin/python benchmarks/bench_fixes.py --callgrind 1000 [--n 1000]
+
+``--callgrind STEPS`` counts instructions instead of timing (valgrind's callgrind,
+STEPS steps of each variant): the same count on a loaded machine as on a quiet one,
+so small savings are seen that the timings' noise hides, and each fix's own count
+(inclusive, of the engine's functions) is printed beside the loop's.
 
 The chunk is an ordinary (not a measurement-window) chunk of the default scene's
 protocol: 5000 steps a cycle, 100 samples a cycle, two cycles. Each variant removes
@@ -15,7 +21,10 @@ is not the physics; it only measures what that part costs the loop):
 - thermo and halt: the thermo output and the blow-up check;
 - top wall: its push and `fix rigid` (the wall is left in place);
 - sampler: the Python contact sampler and its computes;
-- bare: the benchmark input with the same physics and no output at all.
+- bare: the benchmark input with the same physics and no output at all;
+- bottom as wiggle (not left out: the same motion another way): the bottom wall by
+  `fix move wiggle` (LAMMPS's own sinusoid, no variable evaluated) instead of `fix
+  move variable`; the chunk starts at a whole cycle, so the phase is the same.
 
 `fix enforce2d` cannot be left out: without it the Debian LAMMPS (29 Sep 2021)
 segfaults in the neighbour-list build within the chunk.
@@ -28,11 +37,13 @@ engine's own breakdown gives the share of "Modify" (every fix) in the loop.
 
 import argparse
 import re
+import shutil
 import statistics
+import subprocess
 import tempfile
 from pathlib import Path
 
-from analysis.simulate.engines import lammps
+from analysis.simulate.engines import lammps, shared
 from analysis.simulate.protocol import RunSpec
 from shear_workflow.scripting import TEMPLATE_ROOT
 
@@ -72,7 +83,15 @@ def variants(full: str, bare: str) -> dict[str, str]:
         "sampler": drop(full, "python          sample_contacts", "fix             sample_contacts",
                         "compute         sampled_ids", "compute         sampled_forces"),
         "bare": bare,
+        "bottom as wiggle": _bottom_wiggle(full),
     }
+
+
+def _bottom_wiggle(full: str) -> str:
+    period = re.search(r"^variable\s+omega equal 2\.0\*PI/(\S+)$", full, re.M)[1]
+    old = re.search(r"^fix\s+drive_bottom bottom move variable .*$", full, re.M)[0]
+    return full.replace(old, f"fix             drive_bottom bottom move wiggle ${{amplitude}} "
+                             f"0.0 NULL {period} units box")
 
 
 def names(tag: str) -> dict:
@@ -134,13 +153,67 @@ def measure(n_mobile: int, repeats: int) -> None:
                   f"{1 - ratio:+.1%} | {statistics.median(modify[name]):.1f} |")
 
 
+# The engine's functions whose inclusive instruction counts --callgrind prints.
+COUNTED = {"loop": "Verlet::run", "fix move": "FixMove::", "nve/sphere": "FixNVESphere::",
+           "rigid top wall": "FixRigid::", "enforce2d": "FixEnforce2D::",
+           "spin average": "FixAveAtom::", "pair": "PairGranHertzHistory::compute"}
+
+
+def instructions(workdir: Path, name: str, text: str, steps: int) -> dict[str, int]:
+    """Inclusive instruction counts (``COUNTED``) of ``steps`` steps of a variant."""
+    tag = name.replace(" ", "_")
+    run_line = re.search(r"^run\s+(\d+) upto$", text, re.M)
+    start = int(run_line[1]) - CHUNK_STEPS
+    (workdir / f"{tag}.in").write_text(text.replace(run_line[0], f"run {start + steps} upto"))
+    out = workdir / f"{tag}.cg"
+    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                    shutil.which(lammps.BINARY), "-in", f"{tag}.in", "-log", f"{tag}.log",
+                    "-screen", "none"], cwd=workdir, env=shared.engine_env(), check=True,
+                   capture_output=True)
+    table = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                            str(out)], capture_output=True, text=True, check=True).stdout
+    counts = {}
+    for line in table.splitlines():
+        found = re.match(r"\s*([\d,]+) \(.*\)\s+\?\?\?:LAMMPS_NS::(\S+)\(", line)
+        if not found:
+            continue
+        for label, prefix in COUNTED.items():
+            function = found[2]
+            if function.startswith(prefix) and (
+                    label == "loop" or function.split("::")[1] in INTEGRATION_HOOKS):
+                counts[label] = counts.get(label, 0) + int(found[1].replace(",", ""))
+    return counts
+
+
+# The per-step entry points of a fix: summing them counts its whole cost once.
+INTEGRATION_HOOKS = {"initial_integrate", "final_integrate", "post_force", "end_of_step",
+                     "compute"}
+CHUNK_STEPS = 2 * 5000  # chunk 1 of ``spec``: two cycles of 5000 steps
+
+
+def count(n_mobile: int, steps: int) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        workdir = Path(tmp)
+        texts = inputs(workdir, spec(n_mobile))
+        found = {name: instructions(workdir, name, text, steps) for name, text in texts.items()}
+    full = found["full"]["loop"]
+    print(f"N = {n_mobile}: {steps} steps under callgrind, instructions (millions)")
+    print("| variant | loop | loop / full | " + " | ".join(list(COUNTED)[1:]) + " |")
+    print("|---" * (len(COUNTED) + 2) + "|")
+    for name, counts in found.items():
+        cells = " | ".join(f"{counts.get(label, 0) / 1e6:.0f}" for label in list(COUNTED)[1:])
+        print(f"| {name} | {counts['loop'] / 1e6:.0f} | {counts['loop'] / full:.3f} | {cells} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, nargs="+", default=[1000])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--callgrind", type=int, metavar="STEPS",
+                        help="count instructions of STEPS steps instead of timing")
     args = parser.parse_args()
     for n in args.n:
-        measure(n, args.repeats)
+        count(n, args.callgrind) if args.callgrind else measure(n, args.repeats)
 
 
 if __name__ == "__main__":
