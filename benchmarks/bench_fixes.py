@@ -192,6 +192,9 @@ CHUNK_STEPS = 2 * 5000  # chunk 1 of ``spec``: two cycles of 5000 steps
 
 
 def count(n_mobile: int, steps: int) -> None:
+    if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
+        raise SystemExit("--callgrind needs valgrind and callgrind_annotate "
+                         "(Debian: apt-get install valgrind)")
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
         texts = inputs(workdir, spec(n_mobile))
