@@ -1,6 +1,7 @@
 """shear-check: a config's errors named with their file and line before Snakemake
 reads the file (its own message for YAML syntax names neither)."""
 
+from analysis.simulate.engines import lammps, liggghts
 from shear_workflow import check
 from conftest import TINY
 
@@ -24,3 +25,21 @@ def test_a_tab_a_repeated_key_and_a_bad_value_are_named_with_file_and_line(tmp_p
     assert f"{twice}, line 2, column 1: the key 'scene' is given twice" in said.err
     assert f"{bad}: config error at model.n_mobile" in said.err
     assert said.out.startswith(f"{TINY}: scene tiny")  # the good file is still checked
+
+
+
+def test_engines_a_missing_liggghts_is_a_note(monkeypatch, capsys):
+    monkeypatch.setattr(lammps, "check_installation", lambda: [])
+    monkeypatch.setattr(lammps, "BINARY", "sh")  # any executable on PATH
+    monkeypatch.setattr(liggghts, "BINARY", "/site/none/liggghts")
+    assert check.main(["--engines"]) == 0
+    out = capsys.readouterr().out
+    assert "lammps: /" in out and "/sh passes" in out
+    assert ("liggghts: note: LIGGGHTS: no executable '/site/none/liggghts'" in out
+            and "only scenes with engine: liggghts need it" in out)
+
+
+def test_engines_lammps_must_pass(monkeypatch, capsys):
+    monkeypatch.setattr(lammps, "BINARY", "/site/none/lmp")
+    assert check.main(["--engines"]) == 2
+    assert "lammps: error: LAMMPS: no executable '/site/none/lmp'" in capsys.readouterr().out
