@@ -7,7 +7,10 @@ dimension indexed by (mu, seed), sorted by mu (as a number) then seed.
     d2 = analysis.open_scene("results/default", "d2min", variables=["d2min_cycle"])
 
 Each run's mu and seed come from its file's attributes (every file of the contract
-carries them). Dimensions that differ between runs (the contacts of each run, the
+carries them). Time is the coordinate ``cycle`` (in cycles) for every kind: traj.nc and
+traj_quarter.nc count ``frame`` with a ``time`` in cycles, which becomes ``cycle``
+here (t + 0.25 for the quarter frames), so that a run's frames align with the
+dynamics' per-cycle series (``dyn.tmsd_cycle.sel(cycle=traj.cycle)``). Dimensions that differ between runs (the contacts of each run, the
 frames of runs of different lengths) are padded with NaN to the longest (outer join);
 a dimension without a coordinate gets its position (0, 1, ...) as one, so that runs
 align position by position. The files are read as they are stacked: name the
@@ -36,6 +39,8 @@ def _one_run(path: Path, variables) -> xr.Dataset:
         ds = (opened[variables] if variables else opened).load()
     mu, seed = float(ds.attrs["mu"]), int(ds.attrs["seed"])
     ds = ds.drop_vars([c for c in ("mu", "seed") if c in ds.coords])
+    if "frame" in ds.dims and "time" in ds.coords and ds["time"].dims == ("frame",):
+        ds = ds.swap_dims(frame="time").rename(time="cycle").drop_vars("frame", errors="ignore")
     ds = ds.assign_coords({d: np.arange(n) for d, n in ds.sizes.items() if d not in ds.indexes})
     return ds.expand_dims(run=1).assign_coords(mu=("run", [mu]), seed=("run", [seed]))
 

@@ -36,3 +36,26 @@ def test_a_kind_no_run_has_is_named(tmp_path):
     write_run(tmp_path, "0", 1, 3)
     with pytest.raises(FileNotFoundError, match=r"no runs/mu\*/seed\*/d2min.nc under"):
         analysis.open_scene(tmp_path, "d2min")
+
+
+def test_frames_align_on_the_cycle_that_every_kind_names_the_same(tmp_path):
+    # traj.nc counts frames with a time in cycles; two runs whose kept frames start at
+    # other cycles align on the cycle, not the frame's position, and so do the dynamics'
+    # per-cycle series
+    for seed, first in ((1, 2), (2, 4)):
+        folder = tmp_path / "runs" / "mu0.1" / f"seed{seed}"
+        folder.mkdir(parents=True)
+        cycles = np.arange(first, 8.0)
+        xr.Dataset({"rotation": (("frame", "atom"), np.outer(cycles, [1.0, 2.0]))},
+                   coords={"time": ("frame", cycles)},
+                   attrs={"mu": 0.1, "seed": seed}).to_netcdf(folder / "traj.nc")
+        xr.Dataset({"tmsd_cycle": ("cycle", cycles * 10)}, coords={"cycle": cycles},
+                   attrs={"mu": 0.1, "seed": seed}).to_netcdf(folder / "dynamics.nc")
+    traj = analysis.open_scene(tmp_path, "traj")
+    assert traj.rotation.dims == ("run", "cycle", "atom") and "frame" not in traj.coords
+    np.testing.assert_array_equal(traj.cycle, np.arange(2.0, 8.0))
+    late = traj.rotation.sel(seed=2).values[0, :, 0]
+    np.testing.assert_array_equal(late, [np.nan, np.nan, 4, 5, 6, 7])  # padded before 4
+    dyn = analysis.open_scene(tmp_path, "dynamics")
+    np.testing.assert_array_equal(dyn.tmsd_cycle.sel(cycle=traj.cycle, seed=1).values[0],
+                                  10 * traj.rotation.sel(seed=1).values[0, :, 0])
