@@ -57,7 +57,7 @@ import pandas as pd
 from analysis.dynamics import aging
 from analysis.dynamics.outputs import TAUS
 from analysis.report import fits
-from analysis.report.tables import GLASS_SLOPE, column, flag, glass_zone, per_mu
+from analysis.report.tables import GLASS_SLOPE, caged, column, flag, glass_zone, per_mu
 
 HOLDS, FAILS, UNDECIDED = "holds", "does not hold", "not enough data"
 MIN_MU = 3
@@ -191,7 +191,7 @@ def _tmsd1_minimum(agg):
     return (HOLDS if rises and inside else FAILS), evidence
 
 
-def _glass_zone_exists(agg):
+def _glass_zone_exists(agg, runs):
     mu, (slope,), keep = _finite(agg, "tmsd_slope")
     if mu.size < MIN_MU:
         return UNDECIDED, f"TMSD slope at mu {_pairs(mu, slope)}"
@@ -208,7 +208,28 @@ def _glass_zone_exists(agg):
     if not np.any((mu >= PAPER_MU_MIN) & (mu <= PAPER_MU_MAX)):
         return UNDECIDED, evidence + f"; no mu in the paper's zone " \
                                      f"{PAPER_MU_MIN}..{PAPER_MU_MAX}"
+    split = _seeds_disagree(runs)
+    if split:
+        return UNDECIDED, evidence + f"; its runs disagree at mu {split} (each run by the "\
+                                     "same two tests): more seeds or longer runs there decide"
     return FAILS, evidence
+
+
+def _seeds_disagree(runs: pd.DataFrame) -> str:
+    """The mu at which some runs are caged and others not (``tables.caged`` of each run
+    alone), with the caged seeds: '0.03 (caged: seed 1 of 2)'; '' if none or if
+    ``runs`` is an aggregate. With two seeds a per-mu bound over seeds that split so
+    cannot fall below the threshold, and no mu reads as caged: that is not a verdict
+    that the zone is absent."""
+    if runs.empty or "n_runs" in runs.columns or "seed" not in runs.columns:
+        return ""
+    runs = runs.assign(caged=caged(runs))
+    parts = []
+    for mu, group in runs.groupby("mu", sort=True):
+        if 0 < group["caged"].sum() < len(group):
+            seeds = ", ".join(str(int(x)) for x in group.loc[group["caged"], "seed"])
+            parts.append(f"{_fmt(mu)} (caged: seed {seeds} of {len(group)})")
+    return ", ".join(parts)
 
 
 def _eta_break_low(agg):
@@ -353,6 +374,7 @@ class Claim(NamedTuple):
     tolerance: str
     evaluate: Callable[..., tuple[str, str]]
     uses_fits: bool = False  # evaluate(agg, fits_table) instead of evaluate(agg)
+    uses_runs: bool = False  # evaluate(agg, the per-run rows) instead of evaluate(agg)
 
 
 CLAIMS = (
@@ -387,7 +409,8 @@ CLAIMS = (
           f"{GLASS_SLOPE} and the late TMSD in the cage", _tmsd1_minimum),
     Claim("A glass zone exists where the long-time TMSD slope is near 0",
           f"upper 95% bound of the late slope < {GLASS_SLOPE} and late TMSD below the "
-          f"cage size squared at some mu", _glass_zone_exists),
+          f"cage size squared at some mu; undecided where a mu's runs split, some caged "
+          f"and some not", _glass_zone_exists, uses_runs=True),
     Claim("eta_break is low except for a rise at the largest mu",
           f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
           f"median of the others by more than 2 sigma", _eta_break_low),
@@ -424,7 +447,8 @@ def evaluate_claims(table: pd.DataFrame) -> pd.DataFrame:
     agg, fitted = per_mu(table), fits.fits_table(table)
     rows = []
     for claim in CLAIMS:
-        verdict, evidence = claim.evaluate(agg, fitted) if claim.uses_fits else claim.evaluate(agg)
+        extra = (fitted,) if claim.uses_fits else (table,) if claim.uses_runs else ()
+        verdict, evidence = claim.evaluate(agg, *extra)
         rows.append(dict(claim=claim.claim, verdict=verdict, evidence=evidence,
                          tolerance=claim.tolerance))
     return pd.DataFrame(rows, columns=["claim", "verdict", "evidence", "tolerance"])

@@ -207,6 +207,29 @@ def test_no_mu_in_the_papers_glass_zone_cannot_show_its_absence():
     assert got[claim_text("A glass zone")] == UNDECIDED
 
 
+def test_seeds_that_split_in_the_zone_leave_the_zone_undecided_and_say_where():
+    # The relaxation scene's case: at each mu of the zone one seed is caged and the
+    # other diffuses; the bound over two seeds cannot fall below 0.2, but that is not
+    # the zone's absence. Every seed diffusing is.
+    table = paper_like_summary()
+    zone = (table["mu"] >= 0.02) & (table["mu"] <= 0.2)
+    split = table.copy()
+    diffusing = zone & (split["seed"] == 2)
+    split.loc[diffusing, ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi"]] = (0.9, 0.8, 1.0)
+    # the per-mu bound over a caged and a diffusing seed is wide: no mu reads as caged
+    assert claims.glass_zone(aggregate_by_mu(split)) is None
+    got = evaluate_claims(split).set_index("claim")
+    row = got.loc[claim_text("A glass zone")]
+    assert row["verdict"] == UNDECIDED
+    assert ("its runs disagree at mu 0.02 (caged: seed 1 of 2), 0.05 (caged: seed 1 of 2), "
+            "0.1 (caged: seed 1 of 2), 0.2 (caged: seed 1 of 2)") in row["evidence"]
+    everywhere = split.copy()
+    everywhere.loc[zone, ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi"]] = (0.9, 0.8, 1.0)
+    assert verdicts(everywhere)[claim_text("A glass zone")] == FAILS
+    # an aggregate has no runs to tell: the bound decides, as before
+    assert verdicts(aggregate_by_mu(split))[claim_text("A glass zone")] == FAILS
+
+
 def test_censored_times_are_lower_bounds():
     # every glass-zone time censored: the peak is a bound, the flanks are known and
     # smaller, so re-entrance still holds
