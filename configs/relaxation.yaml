@@ -11,7 +11,7 @@
 # - above it, 0.5 to 10: tau_cont 44 (0.5), 21 (1), 15 (2), 13 (5), 12 (10). Closer to
 #   the zone's upper edge (mu_max = 0.2 in the paper) the power law makes tau longer
 #   than a run this machine can afford, so the upper branch starts at 0.5.
-# Cost: 1 h 37 min on two cores, 8,900 CPU-s, 4.4 GB (README, "The reference result").
+# Cost: 1 h 37 min on two cores from scratch, 7.5 GB (docs/measurements.yaml).
 scene: relaxation
 sweep:
   mu: [0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0]

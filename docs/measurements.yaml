@@ -11,11 +11,11 @@ default_scene:            # bash workflow/setup.sh && .venv/bin/snakemake --core
   disk_gb: 0.7            # du -sh results/default
   runs: 8
 
-relaxation_scene:         # .venv/bin/snakemake --cores 2 --configfile configs/relaxation.yaml
-  wall_s: 5820            # 1 h 37 min
-  cpu_s: 8900
-  disk_gb: 4.4
-  measured: November 2026, at 300c8ea (the windows at the start; the re-run is in progress)
+relaxation_scene:         # .venv/bin/shear-run --cores 2 --configfile configs/relaxation.yaml
+  wall_s: 5820            # 1 h 37 min from scratch, November 2026 at 300c8ea, quiet machine
+  cpu_s: 18452            # the sum over its jobs' benchmark files, December 2026 at cb198b8
+  disk_gb: 7.5            # du -sh results/relaxation, December 2026 (the window at the end,
+                          # the aging series; 4.4 GB in November)
 
 tests:                    # bash workflow/setup.sh --tests && .venv/bin/python -m pytest
   default_count: 1202     # .venv/bin/python -m pytest --collect-only -q | tail -1

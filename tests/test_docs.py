@@ -71,9 +71,10 @@ QUOTES = [
     # the estimate, rounded, is the measured time (the resource model's test says how near)
     ("docs/cost.md", r"`scene default: 8 of 8 runs to simulate, about [0-9.]+\s+CPU-hours, "
      r"(\d+) min", (_minutes(DEFAULT["wall_s"]),)),
-    ("README.md", r"It took (\d+) h (\d+) min on 2 cores \(([0-9,]+) CPU-s; ([0-9.]+) GB\)",
-     (*_hours_minutes(RELAXATION["wall_s"]), f"{RELAXATION['cpu_s']:,}",
-      str(RELAXATION["disk_gb"]))),
+    ("README.md", r"\(([0-9,]+) CPU-s, ([0-9.]+) GB\):\n\n!\[Fig. 1 on the relaxation",
+     (f"{RELAXATION['cpu_s']:,}", str(RELAXATION["disk_gb"]))),
+    ("docs/relaxation/README.md", r"Cost: ([0-9,]+) CPU-s over every job, ([0-9.]+) GB",
+     (f"{RELAXATION['cpu_s']:,}", str(RELAXATION["disk_gb"]))),
     ("README.md", r"\| relaxation \| [^|]+ \| 1000 \| [^|]+ \| (\d+) h (\d+) min \|",
      _hours_minutes(RELAXATION["wall_s"])),
     ("README.md", r"\(second command\): (\d+) tests in (\d+) to (\d+) minutes",

@@ -143,8 +143,10 @@ def _power_guide(ax, mu, y, exponent=-2.0):
     x = np.geomspace(start, mu[k], 20)
     guide = 3 * y[k] * (x / mu[k]) ** exponent
     ax.plot(x, guide, color="0.55", lw=0.8, zorder=0.8)
+    # on a white ground: the paper's zone edge (a dashed line) may run through it
     ax.annotate(rf"$\propto\mu^{{{exponent:g}}}$", (x[10], guide[10]), xytext=(3, 3),
-                textcoords="offset points", color="0.4", ha="left", va="bottom")
+                textcoords="offset points", color="0.4", ha="left", va="bottom",
+                bbox=dict(fc="white", ec="none", pad=0.5, alpha=0.85))
 
 
 def _tau_insets(left, right, agg, zone, fitted):
