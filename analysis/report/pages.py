@@ -12,17 +12,17 @@ import pandas as pd
 
 from analysis.report import speed_vs_error
 
+# a claim's verdict (``claims.evaluate_claims``) -> the STYLE class of its cell, and the
+# colour of that cell on every page
+VERDICT_CLASS = {"holds": "holds", "does not hold": "fails", "not enough data": "undecided"}
+VERDICT_COLOUR = {"holds": "#dff0d8", "does not hold": "#f8d7da", "not enough data": "#eeeeee"}
 STYLE = """
 body { font-family: sans-serif; font-size: 14px; margin: 1.5em; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; }
 th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; }
-td.holds { background: #dff0d8; } td.fails { background: #f8d7da; }
-td.undecided { background: #eeeeee; }
 pre { background: #f7f7f7; padding: 0.6em; overflow-x: auto; }
-"""
-# a claim's verdict (``claims.evaluate_claims``) -> the STYLE class of its cell
-VERDICT_CLASS = {"holds": "holds", "does not hold": "fails", "not enough data": "undecided"}
+""" + "".join(f"td.{VERDICT_CLASS[v]} {{ background: {c}; }}\n" for v, c in VERDICT_COLOUR.items())
 HOW = ("Run <code>snakemake --cores 2 speed_vs_error</code> to measure it (the study "
        "of config.yaml's <code>speed_vs_error</code> section).")
 
@@ -65,7 +65,6 @@ HEADLINE_CSS = (".prose:has(#headline) { max-width: 60rem; } "
                 "#headline table { font-size: 12px; border-collapse: collapse; } "
                 "#headline th, #headline td { border: 1px solid #ccc; padding: 2px 6px; "
                 "vertical-align: top; text-align: left; }")
-VERDICT_COLOUR = {"holds": "#dff0d8", "does not hold": "#f8d7da", "not enough data": "#eeeeee"}
 
 
 def verdict_counts(claims: pd.DataFrame) -> str:
