@@ -44,7 +44,7 @@ import tempfile
 from pathlib import Path
 
 from analysis.simulate.engines import lammps, shared
-from analysis.simulate.protocol import RunSpec
+from analysis.simulate.protocol import RunSpec, protocol_steps
 from shear_workflow.scripting import TEMPLATE_ROOT
 
 TEMPLATES = TEMPLATE_ROOT / "lammps"
@@ -159,12 +159,13 @@ COUNTED = {"loop": "Verlet::run", "fix move": "FixMove::", "nve/sphere": "FixNVE
            "spin average": "FixAveAtom::", "pair": "PairGranHertzHistory::compute"}
 
 
-def instructions(workdir: Path, name: str, text: str, steps: int) -> dict[str, int]:
-    """Inclusive instruction counts (``COUNTED``) of ``steps`` steps of a variant."""
+def instructions(workdir: Path, name: str, text: str, start: int,
+                 steps: int) -> dict[str, int]:
+    """Inclusive instruction counts (``COUNTED``) of a variant's ``steps`` steps from
+    its chunk's first step ``start``."""
     tag = name.replace(" ", "_")
-    run_line = re.search(r"^run\s+(\d+) upto$", text, re.M)
-    start = int(run_line[1]) - CHUNK_STEPS
-    (workdir / f"{tag}.in").write_text(text.replace(run_line[0], f"run {start + steps} upto"))
+    run_line = re.search(r"^run\s+\d+ upto$", text, re.M)[0]
+    (workdir / f"{tag}.in").write_text(text.replace(run_line, f"run {start + steps} upto"))
     out = workdir / f"{tag}.cg"
     subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
                     shutil.which(lammps.BINARY), "-in", f"{tag}.in", "-log", f"{tag}.log",
@@ -177,8 +178,8 @@ def instructions(workdir: Path, name: str, text: str, steps: int) -> dict[str, i
         found = re.match(r"\s*([\d,]+) \(.*\)\s+\?\?\?:LAMMPS_NS::(\S+)\(", line)
         if not found:
             continue
+        function = found[2]
         for label, prefix in COUNTED.items():
-            function = found[2]
             if function.startswith(prefix) and (
                     label == "loop" or function.split("::")[1] in INTEGRATION_HOOKS):
                 counts[label] = counts.get(label, 0) + int(found[1].replace(",", ""))
@@ -188,17 +189,19 @@ def instructions(workdir: Path, name: str, text: str, steps: int) -> dict[str, i
 # The per-step entry points of a fix: summing them counts its whole cost once.
 INTEGRATION_HOOKS = {"initial_integrate", "final_integrate", "post_force", "end_of_step",
                      "compute"}
-CHUNK_STEPS = 2 * 5000  # chunk 1 of ``spec``: two cycles of 5000 steps
 
 
 def count(n_mobile: int, steps: int) -> None:
     if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
         raise SystemExit("--callgrind needs valgrind and callgrind_annotate "
                          "(Debian: apt-get install valgrind)")
+    s = spec(n_mobile)
+    start = s.chunk_cycles * protocol_steps(s.period, s.timestep, s.samples_per_cycle).per_cycle
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
-        texts = inputs(workdir, spec(n_mobile))
-        found = {name: instructions(workdir, name, text, steps) for name, text in texts.items()}
+        texts = inputs(workdir, s)
+        found = {name: instructions(workdir, name, text, start, steps)
+                 for name, text in texts.items()}
     full = found["full"]["loop"]
     print(f"N = {n_mobile}: {steps} steps under callgrind, instructions (millions)")
     print("| variant | loop | loop / full | " + " | ".join(list(COUNTED)[1:]) + " |")

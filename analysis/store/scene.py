@@ -10,10 +10,11 @@ Each run's mu and seed come from its file's attributes (every file of the contra
 carries them). Time is the coordinate ``cycle`` (in cycles) for every kind: traj.nc and
 traj_quarter.nc count ``frame`` with a ``time`` in cycles, which becomes ``cycle``
 here (t + 0.25 for the quarter frames), so that a run's frames align with the
-dynamics' per-cycle series (``dyn.tmsd_cycle.sel(cycle=traj.cycle)``). Dimensions that differ between runs (the contacts of each run, the
-frames of runs of different lengths) are padded with NaN to the longest (outer join);
-a dimension without a coordinate gets its position (0, 1, ...) as one, so that runs
-align position by position. The files are read as they are stacked: name the
+dynamics' per-cycle series (``dyn.tmsd_cycle.sel(cycle=traj.cycle)``). Dimensions
+that differ between runs (the contacts of each run, the frames of runs of different
+lengths) are padded with NaN to the longest (outer join); a dimension without a
+coordinate gets its position (0, 1, ...) as one, so that runs align position by
+position. The files are read as they are stacked: name the
 ``variables`` you need of the large ones (traj.nc, contacts.nc).
 """
 

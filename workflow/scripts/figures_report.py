@@ -17,17 +17,16 @@ from shear_workflow.scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input):
     inp, params = snakemake.input, snakemake.params
+    summary = pd.read_csv(inp.summary) if "summary" in inp.keys() else None
     if snakemake.rule == "headline":
         text = headline_rst(params.scene, pd.read_csv(inp.claims), Path(inp.fig1).read_bytes())
         output = snakemake.output[0]
     elif snakemake.rule == "claims":
-        summary = pd.read_csv(inp.summary)
         claims, fits = evaluate_claims(summary), fits_table(summary)
         write_csv(claims, snakemake.output.table)
         write_csv(fits, snakemake.output.fits)
         text, output = claims_page(params.scene, claims, fits), snakemake.output.html
     else:
-        summary = pd.read_csv(inp.summary)
         text = scene_provenance(
             scene=params.scene, scene_dir=params.scene_dir, benchmark_dir=params.benchmark_dir,
             config=params.config,

@@ -60,6 +60,7 @@ def snakemake_argv(argv: list[str], default_config: str = "config.yaml") -> list
 
 
 def main(argv=None) -> int:
+    """Replace this process by Snakemake; 2 if the options name no scene."""
     argv = sys.argv[1:] if argv is None else argv
     try:
         args = snakemake_argv(argv)
@@ -67,8 +68,7 @@ def main(argv=None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     snakemake = Path(sys.executable).with_name("snakemake")
-    os.execv(snakemake, [str(snakemake), *args])
-    return 0  # not reached: execv replaces this process
+    os.execv(snakemake, [str(snakemake), *args])  # does not return
 
 
 if __name__ == "__main__":
