@@ -21,9 +21,11 @@ Datasets (plus explicit parameters) and return Datasets, tables or figures; noth
 reads a config file, knows a results path or imports snakemake.
 
 ``open_scene(results/<scene>, kind)`` (``store.scene``) opens a scene's runs as one
-Dataset stacked on (mu, seed): the way in for a user's own analysis.
+Dataset stacked on (mu, seed): the way in for a user's own analysis; ``open_traj(path)``
+(``store.netcdf``) one traj file in the analysis's units (cm, cycles).
 """
 
+from analysis.store.netcdf import open_traj
 from analysis.store.scene import open_scene
 
-__all__ = ["open_scene"]
+__all__ = ["open_scene", "open_traj"]

@@ -221,7 +221,7 @@ def write_run(out: Path, n_mobile: int, n_frames: int, window: int, seed: int = 
         nc._global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
                          **nc._amber_attrs(attrs), steps_per_cycle=1,
                          transient_cycles=TRANSIENT, period=10.0)
-        nc._traj_layout(ds, n)
+        nc._traj_layout(ds, n, 10.0)
         nc._static_variables(ds, radius, mass, types, wall)
         nc._global_attrs(cc, attrs, "contacts at every stroboscopic frame of traj.nc",
                          Conventions=nc.CF_CONVENTIONS, steps_per_cycle=1,
@@ -270,9 +270,10 @@ def child_dynamics(d: Path):
     from analysis.dynamics import correlations
     from analysis.store.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
+    from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
-    with xr.open_dataset(d / "traj.nc") as traj, \
+    with open_traj(d / "traj.nc") as traj, \
             xr.open_dataset(d / "cycle_contacts.nc") as cycle_contacts:
         dataset = correlations.dynamics_dataset(traj.load(), cycle_contacts.load(), OVERLAP_A)
         run = traj.attrs
@@ -286,9 +287,10 @@ def child_reduction(d: Path):
     from analysis.constraints import reduction
     from analysis.constraints.states import EPS
     from analysis.store.atomic import write_netcdf
+    from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
-    with xr.open_dataset(d / "traj.nc") as traj:
+    with open_traj(d / "traj.nc") as traj:
         wall = traj["wall"].values.astype(bool)
     with xr.open_dataset(d / "contacts.nc") as samples:
         reduced = reduction.reduce_contacts(samples, wall, MU, S, EPS)
@@ -301,10 +303,11 @@ def child_constraints(d: Path):
     from analysis.constraints import reduction
     from analysis.store.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
+    from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
     with xr.open_dataset(d / "constraints_reduced.nc") as reduced, \
-            xr.open_dataset(d / "traj.nc") as traj:
+            open_traj(d / "traj.nc") as traj:
         dataset = reduction.constraints_dataset(reduced.load(), traj)
         run = traj.attrs
     write_netcdf(stamped(dataset, run), d / "constraints.nc")
@@ -333,8 +336,9 @@ def child_breakdown(d: Path):
     import xarray as xr
     from analysis.dynamics import aging
     from analysis.dynamics import correlations as c
+    from analysis.store.netcdf import open_traj
     st = Stages()
-    traj = st("open + load traj.nc", lambda: xr.open_dataset(d / "traj.nc").load())
+    traj = st("open + load traj.nc", lambda: open_traj(d / "traj.nc").load())
     cyc = st("open + load cycle_contacts.nc",
              lambda: xr.open_dataset(d / "cycle_contacts.nc").load())
     mobile = np.asarray(traj["wall"].values) == 0
@@ -374,11 +378,12 @@ def child_banded(d: Path):
     from analysis.dynamics import correlations, streaming
     from analysis.store.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
+    from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
     dataset = streaming.dynamics_of_run(d / "traj.nc", d / "cycle_contacts.nc", OVERLAP_A,
                                         lag_grid="banded")
-    with xr.open_dataset(d / "traj.nc") as traj:
+    with open_traj(d / "traj.nc") as traj:
         run = dict(traj.attrs)
     write_netcdf(stamped(dataset, run), d / "dynamics_banded.nc")
     write_json(d / "dynamics_banded.json", correlations.dynamics_scalars(dataset))

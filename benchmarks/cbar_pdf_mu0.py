@@ -46,6 +46,7 @@ import xarray as xr  # noqa: E402
 from shear_workflow import layout  # noqa: E402
 from analysis.store.dumps import read_blocks  # noqa: E402
 from analysis.simulate.engines import lammps  # noqa: E402
+from analysis.store.netcdf import open_traj
 
 ROOT = Path(__file__).resolve().parent.parent
 P_D = 98100.0 * 1.0  # P d_s, dyn
@@ -161,7 +162,7 @@ def analyse(scene):
     rd = run_dir(scene)
     con = xr.open_dataset(rd / "contacts.nc")
     cons = xr.open_dataset(rd / "constraints.nc")
-    traj = xr.open_dataset(rd / "traj.nc")
+    traj = open_traj(rd / "traj.nc")
     wall = traj["wall"].values.astype(bool)
     n_atoms = wall.size
     mobile_idx = np.flatnonzero(~wall)
@@ -329,7 +330,7 @@ def _read_local(path, ncol):
 
 def analyse_replay(scene, cycles=2):
     work = replay_dir(scene)
-    traj = xr.open_dataset(run_dir(scene) / "traj.nc")
+    traj = open_traj(run_dir(scene) / "traj.nc")
     wall = traj["wall"].values.astype(bool)
     radius = traj["radius"].values
     n_atoms = wall.size

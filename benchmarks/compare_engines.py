@@ -32,6 +32,7 @@ from shear_workflow import layout
 from analysis.constraints import reduction
 from analysis.constraints.states import EPS
 from analysis.simulate.engines import adapter
+from analysis.store.netcdf import open_traj
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {"lammps": ROOT / "configs" / "tiny.yaml",
@@ -75,7 +76,7 @@ def as_sticking(run_dir: Path, mu: float, samples_per_cycle: int) -> tuple[float
     as sticking (its |Ft| set to 0, so C = 2), through the workflow's own reduction:
     how much of the engines' difference is the classification of those samples."""
     with xr.open_dataset(run_dir / "contacts.nc") as ds, \
-            xr.open_dataset(run_dir / "traj.nc") as traj:
+            open_traj(run_dir / "traj.nc") as traj:
         samples = ds.load()
         wall = traj["wall"].values.astype(bool)
     if mu > 0:

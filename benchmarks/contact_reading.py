@@ -38,6 +38,7 @@ from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps, shared  # noqa: E402
 from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
 from analysis.simulate.scene import WALL_TYPES, box_width  # noqa: E402
+from analysis.store.netcdf import open_traj
 from shear_workflow import layout  # noqa: E402
 
 TEMPLATES = ROOT / "templates/lammps"
@@ -104,7 +105,7 @@ def measure(cfg, run) -> dict:
     wall = np.isin(lammps.atom_types(ROOT / layout.engine_file("scene.data", **where)),
                    WALL_TYPES)
     with tempfile.TemporaryDirectory() as tmp, \
-            xr.open_dataset(ROOT / layout.run_file("traj.nc", **where)) as traj:
+            open_traj(ROOT / layout.run_file("traj.nc", **where)) as traj:
         forces, eos = replay(where, spec, Path(tmp))
         traj = traj.load()
         exact, s_exact, p_exact = reading(forces, lammps.CONTACT_COLUMNS, spec, wall, traj)

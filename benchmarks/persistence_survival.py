@@ -19,13 +19,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "lib")
 from shear_workflow import layout  # noqa: E402
 from analysis.dynamics import correlations as dy  # noqa: E402
 from analysis.statistics import crossing_time  # noqa: E402
+from analysis.store.netcdf import open_traj
 
 LEVEL = np.exp(-1.0)
 
 
 def taus(run_dir: Path) -> dict:
     """{(tau, reading): (tau, censored)} of one run."""
-    with xr.open_dataset(run_dir / "traj.nc") as traj, \
+    with open_traj(run_dir / "traj.nc") as traj, \
             xr.open_dataset(run_dir / "cycle_contacts.nc") as contacts:
         dyn = dy.dynamics_dataset(traj.load(), contacts.load())
     t = dyn["t"].values

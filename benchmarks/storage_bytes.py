@@ -45,6 +45,7 @@ from shear_workflow import configuration  # noqa: E402
 from shear_workflow import job_resources as jr  # noqa: E402
 from shear_workflow import stored  # noqa: E402
 from analysis.dynamics.grid_store import frames_held  # noqa: E402
+from analysis.store.netcdf import open_traj
 from shear_workflow.scripting import frames_kept  # noqa: E402
 
 # engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
@@ -92,7 +93,7 @@ def encoded_bytes(path: Path, encoding, scratch: Path) -> int:
     out = scratch / path.name
     with netCDF4.Dataset(path) as src, netCDF4.Dataset(out, "w", format=encoding.format) as ds:
         src.set_auto_maskandscale(False)
-        netcdf._traj_layout(ds, src.dimensions["atom"].size, encoding)
+        netcdf._traj_layout(ds, src.dimensions["atom"].size, float(src.period), encoding)
         netcdf._FrameWriter(ds, src.dimensions["atom"].size, 1).copy(
             src, src.dimensions["frame"].size)
     size = out.stat().st_size
@@ -137,10 +138,10 @@ def grid_bytes(path: Path, scratch: Path, period: int = SERIES_PERIOD) -> tuple[
 
 def run_bytes(run: Path, scratch: Path, encoding) -> dict:
     """{kind: bytes per disk per frame, window cycle, cycle or chunk (UNIT)} of one run."""
-    with xr.open_dataset(run / "traj.nc") as traj:
+    with open_traj(run / "traj.nc") as traj:
         atoms, frames = traj.sizes["atom"], traj.sizes["frame"]
         cycles = int(round(float(traj["time"].values[-1])))
-    with xr.open_dataset(run / "traj_quarter.nc") as quarter:
+    with open_traj(run / "traj_quarter.nc") as quarter:
         window = quarter.sizes["frame"]
     out = {}
     for name in PER_FRAME:

@@ -76,6 +76,7 @@ from analysis import statistics  # noqa: E402
 from analysis.constraints import reduction  # noqa: E402
 from analysis.dynamics import correlations, d2min, streaming  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
+from analysis.store.netcdf import open_traj
 
 CURVES = ("tmsd", "rmsd", "overlap", "p_contact", "p_voronoi")
 D2MIN = ("d2min_cycle", "d2min_quarter")
@@ -106,7 +107,7 @@ def write(variables: dict, attrs: dict, out, encoding: netcdf.TrajEncoding) -> N
     n = variables["atom"].size
     with netcdf._atomic_dataset(out, encoding.format) as ds:
         ds.setncatts(attrs)
-        netcdf._traj_layout(ds, n, encoding)
+        netcdf._traj_layout(ds, n, float(attrs["period"]), encoding)
         netcdf._static_variables(ds, *(variables[k] for k in STATIC))
         writer = netcdf._FrameWriter(ds, n, int(attrs["steps_per_cycle"]))
         writer.copy(variables, variables["time"].size)
@@ -179,7 +180,7 @@ def analyse(traj, quarter, run: Path, lag_grid: str) -> Analysis:
         cutoff = float(d2["d2min_cycle"].attrs["cutoff"])
     dyn = streaming.dynamics_of_run(traj, run / "cycle_contacts.nc", overlap_a,
                                     lag_grid=as_run if lag_grid == "as-run" else lag_grid)
-    with xr.open_dataset(traj) as tr, xr.open_dataset(quarter) as q, \
+    with open_traj(traj) as tr, open_traj(quarter) as q, \
             xr.open_dataset(run / "constraints_reduced.nc") as reduced:
         d2 = d2min.d2min_dataset(tr, q, reference, cutoff).load()
         cons = reduction.constraints_scalars(reduction.constraints_dataset(reduced.load(), tr))

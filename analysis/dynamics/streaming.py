@@ -79,6 +79,7 @@ from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
 from analysis.dynamics.voronoi import hashed_ahead
 from analysis.store import digests
 from analysis.store.atomic import atomic_path
+from analysis.store.netcdf import open_traj
 
 DENSE_LAGS = 16            # m: lags per octave of the banded grid
 FRAMES_PER_READ = 64       # traj.nc frames read at once
@@ -174,7 +175,7 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
     if lag_grid == "banded":
         return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers,
                                          checkpoint=checkpoint)
-    with xr.open_dataset(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
+    with open_traj(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
         dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
     dataset.attrs["lag_grid"] = "all"
     return dataset
@@ -200,6 +201,7 @@ class RunStatics:
 
 def read_statics(traj_path) -> RunStatics:
     with netCDF4.Dataset(traj_path) as ds:
+        ds.set_auto_maskandscale(False)  # time in cycles, radii in cm: as stored
         time = np.asarray(ds["time"][:], dtype=np.float64)
         stored, period = None, 1
         if "cycle" in ds.dimensions:

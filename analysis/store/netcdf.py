@@ -12,8 +12,14 @@ Files and what they hold (time t in cycles = step / steps_per_cycle):
     ``label``; char labels ``spatial`` 'xyz', ``cell_spatial`` 'abc', ``cell_angular``
     alpha/beta/gamma; ``coordinates`` [frame, atom, spatial] unwrapped with z = 0,
     ``time`` [frame], ``cell_lengths`` / ``cell_angles`` [frame, 3] (the engine's
-    simulation box, 90 degree angles). Units attributes tell the truth: centimeter,
-    cycle, degree, not the convention's angstrom and picosecond.
+    simulation box, 90 degree angles). Units are the convention's, which its readers
+    (MDAnalysis) require by name: angstrom and picosecond, each as the ``scale_factor``
+    (the convention's and CF's) over the values stored, which are the analysis's own,
+    cm and cycles (AMBER_SCALED): so nothing is rounded, and the workflow reads them
+    as stored (``open_traj``). ``frame_cycle`` [frame] is the frame's cycle unscaled.
+    OVITO ignores scale factors and so reads every length in cm; MDAnalysis refuses a
+    scale factor on any variable but the convention's, so the extra lengths below
+    (cell_origin, radius) stay cm, their units attributes say so.
     Extra variables (the convention allows any): ``cell_origin`` [frame, cell_spatial]
     (the box's lower corner, cm: read by OVITO), ``radius`` [atom] (cm), ``mass``
     [atom] (g), ``type`` [atom], ``wall`` [atom] (1 wall, 0 mobile), ``rotation``
@@ -71,6 +77,7 @@ from dataclasses import dataclass
 
 import netCDF4
 import numpy as np
+import xarray as xr
 
 from analysis.store import atomic
 from analysis.store.dumps import DumpError, read_ave_time, read_frame, read_sequence
@@ -95,6 +102,11 @@ RECORD_COMPRESSION = dict(zlib=True, complevel=1, shuffle=True)
 WRITE_RECORDS = 1 << 18  # records gathered before a write to the contact files
 READ_RECORDS = 1 << 21  # records read at a time from a stored contact file
 WRITE_FRAME_BYTES = 1 << 22  # per-atom frame data gathered before a write to traj files
+ANGSTROM_PER_CM = 1e8
+PICOSECONDS_PER_SECOND = 1e12
+# The traj files' variables stored in the analysis's units (value) and scaled to the
+# AMBER convention's by their scale_factor; time's is the cycle period in ps.
+AMBER_SCALED = {"coordinates": "centimeter", "cell_lengths": "centimeter", "time": "cycle"}
 
 
 # ---------------------------------------------------------------- plumbing
@@ -138,13 +150,32 @@ def _global_attrs(ds, attrs: Mapping, title: str, **extra) -> None:
         ds.setncattr(key, int(value) if isinstance(value, (bool, np.bool_)) else value)
 
 
-def _variable(ds, name, dtype, dims, units=None, long_name=None, **kwargs):
+def _variable(ds, name, dtype, dims, units=None, long_name=None, scale_factor=None,
+              **kwargs):
+    """A new variable; with ``scale_factor``, written and read as stored (the
+    library's packing off)."""
     var = ds.createVariable(name, dtype, dims, **kwargs)
     if units is not None:
         var.units = units
     if long_name is not None:
         var.long_name = long_name
+    if scale_factor is not None:
+        var.scale_factor = float(scale_factor)
+        var.set_auto_maskandscale(False)
     return var
+
+
+def open_traj(path):
+    """A traj.nc or traj_quarter.nc opened lazily (xarray) with its values as stored,
+    lengths in cm and time in cycles, and units attributes that say so: the scale
+    factors to the AMBER convention's angstrom and picosecond left unapplied."""
+    ds = xr.open_dataset(path, mask_and_scale=False)
+    for name, units in AMBER_SCALED.items():
+        if name in ds.variables and "scale_factor" in ds.variables[name].attrs:
+            attrs = ds.variables[name].attrs
+            del attrs["scale_factor"]
+            attrs["units"] = units
+    return ds
 
 
 def quarter_steps(steps_per_cycle: int, window: tuple[int, int]) -> range:
@@ -295,9 +326,10 @@ def _encoding_of(ds) -> TrajEncoding:
                         significant_bits=quantized[0] if quantized else None)
 
 
-def _traj_layout(ds, n_atoms: int, encoding: TrajEncoding = AMBER) -> None:
+def _traj_layout(ds, n_atoms: int, period: float, encoding: TrajEncoding = AMBER) -> None:
     """The AMBER dims and label variables, and the per-frame variables (float64 but
-    for the integer ``ncontacts``), encoded as ``encoding`` says."""
+    for the integer ``ncontacts``), encoded as ``encoding`` says; ``period`` (s) scales
+    time to picoseconds."""
     ds.createDimension("frame", None)
     ds.createDimension("spatial", 3)
     ds.createDimension("atom", n_atoms)
@@ -308,12 +340,15 @@ def _traj_layout(ds, n_atoms: int, encoding: TrajEncoding = AMBER) -> None:
     _variable(ds, "cell_spatial", "S1", ("cell_spatial",))[:] = np.array(list("abc"), "S1")
     _variable(ds, "cell_angular", "S1", ("cell_angular", "label"))[:] = \
         netCDF4.stringtochar(np.array(["alpha", "beta", "gamma"], "S5"))
+    ps_per_cycle = period * PICOSECONDS_PER_SECOND
     per_frame = dict(
-        time=("f8", ("frame",), "cycle", "time in shear cycles since the start of the shear"),
-        coordinates=("f8", ("frame", "atom", "spatial"), "centimeter",
-                     "unwrapped position (z = 0)"),
-        cell_lengths=("f8", ("frame", "cell_spatial"), "centimeter",
-                      "edges of the engine's simulation box"),
+        time=("f8", ("frame",), "picosecond", "time since the start of the shear "
+              "(stored in cycles; scale_factor: the cycle period in ps)", ps_per_cycle),
+        frame_cycle=("f8", ("frame",), "cycle", "the frame's time in shear cycles"),
+        coordinates=("f8", ("frame", "atom", "spatial"), "angstrom",
+                     "unwrapped position (z = 0; stored in cm)", ANGSTROM_PER_CM),
+        cell_lengths=("f8", ("frame", "cell_spatial"), "angstrom",
+                      "edges of the engine's simulation box (stored in cm)", ANGSTROM_PER_CM),
         cell_angles=("f8", ("frame", "cell_angular"), "degree", "angles of the box"),
         cell_origin=("f8", ("frame", "cell_spatial"), "centimeter",
                      "lower corner of the simulation box"),
@@ -322,11 +357,12 @@ def _traj_layout(ds, n_atoms: int, encoding: TrajEncoding = AMBER) -> None:
                   "first stroboscopic frame"),
         ncontacts=("i4", ("frame", "atom"), "1", "number of contacts"),
     )
-    for name, (dtype, dims, units, long_name) in per_frame.items():
-        var = _variable(ds, name, dtype, dims, units, long_name,
+    for name, (dtype, dims, units, long_name, *scale) in per_frame.items():
+        var = _variable(ds, name, dtype, dims, units, long_name, *scale,
                         **encoding.options(name, dims, n_atoms))
-        if name != "time":
-            var.coordinates = "time"  # CF: makes time a coordinate of frame in xarray
+        if name not in ("time", "frame_cycle"):
+            # CF: makes them coordinates of frame in xarray
+            var.coordinates = "time frame_cycle"
 
 
 def _static_variables(ds, radius, mass, atom_type, wall) -> None:
@@ -360,9 +396,9 @@ class _FrameWriter:
         self.time = np.empty(cap)
         self.lo = np.empty((cap, 3))
         self.hi = np.empty((cap, 3))
-        self.vars = {name: ds[name] for name in ("coordinates", "time", "cell_lengths",
-                                                 "cell_angles", "cell_origin", "rotation",
-                                                 "ncontacts")}
+        self.vars = {name: ds[name] for name in ("coordinates", "time", "frame_cycle",
+                                                 "cell_lengths", "cell_angles",
+                                                 "cell_origin", "rotation", "ncontacts")}
         for var in self.vars.values():  # plain arrays: no mask or scale handling
             var.set_auto_maskandscale(False)
 
@@ -397,7 +433,8 @@ class _FrameWriter:
             where = slice(self.index + a, self.index + a + chosen.size)
             read = slice(chosen[0], chosen[-1] + 1) if select is None else chosen
             for name, var in self.vars.items():
-                var[where] = source[name][read]
+                # frame_cycle is time as stored (a head from before it lacks it)
+                var[where] = source["time" if name == "frame_cycle" else name][read]
         self.index += taken.size
         if not frames:
             return np.zeros(self.rotation.shape[1])
@@ -410,6 +447,7 @@ class _FrameWriter:
         v, where = self.vars, slice(self.index, self.index + k)
         v["coordinates"][where] = self.xyz[:k]
         v["time"][where] = self.time[:k]
+        v["frame_cycle"][where] = self.time[:k]
         v["cell_lengths"][where] = self.hi[:k] - self.lo[:k]
         v["cell_angles"][where] = np.full((k, 3), 90.0)
         v["cell_origin"][where] = self.lo[:k]
@@ -573,7 +611,7 @@ def write_traj(out, initial, strobe: Sequence, *, static_columns: Mapping[str, s
         _global_attrs(ds, attrs, "stroboscopic frames at zero strain, one per shear cycle",
                       **_amber_attrs(attrs), steps_per_cycle=P, transient_cycles=transient,
                       period=period, **extra)
-        _traj_layout(ds, n, encoding)
+        _traj_layout(ds, n, period, encoding)
         wall = np.isin(np.rint(col["type"]), wall_types)
         _static_variables(ds, col["radius"], col["mass"], np.rint(col["type"]), wall)
         writer = _FrameWriter(ds, n, P)
@@ -665,7 +703,7 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
     P = steps_per_cycle
     steps = quarter_steps(P, window)
     with netCDF4.Dataset(traj) as src, _atomic_dataset(out, encoding.format) as ds:
-        src.set_auto_mask(False)
+        src.set_auto_maskandscale(False)
         n = src.dimensions["atom"].size
         times = src["time"][:]
         first = int(np.searchsorted(times, window[0]))
@@ -677,7 +715,7 @@ def write_traj_quarter(out, quarter: Sequence, traj, *, columns: Mapping[str, st
         attrs = {k: src.getncattr(k) for k in src.ncattrs()}
         attrs["title"] = "frames at maximal strain, a quarter cycle after the window frames"
         ds.setncatts(attrs)
-        _traj_layout(ds, n, encoding)
+        _traj_layout(ds, n, period, encoding)
         _static_variables(ds, src["radius"][:], src["mass"][:], src["type"][:],
                           src["wall"][:])
         done, writer = 0, _FrameWriter(ds, n, P)

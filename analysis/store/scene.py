@@ -8,8 +8,9 @@ dimension indexed by (mu, seed), sorted by mu (as a number) then seed.
 
 Each run's mu and seed come from its file's attributes (every file of the contract
 carries them). Time is the coordinate ``cycle`` (in cycles) for every kind: traj.nc and
-traj_quarter.nc count ``frame`` with a ``time`` in cycles, which becomes ``cycle``
-here (t + 0.25 for the quarter frames), so that a run's frames align with the
+traj_quarter.nc, read as stored (lengths in cm, time in cycles: ``open_traj``), count
+``frame`` with a ``time`` in cycles, which becomes ``cycle`` here (t + 0.25 for the
+quarter frames), so that a run's frames align with the
 dynamics' per-cycle series (``dyn.tmsd_cycle.sel(cycle=traj.cycle)``). Dimensions
 that differ between runs (the contacts of each run, the frames of runs of different
 lengths) are padded with NaN to the longest (outer join); a dimension without a
@@ -22,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from analysis.store.netcdf import open_traj
 
 RUN_GLOB = "runs/mu*/seed*/{kind}.nc"  # the per-run layout of docs/outputs.md
 
@@ -36,10 +39,11 @@ def run_files(scene_dir, kind: str = "dynamics") -> list[Path]:
 
 
 def _one_run(path: Path, variables) -> xr.Dataset:
-    with xr.open_dataset(path) as opened:
+    opener = open_traj if path.name.startswith("traj") else xr.open_dataset
+    with opener(path) as opened:
         ds = (opened[variables] if variables else opened).load()
     mu, seed = float(ds.attrs["mu"]), int(ds.attrs["seed"])
-    ds = ds.drop_vars([c for c in ("mu", "seed") if c in ds.coords])
+    ds = ds.drop_vars([c for c in ("mu", "seed", "frame_cycle") if c in ds.coords])
     if "frame" in ds.dims and "time" in ds.coords and ds["time"].dims == ("frame",):
         ds = ds.swap_dims(frame="time").rename(time="cycle").drop_vars("frame", errors="ignore")
     ds = ds.assign_coords({d: np.arange(n) for d, n in ds.sizes.items() if d not in ds.indexes})

@@ -30,6 +30,7 @@ from analysis.report.figures.registry import FIGURES, SUMMARY
 from analysis.report.figures.style import TAU_STYLES
 from analysis.report.fits import fits_table
 from analysis.statistics import aggregate_by_mu
+from analysis.store.netcdf import open_traj
 from conftest import ROOT
 from test_claims import paper_like_summary
 
@@ -595,7 +596,8 @@ def tiny_runs(results: Path) -> dict:
             "traj", "traj_quarter", "cycle_contacts", "contacts", "constraints", "dynamics",
             "d2min")}
         runs.setdefault(float(d.parent.name[2:]), []).append(
-            {k: xr.open_dataset(p) for k, p in files.items() if p.exists()})
+            {k: (open_traj if k.startswith("traj") else xr.open_dataset)(p)
+             for k, p in files.items() if p.exists()})
     return runs
 
 

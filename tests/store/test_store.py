@@ -10,6 +10,7 @@ with hand-made values (known rotation series, shuffled atom order, corrupt files
 import functools
 import math
 import shutil
+import warnings
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -139,6 +140,7 @@ def check_against_text(d, out, *, P, S, transient, cycles, window, period, gamma
     strobe = {f[0]: f for f in frames("strobe")}
     strobe[0] = initial
     traj = netCDF4.Dataset(out / "traj.nc")
+    traj.set_auto_maskandscale(False)  # as stored: cm and cycles
     kept = range(transient, cycles + 1)
     assert traj["time"][:].tolist() == list(kept)
     assert g12(traj["radius"][:]) == g12(by_id(initial, "radius"))
@@ -158,6 +160,7 @@ def check_against_text(d, out, *, P, S, transient, cycles, window, period, gamma
             theta = theta + np.array(by_id(frame, "f_omega_cycle"), float) * period
         np.testing.assert_allclose(traj["rotation"][f], theta, rtol=1e-12, atol=1e-15)
     quarter = netCDF4.Dataset(out / "traj_quarter.nc")
+    quarter.set_auto_maskandscale(False)
     qframes = {f[0]: f for f in frames("quarter")}
     assert quarter["time"][:].tolist() == [k + 0.25 for k in range(*window)]
     for f, k in enumerate(range(*window)):
@@ -214,7 +217,7 @@ def test_round_trip_of_engine_dumps(engine_run, tmp_path):
     convert(d, tmp_path, **kw, n_atoms=engine_run.n_atoms, attrs=attrs,
             contact_columns=lammps.CONTACT_COLUMNS)
     check_against_text(d, tmp_path, **kw)
-    with xr.open_dataset(tmp_path / "traj.nc") as traj:
+    with netcdf.open_traj(tmp_path / "traj.nc") as traj:
         assert traj.attrs["engine_version"].startswith("LAMMPS (")
     walls = [d / f"chunk{k:04d}.wall.dat" for k in range(engine_run.n_chunks)]
     rows = np.concatenate([np.loadtxt(w, ndmin=2) for w in walls])
@@ -353,8 +356,8 @@ def test_rotation_integrates_the_hand_made_omega_series(run):
     convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
     a = np.arange(r.n_atoms)
     sign = (-1.0) ** a
-    with xr.open_dataset(out / "traj.nc") as traj, \
-            xr.open_dataset(out / "traj_quarter.nc") as quarter:
+    with netcdf.open_traj(out / "traj.nc") as traj, \
+            netcdf.open_traj(out / "traj_quarter.nc") as quarter:
         # t = 2 (first kept) .. 5: sums of 0.01 (a+1) s (-1)^a T over s = 3 .. t.
         for f, t in enumerate(range(2, 6)):
             expected = 0.01 * (a + 1) * sign * r.period * sum(range(3, t + 1))
@@ -372,7 +375,7 @@ def test_transient_zero_takes_frame_and_sample_zero_from_the_initial_dumps(tmp_p
     r = synthetic_run(d, transient=0, window=(0, 2), cycles=3)
     convert(d, tmp_path, **kwargs(r), n_atoms=r.n_atoms)
     check_against_text(d, tmp_path, **kwargs(r))
-    with xr.open_dataset(tmp_path / "traj.nc") as traj:
+    with netcdf.open_traj(tmp_path / "traj.nc") as traj:
         assert traj.time.values.tolist() == [0, 1, 2, 3]
         assert not traj.rotation[0].any()
 
@@ -399,10 +402,9 @@ AMBER_DATA = {"time": (("frame",), "f4", "picosecond"),
               "coordinates": (("frame", "atom", "spatial"), "f4", "angstrom"),
               "cell_lengths": (("frame", "cell_spatial"), "f8", "angstrom"),
               "cell_angles": (("frame", "cell_angular"), "f8", "degree")}
-# Where outputs.md overrides the convention: true units, and float64 where float32
-# would lose the dumps' 12 significant digits (analysis.store.netcdf's docstring).
-CONTRACT = {"time": ("f8", "cycle"), "coordinates": ("f8", "centimeter"),
-            "cell_lengths": ("f8", "centimeter"), "cell_angles": ("f8", "degree")}
+# Where outputs.md widens the convention: float64 where float32 would lose the dumps'
+# 12 significant digits (analysis.store.netcdf's docstring).
+CONTRACT = {"time": "f8", "coordinates": "f8", "cell_lengths": "f8", "cell_angles": "f8"}
 
 
 @pytest.mark.parametrize("name", ["traj.nc", "traj_quarter.nc"])
@@ -433,17 +435,58 @@ def test_amber_layout_follows_the_convention(run, name):
         for var, (dims, amber_type, amber_units) in AMBER_DATA.items():
             v = ds[var]
             assert v.dimensions == dims, var
-            dtype, units = CONTRACT[var]
+            dtype = CONTRACT[var]
             assert v.dtype == np.dtype(dtype), var
-            assert v.units == units, var
+            assert v.units == amber_units, var
             assert amber_type == "f8" or dtype == "f8"  # only widened, never narrowed
         assert np.all(ds["cell_angles"][:] == 90.0)
+
+
+@pytest.mark.parametrize("name", ["traj.nc", "traj_quarter.nc"])
+def test_every_reader_sees_the_convention_s_units_and_the_workflow_its_own(run, name):
+    """MDAnalysis (which refuses any length but angstrom and any time but picosecond)
+    and the netCDF4 library read angstrom and ps through the scale factors; the stored
+    values and open_traj are cm and cycles, bit for bit; frame_cycle is the cycle."""
+    from MDAnalysis.coordinates.TRJ import NCDFReader
+    d, out, r = run
+    convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
+    path = out / name
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_maskandscale(False)
+        cm, cycles = ds["coordinates"][:], ds["time"][:]
+        box = ds["cell_lengths"][:]
+        np.testing.assert_array_equal(ds["frame_cycle"][:], cycles)
+    assert cycles[0] == (r.window[0] + 0.25 if "quarter" in name else r.transient)
+    ps_per_cycle = r.period * 1e12
+    with netCDF4.Dataset(path) as ds:  # the library's default: scale factors applied
+        np.testing.assert_array_equal(ds["coordinates"][:], cm * 1e8)
+        np.testing.assert_array_equal(ds["time"][:], cycles * ps_per_cycle)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # not one complaint about the file
+        reader = NCDFReader(str(path))
+    try:
+        assert (reader.n_atoms, reader.n_frames) == (r.n_atoms, len(cycles))
+        for f, ts in enumerate(reader):
+            # float32 positions in angstrom (MDAnalysis's own precision)
+            np.testing.assert_allclose(ts.positions, cm[f] * 1e8, rtol=1e-6)
+            np.testing.assert_allclose(ts.dimensions[:3], box[f] * 1e8, rtol=1e-6)
+            assert ts.time == pytest.approx(cycles[f] * ps_per_cycle, rel=1e-12)
+    finally:
+        reader.close()
+    with netcdf.open_traj(path) as traj:
+        np.testing.assert_array_equal(traj["coordinates"].values, cm)
+        np.testing.assert_array_equal(traj["time"].values, cycles)
+        assert (traj["coordinates"].units, traj["time"].units) == ("centimeter", "cycle")
+        assert "scale_factor" not in traj["coordinates"].attrs
+    with xr.open_dataset(path) as traj:  # a user's plain read: the file's own units
+        assert traj["coordinates"].units == "angstrom"
+        np.testing.assert_array_equal(traj["frame_cycle"].values, cycles)
 
 
 def test_extra_variables_and_attributes_of_the_contract(run):
     d, out, r = run
     convert(d, out, **kwargs(r), n_atoms=r.n_atoms)
-    with xr.open_dataset(out / "traj.nc") as traj:
+    with netcdf.open_traj(out / "traj.nc") as traj:
         assert "time" in traj.coords and traj.time.dims == ("frame",)
         assert {v: traj[v].dims for v in ("radius", "mass", "type", "wall")} == \
             dict.fromkeys(("radius", "mass", "type", "wall"), ("atom",))
@@ -706,7 +749,8 @@ def heads(out, cycles):
 
 def assert_same_store(got, want):
     for name in ("traj.nc", "cycle_contacts.nc"):
-        with xr.open_dataset(got / name) as a, xr.open_dataset(want / name) as b:
+        opener = netcdf.open_traj if name.startswith("traj") else xr.open_dataset
+        with opener(got / name) as a, opener(want / name) as b:
             xr.testing.assert_identical(a, b)
 
 
@@ -828,7 +872,7 @@ def test_the_compressed_encoding_reads_back_every_value_of_the_amber_one(run):
         assert (a.data_model, c.data_model) == ("NETCDF3_64BIT_OFFSET", "NETCDF4")
         assert c["coordinates"].filters()["zlib"] and c["coordinates"].filters()["shuffle"]
         assert c["coordinates"].dtype == np.float64
-    with xr.open_dataset(out / "amber.nc") as a, xr.open_dataset(out / "compressed.nc") as c:
+    with netcdf.open_traj(out / "amber.nc") as a, netcdf.open_traj(out / "compressed.nc") as c:
         xr.testing.assert_identical(a, c)
 
 
@@ -839,7 +883,7 @@ def test_significant_bits_round_the_coordinates_within_half_their_last_bit(run, 
     exact = traj_in(run, "exact.nc")
     rounded = traj_in(run, "rounded.nc", netcdf.TrajEncoding(compressed=True,
                                                              significant_bits=bits))
-    with xr.open_dataset(exact) as exact, xr.open_dataset(rounded) as got:
+    with netcdf.open_traj(exact) as exact, netcdf.open_traj(rounded) as got:
         err = np.abs(got["coordinates"].values - exact["coordinates"].values)
         assert (err <= 2.0 ** -(bits + 1) * np.abs(exact["coordinates"].values)).all()
         assert err.max() > 0
@@ -869,7 +913,7 @@ def test_a_compressed_store_extends_from_its_head_exact_or_rounded_alike(tmp_pat
     head = netcdf.Head(tmp_path / "earlier.nc", 4)
     netcdf.write_traj(tmp_path / "extended.nc", initial, strobe(range(2, 4)), cycles=7,
                       encoding=encoding, head=head, **kw)
-    with xr.open_dataset(tmp_path / "all.nc") as a, xr.open_dataset(tmp_path / "extended.nc") as b:
+    with netcdf.open_traj(tmp_path / "all.nc") as a, netcdf.open_traj(tmp_path / "extended.nc") as b:
         xr.testing.assert_identical(a, b)
     if encoding.significant_bits:  # rounded frames cannot head an exact store ...
         with pytest.raises(ValueError, match=r"earlier.nc holds coordinates rounded to 20 "
@@ -881,8 +925,8 @@ def test_a_compressed_store_extends_from_its_head_exact_or_rounded_alike(tmp_pat
     netcdf.write_traj(tmp_path / "amber.nc", initial, strobe(range(2)), cycles=4, **kw)
     netcdf.write_traj(tmp_path / "re-encoded.nc", initial, strobe(range(2, 4)), cycles=7,
                       encoding=encoding, head=netcdf.Head(tmp_path / "amber.nc", 4), **kw)
-    with xr.open_dataset(tmp_path / "all.nc") as a, \
-            xr.open_dataset(tmp_path / "re-encoded.nc") as b:
+    with netcdf.open_traj(tmp_path / "all.nc") as a, \
+            netcdf.open_traj(tmp_path / "re-encoded.nc") as b:
         xr.testing.assert_identical(a, b)
 
 
@@ -944,7 +988,7 @@ def test_a_store_on_a_period_grid_keeps_its_frames_and_every_cycles_series(tmp_p
     every = traj_in((d, tmp_path, r), "every.nc", COMPRESSED)
     keep = keep_of(29)
     sparse = sparse_store(d, tmp_path / "sparse.nc", range(3), 30, keep)
-    with xr.open_dataset(every) as a, xr.open_dataset(sparse) as b:
+    with netcdf.open_traj(every) as a, netcdf.open_traj(sparse) as b:
         kept = a.isel(frame=np.flatnonzero(keep))
         for name in ("coordinates", "time", "rotation", "ncontacts", "cell_lengths"):
             xr.testing.assert_identical(b[name], kept[name])
@@ -969,7 +1013,7 @@ def test_a_store_on_a_period_grid_extends_from_its_head(tmp_path):
     earlier = sparse_store(d, tmp_path / "earlier.nc", range(2), 20, keep_of(19))
     extended = sparse_store(d, tmp_path / "extended.nc", [2], 30, keep_of(29),
                             head=netcdf.Head(earlier, 20))
-    with xr.open_dataset(whole) as a, xr.open_dataset(extended) as b:
+    with netcdf.open_traj(whole) as a, netcdf.open_traj(extended) as b:
         xr.testing.assert_identical(a, b)
     with pytest.raises(ValueError, match=r"earlier.nc holds frames on the grid of period 8, "
                                          r"not 16 \(sampling.traj_period\)"):
@@ -1011,8 +1055,8 @@ def test_a_store_on_a_period_grid_tessellates_in_processes_as_in_one(tmp_path):
     stores = {workers: sparse_store(d, tmp_path / f"workers{workers}.nc", range(3), 30,
                                     keep_of(29), series=grid_reader(workers))
               for workers in (0, 2)}
-    with xr.open_dataset(stores[0]) as alone, xr.open_dataset(stores[2]) as ahead, \
-            xr.open_dataset(every) as a:
+    with netcdf.open_traj(stores[0]) as alone, netcdf.open_traj(stores[2]) as ahead, \
+            netcdf.open_traj(every) as a:
         xr.testing.assert_identical(alone, ahead)
         one_by_one = aging.CycleSeries(a["radius"].values, a["wall"].values == 1)
         mobile = np.flatnonzero(a["wall"].values == 0)
@@ -1043,7 +1087,7 @@ def test_a_store_on_a_period_grid_extends_its_sums_from_its_head(tmp_path):
     whole = store(tmp_path / "whole.nc", range(3), 30, keep29)
     earlier = store(tmp_path / "earlier.nc", range(2), 20, keep19)
     extended = store(tmp_path / "extended.nc", [2], 30, keep29, head=netcdf.Head(earlier, 20))
-    with xr.open_dataset(whole) as a, xr.open_dataset(extended) as b:
+    with netcdf.open_traj(whole) as a, netcdf.open_traj(extended) as b:
         xr.testing.assert_identical(a, b)
         assert a.sizes["frame"] == keep29.sum() < 29
     exact = store(tmp_path / "exact.nc", range(2), 20, keep19, encoding=COMPRESSED)

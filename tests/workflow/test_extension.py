@@ -55,7 +55,7 @@ def test_a_run_goes_on_until_its_criteria_hold_and_no_further(steady_runs):
         if cycles < CAP:
             assert made[cycles]["met"] and made[cycles]["checks"] == {"steady": True}
         with xr.open_dataset(workdir / layout.run_file("traj.nc", CONFIG["scene"], mu, 1)) as t:
-            np.testing.assert_array_equal(t["time"].values, np.arange(2, cycles + 1))
+            np.testing.assert_array_equal(t["frame_cycle"].values, np.arange(2, cycles + 1))
     # this scene's runs: at least one steady only after more cycles, before the cap
     # (mu = 0 at 20 cycles; mu = 1, whose wall still comes down, goes to the cap)
     assert any(10 < cycles < CAP for cycles in summary["cycles"])

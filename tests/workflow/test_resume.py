@@ -154,7 +154,7 @@ def test_extending_a_run_reuses_its_chunks(extended):
         log = job_log(workdir, mu, "0001-0005")
         assert all(f"chunk {k}: finished before, kept" in log for k in (1, 2, 3))
         with xr.open_dataset(workdir / layout.run_file("traj.nc", CONFIG["scene"], mu, 1)) as traj:
-            np.testing.assert_array_equal(traj["time"].values, np.arange(2, 29))
+            np.testing.assert_array_equal(traj["frame_cycle"].values, np.arange(2, 29))
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, path.name
 

@@ -6,10 +6,11 @@ from analysis.constraints import reduction
 from shear_workflow.scripting import script_log
 from analysis.store.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
+from analysis.store.netcdf import open_traj
 
 with script_log(snakemake.log[0], snakemake.input):
     with xr.open_dataset(snakemake.input.reduced) as reduced, \
-            xr.open_dataset(snakemake.input.traj) as traj:
+            open_traj(snakemake.input.traj) as traj:
         dataset = reduction.constraints_dataset(reduced.load(), traj)
         run = traj.attrs
     write_netcdf(stamped(dataset, run), snakemake.output.dataset)

@@ -9,6 +9,7 @@ import pandas as pd
 import xarray as xr
 
 from analysis.report.figures.snapshot import map_snapshot
+from analysis.store.netcdf import open_traj
 
 
 class FigureInputs(contextlib.AbstractContextManager):
@@ -35,7 +36,8 @@ class FigureInputs(contextlib.AbstractContextManager):
         if (kind, run) not in self._opened:
             item = self._files[kind][run]
             if not isinstance(item, xr.Dataset):
-                item = self._stack.enter_context(xr.open_dataset(item))
+                opener = open_traj if kind.startswith("traj") else xr.open_dataset
+                item = self._stack.enter_context(opener(item))
             self._opened[kind, run] = item
         return self._opened[kind, run]
 
