@@ -223,7 +223,7 @@ def test_aggregate_by_mu_on_the_full_output_contract():
     agg = st.aggregate_by_mu(pd.DataFrame(table))
     assert list(agg["mu"]) == [0.0, 0.01, 0.3, 1.0]
     assert list(agg["n_runs"]) == [2, 3, 1, 1]
-    with_ci = {"tmsd_slope", "rmsd_slope", *TAUS}
+    with_ci = {"tmsd_slope", "rmsd_slope", "tmsd_aged_slope", *TAUS}
     for name in OUTPUT_SCALARS:
         assert name in agg                       # every contract column survives
         is_bound = name.endswith(("_lo", "_hi")) and name.rsplit("_", 1)[0] in with_ci

@@ -264,3 +264,58 @@ def extension_verdict(scalars: dict, until) -> dict:
     checks = {name: (scalars["steady"] is True if name == "steady"
                      else scalars[f"{name}_censored"] is False) for name in until}
     return {"met": all(checks.values()), "checks": checks}
+
+
+# ---------------------------------------------------------------- aged TMSD
+
+AGED_LAGS = 12      # lags of the aged TMSD, log-spaced over the last decade of its span
+AGED_ORIGINS = 64   # origins a lag averages over at most, spread evenly over the aged half
+
+
+def aged_pairs(cycles: np.ndarray, stride: int = 1, n_lags: int = AGED_LAGS,
+               max_origins: int = AGED_ORIGINS) -> tuple[float, list]:
+    """The frame pairs of the aged TMSD of a run whose stored frames are at ``cycles``
+    (increasing integers): origins in the second half of the kept cycles, lags
+    log-spaced over the last decade of that half's span and multiples of ``stride``
+    (a period grid's, so that both frames of a pair are stored), at most
+    ``max_origins`` origins a lag, evenly spread. Returns (the aged half's first
+    cycle, [(lag, origin indices, end indices)] for every lag with a pair)."""
+    cycles = np.asarray(cycles, dtype=np.int64)
+    start = int(cycles[0] + (cycles[-1] - cycles[0]) // 2)
+    span = int(cycles[-1]) - start
+    if span < 1:
+        return float(start), []
+    lags = np.unique(np.maximum(np.rint(np.geomspace(span / 10, span, n_lags) / stride),
+                                1).astype(np.int64) * stride)
+    pairs = []
+    for lag in lags[lags <= span]:
+        origins = np.flatnonzero((cycles >= start) & np.isin(cycles + lag, cycles))
+        if origins.size > max_origins:
+            origins = origins[np.rint(np.linspace(0, origins.size - 1,
+                                                  max_origins)).astype(np.int64)]
+        if origins.size:
+            pairs.append((int(lag), origins, np.searchsorted(cycles, cycles[origins] + lag)))
+    return float(start), pairs
+
+
+def aged_tmsd(read_xy, cycles: np.ndarray, blocks: np.ndarray, stride: int = 1) -> dict:
+    """The TMSD of the aged pack: from origins in the second half of the kept cycles
+    only (``aged_pairs``), where the all-origin TMSD's longest lags reach the youngest
+    origins alone. ``read_xy(indices)`` gives the mobile disks' positions (k, n, 2) at
+    the stored frames ``indices``; ``blocks`` their spatial blocks (those of the
+    dynamics' bootstrap). Returns lag (0 first), block (n_blocks, lags), the curve
+    (the blocks' mean weighted by their disks) and start (the aged half's first cycle)."""
+    blocks = np.asarray(blocks, dtype=np.int64)
+    n_blocks = int(blocks.max()) + 1 if blocks.size else 1
+    members = np.bincount(blocks, minlength=n_blocks)
+    start, pairs = aged_pairs(cycles, stride)
+    lags, per_block = [0], [np.zeros(n_blocks)]
+    for lag, origins, ends in pairs:
+        d = read_xy(ends) - read_xy(origins)
+        per_disk = np.einsum("knd,knd->n", d, d) / origins.size
+        with np.errstate(invalid="ignore", divide="ignore"):
+            per_block.append(np.bincount(blocks, per_disk, minlength=n_blocks) / members)
+        lags.append(lag)
+    block = np.array(per_block).T
+    curve = np.nansum(block * members[:, None], axis=0) / max(members.sum(), 1)
+    return dict(lag=np.array(lags, dtype=np.int64), block=block, curve=curve, start=start)

@@ -547,6 +547,7 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                     f"{name}_slope_hi": fit["hi"], f"{name}_slope_decades": fit["decades"],
                     f"{name}_slope_lag_min": fit["lag_min"],
                     f"{name}_slope_lag_max": fit["lag_max"], f"{name}_zero": fit["zero"]})
+    out.update(_aged_scalars(dyn, members, decades, n_boot, seed))
     for name in ("tmsd", "rmsd"):
         out[f"{name}_1"] = float(dyn[name].values[1]) if t.size > 1 else float("nan")
     late = float(dyn["tmsd"].values[-1]) if t.size > 1 else float("nan")
@@ -571,6 +572,23 @@ def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
                                   {name: dyn[name].values for name in outputs.AGING_SERIES},
                                   outputs.FRAME_READ_SERIES if on_grid else ()))
     return {k: _plain(v) for k, v in out.items()}
+
+
+def _aged_scalars(dyn: xr.Dataset, members, decades: float, n_boot: int, seed: int) -> dict:
+    """tmsd_aged_slope (+ _lo, _hi), tmsd_aged_late and aged_from; NaN for a
+    dynamics.nc from before the aged TMSD was measured, or a run too short for it."""
+    nan = float("nan")
+    out = dict(tmsd_aged_slope=nan, tmsd_aged_slope_lo=nan, tmsd_aged_slope_hi=nan,
+               tmsd_aged_late=nan, aged_from=float(dyn.attrs.get("aged_from", nan)))
+    if "tmsd_aged" not in dyn or dyn.sizes["aged_t"] < 3:
+        return out
+    fit = statistics.slope_with_ci(dyn["aged_t"].values, dyn["tmsd_aged"].values,
+                                   dyn["tmsd_aged_block"].values, members, decades=decades,
+                                   zero_floor=dyn["tmsd_aged"].attrs["zero_floor"],
+                                   n_boot=n_boot, seed=seed)
+    out.update(tmsd_aged_slope=fit["slope"], tmsd_aged_slope_lo=fit["lo"],
+               tmsd_aged_slope_hi=fit["hi"], tmsd_aged_late=float(dyn["tmsd_aged"].values[-1]))
+    return out
 
 
 def _plain(value):

@@ -55,6 +55,12 @@ DYNAMICS_NC = (
     Quantity("age_z", "1", "block mean of Z at the cycles' starts", ("age",)),
     Quantity("age_wall_height", "centimeter", "block mean of the top wall's height",
              ("age",)),
+    # The TMSD of the aged pack: origins in the second half of the kept cycles only.
+    Quantity("tmsd_aged", "centimeter^2", "TMSD from origins in the second half of the "
+             "kept cycles (attribute aged_from: its first cycle)", ("aged_t",)),
+    Quantity("tmsd_aged_block", "centimeter^2", "TMSD from origins in the second half of "
+             "the kept cycles (attribute aged_from: its first cycle)", ("block", "aged_t")),
+    Quantity("aged_t", "cycle", "time lag of the aged TMSD", ("aged_t",)),
     Quantity("cycle", "cycle", "time of the kept cycle's start frame", ("cycle",)),
     Quantity("t", "cycle", "time lag", ("t",)),
     Quantity("block", "1", "spatial block of the cluster bootstrap", ("block",)),
@@ -141,6 +147,11 @@ EXTRA_SCALARS = (
         Quantity(f"{curve.name}_zero", "1",
                  f"True for an identically zero {curve.name} curve (its slope is NaN)"))),
     Quantity("tmsd_late", "centimeter^2", "tmsd at the run's longest lag"),
+    *_with_interval(Quantity("tmsd_aged_slope", "1", "long-time slope of log tmsd_aged "
+                             "against log t, over the last decades of its lags")),
+    Quantity("tmsd_aged_late", "centimeter^2", "tmsd_aged at its longest lag"),
+    Quantity("aged_from", "cycle", "first origin cycle of tmsd_aged: the second half of "
+             "the kept cycles"),
     Quantity("tmsd_late_decompacted", "centimeter^2", "tmsd_late less what the pack's "
              "mean affine compaction under the top wall alone gives at that lag"),
     Quantity("tmsd_cage", "centimeter^2", "the cage size squared (analysis.cage_size): "

@@ -173,12 +173,38 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                          "only the banded lag grid can analyse: set analysis.lag_grid to "
                          "auto or banded")
     if lag_grid == "banded":
-        return streamed_dynamics_dataset(traj_path, contacts_path, overlap_a, workers=workers,
-                                         checkpoint=checkpoint)
-    with open_traj(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
-        dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
-    dataset.attrs["lag_grid"] = "all"
-    return dataset
+        dataset = streamed_dynamics_dataset(traj_path, contacts_path, overlap_a,
+                                            workers=workers, checkpoint=checkpoint)
+    else:
+        with open_traj(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
+            dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
+        dataset.attrs["lag_grid"] = "all"
+    return with_aged_tmsd(dataset, traj_path)
+
+
+def with_aged_tmsd(dataset: xr.Dataset, traj_path) -> xr.Dataset:
+    """``dataset`` (a run's dynamics) with the aged TMSD (``aging.aged_tmsd``) read off
+    the frames stored in ``traj_path``, pair by pair (a few hundred frames at most,
+    whichever pass made the rest), on the dynamics' own spatial blocks."""
+    with netCDF4.Dataset(traj_path) as ds:
+        ds.set_auto_maskandscale(False)  # cm and cycles, as stored
+        mobile = np.asarray(ds["wall"][:]) == 0
+        cycles = np.rint(np.asarray(ds["time"][:])).astype(np.int64)
+        coordinates = ds["coordinates"]
+
+        def read_xy(frames):
+            return np.asarray(coordinates[frames, :, :2], dtype=np.float64)[:, mobile]
+
+        blocks = spatial_blocks(read_xy([0])[0], int(dataset.attrs["block_grid"]))
+        aged = aging.aged_tmsd(read_xy, cycles, blocks, int(getattr(ds, "traj_period", 1)))
+    floor = {"zero_floor": dataset["tmsd"].attrs["zero_floor"]}
+    values = variables(outputs.DYNAMICS_NC, {"tmsd_aged": aged["curve"],
+                                             "tmsd_aged_block": aged["block"]},
+                       {"tmsd_aged": floor, "tmsd_aged_block": floor})
+    coords = variables(outputs.DYNAMICS_NC, {"aged_t": aged["lag"]})
+    out = dataset.assign_coords(coords).assign(values)
+    out.attrs["aged_from"] = aged["start"]
+    return out
 
 
 # ------------------------------------------------------------------ reading

@@ -201,8 +201,16 @@ def _glass_zone_exists(agg, runs):
     evidence = f"TMSD slope (upper 95% bound) at mu {_pairs(mu, bound)}"
     late = column(agg, "tmsd_late")[keep]
     if np.isfinite(late).any():
-        evidence += f"; late TMSD (cm^2) {_pairs(mu, late)} against the cage " \
-                    f"{_fmt(np.nanmax(column(agg, 'tmsd_cage')))}"
+        evidence += f"; late TMSD (cm^2) {_pairs(mu, late)}"
+    aged = column(agg, "tmsd_aged_slope")[keep]
+    if np.isfinite(aged).any():
+        aged_hi = column(agg, "tmsd_aged_slope_hi")[keep]
+        evidence += f"; aged pack (origins in the second half of the kept cycles), " \
+                    f"which decides: slope bound " \
+                    f"{_pairs(mu, np.where(np.isfinite(aged_hi), aged_hi, aged))}, TMSD " \
+                    f"at its longest lag {_pairs(mu, column(agg, 'tmsd_aged_late')[keep])}"
+    if np.isfinite(late).any():
+        evidence += f"; cage {_fmt(np.nanmax(column(agg, 'tmsd_cage')))}"
     if zone is not None:
         return HOLDS, evidence + f"; glass zone mu = {_fmt(zone[0])}..{_fmt(zone[1])}"
     if not np.any((mu >= PAPER_MU_MIN) & (mu <= PAPER_MU_MAX)):
@@ -409,8 +417,9 @@ CLAIMS = (
           f"{GLASS_SLOPE} and the late TMSD in the cage", _tmsd1_minimum),
     Claim("A glass zone exists where the long-time TMSD slope is near 0",
           f"upper 95% bound of the late slope < {GLASS_SLOPE} and late TMSD below the "
-          f"cage size squared at some mu; undecided where a mu's runs split, some caged "
-          f"and some not", _glass_zone_exists, uses_runs=True),
+          f"cage size squared at some mu, both of the aged pack where measured (origins "
+          f"in the second half of the kept cycles); undecided where a mu's runs split, "
+          f"some caged and some not", _glass_zone_exists, uses_runs=True),
     Claim("eta_break is low except for a rise at the largest mu",
           f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
           f"median of the others by more than 2 sigma", _eta_break_low),

@@ -38,10 +38,18 @@ def caged(agg: pd.DataFrame, threshold: float = GLASS_SLOPE) -> np.ndarray:
     none) below ``threshold``, and the disks stay in their cages, the late TMSD
     (``tmsd_late``) below the cage size squared (``tmsd_cage``, config
     analysis.cage_size): a slow creep far past the cage has a small slope too. A
-    summary from before tmsd_late was measured is judged by the slope alone."""
-    slope, hi = column(agg, "tmsd_slope"), column(agg, "tmsd_slope_hi")
+    summary from before tmsd_late was measured is judged by the slope alone.
+
+    Both are read off the aged pack, the TMSD from origins in the second half of the
+    kept cycles (``tmsd_aged_*``), where it was measured: the all-origin TMSD's
+    longest lags start at the youngest origins only, and a run that flares up early
+    and freezes later reads as diffusive there (docs/model-choices.md)."""
+    aged = np.isfinite(column(agg, "tmsd_aged_slope"))
+    name = lambda key: np.where(aged, column(agg, f"tmsd_aged_{key}"),
+                                column(agg, f"tmsd_{key}"))
+    slope, hi = name("slope"), name("slope_hi")
     bound = np.where(np.isfinite(hi), hi, slope)
-    late, cage = column(agg, "tmsd_late"), column(agg, "tmsd_cage")
+    late, cage = name("late"), column(agg, "tmsd_cage")
     in_cage = ~np.isfinite(cage) | (late < cage)
     return np.isfinite(bound) & (bound < threshold) & in_cage
 

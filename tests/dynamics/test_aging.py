@@ -169,3 +169,83 @@ def test_contacts_kept_to_the_next_frame_match_a_set_intersection():
     sets = [set(np.flatnonzero(row)) for row in present]
     assert list(got_present) == [len(s) for s in sets]
     assert list(got_kept) == [len(a & b) for a, b in zip(sets, sets[1:])] + [0]
+
+
+# ---------------------------------------------------------------- aged TMSD
+
+def test_aged_pairs_start_at_the_middle_and_span_its_last_decade():
+    """The relaxation scene's kept cycles 60 .. 560: origins from cycle 310, lags 25 ..
+    250 log-spaced, at most 64 origins each, every end the origin's cycle plus the lag."""
+    cycles = np.arange(60, 561)
+    start, pairs = aging.aged_pairs(cycles)
+    lags = [lag for lag, _, _ in pairs]
+    assert start == 310 and lags[0] == 25 and lags[-1] == 250
+    assert np.all(np.diff(lags) > 0) and len(lags) == aging.AGED_LAGS
+    for lag, origins, ends in pairs:
+        assert cycles[origins].min() >= 310 and cycles[ends].max() <= 560
+        np.testing.assert_array_equal(cycles[ends], cycles[origins] + lag)
+        assert origins.size == min(aging.AGED_ORIGINS, 560 - lag - 310 + 1)
+        assert np.unique(origins).size == origins.size
+
+
+def test_aged_pairs_on_a_period_grid_pair_stored_frames_only():
+    """Frames of the multiples of 8 and of the last cycle: every lag a multiple of 8,
+    both frames of every pair stored."""
+    cycles = np.unique(np.r_[np.arange(0, 1001, 8), 1001])
+    start, pairs = aging.aged_pairs(cycles, stride=8)
+    assert start == 500 and pairs
+    for lag, origins, ends in pairs:
+        assert lag % 8 == 0
+        np.testing.assert_array_equal(cycles[ends], cycles[origins] + lag)
+
+
+def _walkers(rng, n=2000, frames=401, step=0.05, freeze_at=None, jitter=1e-3):
+    """(frames, n, 2) Brownian walkers, frozen from ``freeze_at`` on into iid jitter of
+    ``jitter`` per component about where they stopped."""
+    x = np.cumsum(rng.normal(0.0, step, (frames, n, 2)), axis=0)
+    if freeze_at is not None:
+        x[freeze_at:] = x[freeze_at] + rng.normal(0.0, jitter, (frames - freeze_at, n, 2))
+    return x
+
+
+def test_the_aged_tmsd_of_a_walker_that_freezes_is_flat_where_the_all_origin_one_is_not():
+    """Brownian for 150 frames, then caged: the aged TMSD (origins from frame 200) is
+    4 jitter^2 at every lag, slope 0 (each lag averages >= 2000 disks: relative error
+    <= 2 %, so the slope over a decade is within 0.03), while the all-origin TMSD's
+    last decade, whose longest lags start in the walk, rises."""
+    from analysis import statistics
+    from analysis.dynamics.correlations import msd
+    rng = RNG(5)
+    x = _walkers(rng, freeze_at=150)
+    cycles = np.arange(x.shape[0])
+    blocks = np.arange(x.shape[1]) % 4
+    aged = aging.aged_tmsd(lambda k: x[k], cycles, blocks)
+    assert aged["start"] == 200 and aged["lag"][0] == 0
+    np.testing.assert_allclose(aged["curve"][1:], 4 * 1e-3 ** 2, rtol=0.05)
+    members = np.bincount(blocks)
+    fit = statistics.slope_with_ci(aged["lag"], aged["curve"], aged["block"], members)
+    assert abs(fit["slope"]) < 0.03
+    every = msd(x)
+    late = statistics.slope_with_ci(np.arange(x.shape[0]), every,
+                                    msd(x, blocks), members)
+    assert late["slope"] > 0.3
+
+
+def test_the_aged_tmsd_of_a_walker_equals_the_exact_msd_of_the_aged_half():
+    """With every origin kept, the aged TMSD is correlations.msd of the frames from the
+    middle on, lag by lag, to round-off; of a walker throughout, its slope is 1."""
+    from analysis import statistics
+    from analysis.dynamics.correlations import msd
+    rng = RNG(6)
+    x = _walkers(rng, n=500, frames=201)
+    cycles = np.arange(x.shape[0])
+    blocks = np.zeros(x.shape[1], dtype=int)
+    start, pairs = aging.aged_pairs(cycles, max_origins=10 ** 6)
+    aged = aging.aged_tmsd(lambda k: x[k], cycles, blocks)
+    exact = msd(x[int(start):])
+    lags = [lag for lag, origins, _ in pairs if origins.size <= aging.AGED_ORIGINS]
+    np.testing.assert_allclose(aged["curve"][np.isin(aged["lag"], lags)], exact[lags],
+                               rtol=1e-12)
+    fit = statistics.slope_with_ci(aged["lag"], aged["curve"], aged["block"],
+                                   np.bincount(blocks))
+    assert fit["slope"] == pytest.approx(1.0, abs=0.1)

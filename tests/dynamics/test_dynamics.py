@@ -11,7 +11,7 @@ import xarray as xr
 from scipy.spatial import cKDTree
 
 from analysis.declarations import differences
-from analysis.dynamics import aging, correlations as dy, outputs
+from analysis.dynamics import aging, correlations as dy, outputs, streaming
 from analysis import statistics as st
 
 RNG = np.random.default_rng
@@ -456,11 +456,16 @@ EXTRAS = {q.name for q in outputs.EXTRA_SCALARS}
 
 
 def test_dynamics_dataset_writes_what_it_declares(brownian_run, tmp_path):
-    *_, dyn, _ = brownian_run
-    dyn = aging.with_age_series(dyn)   # what the dynamics rule adds before it writes
+    traj, _, dyn, _ = brownian_run
+    traj.to_netcdf(tmp_path / "traj.nc")
+    # what dynamics_of_run and the dynamics rule add before it writes
+    dyn = aging.with_age_series(streaming.with_aged_tmsd(dyn, tmp_path / "traj.nc"))
+    assert dyn.attrs["aged_from"] == traj["time"].values[0] + 99
+    # Brownian: diffusive at every age (400 disks, a lag's mean within ~5 %)
+    assert dy.dynamics_scalars(dyn)["tmsd_aged_slope"] == pytest.approx(1.0, abs=0.15)
     assert differences(dyn, outputs.DYNAMICS_NC, overlap_a=dy.OVERLAP_A) == []
     assert dyn["overlap"].attrs["long_name"] == f"self-overlap Q_s, threshold {dy.OVERLAP_A} cm"
-    for name in ("tmsd", "rmsd", "tmsd_block", "rmsd_block"):
+    for name in ("tmsd", "rmsd", "tmsd_block", "rmsd_block", "tmsd_aged", "tmsd_aged_block"):
         assert dyn[name].attrs["zero_floor"] >= 0, name
     dyn.to_netcdf(tmp_path / "dynamics.nc")
     with xr.open_dataset(tmp_path / "dynamics.nc") as back:

@@ -288,3 +288,17 @@ def test_caged_needs_a_flat_slope_and_a_late_tmsd_inside_the_cage():
                         "tmsd_cage": [0.01, 0.01, 0.01, np.nan]})
     assert caged(agg).tolist() == [True, False, False, True]
     assert glass_zone(agg.iloc[:3]) == (0.01, 0.01)
+
+
+def test_caged_reads_the_aged_pack_where_it_was_measured():
+    """A run that flared early and froze: its all-origin slope bound is 0.9 and its
+    late TMSD 0.05 (past the cage), its aged pack's 0.05 and 1e-4: caged. The same
+    row without the aged columns is not; a row whose aged slope is NaN falls back."""
+    from analysis.report.tables import caged
+    agg = pd.DataFrame({"mu": [0.1, 0.2], "tmsd_slope": [0.8, 0.8],
+                        "tmsd_slope_hi": [0.9, 0.9], "tmsd_late": [0.05, 0.05],
+                        "tmsd_cage": [0.01, 0.01], "tmsd_aged_slope": [0.0, np.nan],
+                        "tmsd_aged_slope_hi": [0.05, np.nan],
+                        "tmsd_aged_late": [1e-4, np.nan]})
+    assert caged(agg).tolist() == [True, False]
+    assert caged(agg.drop(columns=[c for c in agg if "aged" in c])).tolist() == [False, False]

@@ -31,7 +31,9 @@ STEADY_STATE = ["steady"] + [f"drift_{name}{se}" for name in (
     "wall_height_cycle") for se in ("", "_se")]
 EXTENSIONS = [*(f"{curve}_{name}" for curve in ("tmsd", "rmsd") for name in (
                   "slope_decades", "slope_lag_min", "slope_lag_max", "zero")),
-              "tmsd_late", "tmsd_late_decompacted", "tmsd_cage", "quiet_fraction",
+              "tmsd_late", "tmsd_aged_slope", "tmsd_aged_slope_lo", "tmsd_aged_slope_hi",
+              "tmsd_aged_late", "aged_from", "tmsd_late_decompacted", "tmsd_cage",
+              "quiet_fraction",
               *STEADY_STATE, "cpu_seconds"]
 
 
