@@ -101,10 +101,13 @@ def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
         coords={"cycle_start": ("cycle_start", times[:W]), "phase": ("phase", [0.0, 0.25]),
                 "force_bin": force_bin, "cbar_bin": cbar_bin})
     t = np.arange(frames, dtype=float)
+    aged_t = np.r_[0.0, np.geomspace(2, frames // 2, 6).round()]
     glass = 0.02 <= mu <= 0.2
     d = 0.01 if glass else 0.5
     dynamics = xr.Dataset({
         "tmsd": ("t", d * t ** (0.05 if glass else 1.0) * (t > 0)),
+        # the aged pack: frozen in the zone, diffusive elsewhere
+        "tmsd_aged": ("aged_t", (d * aged_t ** (0.0 if glass else 1.0)) * (aged_t > 0)),
         "rmsd": ("t", 0 * t if mu == 0 else 0.02 * t ** 2),
         "overlap": ("t", np.exp(-t / (500 if glass else 5))),
         "p_voronoi": ("t", np.exp(-t / (400 if glass else 4))),
@@ -117,7 +120,7 @@ def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
         "age_broken": ("age", np.full(4, 0.01 if glass else 0.4)),
         "age_z": ("age", np.full(4, 3.5)),
         "age_wall_height": ("age", 31.0 - 0.001 * np.arange(4))},
-        coords={"t": t})
+        coords={"t": t, "aged_t": aged_t})
     d2 = np.where(wall == 1, 0.0, rng.lognormal(-6, 1.5, n))
     d2[:3] = np.nan
     d2min = xr.Dataset({"d2min_cycle": ("atom", d2), "d2min_quarter": ("atom", 2 * d2)},
@@ -397,9 +400,9 @@ def test_fig4_plots_percolation_per_contact_class_and_maps_maximal_strain(
 
 
 # ---------------------------------------------- what is drawn: Extended Data
-def lag_curve(runs, var):
+def lag_curve(runs, var, lag="t"):
     """(t, y) of ``var`` averaged over ``runs``' dynamics, at t >= 1 where positive."""
-    t = runs[0]["dynamics"]["t"].values
+    t = runs[0]["dynamics"][lag].values
     y = np.mean([r["dynamics"][var].values for r in runs], axis=0)
     keep = (t >= 1) & (y > 0)
     return t[keep], y[keep]
@@ -411,6 +414,8 @@ def test_ed_msd_plots_every_runs_msd_and_leaves_out_a_zero_rmsd(paper_figures, p
     assert_curves(panel_axes(fig, "a"), [lag_curve(runs, "tmsd") for _, runs in by_mu])
     assert_curves(panel_axes(fig, "b"), [lag_curve(runs, "rmsd") for m, runs in by_mu if m > 0])
     assert r"RMSD $\equiv$ 0, not shown: $\mu$ = 0" in legend_texts(fig)
+    assert_curves(panel_axes(fig, "c"), [lag_curve(runs, "tmsd_aged", "aged_t")
+                                         for _, runs in by_mu])
 
 
 def test_ed_persistence_and_chi4_plot_the_runs_curves(paper_figures, paper_runs):

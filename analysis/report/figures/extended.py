@@ -26,13 +26,13 @@ FORCE_PANELS = (("a", "fn_pdf", 0.0, r"$|F_n|$", r"$\gamma$ = 0"),
 
 
 def _curves_panel(ax, by_mu: Mapping, var: str, colours: dict, *, log: bool,
-                  name: str) -> list[str]:
-    """One curve per mu against the lag t (log t, t >= 1; log y too where ``log``);
-    returns notes (naming the curve ``name``) on the mu whose curve is missing or
-    identically zero (not drawable on a log axis)."""
+                  name: str, lag: str = "t") -> list[str]:
+    """One curve per mu against the lag (dim ``lag``; log t, t >= 1; log y too where
+    ``log``); returns notes (naming the curve ``name``) on the mu whose curve is
+    missing or identically zero (not drawable on a log axis)."""
     zero, missing = [], []
     for m in colours:
-        curve = mean_curve(by_mu.get(m), var, "t")
+        curve = mean_curve(by_mu.get(m), var, lag)
         if curve is None or not np.isfinite(curve[1]).any():
             missing.append(m)
             continue
@@ -81,21 +81,25 @@ def _slope_guides(ax):
 
 @styled
 def ed_msd(dynamics: Mapping) -> Figure:
-    """Extended Data: TMSD(t) and RMSD(t) for every mu, with t and t^2 guides."""
-    fig = new_figure(DOUBLE_MM, 70)
-    axd = fig.subplot_mosaic([["a", "b"]])
+    """Extended Data: TMSD(t) and RMSD(t) for every mu, and the TMSD of the aged pack
+    (origins in the second half of the kept cycles), with t and t^2 guides."""
+    fig = new_figure(DOUBLE_MM, 66)
+    axd = fig.subplot_mosaic([["a", "b", "c"]])
     colours = mu_colours(curve_mus(dynamics))
-    notes = {}
-    for key, var, label in (("a", "tmsd", r"TMSD (cm$^2$)"), ("b", "rmsd", r"RMSD (rad$^2$)")):
-        notes[key] = _curves_panel(axd[key], dynamics, var, colours, log=True,
-                                   name=var.upper())
+    notes = []
+    for key, var, lag, label, name in (
+            ("a", "tmsd", "t", r"TMSD (cm$^2$)", "TMSD"),
+            ("b", "rmsd", "t", r"RMSD (rad$^2$)", "RMSD"),
+            ("c", "tmsd_aged", "aged_t", r"TMSD, aged pack (cm$^2$)", "aged TMSD")):
+        notes += _curves_panel(axd[key], dynamics, var, colours, log=True, name=name,
+                               lag=lag)
         _slope_guides(axd[key])
         axd[key].set_ylabel(label)
         panel(axd[key], key)
     if colours:
         guides = [Line2D([], [], color="0.45", lw=0.7, ls="--", label=r"$\propto t$"),
                   Line2D([], [], color="0.45", lw=0.7, ls=":", label=r"$\propto t^2$")]
-        mu_key(fig, [axd["a"], axd["b"]], colours, guides + notes["a"] + notes["b"])
+        mu_key(fig, list(axd.values()), colours, guides + notes)
     return fig
 
 
