@@ -2,8 +2,8 @@
 an arm says of its age, read off its dynamics.nc, constraints.nc and summary.csv row,
 and the verdicts the study draws from them.
 
-Per run (``run_row``): the late-lag TMSD slope and the relaxation times with their
-intervals (summary.csv); the mean one-cycle TMSD in age bins (``AGE_BINS``); the share
+Per run (``run_row``): the late-lag TMSD slope, all-origin and of the aged pack, and
+the relaxation times with their intervals (summary.csv); the mean one-cycle TMSD in age bins (``AGE_BINS``); the share
 of quiet cycles early and late; the longest stretch of cycles whose one-cycle TMSD
 stays below ``STUCK_TMSD`` (a pack stuck in a reversible cycle); the aging test over
 the cycles from ``settled_from`` on (``aging.drift`` of the log one-cycle TMSD and of
@@ -84,6 +84,10 @@ def run_row(arm: str, summary_row: pd.Series, dyn) -> dict:
     for name in ("tmsd_slope", "tau_cont", "tau_tmsd"):
         for suffix in ("", "_lo", "_hi"):
             row[name + suffix] = float(summary_row[name + suffix])
+    # the aged pack, which tables.caged reads (NaN in a summary from before it)
+    for name in ("tmsd_aged_slope", "tmsd_aged_slope_lo", "tmsd_aged_slope_hi",
+                 "tmsd_aged_late"):
+        row[name] = float(summary_row.get(name, np.nan))
     for name in ("tau_cont_censored", "tau_tmsd_censored"):
         row[name] = bool(summary_row[name])
     for name in ("tmsd_1", "tmsd_late", "tmsd_cage", "eta_break", "cbar",
