@@ -331,6 +331,19 @@ def test_fig1_plots_the_summarys_slopes_msd_and_relaxation_times(paper_figures, 
     assert all(list(line.get_xdata()) == [0.05] for line in open_markers)
 
 
+def test_fig1_draws_the_aged_pack_s_slope_where_it_was_measured(paper_summary):
+    """Caged in the zone's mu once aged, diffusive elsewhere: panel a draws the aged
+    pack's per-mu mean beside the all-origin slopes; a summary without it, nothing."""
+    glass = paper_summary["mu"].between(0.02, 0.2)
+    slope = np.where(glass, 0.0, 1.0) + 0.01 * paper_summary["seed"]
+    aged = paper_summary.assign(tmsd_aged_slope=slope, tmsd_aged_slope_lo=slope - 0.05,
+                                tmsd_aged_slope_hi=slope + 0.05)
+    a = panel_axes(paper.fig1(aged), "a")
+    assert_plots(labelled(a, "TMSD, aged pack"), mean_by_mu(aged, "tmsd_aged_slope"))
+    assert "TMSD, aged pack" not in [line.get_label()
+                                     for line in panel_axes(paper.fig1(paper_summary), "a").lines]
+
+
 def test_fig1_shows_each_run_and_the_papers_zone(paper_figures, paper_summary):
     a, b = panel_axes(paper_figures["fig1"], "a"), panel_axes(paper_figures["fig1"], "b")
     blue = colors.to_rgba(style.OKABE_ITO["blue"])

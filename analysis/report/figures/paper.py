@@ -70,11 +70,15 @@ def fig1(summary: pd.DataFrame) -> Figure:
 
 
 def _slopes_panel(ax, agg, runs) -> None:
-    """Fig. 1a: long-time slopes of log TMSD and log RMSD, levels 0, 1, 2 dotted; the
-    legend also keys the figure's run markers and the paper's zone edges."""
+    """Fig. 1a: long-time slopes of log TMSD and log RMSD, and of the aged pack's TMSD
+    (the glass zone's test) where measured, levels 0, 1, 2 dotted; the legend also
+    keys the figure's run markers and the paper's zone edges."""
     mu, notes = column(agg, "mu"), []
-    for name, c, m, label in (("tmsd", OKABE_ITO["blue"], "o", "TMSD"),
-                              ("rmsd", OKABE_ITO["orange"], "s", "RMSD")):
+    styles = [("tmsd", OKABE_ITO["blue"], "o", "TMSD"),
+              ("rmsd", OKABE_ITO["orange"], "s", "RMSD")]
+    if np.isfinite(column(agg, "tmsd_aged_slope")).any():
+        styles.append(("tmsd_aged", OKABE_ITO["vermillion"], "D", "TMSD, aged pack"))
+    for name, c, m, label in styles:
         seed_points(ax, runs, f"{name}_slope", color=c, marker=m)
         miss = series(ax, mu, column(agg, f"{name}_slope"), lo=column(agg, f"{name}_slope_lo"),
                       hi=column(agg, f"{name}_slope_hi"), color=c, marker=m, label=label)
