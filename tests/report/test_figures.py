@@ -339,8 +339,8 @@ def test_fig1_draws_the_aged_pack_s_slope_where_it_was_measured(paper_summary):
     aged = paper_summary.assign(tmsd_aged_slope=slope, tmsd_aged_slope_lo=slope - 0.05,
                                 tmsd_aged_slope_hi=slope + 0.05)
     a = panel_axes(paper.fig1(aged), "a")
-    assert_plots(labelled(a, "TMSD, aged pack"), mean_by_mu(aged, "tmsd_aged_slope"))
-    assert "TMSD, aged pack" not in [line.get_label()
+    assert_plots(labelled(a, "aged TMSD"), mean_by_mu(aged, "tmsd_aged_slope"))
+    assert "aged TMSD" not in [line.get_label()
                                      for line in panel_axes(paper.fig1(paper_summary), "a").lines]
 
 

@@ -77,7 +77,7 @@ def _slopes_panel(ax, agg, runs) -> None:
     styles = [("tmsd", OKABE_ITO["blue"], "o", "TMSD"),
               ("rmsd", OKABE_ITO["orange"], "s", "RMSD")]
     if np.isfinite(column(agg, "tmsd_aged_slope")).any():
-        styles.append(("tmsd_aged", OKABE_ITO["vermillion"], "D", "TMSD, aged pack"))
+        styles.append(("tmsd_aged", OKABE_ITO["vermillion"], "D", "aged TMSD"))
     for name, c, m, label in styles:
         seed_points(ax, runs, f"{name}_slope", color=c, marker=m)
         miss = series(ax, mu, column(agg, f"{name}_slope"), lo=column(agg, f"{name}_slope_lo"),
