@@ -127,7 +127,7 @@ def test_kill_and_resume_equals_an_uninterrupted_run(killed, reference):
         run = layout.run_file("traj.nc", CONFIG["scene"], mu, 1)
         with xr.open_dataset(workdir / run) as got, xr.open_dataset(reference / run) as want:
             # ... with no cycle lost or doubled
-            np.testing.assert_array_equal(got["time"].values, np.arange(2, 21))
+            np.testing.assert_array_equal(got["frame_cycle"].values, np.arange(2, 21))
             np.testing.assert_array_equal(got["time"].values, want["time"].values)
             # The engine is deterministic from a restart: the redone chunk is the same.
             np.testing.assert_array_equal(got["coordinates"].values, want["coordinates"].values)
