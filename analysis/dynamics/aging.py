@@ -270,6 +270,7 @@ def extension_verdict(scalars: dict, until) -> dict:
 
 AGED_LAGS = 12      # lags of the aged TMSD, log-spaced over the last decade of its span
 AGED_ORIGINS = 64   # origins a lag averages over at most, spread evenly over the aged half
+AGED_READ = 1 << 22  # mobile-disk positions read at once (64 MB of float64 pairs)
 
 
 def aged_pairs(cycles: np.ndarray, stride: int = 1, n_lags: int = AGED_LAGS,
@@ -310,9 +311,13 @@ def aged_tmsd(read_xy, cycles: np.ndarray, blocks: np.ndarray, stride: int = 1) 
     members = np.bincount(blocks, minlength=n_blocks)
     start, pairs = aged_pairs(cycles, stride)
     lags, per_block = [0], [np.zeros(n_blocks)]
+    frames = max(1, AGED_READ // max(blocks.size, 1))  # per read: bounded at any N
     for lag, origins, ends in pairs:
-        d = read_xy(ends) - read_xy(origins)
-        per_disk = np.einsum("knd,knd->n", d, d) / origins.size
+        per_disk = np.zeros(blocks.size)
+        for a in range(0, origins.size, frames):
+            d = read_xy(ends[a:a + frames]) - read_xy(origins[a:a + frames])
+            per_disk += np.einsum("knd,knd->n", d, d)
+        per_disk /= origins.size
         with np.errstate(invalid="ignore", divide="ignore"):
             per_block.append(np.bincount(blocks, per_disk, minlength=n_blocks) / members)
         lags.append(lag)

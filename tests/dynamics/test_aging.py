@@ -249,3 +249,15 @@ def test_the_aged_tmsd_of_a_walker_equals_the_exact_msd_of_the_aged_half():
     fit = statistics.slope_with_ci(aged["lag"], aged["curve"], aged["block"],
                                    np.bincount(blocks))
     assert fit["slope"] == pytest.approx(1.0, abs=0.1)
+
+
+def test_the_aged_tmsd_read_a_few_frames_at_a_time_is_the_same(monkeypatch):
+    """A pack too large to read 64 frames at once is read three frames at a time
+    (AGED_READ): the same curve, to the summation order's round-off."""
+    rng = RNG(7)
+    x = _walkers(rng, n=500, frames=301)
+    cycles, blocks = np.arange(301), np.arange(500) % 4
+    whole = aging.aged_tmsd(lambda k: x[k], cycles, blocks)
+    monkeypatch.setattr(aging, "AGED_READ", 3 * 500)
+    pieces = aging.aged_tmsd(lambda k: x[k], cycles, blocks)
+    np.testing.assert_allclose(pieces["block"], whole["block"], rtol=1e-12)
