@@ -74,6 +74,7 @@ import itertools
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -176,6 +177,12 @@ def open_traj(path):
             del attrs["scale_factor"]
             attrs["units"] = units
     return ds
+
+
+def open_run_file(path):
+    """A per-run file of the contract opened lazily: a traj file as stored
+    (``open_traj``), any other as xarray opens it."""
+    return open_traj(path) if Path(path).name.startswith("traj") else xr.open_dataset(path)
 
 
 def quarter_steps(steps_per_cycle: int, window: tuple[int, int]) -> range:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from analysis.store.netcdf import open_traj
+from analysis.store.netcdf import open_run_file
 
 RUN_GLOB = "runs/mu*/seed*/{kind}.nc"  # the per-run layout of docs/outputs.md
 
@@ -39,8 +39,7 @@ def run_files(scene_dir, kind: str = "dynamics") -> list[Path]:
 
 
 def _one_run(path: Path, variables) -> xr.Dataset:
-    opener = open_traj if path.name.startswith("traj") else xr.open_dataset
-    with opener(path) as opened:
+    with open_run_file(path) as opened:
         ds = (opened[variables] if variables else opened).load()
     mu, seed = float(ds.attrs["mu"]), int(ds.attrs["seed"])
     ds = ds.drop_vars([c for c in ("mu", "seed", "frame_cycle") if c in ds.coords])

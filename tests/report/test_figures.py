@@ -30,7 +30,7 @@ from analysis.report.figures.registry import FIGURES, SUMMARY
 from analysis.report.figures.style import TAU_STYLES
 from analysis.report.fits import fits_table
 from analysis.statistics import aggregate_by_mu
-from analysis.store.netcdf import open_traj
+from analysis.store.netcdf import open_run_file
 from conftest import ROOT
 from test_claims import paper_like_summary
 
@@ -614,8 +614,7 @@ def tiny_runs(results: Path) -> dict:
             "traj", "traj_quarter", "cycle_contacts", "contacts", "constraints", "dynamics",
             "d2min")}
         runs.setdefault(float(d.parent.name[2:]), []).append(
-            {k: (open_traj if k.startswith("traj") else xr.open_dataset)(p)
-             for k, p in files.items() if p.exists()})
+            {k: open_run_file(p) for k, p in files.items() if p.exists()})
     return runs
 
 

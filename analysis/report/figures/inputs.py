@@ -9,7 +9,7 @@ import pandas as pd
 import xarray as xr
 
 from analysis.report.figures.snapshot import map_snapshot
-from analysis.store.netcdf import open_traj
+from analysis.store.netcdf import open_run_file
 
 
 class FigureInputs(contextlib.AbstractContextManager):
@@ -36,8 +36,7 @@ class FigureInputs(contextlib.AbstractContextManager):
         if (kind, run) not in self._opened:
             item = self._files[kind][run]
             if not isinstance(item, xr.Dataset):
-                opener = open_traj if kind.startswith("traj") else xr.open_dataset
-                item = self._stack.enter_context(opener(item))
+                item = self._stack.enter_context(open_run_file(item))
             self._opened[kind, run] = item
         return self._opened[kind, run]
 
