@@ -7,15 +7,18 @@ stage of the workflow (``workflow/rules/<stage>.smk``), data flowing one way:
 - ``store``: the engines' dumps and contact records read, and written into the
   netCDF store (side effects: files, each written atomically with its digest).
 - ``dynamics``: MSD, self-overlap, persistence, Voronoi neighbours, D2min.
-- ``constraints``: contact states, the streaming constraint reduction,
-  percolation and structure.
+- ``constraints``: the streaming constraint reduction, percolation, rattlers.
 - ``report``: the summary table, the claims, the speed-against-error table, the
   figures and the report's pages.
 
-Each stage states what it outputs once, in ``<stage>/outputs.py`` (``declarations``:
+Stages import one way: report -> dynamics, constraints -> store; simulate and store
+import no other stage; what two stages share is ``common`` (declarations, statistics,
+the atomic writer, the dump formats, atom types, contact states, packing fraction),
+which imports no stage (tests/test_layers.py checks it, lazy imports included).
+
+Each stage states what it outputs once, in ``<stage>/outputs.py`` (``common.declarations``:
 the variables of its netCDF files with units and long names, the scalars it adds to
 summary.json); the builders, the summary table, the report and the tests read them.
-``statistics`` (bootstrap, slopes, crossing times) is shared by dynamics and report.
 Outside ``simulate.engines`` and ``store``, functions take numpy arrays or xarray
 Datasets (plus explicit parameters) and return Datasets, tables or figures; nothing
 reads a config file, knows a results path or imports snakemake.

@@ -113,7 +113,7 @@ ATTRS = dict(mu=MU, seed=1, scene="analysis-memory", engine="synthetic",
 
 def pack(n_mobile: int, rng):
     """Positions, radii, types and wall flags of a dense pack in four wall rows."""
-    from analysis.simulate.scene import BIG, BOTTOM, SIDE, SMALL, TOP
+    from analysis.common.atom_types import BIG, BOTTOM, SIDE, SMALL, TOP
     width = WIDTH * np.sqrt(n_mobile / 1e4)
     small = rng.permutation(np.arange(n_mobile) < round(2 * n_mobile / 3))
     mean_area = np.pi / 4 * (2 / 3 * D_SMALL ** 2 + 1 / 3 * D_BIG ** 2)
@@ -268,7 +268,7 @@ def _rss_kb(field="VmRSS"):
 def child_dynamics(d: Path):
     import xarray as xr
     from analysis.dynamics import correlations
-    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
     from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
@@ -285,8 +285,8 @@ def child_dynamics(d: Path):
 def child_reduction(d: Path):
     import xarray as xr
     from analysis.constraints import reduction
-    from analysis.constraints.states import EPS
-    from analysis.store.atomic import write_netcdf
+    from analysis.common.contact_states import EPS
+    from analysis.common.atomic import write_netcdf
     from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
     t = time.perf_counter()
@@ -301,7 +301,7 @@ def child_reduction(d: Path):
 def child_constraints(d: Path):
     import xarray as xr
     from analysis.constraints import reduction
-    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
     from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")
@@ -376,7 +376,7 @@ def child_banded(d: Path):
     """The streamed analysis, as the dynamics script runs it for lag_grid banded."""
     import xarray as xr
     from analysis.dynamics import correlations, streaming
-    from analysis.store.atomic import write_json, write_netcdf
+    from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
     from analysis.store.netcdf import open_traj
     base = _rss_kb("VmHWM")

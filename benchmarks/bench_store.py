@@ -41,9 +41,9 @@ sys.path.insert(0, str(ROOT))
 
 import netCDF4  # noqa: E402
 
-from analysis.store import digests
+from analysis.common import digests
 
-from analysis.store import dumps
+from analysis.common import dumps
 
 from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps  # noqa: E402
@@ -229,7 +229,7 @@ def main():
               "conversion (imports included: about "
               f"{mem['before'] / 1024:.0f} MiB before converting); traced: tracemalloc "
               "peak of the conversion alone (target: flat within 20% from 1x to 10x); "
-              "digest: the time to digest the output (analysis.store.digests), which the "
+              "digest: the time to digest the output (analysis.common.digests), which the "
               "conversion does once, over the conversion's time (target < 2%).")
 
 

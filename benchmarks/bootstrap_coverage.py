@@ -25,7 +25,7 @@ import time
 import numpy as np
 from scipy import stats
 
-from analysis.statistics import crossing_time_with_ci
+from analysis.common.statistics import crossing_time_with_ci
 
 N_BLOCKS, LEVEL, N_BOOT = 16, 1.0, 1000
 LAGS = np.arange(0, 2001, dtype=float)

@@ -44,7 +44,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from shear_workflow import layout  # noqa: E402
-from analysis.store.dumps import read_blocks  # noqa: E402
+from analysis.common.dumps import read_blocks  # noqa: E402
 from analysis.simulate.engines import lammps  # noqa: E402
 from analysis.store.netcdf import open_traj
 

@@ -30,7 +30,7 @@ import yaml
 
 from shear_workflow import layout
 from analysis.constraints import reduction
-from analysis.constraints.states import EPS
+from analysis.common.contact_states import EPS
 from analysis.simulate.engines import adapter
 from analysis.store.netcdf import open_traj
 

@@ -37,7 +37,8 @@ from analysis.constraints import reduction, states  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps, shared  # noqa: E402
 from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
-from analysis.simulate.scene import WALL_TYPES, box_width  # noqa: E402
+from analysis.common.atom_types import WALL_TYPES  # noqa: E402
+from analysis.simulate.scene import box_width  # noqa: E402
 from analysis.store.netcdf import open_traj
 from shear_workflow import layout  # noqa: E402
 

@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "lib")
 
 from shear_workflow import layout  # noqa: E402
 from analysis.dynamics import correlations as dy  # noqa: E402
-from analysis.statistics import crossing_time  # noqa: E402
+from analysis.common.statistics import crossing_time  # noqa: E402
 from analysis.store.netcdf import open_traj
 
 LEVEL = np.exp(-1.0)

@@ -28,7 +28,7 @@ import argparse
 import numpy as np
 import pandas as pd
 
-from analysis import statistics
+from analysis.common import statistics
 
 SEEDS = (2, 3, 4)
 SPREADS = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 10.0, 20.0)

@@ -72,7 +72,7 @@ import xarray as xr  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from analysis import statistics  # noqa: E402
+from analysis.common import statistics  # noqa: E402
 from analysis.constraints import reduction  # noqa: E402
 from analysis.dynamics import correlations, d2min, streaming  # noqa: E402
 from analysis.store import netcdf  # noqa: E402

@@ -1,2 +1,2 @@
-"""The constraints stage: contact states (``states``), their streaming reduction into
-constraint observables (``reduction``), percolation and structure."""
+"""The constraints stage: contact states (``analysis.common.contact_states``), their streaming reduction into
+constraint observables (``reduction``), percolation and the contact network's structure (rattlers)."""

@@ -7,7 +7,7 @@ reduction with the PDFs' ranges.
 """
 
 from analysis.constraints.percolation import CONTACT_CLASSES
-from analysis.declarations import Quantity
+from analysis.common.declarations import Quantity
 
 _CYCLE = "cycle_start"
 

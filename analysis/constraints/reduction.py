@@ -41,9 +41,10 @@ from typing import Iterable
 import numpy as np
 import xarray as xr
 
+from analysis.common import packing
 from analysis.constraints import outputs, percolation, structure
-from analysis.constraints.states import EPS, check_mu_eps, touching_locked
-from analysis.declarations import variables
+from analysis.common.contact_states import EPS, check_mu_eps, touching_locked
+from analysis.common.declarations import variables
 from analysis.store.netcdf import ContactFrames
 
 # The two strain states of Fig. 2a and Extended Data Fig. 5: gamma = 0 at phase 0,
@@ -415,12 +416,12 @@ def reduce_contacts(contacts: xr.Dataset, wall, mu, samples_per_cycle, eps=EPS,
 
 
 def constraints_dataset(reduced: xr.Dataset, traj: xr.Dataset,
-                        bulk_margin=structure.BULK_MARGIN) -> xr.Dataset:
+                        bulk_margin=packing.BULK_MARGIN) -> xr.Dataset:
     """constraints.nc: the reduction plus, for every window cycle, the structure of
     the stroboscopic frame at its start (the traj.nc frame whose ``time`` equals
     ``cycle_start``, gamma = 0).
 
-    Adds per cycle: ``phi`` (``structure.bulk_packing_fraction`` with ``bulk_margin``
+    Adds per cycle: ``phi`` (``packing.bulk_packing_fraction`` with ``bulk_margin``
     cm) and, per ``cluster_class`` (le1, mid, gt199), ``cluster_fraction``,
     ``cluster_xextent``, ``cluster_dimension``, ``cluster_contacts`` of the cycle's
     C-bar^ij network (``percolation.percolation_statistics``, positions of that
@@ -443,7 +444,7 @@ def constraints_dataset(reduced: xr.Dataset, traj: xr.Dataset,
     phi = np.zeros(cycle_start.size)
     for c, frame in enumerate(frames):
         xy = np.asarray(traj["coordinates"][frame].values, dtype=float)[:, :2]
-        phi[c] = structure.bulk_packing_fraction(xy, radius, wall, bulk_margin)
+        phi[c] = packing.bulk_packing_fraction(xy, radius, wall, bulk_margin)
         x = xy[~wall, 0]
         cycle_stats = percolation.percolation_statistics(
             i[lo[c]:hi[c]], j[lo[c]:hi[c]], cbar[lo[c]:hi[c]], xy, x.max() - x.min())

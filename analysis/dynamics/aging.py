@@ -4,7 +4,7 @@ The paper ran up to 9e5 cycles "to reach the steady state"; a scene of a few hun
 cycles must show that it is there. Every run has, at the start of each kept cycle k:
 
 - ``z_cycle``: Z(k) = 2 (mobile-mobile contacts at frame k) / N_mobile;
-- ``phi_cycle``: the bulk packing fraction (``structure.bulk_packing_fraction``);
+- ``phi_cycle``: the bulk packing fraction (``analysis.common.packing.bulk_packing_fraction``);
 - ``tmsd_cycle``: the one-cycle TMSD from frame k, mean over mobile particles of
   |r_i(k + 1) - r_i(k)|^2 (NaN at the last frame);
 - ``contact_survival_cycle``: the fraction of the mobile-mobile contacts of frame k
@@ -38,8 +38,8 @@ import numpy as np
 import xarray as xr
 from scipy import stats
 
-from analysis.constraints.structure import bulk_packing_fraction
-from analysis.declarations import variables
+from analysis.common.packing import bulk_packing_fraction
+from analysis.common.declarations import variables
 from analysis.dynamics.outputs import AGING_SERIES, DYNAMICS_NC
 
 BLOCKS = 8

@@ -13,7 +13,7 @@ Conventions shared by every function here:
   (``spatial_blocks``). A function given blocks returns one curve per block, shape
   (n_blocks, T), instead of the overall curve (T,); the overall curve is the mean of the
   block curves weighted by what each block averages over. The per-block curves feed
-  the cluster bootstrap of ``analysis.statistics``.
+  the cluster bootstrap of ``analysis.common.statistics``.
 """
 
 import numba
@@ -21,9 +21,9 @@ import numpy as np
 import scipy.fft
 import xarray as xr
 
-from analysis import statistics
+from analysis.common import statistics
 from analysis.dynamics import aging
-from analysis.declarations import variables
+from analysis.common.declarations import variables
 from analysis.dynamics import outputs
 from analysis.dynamics.voronoi import neighbour_set_hashes
 
@@ -107,7 +107,7 @@ def msd(x: np.ndarray, blocks=None, chunk: int = 1024) -> np.ndarray:
 def zero_floor(x: np.ndarray) -> float:
     """The MSD below which a curve is indistinguishable from no motion at the stored
     precision of ``x``: d (eps |x|_max)^2, a displacement of one unit in the last place
-    in each of the d components. ``analysis.statistics.slope_with_ci`` calls a curve
+    in each of the d components. ``analysis.common.statistics.slope_with_ci`` calls a curve
     that never exceeds it identically zero."""
     x = np.asarray(x)
     dims = x.shape[2] if x.ndim == 3 else 1

@@ -29,7 +29,7 @@ import numpy as np
 import xarray as xr
 from scipy.spatial import cKDTree
 
-from analysis.declarations import variables
+from analysis.common.declarations import variables
 from analysis.dynamics import outputs
 
 CUTOFF = 2.0           # cm, 2.0 d_s centre to centre, in the reference frame

@@ -1,8 +1,8 @@
 """What the dynamics stage writes: the variables of dynamics.nc and d2min.nc and the
 scalars it adds to summary.json (outputs.md), each declared once."""
 
-from analysis.declarations import Quantity
-from analysis.statistics import CONFIDENCE
+from analysis.common.declarations import Quantity
+from analysis.common.statistics import CONFIDENCE
 
 # ---------------------------------------------------------------- dynamics.nc
 

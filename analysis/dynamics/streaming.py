@@ -72,13 +72,13 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from analysis import statistics
-from analysis.declarations import variables
+from analysis.common import statistics
+from analysis.common.declarations import variables
 from analysis.dynamics import aging, correlations, outputs
 from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
 from analysis.dynamics.voronoi import hashed_ahead
-from analysis.store import digests
-from analysis.store.atomic import atomic_path
+from analysis.common import digests
+from analysis.common.atomic import atomic_path
 from analysis.store.netcdf import open_traj
 
 DENSE_LAGS = 16            # m: lags per octave of the banded grid

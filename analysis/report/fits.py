@@ -24,7 +24,7 @@ from scipy import stats
 
 from analysis.dynamics.outputs import TAUS
 from analysis.report.tables import column, flag, glass_zone, per_mu
-from analysis.statistics import CONFIDENCE, censored_line_fit
+from analysis.common.statistics import CONFIDENCE, censored_line_fit
 
 PAPER_GROWTH_RATE = 200.0    # d ln tau / d mu below mu_min
 PAPER_DECAY_EXPONENT = 3.0   # -d ln tau / d ln(mu - mu_max) above mu_max

@@ -16,7 +16,7 @@
   their embedded Python module and MPI (dpkg-query);
 - checksums (XXH3-128, as ``xxhsum -c`` checks them) of every result file: the
   scene's tables, figures and each run's netCDF and summary.json files; the digest a
-  writer recorded beside its file (``analysis.store.digests``) where there is one, so
+  writer recorded beside its file (``analysis.common.digests``) where there is one, so
   a paper-scale trajectory is not read again, else hashed now;
 - the workflow profile used (profiles/default/config.yaml) and the rendered engine
   inputs: every one's checksum, and the text of the first run's preparation and first
@@ -40,7 +40,7 @@ import xarray as xr
 import yaml
 
 from analysis.report.pages import claims_table, page, table
-from analysis.store import digests
+from analysis.common import digests
 
 BENCHMARK_COLUMNS = ["rule", "jobs", "wall_s_total", "wall_s_max", "cpu_s_total", "max_rss_mb"]
 # The result files whose checksums the record lists, relative to the scene directory.
@@ -243,7 +243,7 @@ def python_packages() -> pd.DataFrame:
 
 def file_digest(path) -> str:
     """sha256 of the file's bytes (what the page shows; the stored files' own digests
-    are XXH3, ``analysis.store.digests``)."""
+    are XXH3, ``analysis.common.digests``)."""
     digest = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):

@@ -5,16 +5,16 @@ import math
 
 import pandas as pd
 
-from analysis.statistics import EVERY_RUN_FLAGS, aggregate_by_mu
+from analysis.common.statistics import EVERY_RUN_FLAGS, aggregate_by_mu
 
 from analysis.constraints import outputs as constraints
-from analysis.declarations import Quantity, by_name
+from analysis.common import engine_cost
+from analysis.common.declarations import Quantity, by_name
 from analysis.dynamics import outputs as dynamics
-from analysis.simulate import outputs as simulate
 from analysis.store import outputs as store
 
-# The stages in the order outputs.md lists their scalars.
-_STAGES = (dynamics, constraints, store, simulate)
+# The declarations in the order outputs.md lists their scalars.
+_STAGES = (dynamics, constraints, store, engine_cost)
 # outputs.md, "Scalars", in its order: summary.csv's columns after RUN_KEYS.
 SCALARS = tuple(q.name for stage in _STAGES for q in stage.SCALARS)
 # Every scalar a stage declares for summary.json, the extensions included.
@@ -30,8 +30,9 @@ RUN_KEYS = tuple(q.name for q in RUN_COLUMNS)
 # The committed column dictionary (docs/summary-columns.md) begins with this.
 HEADER = """# summary.csv: the columns
 
-One row per run. Made from the stages' declarations (`analysis/<stage>/outputs.py`)
-by `python -m analysis.report.summary > docs/summary-columns.md` (this table and
+One row per run. Made from the declarations (`analysis/<stage>/outputs.py` and the
+engine's cost, `analysis/common/engine_cost.py`) by
+`python -m analysis.report.summary > docs/summary-columns.md` (this table and
 summary_by_mu.csv's below); a test checks that it is current. Undefined values are
 empty (`null` in summary.json). Units are CF (UDUNITS) strings, cgs; time in shear
 cycles; "1" is a number without units, a count or a flag.
@@ -44,7 +45,7 @@ def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
     """summary.json of one run: ``run`` (mu, seed, cycles), the analyses' scalar
     dicts ``parts``, the store's wall pressure and the engine's figures: its loop
     time ``engine_seconds``, the ``atom_steps`` advanced in it and their CPU time
-    (the scalars ``analysis.store.outputs`` and ``analysis.simulate.outputs``
+    (the scalars ``analysis.store.outputs`` and ``analysis.common.engine_cost``
     declare).
 
     Raises ValueError when two parts define the same scalar (a silent overwrite
@@ -86,7 +87,7 @@ def column_dictionary() -> str:
 BY_MU_HEADER = """
 # summary_by_mu.csv: the columns
 
-One row per mu: the runs of summary.csv averaged (`analysis.statistics.aggregate_by_mu`),
+One row per mu: the runs of summary.csv averaged (`analysis.common.statistics.aggregate_by_mu`),
 each column's units those of the column it is made from.
 
 """

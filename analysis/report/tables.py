@@ -4,7 +4,7 @@ share: one row per mu, its columns as floats or flags, and the glass zone."""
 import numpy as np
 import pandas as pd
 
-from analysis.statistics import aggregate_by_mu
+from analysis.common.statistics import aggregate_by_mu
 
 GLASS_SLOPE = 0.2  # the glass zone: upper 95% bound of the long-time TMSD slope below this
 

@@ -22,9 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Atom types shared by every engine template (templates/*/ refer to them by number).
-SMALL, BIG, BOTTOM, TOP, SIDE = 1, 2, 3, 4, 5
-WALL_TYPES = (BOTTOM, TOP, SIDE)
+from analysis.common.atom_types import BIG, BOTTOM, SIDE, SMALL, TOP, WALL_TYPES
 
 PAPER_N = 10_000
 PAPER_WIDTH = 120.0  # cm, at PAPER_N

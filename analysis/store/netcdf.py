@@ -59,10 +59,10 @@ theta(transient) = 0 and theta(t) = theta(t - 1) + omega_cycle(t) * T with T the
 period in seconds. A quarter frame adds the mean over the quarter cycle:
 theta(k + 1/4) = theta(k) + omega_quarter(k) * T / 4.
 
-Streaming and integrity. Dumps are read block by block (analysis.store.dumps) and appended
+Streaming and integrity. Dumps are read block by block (analysis.common.dumps) and appended
 in slabs along the unlimited dimension, so memory does not grow with the run. Every
 writer checks that the dumps hold exactly the frames the protocol says (steps,
-atom counts, ids) and raises ``analysis.store.dumps.DumpError`` naming the file and line
+atom counts, ids) and raises ``analysis.common.dumps.DumpError`` naming the file and line
 otherwise. Output goes to a hidden temporary file in the target's directory, which is
 flushed to disk and renamed onto the target only when complete; on any failure it is
 removed, so a file under the target name is always whole.
@@ -80,9 +80,9 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from analysis.store import atomic
-from analysis.store.dumps import DumpError, read_ave_time, read_frame, read_sequence
-from analysis.simulate.scene import BIG, BOTTOM, SIDE, SMALL, TOP, WALL_TYPES
+from analysis.common import atomic
+from analysis.common.dumps import DumpError, read_ave_time, read_frame, read_sequence
+from analysis.common.atom_types import BIG, BOTTOM, SIDE, SMALL, TOP, WALL_TYPES
 
 REQUIRED_ATTRS = ("mu", "seed", "scene", "engine", "engine_version", "config_sha256",
                   "git_commit", "pressure", "strain_amplitude", "strain_rate", "timestep",

@@ -16,8 +16,8 @@ from analysis.constraints import outputs, reduction
 from analysis.constraints.reduction import (ConstraintReducer, constraints_dataset,
                                            constraints_scalars, reduce_contact_chunks,
                                            reduce_contacts)
-from analysis.constraints.states import BROKEN, EPS, LOCKED, SLIDING, contact_states
-from analysis.declarations import differences
+from analysis.common.contact_states import BROKEN, EPS, LOCKED, SLIDING, contact_states
+from analysis.common.declarations import differences
 from analysis.store.netcdf import ContactFrames
 
 MU = 0.5

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from analysis.constraints.structure import (bulk_packing_fraction, bulk_region, disk_rectangle_overlap,
-                                rattler_fraction)
+from analysis.common.packing import bulk_packing_fraction, bulk_region, disk_rectangle_overlap
+from analysis.constraints.structure import rattler_fraction
 
 
 @pytest.mark.parametrize("x, y, expected", [

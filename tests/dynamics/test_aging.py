@@ -213,7 +213,7 @@ def test_the_aged_tmsd_of_a_walker_that_freezes_is_flat_where_the_all_origin_one
     4 jitter^2 at every lag, slope 0 (each lag averages >= 2000 disks: relative error
     <= 2 %, so the slope over a decade is within 0.03), while the all-origin TMSD's
     last decade, whose longest lags start in the walk, rises."""
-    from analysis import statistics
+    from analysis.common import statistics
     from analysis.dynamics.correlations import msd
     rng = RNG(5)
     x = _walkers(rng, freeze_at=150)
@@ -234,7 +234,7 @@ def test_the_aged_tmsd_of_a_walker_that_freezes_is_flat_where_the_all_origin_one
 def test_the_aged_tmsd_of_a_walker_equals_the_exact_msd_of_the_aged_half():
     """With every origin kept, the aged TMSD is correlations.msd of the frames from the
     middle on, lag by lag, to round-off; of a walker throughout, its slope is 1."""
-    from analysis import statistics
+    from analysis.common import statistics
     from analysis.dynamics.correlations import msd
     rng = RNG(6)
     x = _walkers(rng, n=500, frames=201)

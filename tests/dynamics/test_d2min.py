@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.declarations import differences
+from analysis.common.declarations import differences
 from analysis.dynamics import outputs
 from analysis.dynamics.d2min import CUTOFF, d2min, d2min_dataset
 

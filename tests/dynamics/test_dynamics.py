@@ -10,9 +10,9 @@ import pytest
 import xarray as xr
 from scipy.spatial import cKDTree
 
-from analysis.declarations import differences
+from analysis.common.declarations import differences
 from analysis.dynamics import aging, correlations as dy, outputs, streaming
-from analysis import statistics as st
+from analysis.common import statistics as st
 
 RNG = np.random.default_rng
 

@@ -514,7 +514,7 @@ def test_a_planted_checkpoint_is_never_unpickled(long_run, tmp_path):
 
 def test_a_file_changed_since_the_checkpoint_changes_its_key(long_run):
     """A rewritten traj.nc (here: its recorded digest) makes its checkpoints stale."""
-    from analysis.store import digests
+    from analysis.common import digests
     key = streaming.checkpoint_key(*long_run)
     digests.record(long_run[0])
     recorded = streaming.checkpoint_key(*long_run)
@@ -555,7 +555,7 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
             super().__init__(files.values())
             self.__dict__.update(files)
     import shutil
-    from analysis.store import digests
+    from analysis.common import digests
     script = Path(__file__).parents[2] / "workflow" / "scripts" / "dynamics.py"
     out = tmp_path / "run"
     out.mkdir()

@@ -9,7 +9,7 @@ import pytest
 
 from analysis.report import claims
 from analysis.report.claims import FAILS, HOLDS, UNDECIDED, evaluate_claims
-from analysis.statistics import aggregate_by_mu
+from analysis.common.statistics import aggregate_by_mu
 from analysis.dynamics.outputs import TAUS
 from analysis.report.summary import SCALARS
 

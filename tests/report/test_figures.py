@@ -29,7 +29,7 @@ from analysis.report.figures.inputs import FigureInputs
 from analysis.report.figures.registry import FIGURES, SUMMARY
 from analysis.report.figures.style import TAU_STYLES
 from analysis.report.fits import fits_table
-from analysis.statistics import aggregate_by_mu
+from analysis.common.statistics import aggregate_by_mu
 from analysis.store.netcdf import open_run_file
 from conftest import ROOT
 from test_claims import paper_like_summary

@@ -65,7 +65,7 @@ def test_provenance_names_hash_engine_and_every_figure():
 
 
 def test_checksums_take_the_recorded_digest_and_hash_the_rest(tmp_path):
-    from analysis.store import digests
+    from analysis.common import digests
     (tmp_path / "runs" / "mu0" / "seed1").mkdir(parents=True)
     stored = tmp_path / "runs" / "mu0" / "seed1" / "traj.nc"
     stored.write_bytes(b"netcdf bytes")

@@ -11,8 +11,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from analysis.constraints import states
-from analysis.store.dumps import iter_record_frames
+from analysis.common import contact_states as states
+from analysis.common.dumps import iter_record_frames
 from analysis.simulate.engines import lammps, shared
 from analysis.simulate.protocol import RunSpec
 from analysis.simulate.scene import box_width

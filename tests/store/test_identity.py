@@ -4,7 +4,7 @@ stack across runs with their mu and seed."""
 import numpy as np
 import xarray as xr
 
-from analysis.store.atomic import write_netcdf
+from analysis.common.atomic import write_netcdf
 from analysis.store.identity import PROVENANCE, stamped
 
 TRAJ_ATTRS = dict(scene="tiny", mu=0.1, seed=2, engine="lammps", engine_version="v",

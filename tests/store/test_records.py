@@ -5,7 +5,7 @@ hand-made records."""
 import numpy as np
 import pytest
 
-from analysis.store.dumps import (RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC, DumpError,
+from analysis.common.dumps import (RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC, DumpError,
                             iter_record_frames, read_sequence)
 from analysis.simulate.engines import EngineError, lammps
 from analysis.simulate.engines.shared import merge_rank_records, rank_record_path

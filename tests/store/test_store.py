@@ -22,7 +22,7 @@ import xarray as xr
 from analysis.dynamics import aging, grid_store, streaming
 from analysis.dynamics.voronoi import neighbour_set_hashes
 from analysis.store import netcdf
-from analysis.store.dumps import DumpError, is_record_file, iter_record_frames
+from analysis.common.dumps import DumpError, is_record_file, iter_record_frames
 from analysis.simulate.engines import lammps
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -548,7 +548,7 @@ def test_contact_records_are_stored_compressed_and_read_back_exactly(run):
 
 
 def test_analysis_files_are_compressed_and_read_back_identically(tmp_path):
-    from analysis.store.atomic import write_netcdf
+    from analysis.common.atomic import write_netcdf
     rng = np.random.default_rng(0)
     ds = xr.Dataset({"curve": (("t",), rng.normal(size=500)),
                      "count": (("atom",), rng.integers(0, 9, 300).astype(np.int32)),

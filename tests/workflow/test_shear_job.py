@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
-from analysis.store import digests
-from analysis.store.atomic import atomic_path
+from analysis.common import digests
+from analysis.common.atomic import atomic_path
 from analysis.store.netcdf import Head
 from shear_workflow import (configuration, job_resources, layout, run_identity, shear_job,
                             status, stored)

@@ -16,7 +16,7 @@ from analysis.report.figures import registry
 from analysis.simulate.engines import EngineError, adapter
 from shear_workflow import job_resources
 from analysis.simulate.protocol import chunk_span, writes_window
-from analysis.store import digests
+from analysis.common import digests
 from shear_workflow import locks
 from shear_workflow import run_identity
 from shear_workflow import cost

@@ -6,9 +6,9 @@ import xarray as xr
 from analysis.constraints import reduction
 
 from analysis.store import netcdf
-from analysis.simulate.scene import WALL_TYPES
+from analysis.common.atom_types import WALL_TYPES
 from shear_workflow.scripting import job_run, script_log
-from analysis.store.atomic import write_netcdf
+from analysis.common.atomic import write_netcdf
 
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)

@@ -4,7 +4,7 @@ import xarray as xr
 
 from analysis.constraints import reduction
 from shear_workflow.scripting import script_log
-from analysis.store.atomic import write_json, write_netcdf
+from analysis.common.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
 from analysis.store.netcdf import open_traj
 

@@ -2,7 +2,7 @@
 
 from analysis.dynamics.d2min import d2min_dataset, frame_at
 from shear_workflow.scripting import script_log
-from analysis.store.atomic import write_netcdf
+from analysis.common.atomic import write_netcdf
 from analysis.store.identity import stamped
 from analysis.store.netcdf import open_traj
 

@@ -8,7 +8,7 @@ import xarray as xr
 
 from analysis.dynamics import aging, correlations, streaming
 from shear_workflow.scripting import script_log
-from analysis.store.atomic import write_json, write_netcdf
+from analysis.common.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
 
 with script_log(snakemake.log[0], snakemake.input):

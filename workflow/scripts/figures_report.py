@@ -12,7 +12,7 @@ from analysis.report.claims import evaluate_claims
 from analysis.report.fits import fits_table
 from analysis.report.pages import claims_page, headline_rst
 from analysis.report.provenance import scene_provenance
-from analysis.store.atomic import atomic_path, write_csv
+from analysis.common.atomic import atomic_path, write_csv
 from shear_workflow.scripting import script_log
 
 with script_log(snakemake.log[0], snakemake.input):

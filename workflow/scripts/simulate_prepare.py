@@ -3,7 +3,7 @@ to rest (thin: the work is in analysis/)."""
 
 from pathlib import Path
 
-from analysis.store import digests
+from analysis.common import digests
 from shear_workflow import run_identity
 from shear_workflow.scripting import engine_templates, job_run, script_log
 

@@ -8,7 +8,7 @@ import pandas as pd
 from analysis.report.figures.pareto import not_measured, pareto
 from analysis.report.figures.style import save
 from analysis.report.pages import error_page
-from analysis.store.atomic import atomic_path
+from analysis.common.atomic import atomic_path
 from shear_workflow.scripting import ROOT, script_log
 
 

@@ -7,7 +7,7 @@ import pandas as pd
 
 from analysis.report.speed_vs_error import error_table
 from shear_workflow.scripting import script_log
-from analysis.store.atomic import write_csv
+from analysis.common.atomic import write_csv
 
 with script_log(snakemake.log[0], snakemake.input):
     records = pd.DataFrame([dict(json.loads(Path(p).read_text()), scene=scene)

@@ -7,7 +7,7 @@ from analysis.store import netcdf
 from analysis.report.summary import run_summary
 from shear_workflow.shear_job import chunk_inputs, run_cycles
 from shear_workflow.scripting import job_run, script_log
-from analysis.store.atomic import write_json
+from analysis.common.atomic import write_json
 
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)

@@ -4,10 +4,10 @@
 import json
 from pathlib import Path
 
-from analysis.statistics import aggregate_by_mu
+from analysis.common.statistics import aggregate_by_mu
 from analysis.report.summary import scene_table
 from shear_workflow.scripting import script_log
-from analysis.store.atomic import write_csv
+from analysis.common.atomic import write_csv
 
 with script_log(snakemake.log[0], snakemake.input):
     records = [json.loads(Path(p).read_text()) for p in snakemake.input]

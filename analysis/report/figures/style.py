@@ -24,7 +24,7 @@ import numpy as np
 from matplotlib import colors
 from matplotlib.figure import Figure
 
-from analysis.store.atomic import atomic_path
+from analysis.common.atomic import atomic_path
 
 SINGLE_MM, DOUBLE_MM = 89.0, 183.0
 MM = 1.0 / 25.4
@@ -71,7 +71,7 @@ def new_figure(width_mm: float, height_mm: float) -> Figure:
 
 
 def save(fig: Figure, stem, dpi: int = 300, formats=("png", "pdf")) -> list[Path]:
-    """Write ``stem``.png and ``stem``.pdf atomically (``analysis.store.atomic``).
+    """Write ``stem``.png and ``stem``.pdf atomically (``analysis.common.atomic``).
     Metadata without dates, so the same figure gives the same PDF bytes. Returns the
     paths written."""
     stem = Path(stem)

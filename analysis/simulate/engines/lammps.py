@@ -15,7 +15,7 @@ from types import SimpleNamespace
 import jinja2
 import numpy as np
 
-from analysis.store.dumps import RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
+from analysis.common.dumps import RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
 from analysis.simulate.engines import EngineError, shared  # noqa: F401 (EngineError: adapter API)
 from analysis.simulate.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.simulate.scene import Scene, box_width
@@ -215,7 +215,7 @@ STROBE_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
                   "omega_mean": "f_omega_cycle"}
 QUARTER_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
                    "omega_mean": "f_omega_quarter"}
-# The contact record files' fields (analysis.store.dumps.RECORD_DTYPE): fn is the normal
+# The contact record files' fields (analysis.common.dumps.RECORD_DTYPE): fn is the normal
 # force with damping (signed: negative while a damped contact opens); ft the magnitude
 # of the tangential force.
 CONTACT_COLUMNS = {name: name for name in RECORD_DTYPE.names}

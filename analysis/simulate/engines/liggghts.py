@@ -33,8 +33,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from analysis.simulate.engines import EngineError, lammps, shared
-from analysis.constraints.states import EPS
-from analysis.store.dumps import read_sequence
+from analysis.common.contact_states import EPS
+from analysis.common.dumps import read_sequence
 from analysis.simulate.engines.lammps import (  # noqa: F401 (the adapter API: engine-neutral)
     ATOM_TYPES, CHUNK_OUTPUTS, atom_count, atom_types, cpu_seconds, loop_times, render,
     write_data)

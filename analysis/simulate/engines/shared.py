@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.store.dumps import RECORD_HEADER, RECORD_MAGIC, iter_record_frames
+from analysis.common.dumps import RECORD_HEADER, RECORD_MAGIC, iter_record_frames
 from analysis.simulate.engines import EngineError
 from analysis.simulate.scene import build_scene
 

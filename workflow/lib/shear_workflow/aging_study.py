@@ -22,7 +22,7 @@ import xarray as xr
 from analysis.report import aging_study
 from analysis.report.figures import aging as figures
 from analysis.report.figures.style import save
-from analysis.store.atomic import write_csv
+from analysis.common.atomic import write_csv
 from shear_workflow import configuration, layout
 
 ROOT = Path(__file__).resolve().parents[3]

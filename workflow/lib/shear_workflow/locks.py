@@ -38,7 +38,7 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
-from analysis.store import atomic
+from analysis.common import atomic
 
 LOCK_DIR = Path(".snakemake") / "locks"
 RECORD_PREFIX = "owner."  # Snakemake reads only <n>.input.lock / <n>.output.lock

@@ -20,8 +20,8 @@ import hashlib
 import json
 from pathlib import Path
 
-from analysis.store import digests
-from analysis.store.atomic import write_json
+from analysis.common import digests
+from analysis.common.atomic import write_json
 
 FILE = "run.json"
 # RunSpec fields that do not change the trajectory: what is measured, how the work

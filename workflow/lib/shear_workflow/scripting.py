@@ -18,8 +18,9 @@ import numpy as np
 from analysis.simulate.engines import adapter
 from analysis.simulate.progress import progress_record
 from analysis.simulate.protocol import RunSpec
-from analysis.store import digests, netcdf
-from analysis.store.atomic import write_json
+from analysis.common import digests
+from analysis.store import netcdf
+from analysis.common.atomic import write_json
 
 ROOT = Path(__file__).resolve().parents[3]
 TEMPLATE_ROOT = ROOT / "templates"

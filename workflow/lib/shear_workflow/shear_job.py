@@ -34,8 +34,8 @@ import shutil
 from pathlib import Path
 
 from analysis.simulate.protocol import chunk_bounds, writes_window
-from analysis.store import digests
-from analysis.store.atomic import write_json
+from analysis.common import digests
+from analysis.common.atomic import write_json
 from shear_workflow import layout, run_identity, stored
 from shear_workflow.scripting import ChunkProgress, JobStopped
 

@@ -27,8 +27,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from analysis.store import digests
-from analysis.store.atomic import write_json
+from analysis.common import digests
+from analysis.common.atomic import write_json
 from analysis.store.netcdf import Head
 
 STORE_NAMES = {"strobe": "traj", "cycle_contacts": "cycle_contacts"}

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats as sps
 
-from analysis import statistics as st
+from analysis.common import statistics as st
 from analysis.dynamics.outputs import TAUS
 from analysis.report.summary import QUANTITIES
 

@@ -12,7 +12,7 @@ import secrets
 import shutil
 from pathlib import Path
 
-from analysis.store import digests
+from analysis.common import digests
 
 # Below this much free space after a failed write, the failure is the full disk (the
 # netCDF library reports ENOSPC only as "NetCDF: HDF error").

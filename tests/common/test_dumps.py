@@ -1,11 +1,11 @@
-"""analysis.store.dumps: the streaming LAMMPS-format dump reader and its integrity checks,
+"""analysis.common.dumps: the streaming LAMMPS-format dump reader and its integrity checks,
 on small dumps written out below in the engine's exact text format (header lines as
 LAMMPS 29 Sep 2021 writes them; local-dump lines end with a space)."""
 
 import numpy as np
 import pytest
 
-from analysis.store.dumps import (DumpError, read_ave_time, read_blocks, read_frame,
+from analysis.common.dumps import (DumpError, read_ave_time, read_blocks, read_frame,
                             read_sequence)
 
 BOX = ("ITEM: BOX BOUNDS ff ff pp\n"
@@ -89,7 +89,7 @@ def test_small_blocks_give_the_same_frames(write):
 def test_quick_path_gives_what_the_line_indexed_path_gives(write, monkeypatch, block_bytes):
     """read_blocks' fast path (frames delimited by the next header) and its
     line-indexed fallback read the same frames, rows and line numbers."""
-    import analysis.store.dumps as dumps
+    import analysis.common.dumps as dumps
     atom_text = "".join(atom_frame(10 * k, atoms(30 * (k % 3), k)) for k in range(6))
     pairs = [(3, 1, -12.5), (2, 4, 1e5)]
     local_text = "".join(local_frame(10 * k, pairs * (k % 2)) for k in range(6))

@@ -1,6 +1,8 @@
-"""The engine's cost, the scalars the simulate stage adds to summary.json."""
+"""The engine's cost of a run, which summary.json carries beside the analyses' scalars:
+the simulate stage measures it (its adapter reads the engine's logs), the report
+stage tabulates it."""
 
-from analysis.declarations import Quantity
+from analysis.common.declarations import Quantity
 
 # outputs.md, "Scalars", in its order.
 SCALARS = (

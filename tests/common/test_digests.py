@@ -13,7 +13,9 @@ import pytest
 import xxhash
 
 from shear_workflow import layout
-from analysis.store import atomic, digests, netcdf
+from analysis.common import atomic
+from analysis.common import digests
+from analysis.store import netcdf
 from conftest import snakemake
 
 
