@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from shear_workflow import configuration
+from shear_workflow import config_doc, configuration
 from shear_workflow import job_resources
 from shear_workflow import layout
 from shear_workflow import study
@@ -221,13 +221,22 @@ def test_samples_per_cycle_must_include_maximal_strain():
         configuration.validate(with_value(("sampling", "samples_per_cycle"), 30))
 
 
-def test_the_config_page_documents_every_config_key():
-    readme = (ROOT / "docs" / "config.md").read_text()
+def test_the_config_page_is_the_schema_rendered_and_says_every_key():
     schema = configuration.load_schema()
-    for section, sub in schema["properties"].items():
-        keys = [f"{section}.{k}" for k in sub.get("properties", {})] or [section]
-        for key in keys:
-            assert f"`{key}`" in readme, f"docs/config.md's key table lacks {key}"
+    page = (ROOT / "docs" / "config.md").read_text()
+    assert page == config_doc.render(schema), (
+        "docs/config.md is stale: python -m shear_workflow.config_doc > docs/config.md")
+    for key, entry, _ in config_doc.config_keys(schema):
+        assert entry.get("description"), f"the schema gives {key} no description"
+    for section, sub in schema["properties"].items():  # the walk missed no key
+        for key in sub.get("properties", {}) or [None]:
+            assert f"`{section}.{key}`" in page if key else f"`{section}`" in page
+
+
+@pytest.mark.parametrize("value, shown", [(2.0e8, "2e8"), (4.0e-5, "4e-5"), (1.0, "1.0"),
+                                          (0.3, "0.3"), (98100, "98100"), (0.0, "0.0")])
+def test_the_config_page_spells_numbers_as_a_config_would(value, shown):
+    assert config_doc.format_number(value) == shown
 
 
 def test_a_pack_still_moving_after_preparation_is_refused():
