@@ -3,6 +3,10 @@ the number of frames, on synthetic run files written to disk by the project's ow
 netCDF layout code; the fitted scaling and its extrapolation to the paper's 9e5-frame
 runs (issue 16, item 3: peak <= 4 GB for 10^4 disks and 9e5 frames).
 
+Feeds: streaming.py's memory model of the exact analysis, the default of
+    analysis.memory_gb; docs/long-runs.md and docs/cluster.md (memory at the paper's
+    size).
+
     .venv/bin/python benchmarks/analysis_memory.py [--frames 500 1000 2000]
         [--atoms 10000] [--dir D] [--keep] [--limit-gb 20] [--breakdown T]
         [--analyses dynamics banded reduction constraints]

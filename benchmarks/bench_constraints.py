@@ -1,5 +1,8 @@
 """Throughput and peak memory of the streaming constraint reduction.
 
+Feeds: docs/testing.md (the constraint reduction's throughput and memory at the paper's
+    size).
+
 Synthetic window of the paper's size: 10^4 mobile + 10^3 wall atoms, 2 x 10^4
 mobile-mobile contacts (plus 5% wall contacts, which the reduction filters out), S =
 100 samples per cycle, records in a fixed shuffled (engine-like) order, each contact

@@ -1,6 +1,8 @@
 """Time and peak memory of the dynamics analysis at the paper's size, N = 1e4 mobile
 particles x T = 1e3 stroboscopic frames, on one core; and the scaling in T.
 
+Feeds: the timings in correlations.py's docstring; docs/testing.md.
+
     .venv/bin/python benchmarks/bench_dynamics.py [--quick]
 
 Prints figures, asserts nothing. The self-overlap's numba kernel is compiled (or loaded

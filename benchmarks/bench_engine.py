@@ -2,6 +2,9 @@
 physics and no output (the engine's own limit), at N = 1000 on one rank and N = 10^4
 on one and two ranks.
 
+Feeds: job_resources.MEASURED_RATE, OUTPUT_COST and MPI_EFFICIENCY; docs/cost.md
+    ("Engine throughput") and docs/cluster.md.
+
 Run:  .venv/bin/python benchmarks/bench_engine.py [--big] [--engine liggghts]
       (--big adds N = 10^4; the engine is LAMMPS unless given)
 

@@ -1,6 +1,8 @@
 """What each fix and monitor of the LAMMPS shear chunk costs: the rendered chunk run
 side by side with copies that each leave one part out, from the same restart.
 
+Feeds: docs/cost.md (the cost of each fix and monitor of the shear chunk).
+
 Run:  .venv/bin/python benchmarks/bench_fixes.py [--n 1000 10000] [--repeats 3]
       .venv/bin/python benchmarks/bench_fixes.py --callgrind 1000 [--n 1000]
 

@@ -2,6 +2,8 @@
 replaced, on the same window chunk of the default scene (N = 1000, T = 5000 steps,
 100 contact samples a cycle), with a bare input (no output) as the floor.
 
+Feeds: docs/cost.md (the contact sampler's cost against the dump it replaced).
+
 Run:  .venv/bin/python benchmarks/bench_sampling.py [--cycles 2] [--repeats 3]
 
 The chunk is rendered by the adapter (templates/lammps/chunk.in.j2 with its sampler);

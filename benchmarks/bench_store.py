@@ -1,6 +1,9 @@
 """Throughput and peak memory of the trajectory store's dump conversion, against the
 time ``pandas.read_csv`` (C engine) alone takes to parse the same file.
 
+Feeds: docs/long-runs.md (the store's conversion rate);
+    job_resources.STORE_SECONDS_PER_ATOM_FRAME's bound.
+
 Inputs are synthetic dumps in the engine's exact text format (``format float %.12g``,
 local lines ending with a space), written once into a scratch directory:
 - contacts: a local dump of 2000 contacts a sample (the pair ids, signed normal force,

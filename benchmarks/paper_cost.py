@@ -5,6 +5,9 @@ analysis rate (workflow/lib/shear_workflow/job_resources.py) and the measured by
 per output (docs/cost.md; the disk model is shear_workflow.cost's). Prints the tables
 of docs/cluster.md.
 
+Feeds: the tables of docs/cluster.md (core-hours, jobs, disk and analysis of
+    configs/paper.yaml).
+
 Run:  .venv/bin/python benchmarks/paper_cost.py [--config configs/paper.yaml]
       [--speedup2 1.85]
 """

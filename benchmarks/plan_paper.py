@@ -1,6 +1,8 @@
 """How long planning the paper's sweep takes: wall time and peak memory of a dry run of
 configs/paper.yaml as shipped (eight ranks) and at fewer ranks, with the jobs planned.
 
+Feeds: docs/cluster.md (the time and memory of planning the paper's sweep).
+
 Run:  .venv/bin/python benchmarks/plan_paper.py [--ranks 8 1] [--repeats 1]
 
 Each dry run is a fresh Snakemake process in an empty directory (nothing is done yet,

@@ -1,5 +1,7 @@
 """Do the per-mu 95 % intervals cover with 2, 3 and 4 seeds? (issue 29 item 3)
 
+Feeds: statistics.AGREEMENT_QUANTILE (--calibrate); docs/seed-intervals.md.
+
 A synthetic sweep whose answer is known: a quantity (a slope, say) whose population
 value over seeds is theta; each seed's run has its own true value theta + b_i, b_i
 normal with standard deviation ``tau`` (a real between-seed spread: one seed cages

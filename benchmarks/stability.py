@@ -1,5 +1,8 @@
 """Largest stable timestep of the shear cell at the friction extremes, against the
-config guard (refuse above t_c / 4, warn above t_c / 10).
+config guard (refuse above t_c / 4, warn above t_c / 6).
+
+Feeds: the timestep guard of analysis/simulate/protocol.py (refuse above t_c / 4, warn
+    above t_c / 6); docs/cost.md ("Timestep").
 
 Run:  .venv/bin/python benchmarks/stability.py [--n 300] [--cycles 3]
 

@@ -3,6 +3,9 @@ its runs, and what they come to for a paper run (10^4 disks, 6e4 and 9e5 cycles)
 the paper's sweep: the baseline of issue 16 item 2 (a 6e4-cycle run in 8 GB, a 9e5 one
 in 60 GB, the sweep in 1.5 TB).
 
+Feeds: the bytes-per-output constants of shear_workflow/cost.py; docs/cost.md's disk
+    table and docs/cluster.md.
+
     .venv/bin/python benchmarks/storage_bytes.py [--results results/default]
         [--config configs/paper.yaml]
 

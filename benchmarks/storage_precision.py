@@ -3,6 +3,8 @@ cost and change on a finished scene's runs: bytes, write and read time and, for 
 rounded coordinates, how far every dynamics scalar, dynamics curve, D2min and the
 traj-dependent constraint scalars move.
 
+Feeds: docs/cost.md (what sampling.traj_format and traj_bits cost and change).
+
     .venv/bin/python benchmarks/storage_precision.py [--results results/default]
         [--bits 30 23 16] [--repeat 3] [--lag-grid as-run|all|banded]
 

@@ -3,6 +3,9 @@ store, saves on disk and changes in the dynamics analysis, measured on a finishe
 scene's runs through the workflow's own store (shear_workflow.scripting.store_traj,
 from the runs' chunk dumps) and its own pass (streaming.streamed_dynamics_dataset).
 
+Feeds: job_resources.GRID_STORE_SERIAL, GRID_STORE_MAIN, GRID_STORE_TESSELLATION and
+    GRID_DYNAMICS_CYCLE; docs/long-runs.md ("Frames on a period grid").
+
     .venv/bin/python benchmarks/store_period.py [--config config.yaml]
         [--periods 256] [--workers 0 1] [--bits 23] [--repeat 2]
 

@@ -2,6 +2,9 @@
 tessellate ahead of its pass (``streaming.streamed_dynamics_dataset(workers=...)``),
 side by side on one synthetic run (benchmarks/analysis_memory.py's writer).
 
+Feeds: job_resources.DYNAMICS_SECONDS_PER_ATOM_FRAME and TESSELLATION_SHARE; docs/long-
+    runs.md.
+
     .venv/bin/python benchmarks/tessellation_workers.py [--atoms 10000] [--frames 200]
         [--workers 0 1] [--repeat 3] [--dir D]
 

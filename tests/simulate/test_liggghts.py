@@ -22,7 +22,7 @@ TINY_LIGGGHTS = ROOT / "configs" / "tiny-liggghts.yaml"
 
 # Seed-to-seed standard deviation of one run's Z-bar and phi on the tiny scene: the
 # largest over mu = 0, 0.1, 1 and both engines, 4 seeds each
-# (benchmarks/compare_engines.py; docs/engines.md).
+# (studies/compare_engines.py; docs/engines.md).
 SEED_SD = {"zbar": 0.083, "phi": 0.0143}
 
 

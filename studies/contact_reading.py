@@ -1,8 +1,15 @@
-"""The force-time contact reading against the end-of-step one it replaced, on the same
+"""Question: How much did the end-of-step contact reading misread the states, against the
+    force-time reading that replaced it?
+Command:  .venv/bin/python studies/contact_reading.py --configfile config.yaml
+Answer:   49-52 % of the sliding samples read as locked at every mu > 0 on the default
+    scene, C^pp 3.09 instead of about 2 at mu = 1e-3 (docs/contact-reading/default-
+    scene.txt, docs/default-scene.md).
+
+The force-time contact reading against the end-of-step one it replaced, on the same
 trajectory: per run of a finished scene, the misread fraction and every constraint
 scalar both ways.
 
-Run:  .venv/bin/python benchmarks/contact_reading.py [--configfile config.yaml]
+Run:  .venv/bin/python studies/contact_reading.py [--configfile config.yaml]
 
 For each run of the scene (its results must exist), the measurement window is sheared
 again from the chunk restart at or before its start (the window's cycles after its
@@ -14,7 +21,7 @@ samples each reading calls sliding, the misread fraction (force-time sliding sam
 that the end-of-step reading calls locked, over all force-time sliding samples), and
 C-bar, C^pp, the etas and the cluster fractions by each reading, through the same
 reduction the workflow uses (analysis.constraints.reduction). LAMMPS scenes only: the LIGGGHTS
-reading is measured by benchmarks/compare_engines.py.
+reading is measured by studies/compare_engines.py.
 """
 
 import argparse

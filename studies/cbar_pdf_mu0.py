@@ -1,8 +1,17 @@
-"""The C-bar^i PDF at mu = 0 (issue 13, item 4): physics of the scene or measurement?
+"""Question: Is the broad C-bar^i PDF at mu = 0 (the paper shows peaks at 4 and 5) physics
+    of our scene or an artefact of the measurement?
+Command:  .venv/bin/python studies/cbar_pdf_mu0.py (after running each scene of
+    studies/cbar_pdf/)
+Answer:   Physics of the scene, not of the reading: contacts of the near-isostatic
+    frictionless pack really open within a cycle, so C-bar^ij is rarely an integer
+    (commit 2418ad0, over its five mu = 0 scenes: default, aged, slow, N = 300 and N =
+    3000).
 
-Reads the runs of the scenes benchmarks/cbar_pdf/pdf-*.yaml (mu = 0, seed 1; they
+The C-bar^i PDF at mu = 0 (issue 13, item 4): physics of the scene or measurement?
+
+Reads the runs of the scenes studies/cbar_pdf/pdf-*.yaml (mu = 0, seed 1; they
 keep contacts.nc and the raw sample files; run each first with
-`.venv/bin/snakemake --cores 1 --configfile benchmarks/cbar_pdf/pdf-X.yaml`) and
+`.venv/bin/snakemake --cores 1 --configfile studies/cbar_pdf/pdf-X.yaml`) and
 prints, per scene:
 
 - the C-bar^i PDF as measured (constraints.nc): mean, mode, quantiles, the fraction
@@ -26,7 +35,7 @@ prints, per scene:
   from chatter at the threshold (separation ~ 0) or a real opening (separation ~
   overlaps ~ 1e-2 d_s); also the overlap of records with fn == 0.
 
-Run: .venv/bin/python benchmarks/cbar_pdf_mu0.py [--replay] [scene ...]
+Run: .venv/bin/python studies/cbar_pdf_mu0.py [--replay] [scene ...]
 (default: every results/pdf-*/ with a constraints.nc). Prints figures, asserts nothing.
 """
 

@@ -1,6 +1,6 @@
-# Issue 13 item 4: the C-bar^i PDF at mu = 0 (benchmarks/cbar_pdf_mu0.py).
-# The paper's drive rate 0.1 s^-1 (5x slower, I = 3.6e-4), 25000 steps a cycle.
-scene: pdf-slow
+# Issue 13 item 4: the C-bar^i PDF at mu = 0 (studies/cbar_pdf_mu0.py).
+# The default scene as is (mu = 0 only, stopped after its 60-cycle transient + window).
+scene: pdf-default
 sweep:
   mu: [0]
   seeds: [1]
@@ -8,7 +8,7 @@ sweep:
 model:
   n_mobile: 1000
 protocol:
-  strain_rate: 0.1
+  strain_rate: 0.5
   timestep: 8.0e-5
   compaction_time: 0.6
   settle_time: 0.1

@@ -1,4 +1,11 @@
-"""Does scipy.stats.bootstrap (BCa) cover better than the workflow's own percentile
+"""Question: Does scipy.stats.bootstrap (BCa) cover better than the workflow's own
+    percentile bootstrap over 16 spatial blocks?
+Command:  .venv/bin/python studies/bootstrap_coverage.py --trials 1000
+Answer:   No: every bootstrap undercovers with 16 blocks (0.888-0.922 for 95 %
+    intervals, +-0.007), BCa no better than the percentile one, so the workflow's own
+    bootstrap stays (commit 6b033b8).
+
+Does scipy.stats.bootstrap (BCa) cover better than the workflow's own percentile
 bootstrap over 16 spatial blocks? (issue 18 item 7)
 
 A synthetic run whose answer is known: 16 blocks of particles, block b with its own
@@ -16,7 +23,7 @@ interval of tau from
 and how often each interval holds the truth (coverage: 0.95 is right), its median
 width relative to tau, and the time per interval. Prints a table, asserts nothing.
 
-Run:  .venv/bin/python benchmarks/bootstrap_coverage.py [--trials 400]
+Run:  .venv/bin/python studies/bootstrap_coverage.py [--trials 400]
 """
 
 import argparse

@@ -1,10 +1,18 @@
-"""How much reading persistence as survival moves tau_cont and tau_vor, on a finished
+"""Question: How much does reading persistence as survival (intact at every cycle since the
+    origin) rather than present again move tau_cont and tau_vor?
+Command:  .venv/bin/python studies/persistence_survival.py --scene default
+Answer:   Enough to matter: present-again curves plateau above 1/e, so the taus were
+    censored at 140 cycles at mu = 0, 1e-3 and 1; as survival they are finite there
+    (tau_cont 36.5 / 31.0 / 109.9 / 21.0 cycles at mu = 0, 1e-3, 0.01, 1; commit
+    a3044b3).
+
+How much reading persistence as survival moves tau_cont and tau_vor, on a finished
 scene: per run, the contact and Voronoi persistence from its traj.nc and
 cycle_contacts.nc both ways (survival: intact at every cycle since the origin, the
 paper's captions; present again: equal at the two ends), and the 1/e crossing of
 each. Prints a table, asserts nothing.
 
-Run:  .venv/bin/python benchmarks/persistence_survival.py [--scene default]
+Run:  .venv/bin/python studies/persistence_survival.py [--scene default]
 """
 
 import argparse

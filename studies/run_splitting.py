@@ -1,4 +1,13 @@
-"""Does splitting the shear into several LAMMPS `run`s (in one process, or across
+"""Question: Does splitting the shear into several LAMMPS runs (in one process, or across
+    restarts, as the chunks do) change the trajectory or the observables?
+Command:  .venv/bin/python studies/run_splitting.py traj; then observables SCENE_A
+    SCENE_B
+Answer:   The trajectory, yes (a different realisation within 1-2 cycles, chaotic growth
+    of about 13 e-folds a cycle); the observables, no (within the seed-to-seed noise):
+    trajectories are reproducible for the same chunk_cycles only (docs/model-choices.md,
+    "Chunks").
+
+Does splitting the shear into several LAMMPS `run`s (in one process, or across
 processes through restart files, as the chunks do) change the trajectory?
 
 Every `run` without `pre no` starts with Verlet::setup(): atoms are re-sorted, the
@@ -36,11 +45,11 @@ step for 10 steps after S, and at each setup. Prints: the force change at the sp
 setup, the state difference one step later, the divergence max/rms |dr| against A
 over the cycles after S, and whether each run is bitwise equal to A.
 
-Run: .venv/bin/python benchmarks/run_splitting.py traj [--scene tiny-split3]
+Run: .venv/bin/python studies/run_splitting.py traj [--scene tiny-split3]
          [--mu 0 0.1 1.0] [--seed 1]
-     .venv/bin/python benchmarks/run_splitting.py observables SCENE_A SCENE_B [SCENE_C ...]
+     .venv/bin/python studies/run_splitting.py observables SCENE_A SCENE_B [SCENE_C ...]
          (compares summary.csv of finished scenes against the seed-to-seed spread)
-One core, sequential runs. Work files go to benchmarks/run_splitting/work/ (ignored).
+One core, sequential runs. Work files go to studies/run_splitting/work/ (ignored).
 """
 
 import argparse
@@ -54,7 +63,7 @@ import numpy as np
 from shear_workflow import layout
 
 ROOT = Path(__file__).resolve().parent.parent
-WORK = ROOT / "benchmarks" / "run_splitting" / "work"
+WORK = ROOT / "studies" / "run_splitting" / "work"
 TOTAL, SPLIT, PER_CYCLE = 40000, 20000, 4000
 EVERY, KICK_STEPS = 400, 10
 COLUMNS = "id type x y vx vy omegaz fx fy tqz"

@@ -1,4 +1,4 @@
-# Issue 13 item 4: the C-bar^i PDF at mu = 0 (benchmarks/cbar_pdf_mu0.py).
+# Issue 13 item 4: the C-bar^i PDF at mu = 0 (studies/cbar_pdf_mu0.py).
 # The default drive with a 150-cycle transient (an older pack).
 scene: pdf-aged
 sweep:

@@ -1,4 +1,10 @@
-"""The tiny scene on both engines, several seeds each: Z-bar, C-bar, phi, the etas and
+"""Question: Do LAMMPS and LIGGGHTS give the same observables on the same scene, and at
+    what cost per cycle?
+Command:  .venv/bin/python studies/compare_engines.py --seeds 1 2 3 4
+Answer:   Yes within the seed-to-seed noise on the tiny scene, both reading exact
+    contact states (the table of docs/engines.md).
+
+The tiny scene on both engines, several seeds each: Z-bar, C-bar, phi, the etas and
 the engine's time per cycle per mu, and what the Coulomb cap difference does. The
 LIGGGHTS samples are the force-time spring part (exact states, LIGGGHTS_NOTES.md), so
 over_cap is 0 there by construction; ``misread`` is the fraction of LIGGGHTS samples
@@ -7,7 +13,7 @@ chunk logs). The LAMMPS samples are whatever its templates read (on a branch wit
 the force-time reader, the end-of-step dump local: about half of its sliding samples
 read as locked, engine-notes.md).
 
-Run:  .venv/bin/python benchmarks/compare_engines.py [--seeds 1 2 3 4] [--workdir DIR]
+Run:  .venv/bin/python studies/compare_engines.py [--seeds 1 2 3 4] [--workdir DIR]
 
 Each engine runs configs/tiny.yaml or configs/tiny-liggghts.yaml with the given seeds
 through the real workflow (up to summary_scene, one job at a time on one core), in

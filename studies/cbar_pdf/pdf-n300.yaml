@@ -1,12 +1,12 @@
-# Issue 13 item 4: the C-bar^i PDF at mu = 0 (benchmarks/cbar_pdf_mu0.py).
-# The default scene at N = 3000.
-scene: pdf-n3000
+# Issue 13 item 4: the C-bar^i PDF at mu = 0 (studies/cbar_pdf_mu0.py).
+# The default scene at N = 300.
+scene: pdf-n300
 sweep:
   mu: [0]
   seeds: [1]
   cycles: 60
 model:
-  n_mobile: 3000
+  n_mobile: 300
 protocol:
   strain_rate: 0.5
   timestep: 8.0e-5

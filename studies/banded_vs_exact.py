@@ -1,8 +1,17 @@
-"""The banded lag grid against every lag, on a scene's real runs: how far the streamed
+"""Question: How far does the banded lag grid (one streamed pass, bounded memory) move the
+    dynamics curves and scalars from the exact all-lag analysis?
+Command:  .venv/bin/python studies/banded_vs_exact.py --results results/default
+Answer:   Not beyond the statistics: on the default scene's 8 runs every survival
+    function and aging series is equal, the banded curves lie within 0.42 standard
+    errors of the exact ones (0.83 at mu = 0.05) and all 48 slopes and relaxation times
+    inside the exact 95 % intervals (docs/long-runs.md, "Agreement on the default
+    scene").
+
+The banded lag grid against every lag, on a scene's real runs: how far the streamed
 dynamics analysis (analysis.dynamics.streaming) moves each curve and scalar from the
 exact one, in units of the exact one's statistical error, and what it costs.
 
-    .venv/bin/python benchmarks/banded_vs_exact.py [--results results/default]
+    .venv/bin/python studies/banded_vs_exact.py [--results results/default]
         [--dense 16 4] [--boot 1000]
 
 For every run under ``--results`` (its traj.nc and cycle_contacts.nc), side by side
