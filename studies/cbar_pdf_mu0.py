@@ -53,8 +53,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from shear_workflow import layout  # noqa: E402
-from analysis.common.dumps import read_blocks  # noqa: E402
-from analysis.simulate.engines import lammps  # noqa: E402
+from analysis.common.dumps import RECORD_COLUMNS, read_blocks  # noqa: E402
 from analysis.store.netcdf import open_traj
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -152,7 +151,7 @@ def signed_fn_census(dump_paths, n_atoms, wall):
     tot = neg = tiny = zero = 0
     neg_abs = []
     for path in dump_paths:
-        blocks = list(read_blocks(path, lammps.CONTACT_COLUMNS, "local"))
+        blocks = list(read_blocks(path, RECORD_COLUMNS, "local"))
         r = np.column_stack([np.concatenate([b.columns[k] for b in blocks])
                              for k in ("id1", "id2", "fn")]) - [1, 1, 0]
         a, b, x = r[:, 0].astype(int), r[:, 1].astype(int), r[:, 2]

@@ -34,13 +34,15 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow/lib"))
 
 from shear_workflow import configuration  # noqa: E402
-from analysis.constraints import reduction, states  # noqa: E402
+from analysis.common import contact_states as states  # noqa: E402
+from analysis.common import data_file  # noqa: E402
+from analysis.common.dumps import RECORD_COLUMNS  # noqa: E402
+from analysis.constraints import reduction  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
 from analysis.simulate.engines import lammps, shared  # noqa: E402
 from analysis.simulate.protocol import StepRange, chunk_bounds  # noqa: E402
@@ -110,13 +112,13 @@ def reading(samples: Path, columns, spec, wall, traj):
 def measure(cfg, run) -> dict:
     spec = configuration.run_spec(cfg, run)
     where = dict(scene=cfg["scene"], mu=run.mu_label, seed=run.seed)
-    wall = np.isin(lammps.atom_types(ROOT / layout.engine_file("scene.data", **where)),
+    wall = np.isin(data_file.atom_types(ROOT / layout.engine_file("scene.data", **where)),
                    WALL_TYPES)
     with tempfile.TemporaryDirectory() as tmp, \
             open_traj(ROOT / layout.run_file("traj.nc", **where)) as traj:
         forces, eos = replay(where, spec, Path(tmp))
         traj = traj.load()
-        exact, s_exact, p_exact = reading(forces, lammps.CONTACT_COLUMNS, spec, wall, traj)
+        exact, s_exact, p_exact = reading(forces, RECORD_COLUMNS, spec, wall, traj)
         old, s_old, p_old = reading(eos, lammps.END_OF_STEP_COLUMNS, spec, wall, traj)
     if not np.array_equal(p_exact, p_old):
         raise RuntimeError(f"mu = {run.mu_label}: the two readings list different pairs")

@@ -3,3 +3,6 @@
 
 SMALL, BIG, BOTTOM, TOP, SIDE = 1, 2, 3, 4, 5
 WALL_TYPES = (BOTTOM, TOP, SIDE)
+# Their names, as the store's files spell them (the CF flag_meanings of ``type``).
+ATOM_TYPE_NAMES = {SMALL: "small_disk", BIG: "big_disk", BOTTOM: "bottom_wall",
+                   TOP: "top_wall", SIDE: "side_wall"}

@@ -70,6 +70,8 @@ HEADER_LINES = 9
 RECORD_MAGIC = b"CONTACT-RECORDS-1\n"
 RECORD_DTYPE = np.dtype([("id1", "<i4"), ("id2", "<i4"), ("fn", "<f8"), ("ft", "<f8")])
 RECORD_HEADER = np.dtype([("step", "<i8"), ("count", "<i8")])
+# The column map that reads a record file (its fields by their own names).
+RECORD_COLUMNS = {name: name for name in RECORD_DTYPE.names}
 
 # Per-dump-kind header lines: the count line and the prefix of the column line.
 _KIND_ITEMS = {
@@ -380,6 +382,20 @@ def is_record_file(path) -> bool:
     """Whether ``path`` is a contact record file (else a text dump)."""
     with open_dump(path) as fh:
         return fh.read(len(RECORD_MAGIC)) == RECORD_MAGIC
+
+
+def write_record_magic(fh) -> None:
+    """Begin a contact record file on the binary file object ``fh``."""
+    fh.write(RECORD_MAGIC)
+
+
+def write_record_frame(fh, step: int, id1, id2, fn, ft) -> None:
+    """Append one frame of contact records: the pairs' atom ids and the magnitudes of
+    their normal and tangential forces, in the order given."""
+    rows = np.empty(len(id1), RECORD_DTYPE)
+    rows["id1"], rows["id2"], rows["fn"], rows["ft"] = id1, id2, fn, ft
+    fh.write(np.array([(step, rows.size)], RECORD_HEADER).tobytes())
+    fh.write(rows.tobytes())
 
 
 def iter_record_frames(path) -> Iterator[tuple[int, np.ndarray]]:

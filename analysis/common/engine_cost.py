@@ -1,6 +1,8 @@
 """The engine's cost of a run, which summary.json carries beside the analyses' scalars:
-the simulate stage measures it (its adapter reads the engine's logs), the report
-stage tabulates it."""
+the engine's adapter reads it from its logs, the store keeps it (scalars/store.json),
+the report tabulates it."""
+
+import math
 
 from analysis.common.declarations import Quantity
 
@@ -16,3 +18,10 @@ EXTRA_SCALARS = (
     Quantity("cpu_seconds", "second", "CPU time of the engine's loops, summed like "
              "wall_seconds"),
 )
+
+
+def cost_scalars(loop_seconds: float, atom_steps: int, cpu_seconds: float) -> dict:
+    """The declared scalars of a run's engine loops: their time ``loop_seconds``, the
+    ``atom_steps`` advanced in it and their CPU time (NaN: not measured)."""
+    return dict(wall_seconds=loop_seconds, cpu_seconds=cpu_seconds,
+                atom_steps_per_second=atom_steps / loop_seconds if loop_seconds else math.nan)

@@ -1,7 +1,6 @@
 """A run's scalars in one record (summary.json) and a scene's runs in one table
 (summary.csv), with the names and order of outputs.md."""
 
-import math
 
 import pandas as pd
 
@@ -40,13 +39,10 @@ cycles; "1" is a number without units, a count or a flag.
 """
 
 
-def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
-                engine_seconds: float, atom_steps: int, cpu_seconds: float = math.nan) -> dict:
-    """summary.json of one run: ``run`` (mu, seed, cycles), the analyses' scalar
-    dicts ``parts``, the store's wall pressure and the engine's figures: its loop
-    time ``engine_seconds``, the ``atom_steps`` advanced in it and their CPU time
-    (the scalars ``analysis.store.outputs`` and ``analysis.common.engine_cost``
-    declare).
+def run_summary(run: dict, parts: list[dict]) -> dict:
+    """summary.json of one run: ``run`` (mu, seed, cycles) and the scalar dicts
+    ``parts`` of the analyses and of the store (its wall pressure and the engine's cost,
+    which ``analysis.store.outputs`` and ``analysis.common.engine_cost`` declare).
 
     Raises ValueError when two parts define the same scalar (a silent overwrite
     would hide a bug) or when a scalar of outputs.md is missing.
@@ -57,9 +53,6 @@ def run_summary(run: dict, parts: list[dict], *, wall_pressure: float,
         if clash:
             raise ValueError(f"scalars defined twice: {sorted(clash)}")
         record.update(part)
-    record.update(wall_pressure=wall_pressure, wall_seconds=engine_seconds,
-                  cpu_seconds=cpu_seconds,
-                  atom_steps_per_second=atom_steps / engine_seconds if engine_seconds else math.nan)
     missing = [name for name in SCALARS if name not in record]
     if missing:
         raise ValueError(f"summary lacks the scalars {missing}")

@@ -82,7 +82,7 @@ import xarray as xr
 
 from analysis.common import atomic
 from analysis.common.dumps import DumpError, read_ave_time, read_frame, read_sequence
-from analysis.common.atom_types import BIG, BOTTOM, SIDE, SMALL, TOP, WALL_TYPES
+from analysis.common.atom_types import ATOM_TYPE_NAMES, WALL_TYPES
 
 REQUIRED_ATTRS = ("mu", "seed", "scene", "engine", "engine_version", "config_sha256",
                   "git_commit", "pressure", "strain_amplitude", "strain_rate", "timestep",
@@ -90,8 +90,6 @@ REQUIRED_ATTRS = ("mu", "seed", "scene", "engine", "engine_version", "config_sha
 PROGRAM = "frictional-disk shear workflow, analysis.store.netcdf"
 CF_CONVENTIONS = "CF-1.8"  # of every file but traj.nc, whose Conventions is AMBER's
 ATOM_INDEX_DOC = "atom index, 0-based: the engine's atom id - 1 (every file's i, j)"
-ATOM_TYPES = {SMALL: "small_disk", BIG: "big_disk", BOTTOM: "bottom_wall", TOP: "top_wall",
-              SIDE: "side_wall"}  # the CF flags of variable type
 TRAJ_FORMAT = "NETCDF3_64BIT_OFFSET"  # the AMBER convention's encoding
 TRAJ_CHUNK_BYTES = 1 << 20  # float64 bytes of a per-atom variable per HDF5 chunk (compressed)
 RECORD_FORMAT = "NETCDF4"  # several dims, chunked appends of large flat records
@@ -379,7 +377,8 @@ def _static_variables(ds, radius, mass, atom_type, wall) -> None:
     _variable(ds, "radius", "f8", ("atom",), "centimeter", "disk radius")[:] = radius
     _variable(ds, "mass", "f8", ("atom",), "gram", "disk mass")[:] = mass
     var = _variable(ds, "type", "i4", ("atom",), "1", "engine atom type")
-    var.flag_values, var.flag_meanings = np.array(list(ATOM_TYPES), "i4"), " ".join(ATOM_TYPES.values())
+    var.flag_values = np.array(list(ATOM_TYPE_NAMES), "i4")  # the CF flags of type
+    var.flag_meanings = " ".join(ATOM_TYPE_NAMES.values())
     var[:] = atom_type
     var = _variable(ds, "wall", "i1", ("atom",), "1", "1 for wall particles, 0 mobile")
     var.flag_values, var.flag_meanings = np.array([0, 1], "i1"), "mobile wall"

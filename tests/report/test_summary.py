@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from analysis.common.engine_cost import cost_scalars
 from analysis.report.summary import (QUANTITIES, RUN_KEYS, SCALARS, column_dictionary,
                                      dictionaries, run_summary, scene_table)
 
@@ -52,33 +53,31 @@ def test_every_declared_scalar_has_units_and_a_long_name():
     assert QUANTITIES["tau_qs_hi"].units == "cycle"
 
 
-def _parts():
-    """Scalar dicts of the analyses: every declared scalar but the engine's."""
-    engine = {"wall_pressure", "wall_seconds", "atom_steps_per_second", "cpu_seconds"}
-    values = {name: float(k) for k, name in enumerate(QUANTITIES) if name not in engine}
+def _parts(**engine):
+    """Scalar dicts of the analyses and the store's, every declared scalar in them."""
+    costs = {"wall_pressure", "wall_seconds", "atom_steps_per_second", "cpu_seconds"}
+    values = {name: float(k) for k, name in enumerate(QUANTITIES) if name not in costs}
     names = list(values)
-    return [{n: values[n] for n in names[:20]}, {n: values[n] for n in names[20:]}]
+    store = dict(wall_pressure=98100.0, **cost_scalars(**(engine or dict(
+        loop_seconds=4.0, atom_steps=100, cpu_seconds=3.5))))
+    return [{n: values[n] for n in names[:20]}, {n: values[n] for n in names[20:]}, store]
 
 
 def test_run_summary_holds_every_declared_scalar():
-    record = run_summary(dict(mu=0.1, seed=2, cycles=30), _parts(),
-                         wall_pressure=98100.0, engine_seconds=4.0, atom_steps=100,
-                         cpu_seconds=3.5)
+    record = run_summary(dict(mu=0.1, seed=2, cycles=30), _parts())
     assert list(record)[:3] == list(RUN_KEYS)
     assert set(record) == set(RUN_KEYS) | set(QUANTITIES)
     assert record["atom_steps_per_second"] == 25.0 and record["cpu_seconds"] == 3.5
     with pytest.raises(ValueError, match="tau_qs"):
         run_summary(dict(mu=0.1, seed=2, cycles=30),
-                    [{k: v for k, v in part.items() if k != "tau_qs"} for part in _parts()],
-                    wall_pressure=1.0, engine_seconds=1.0, atom_steps=1)
+                    [{k: v for k, v in part.items() if k != "tau_qs"} for part in _parts()])
     with pytest.raises(ValueError, match="twice"):
-        run_summary(dict(mu=0.1, seed=2, cycles=30), _parts() + [{"zbar": 1.0}],
-                    wall_pressure=1.0, engine_seconds=1.0, atom_steps=1)
+        run_summary(dict(mu=0.1, seed=2, cycles=30), _parts() + [{"zbar": 1.0}])
 
 
 def test_scene_table_columns_runs_then_contract_then_extras_alphabetically():
-    records = [run_summary(dict(mu=mu, seed=seed, cycles=30), _parts(), wall_pressure=1.0,
-                           engine_seconds=0.0, atom_steps=1)
+    no_time = dict(loop_seconds=0.0, atom_steps=1, cpu_seconds=float("nan"))
+    records = [run_summary(dict(mu=mu, seed=seed, cycles=30), _parts(**no_time))
                for mu, seed in ((0.2, 1), (0.1, 2), (0.1, 1))]
     table = scene_table(records)
     assert list(table.columns) == list(RUN_KEYS) + OUTPUTS_MD_SCALARS + sorted(EXTENSIONS)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shear_workflow import configuration
-from analysis.simulate.engines.lammps import atom_types, write_data
+from analysis.common.data_file import atom_types, write_data
 from analysis.simulate.protocol import cycle_period
 from analysis.simulate.scene import build_scene
 

@@ -5,9 +5,9 @@ hand-made records."""
 import numpy as np
 import pytest
 
-from analysis.common.dumps import (RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC, DumpError,
+from analysis.common.dumps import (RECORD_COLUMNS, RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC, DumpError,
                             iter_record_frames, read_sequence)
-from analysis.simulate.engines import EngineError, lammps
+from analysis.simulate.engines import EngineError
 from analysis.simulate.engines.shared import merge_rank_records, rank_record_path
 
 
@@ -80,7 +80,7 @@ def test_the_store_reads_records_like_a_text_dump(tmp_path):
     path = tmp_path / "chunk0000.samples"
     write_ranks(path, [[(50, STEP_A), (100, STEP_B), (150, [])]])
     merge_rank_records(path, 1)
-    (block,) = read_sequence([path], lammps.CONTACT_COLUMNS, "local", range(50, 151, 50))
+    (block,) = read_sequence([path], RECORD_COLUMNS, "local", range(50, 151, 50))
     assert block.steps.tolist() == [50, 100, 150] and block.counts.tolist() == [2, 1, 0]
     assert block.columns["id1"].tolist() == [1, 2, 1]
     assert block.columns["fn"].tolist() == [100.0, 50.0, 80.0]  # exact float64
@@ -93,7 +93,7 @@ def test_a_missing_frame_names_the_record_file_and_frame(tmp_path):
     merge_rank_records(path, 1)
     with pytest.raises(DumpError, match=r"chunk0000.samples, frame 2: expected a frame at "
                                         r"step 100, found step 150"):
-        list(read_sequence([path], lammps.CONTACT_COLUMNS, "local", range(50, 151, 50)))
+        list(read_sequence([path], RECORD_COLUMNS, "local", range(50, 151, 50)))
 
 
 @pytest.mark.parametrize("cut, message", [
@@ -114,7 +114,7 @@ def test_the_reader_streams_record_files_in_blocks_of_whole_frames(tmp_path):
     write_ranks(path, [frames])
     merge_rank_records(path, 1)
     # 100 records of 24 bytes a frame: blocks of 5000 bytes hold three frames (7200 B)
-    blocks = list(read_sequence([path], lammps.CONTACT_COLUMNS, "local", range(50, 501, 50),
+    blocks = list(read_sequence([path], RECORD_COLUMNS, "local", range(50, 501, 50),
                                 block_bytes=5000))
     assert [len(b) for b in blocks] == [3, 3, 3, 1]
     assert [b.lines.tolist() for b in blocks][-1] == [10]  # frames numbered across blocks

@@ -21,8 +21,9 @@ import xarray as xr
 
 from analysis.dynamics import aging, grid_store, streaming
 from analysis.dynamics.voronoi import neighbour_set_hashes
+from analysis.common import data_file
 from analysis.store import netcdf
-from analysis.common.dumps import DumpError, is_record_file, iter_record_frames
+from analysis.common.dumps import RECORD_COLUMNS, DumpError, is_record_file, iter_record_frames
 from analysis.simulate.engines import lammps
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -106,7 +107,7 @@ def engine_run(tmp_path_factory):
                  input=f"chunk{k:04d}.in", log=f"log.chunk{k:04d}.lammps")
         lammps.run_chunk(d, spec, templates, k, geometry, f)
         previous = f["restart"]
-    return SimpleNamespace(dir=d, spec=spec, n_chunks=len(chunks), n_atoms=lammps.atom_count(d / "scene.data"))
+    return SimpleNamespace(dir=d, spec=spec, n_chunks=len(chunks), n_atoms=data_file.atom_count(d / "scene.data"))
 
 
 def convert(d, out, *, P, S, transient, cycles, window, period, gamma0, n_chunks, n_atoms,
@@ -215,7 +216,7 @@ def test_round_trip_of_engine_dumps(engine_run, tmp_path):
     attrs = dict(ATTRS, engine_version=lammps.engine_version(
         (d / "log.prepare.lammps").read_text()))
     convert(d, tmp_path, **kw, n_atoms=engine_run.n_atoms, attrs=attrs,
-            contact_columns=lammps.CONTACT_COLUMNS)
+            contact_columns=RECORD_COLUMNS)
     check_against_text(d, tmp_path, **kw)
     with netcdf.open_traj(tmp_path / "traj.nc") as traj:
         assert traj.attrs["engine_version"].startswith("LAMMPS (")

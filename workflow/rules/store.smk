@@ -79,3 +79,18 @@ rule store_contacts:
         run=run_for_script,
     script:
         "../scripts/store_contacts.py"
+
+
+rule store_scalars:
+    """The run's wall pressure and engine cost, from the engine's logs and wall records."""
+    input:
+        jobs=shear_manifests,
+        prepare_log=engine_path(PREPARE_LOG),
+    output:
+        run_path("scalars/store.json"),
+    log:
+        run_log("store_scalars"),
+    params:
+        run=run_for_script,
+    script:
+        "../scripts/store_scalars.py"

@@ -1,13 +1,12 @@
 # Stage 4: every run's scalars in summary.json, every scene's runs in summary.csv.
 
-SCALAR_PARTS = ["constraints", "dynamics"]
+SCALAR_PARTS = ["constraints", "dynamics", "store"]
 
 
 rule summary_run:
     input:
         parts=expand(run_path("scalars/{part}.json"), part=SCALAR_PARTS, allow_missing=True),
         jobs=shear_manifests,
-        prepare_log=engine_path(PREPARE_LOG),
     output:
         run_path("summary.json"),
     log:

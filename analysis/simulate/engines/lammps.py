@@ -1,7 +1,7 @@
-"""LAMMPS adapter: the data file and inputs the templates need, and how to run the
-Debian ``lmp`` binary so that its errors reach the caller."""
+"""LAMMPS adapter: the inputs the templates need, and how to run the Debian ``lmp``
+binary so that its errors reach the caller (the scene's data file, which both engines
+read, is ``analysis.common.data_file``)."""
 
-import itertools
 import math
 import os
 import re
@@ -15,46 +15,17 @@ from types import SimpleNamespace
 import jinja2
 import numpy as np
 
-from analysis.common.dumps import RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
+from analysis.common.data_file import write_data
+from analysis.common.dumps import RECORD_COLUMNS, RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
 from analysis.simulate.engines import EngineError, shared  # noqa: F401 (EngineError: adapter API)
 from analysis.simulate.protocol import RunSpec, chunk_bounds, window_outputs
-from analysis.simulate.scene import Scene, box_width
+from analysis.simulate.scene import box_width
 
-ATOM_TYPES = 5
 # The executable: Debian's `lmp` unless SHEAR_LAMMPS names another (a cluster's module).
 BINARY = os.environ.get("SHEAR_LAMMPS", "lmp")
 # What the templates use: gran/hertz/history, fix rigid, the force-time sampler.
 REQUIRED_PACKAGES = ("GRANULAR", "RIGID", "PYTHON")
 TESTED_VERSION = "29 Sep 2021"
-
-
-def write_data(scene: Scene, path) -> None:
-    """Write ``scene`` as a LAMMPS ``atom_style sphere`` data file.
-
-    The density column is a placeholder (1.0): LAMMPS would turn it into a *sphere*
-    mass; the template sets disk masses with ``set ... density/disc`` instead. A
-    spinning scene gets a Velocities section (vx vy vz wx wy wz): the spins are then
-    fixed by the seed alone, where an atom-style ``normal()`` in the input would draw
-    from one stream per MPI rank and change with the rank count.
-    """
-    ids = np.arange(1, scene.n_atoms + 1)
-    rows = np.column_stack([ids, scene.type, 2 * scene.radius, np.ones(scene.n_atoms),
-                            scene.x, scene.y, np.zeros(scene.n_atoms)])
-    header = (
-        "LAMMPS data file: frictional disk shear cell\n\n"
-        f"{scene.n_atoms} atoms\n{ATOM_TYPES} atom types\n\n"
-        f"{scene.xlo:.10f} {scene.xhi:.10f} xlo xhi\n"
-        f"{scene.ylo:.10f} {scene.yhi:.10f} ylo yhi\n"
-        "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n"
-    )
-    with open(path, "w") as fh:
-        fh.write(header + "\n")
-        np.savetxt(fh, rows, fmt=["%d", "%d", "%.12g", "%.1f", "%.12g", "%.12g", "%.1f"])
-        if scene.omega is not None:
-            zero = np.zeros(scene.n_atoms)
-            fh.write("\nVelocities\n\n")
-            np.savetxt(fh, np.column_stack([ids, zero, zero, zero, zero, zero, scene.omega]),
-                       fmt=["%d"] + ["%.1f"] * 5 + ["%.17g"])
 
 
 def _common(spec: RunSpec, scene_width: float) -> dict:
@@ -218,7 +189,7 @@ QUARTER_COLUMNS = {"id": "id", "x": "xu", "y": "yu", "ncontacts": "c_ncontact",
 # The contact record files' fields (analysis.common.dumps.RECORD_DTYPE): fn is the normal
 # force with damping (signed: negative while a damped contact opens); ft the magnitude
 # of the tangential force.
-CONTACT_COLUMNS = {name: name for name in RECORD_DTYPE.names}
+CYCLE_CONTACT_COLUMNS = RECORD_COLUMNS  # the per-cycle contacts are records too
 
 
 def check_installation() -> list[str]:
@@ -290,15 +261,6 @@ def probe_params(mode: str, mu: float, files: dict, *, d1=1.0, d2=1.0, density=1
         start_x=start_x, start_y=0.0, orbit_period=2 * np.pi * start_x / speed)
 
 
-def atom_count(data_file) -> int:
-    """Number of atoms declared in a LAMMPS data file's header."""
-    with open(data_file) as fh:
-        for line in fh:
-            if line.strip().endswith(" atoms"):
-                return int(line.split()[0])
-    raise ValueError(f"{data_file}: no '<N> atoms' line in the header")
-
-
 def loop_times(log_text: str) -> tuple[float, int]:
     """(seconds, atom-steps) summed over every ``run`` of a log: the engine's own
     timing of its time-stepping loops, without start-up and file set-up."""
@@ -314,17 +276,3 @@ def cpu_seconds(log_text: str) -> float:
     if len(loops) != len(_LOOP.findall(log_text)):
         return math.nan  # a loop without its CPU line: no honest total
     return sum(float(t) * float(cpu) / 100 for t, cpu in loops)
-
-
-def atom_types(data_file) -> np.ndarray:
-    """Atom types in id order, from a data file written by ``write_data``."""
-    with open(data_file) as fh:
-        for line in fh:
-            if line.startswith("Atoms"):
-                break
-        # The section's rows: from its first non-blank line to the next blank one.
-        section = itertools.takewhile(str.strip, itertools.dropwhile(lambda s: not s.strip(), fh))
-        rows = np.loadtxt(section, usecols=(0, 1), dtype=np.int64, ndmin=2)
-    types = np.empty(rows.shape[0], dtype=np.int64)
-    types[rows[:, 0] - 1] = rows[:, 1]
-    return types

@@ -1,12 +1,14 @@
 """LIGGGHTS adapter: the same scene, protocol and outputs as the LAMMPS adapter, on the
 Debian ``liggghts`` binary (LIGGGHTS-PUBLIC 3.8.0, built on a 2013 LAMMPS).
 
-What is engine-neutral (data file, run parameters, rendering, log readers) comes from
-the LAMMPS adapter; what differs is here and in templates/liggghts/:
+What is engine-neutral (run parameters, rendering, log readers) comes from the LAMMPS
+adapter, the data file from ``analysis.common.data_file``; what differs is here and in
+templates/liggghts/:
 - the contact law is given per type pair (``fix property/global``), with tangential
   damping off at mu = 0;
-- per-contact forces come as vectors (``compute pair/gran/local``), so the contact
-  column maps name the x and y components of fn and ft (the store takes the norm);
+- per-contact forces come as vectors (``compute pair/gran/local``), so the per-cycle
+  contact dumps' column map names the x and y components of fn and ft (the store
+  takes the norm);
 - there is no ``fix halt``: the kinetic-energy guard is checked here, on the thermo
   output, after the run;
 - errors raised through MPI_Abort never reach a redirected stdout unless the binary
@@ -20,8 +22,8 @@ full-step velocities and spins, without updating the history), so its normal for
 and its tangential force (damping, and the cap re-applied against the full-step
 normal force) are not the ones that were applied. The chunk template dumps, at each
 sample step, the raw pairs with their shear history and the per-atom state, and
-``exact_samples`` rebuilds from them the forces applied at force time
-(LIGGGHTS_NOTES.md).
+``exact_samples`` rebuilds from them the forces applied at force time and writes
+them as contact records, the format the LAMMPS sampler writes (LIGGGHTS_NOTES.md).
 """
 
 import os
@@ -33,16 +35,18 @@ from types import SimpleNamespace
 import numpy as np
 
 from analysis.simulate.engines import EngineError, lammps, shared
+from analysis.common.atom_types import ATOM_TYPE_NAMES
 from analysis.common.contact_states import EPS
-from analysis.common.dumps import read_sequence
-from analysis.simulate.engines.lammps import (  # noqa: F401 (the adapter API: engine-neutral)
-    ATOM_TYPES, CHUNK_OUTPUTS, atom_count, atom_types, cpu_seconds, loop_times, render,
-    write_data)
+from analysis.common.data_file import write_data
+from analysis.common.dumps import read_sequence, write_record_frame, write_record_magic
 from analysis.simulate.protocol import RunSpec, chunk_bounds, window_outputs
 from analysis.simulate.scene import box_width
 
 # The executable: Debian's `liggghts` unless SHEAR_LIGGGHTS names another.
 BINARY = os.environ.get("SHEAR_LIGGGHTS", "liggghts")
+# The same on both engines: the chunk's outputs, the log readers, the renderer.
+CHUNK_OUTPUTS, render = lammps.CHUNK_OUTPUTS, lammps.render
+loop_times, cpu_seconds = lammps.loop_times, lammps.cpu_seconds
 
 
 def check_installation() -> list[str]:
@@ -54,7 +58,7 @@ def check_installation() -> list[str]:
 last_step = shared.last_step
 
 
-def _model(p: SimpleNamespace, n_types: int = ATOM_TYPES) -> SimpleNamespace:
+def _model(p: SimpleNamespace, n_types: int = len(ATOM_TYPE_NAMES)) -> SimpleNamespace:
     """Add the contact law's per-type-pair tables: kt = 2/7 kn and gamma_t = gamma_n / 2,
     as LAMMPS derives them (2.0 / 7.0 * kn, 0.5 * gamma_n: the same doubles)."""
     pairs = n_types**2
@@ -174,22 +178,18 @@ def check_kinetic_energy(log_path, spec: RunSpec) -> None:
 STATIC_COLUMNS = lammps.STATIC_COLUMNS
 STROBE_COLUMNS = lammps.STROBE_COLUMNS
 QUARTER_COLUMNS = lammps.QUARTER_COLUMNS
-CONTACT_COLUMNS = {"id1": "c_pairs[1]", "id2": "c_pairs[2]",
-                   "fn": "c_pairs[4]", "fn_y": "c_pairs[5]",
-                   "ft": "c_pairs[7]", "ft_y": "c_pairs[8]"}
-# The sample dump written by exact_samples keeps those column names (so that one map
-# reads both it and the raw cycle_contacts dump) and adds the applied tangential force.
-SAMPLE_EXTRA_COLUMNS = {"ft_applied": "ft_applied_x", "ft_applied_y": "ft_applied_y"}
+# The per-cycle contact dumps (the samples are contact records: exact_samples).
+CYCLE_CONTACT_COLUMNS = {"id1": "c_pairs[1]", "id2": "c_pairs[2]",
+                         "fn": "c_pairs[4]", "fn_y": "c_pairs[5]",
+                         "ft": "c_pairs[7]", "ft_y": "c_pairs[8]"}
 
 CONTACT_READING = (
     "LIGGGHTS contact samples are rebuilt at force time from the engine's per-pair shear "
     "history and per-atom state at the sample step (half-step velocities v - dt/2 f/m "
     "and spins): fn is the normal force applied, ft the tangential spring force kt s "
     "applied after the Coulomb cap (so |ft| = mu |fn| exactly when the spring part "
-    "reached the cap, the sliding state), and the intra-cycle samples' applied "
-    "tangential force with its damping is kept as ft_applied in the engine dump; the "
-    "per-cycle contact dumps are the engine's end-of-step re-evaluation, unclipped to "
-    "force time.")
+    "reached the cap, the sliding state); the per-cycle contact dumps are the engine's "
+    "end-of-step re-evaluation, unclipped to force time.")
 
 
 # ------------------------------------------------------------ exact contact samples
@@ -277,16 +277,6 @@ def atom_force_residual(f: dict, atoms: dict) -> float:
 
 
 
-def _write_frame(fh, step: int, box: np.ndarray, rows: np.ndarray) -> None:
-    fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(rows)}\n"
-             "ITEM: BOX BOUNDS ff ff pp\n")
-    for lo, hi in box:
-        fh.write(f"{lo:.16g} {hi:.16g}\n")
-    fh.write("ITEM: ENTRIES c_pairs[1] c_pairs[2] c_pairs[4] c_pairs[5] c_pairs[7] "
-             "c_pairs[8] ft_applied_x ft_applied_y\n")
-    np.savetxt(fh, rows, fmt=["%d", "%d"] + ["%.17g"] * 6)
-
-
 def _frames(blocks):
     """(step, box, columns) of each frame of a read_sequence stream, one at a time."""
     for block in blocks:
@@ -297,23 +287,26 @@ def _frames(blocks):
 
 
 def exact_samples(pairs_dump, atoms_dump, out, spec, steps) -> dict:
-    """Write the contact sample dump ``out`` with the forces applied at force time
-    (columns as CONTACT_COLUMNS plus the applied tangential force) from the raw pair
-    and per-atom dumps at ``steps``; return the reading's statistics over the
-    records: how the engine's own end-of-step values would have classified them
-    against the force-time state, and the force check's largest residual."""
+    """Write the contact record file ``out`` (``analysis.common.dumps``: each pair's
+    ids and the magnitudes of its normal and tangential force) with the forces applied
+    at force time, from the raw pair and per-atom dumps at ``steps``; return the
+    reading's statistics over the records: how the engine's own end-of-step values
+    would have classified them against the force-time state, and the force check's
+    largest residual."""
     dt = spec.timestep
     stats = dict(records=0, sliding=0, read_sliding=0, slide_read_locked=0,
                  lock_read_sliding=0, over_cap=0, residual=0.0)
     pair_frames = _frames(read_sequence([pairs_dump], _PAIR_COLUMNS, "local", steps))
     atom_frames = _frames(read_sequence([atoms_dump], _ATOM_COLUMNS, "atom", steps))
-    with open(out, "w") as fh:
-        for (step, box, pairs), (_, _, atoms) in zip(pair_frames, atom_frames):
+    with open(out, "wb") as fh:
+        write_record_magic(fh)
+        for (step, _, pairs), (_, _, atoms) in zip(pair_frames, atom_frames):
             f = force_time_forces(pairs, atoms, spec, dt)
-            fn_vec = f["fn"][:, None] * f["en"]  # as the engine dumps it
-            rows = np.column_stack([pairs["id1"], pairs["id2"], fn_vec, f["spring"],
-                                    f["applied"]])
-            _write_frame(fh, step, box, rows)
+            # The norms of the vectors the text dump held, as the store took them.
+            fn_vec = f["fn"][:, None] * f["en"]
+            write_record_frame(fh, step, pairs["id1"], pairs["id2"],
+                               np.hypot(fn_vec[:, 0], fn_vec[:, 1]),
+                               np.hypot(f["spring"][:, 0], f["spring"][:, 1]))
             stats["residual"] = max(stats["residual"], atom_force_residual(f, atoms))
             if spec.mu > 0:
                 cap = spec.mu * np.abs(f["fn"])

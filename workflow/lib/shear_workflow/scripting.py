@@ -18,7 +18,7 @@ import numpy as np
 from analysis.simulate.engines import adapter
 from analysis.simulate.progress import progress_record
 from analysis.simulate.protocol import RunSpec
-from analysis.common import digests
+from analysis.common import data_file, digests
 from analysis.store import netcdf
 from analysis.common.atomic import write_json
 
@@ -26,11 +26,16 @@ ROOT = Path(__file__).resolve().parents[3]
 TEMPLATE_ROOT = ROOT / "templates"
 
 
+def job_spec(smk) -> RunSpec:
+    """The RunSpec of the job's run, from its rule's ``run`` param
+    (workflow/rules/common.smk's run_for_script): all a job after the store needs."""
+    return RunSpec(**smk.params.run["spec"])
+
+
 def job_run(smk):
-    """(RunSpec, engine adapter) of the job's run, from its rule's ``run`` param
-    (workflow/rules/common.smk's run_for_script)."""
-    run = smk.params.run
-    return RunSpec(**run["spec"]), adapter(run["engine"])
+    """(RunSpec, engine adapter) of the job's run: for the engine's and the store's
+    jobs, the only ones that read the engine's files."""
+    return job_spec(smk), adapter(smk.params.run["engine"])
 
 
 def engine_templates(smk) -> Path:
@@ -181,9 +186,9 @@ def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: d
     all or the measurement window's."""
     w0, w1 = spec.window  # its frames at both ends of its cycles, as frame indices
     window_frames = range(w0 - spec.transient_cycles, w1 - spec.transient_cycles + 1)
-    netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CONTACT_COLUMNS,
+    netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CYCLE_CONTACT_COLUMNS,
                                 steps_per_cycle=spec.steps.per_cycle,
                                 transient=spec.transient_cycles, cycles=cycles,
-                                n_atoms=engine.atom_count(data), attrs=attrs,
+                                n_atoms=data_file.atom_count(data), attrs=attrs,
                                 head=records.head,
                                 force_frames=window_frames if forces == "window" else None)
