@@ -378,7 +378,6 @@ def child_breakdown(d: Path):
 
 def child_banded(d: Path):
     """The streamed analysis, as the dynamics script runs it for lag_grid banded."""
-    import xarray as xr
     from analysis.dynamics import correlations, streaming
     from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped

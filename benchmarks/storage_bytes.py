@@ -38,7 +38,6 @@ from pathlib import Path
 
 import netCDF4
 import numpy as np
-import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))

@@ -135,7 +135,7 @@ def variants():
                   + "write_restart split.restart\n", None),
                  ("split.restart", SAVE_FORCES + traj_dump("traj1.dump") + setup_dump("b")
                   + HALF_STEP_SETUP + f"run {T} upto pre no\n", None)],
-        "proj": [(P, traj_dump("traj0.dump") + f"run 17000\n" + setup_dump("p")
+        "proj": [(P, traj_dump("traj0.dump") + "run 17000\n" + setup_dump("p")
                   + f"run {S} upto\nwrite_restart split.restart\n", None),
                  ("split.restart", traj_dump("traj1.dump") + setup_dump("b")
                   + f"run {T} upto\n", None)],

@@ -1,5 +1,7 @@
-"""The workflow's source passes Snakemake's linter and is formatted as snakefmt formats it."""
+"""The workflow's source passes Snakemake's linter and is formatted as snakefmt formats it;
+its Python has no undefined or unused names (pyflakes)."""
 
+import os
 import re
 import subprocess
 import sys
@@ -42,3 +44,16 @@ def test_snakefiles_are_formatted_by_snakefmt():
     assert proc.returncode == 0, (
         f"snakefmt would change the files (run `.venv/bin/snakefmt --line-length 100 "
         f"Snakefile workflow/rules/`):\n{proc.stderr[-2000:]}\n{proc.stdout[-8000:]}")
+
+
+# Every Python directory of the repository; the scripts get Snakemake's injected name.
+PYTHON = ["analysis", "workflow/lib", "workflow/scripts", "benchmarks", "studies", "tests"]
+
+
+def test_the_python_has_no_undefined_or_unused_names():
+    # A name used but not defined (an import moved away) fails only on the path that
+    # reaches it, perhaps hours into a run; an unused one is dead code.
+    env = dict(os.environ, PYFLAKES_BUILTINS="snakemake")
+    proc = subprocess.run([sys.executable, "-m", "pyflakes", *PYTHON], cwd=ROOT, env=env,
+                          capture_output=True, text=True)
+    assert proc.stdout + proc.stderr == "", proc.stdout + proc.stderr
