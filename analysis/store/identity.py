@@ -10,15 +10,23 @@ traj.nc, so that per-atom files merge on it), and ``Conventions``. traj.nc keeps
 the AMBER convention's own ``Conventions`` (its readers test it).
 """
 
+import netCDF4
 import numpy as np
 import xarray as xr
 
 from analysis.store.netcdf import ATOM_INDEX_DOC, CF_CONVENTIONS
 
 # traj.nc's global attributes every analysis file repeats.
-PROVENANCE = ("scene", "mu", "seed", "engine", "engine_version", "config_sha256",
-              "git_commit")
+PROVENANCE = ("scene", "mu", "seed", "engine", "physics", "identity_digest",
+              "engine_version", "config_sha256", "git_commit")
 RUN_COORDS = {"mu": "friction coefficient", "seed": "the run's seed"}
+
+
+def read_identity(path) -> dict:
+    """The identity and provenance attributes (PROVENANCE) a run's netCDF file carries,
+    read from its header alone: who the run is, for a stage that reads its files."""
+    with netCDF4.Dataset(path) as ds:
+        return {name: ds.getncattr(name) for name in PROVENANCE if name in ds.ncattrs()}
 
 
 def stamped(dataset: xr.Dataset, traj_attrs) -> xr.Dataset:

@@ -125,8 +125,9 @@ def synthetic_run(mu: float, seed: int = 1, n_side: int = 12, frames: int = 40,
     d2[:3] = np.nan
     d2min = xr.Dataset({"d2min_cycle": ("atom", d2), "d2min_quarter": ("atom", 2 * d2)},
                        attrs={"reference_frame": 0})
-    return dict(traj=traj, traj_quarter=quarter, cycle_contacts=cycle_contacts,
-                contacts=contacts, constraints=constraints, dynamics=dynamics, d2min=d2min)
+    files = dict(traj=traj, traj_quarter=quarter, cycle_contacts=cycle_contacts,
+                 contacts=contacts, constraints=constraints, dynamics=dynamics, d2min=d2min)
+    return {kind: file.assign_attrs(mu=mu, seed=seed) for kind, file in files.items()}
 
 
 def snapshot_of(run: dict) -> xr.Dataset:
@@ -140,7 +141,7 @@ def inputs_for(entry, summary, runs_by_mu: dict) -> FigureInputs:
     runs = [(mu, run) for mu, of_mu in runs_by_mu.items() for run in of_mu]
     kinds = [k for k in entry.reads if k != SUMMARY and all(k in run for _, run in runs)]
     return FigureInputs(summary if SUMMARY in entry.reads else None,
-                        {k: [run[k] for _, run in runs] for k in kinds}, [mu for mu, _ in runs])
+                        {k: [run[k] for _, run in runs] for k in kinds})
 
 
 def draw_all(summary, runs_by_mu: dict) -> dict:
@@ -288,11 +289,27 @@ def test_figure_inputs_open_a_path_only_when_it_is_read(tmp_path):
     path = tmp_path / "dynamics.nc"
     run["dynamics"].to_netcdf(path)
     files = {"dynamics": [path, run["dynamics"]], "traj": [tmp_path / "never.nc"] * 2}
-    with FigureInputs(files=files, mus=[0.1, 0.1]) as data:
+    with FigureInputs(files=files) as data:
         opened, given = data.by_mu("dynamics")[0.1]
         assert given is run["dynamics"]
         np.testing.assert_array_equal(opened["tmsd"], run["dynamics"]["tmsd"])
         assert data.snapshots([]) == {}   # no map asked for: traj.nc never opened
+
+
+def test_figure_inputs_read_each_run_s_mu_from_its_files(tmp_path):
+    # No list of mu travels beside the files: each file says whose run it is.
+    runs = [synthetic_run(mu, seed) for mu, seed in ((0.5, 1), (0.01, 1), (0.5, 2))]
+    paths = []
+    for k, run in enumerate(runs):
+        paths.append(tmp_path / f"dynamics{k}.nc")
+        run["dynamics"].to_netcdf(paths[-1])
+    with FigureInputs(files={"dynamics": paths, "traj": [r["traj"] for r in runs]}) as data:
+        assert data.mus == [0.5, 0.01, 0.5]
+        grouped = data.by_mu("traj")
+        assert [len(grouped[mu]) for mu in (0.5, 0.01)] == [2, 1]
+        assert grouped[0.5][1] is runs[2]["traj"]
+    with pytest.raises(ValueError, match="one entry per run"):
+        FigureInputs(files={"dynamics": paths, "traj": paths[:2]})
 
 
 # ------------------------------------------------------- what is drawn: Main

@@ -5,9 +5,10 @@ import numpy as np
 import xarray as xr
 
 from analysis.common.atomic import write_netcdf
-from analysis.store.identity import PROVENANCE, stamped
+from analysis.store.identity import PROVENANCE, read_identity, stamped
 
 TRAJ_ATTRS = dict(scene="tiny", mu=0.1, seed=2, engine="lammps", engine_version="v",
+                  physics='{"mu": 0.1, "seed": 2}', identity_digest="0123456789abcdef",
                   config_sha256="ab" * 32, git_commit="abc123", Conventions="AMBER")
 
 
@@ -19,6 +20,15 @@ def test_stamped_adds_identity_without_changing_the_input():
     np.testing.assert_array_equal(out.atom.values, np.arange(5))
     assert out.attrs["Conventions"] == "CF-1.8" and out.attrs["cutoff"] == 2.0
     assert {k: out.attrs[k] for k in PROVENANCE} == {k: TRAJ_ATTRS[k] for k in PROVENANCE}
+
+
+def test_a_file_s_identity_is_read_from_its_header(tmp_path):
+    path = tmp_path / "dynamics.nc"
+    write_netcdf(stamped(xr.Dataset({"tmsd": (("t",), np.arange(3.0))}), TRAJ_ATTRS), path)
+    assert read_identity(path) == {k: TRAJ_ATTRS[k] for k in PROVENANCE}
+    older = tmp_path / "older.nc"  # stored before physics and identity_digest were kept
+    xr.Dataset(attrs=dict(mu=0.5, seed=1)).to_netcdf(older)
+    assert read_identity(older) == dict(mu=0.5, seed=1)
 
 
 def test_an_existing_atom_coordinate_is_kept():

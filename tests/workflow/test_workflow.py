@@ -10,6 +10,7 @@ import pytest
 import xarray as xr
 
 from shear_workflow import configuration
+from shear_workflow import run_identity
 from shear_workflow import layout
 from shear_workflow import study
 from analysis.report.summary import RUN_KEYS, SCALARS
@@ -47,6 +48,10 @@ def test_tiny_scene_writes_every_contract_file(tiny_run, tiny_config):
         with xr.open_dataset(run_dir / "traj.nc") as traj:
             assert traj.attrs["Conventions"] == "AMBER"
             assert traj.attrs["config_sha256"] == configuration.config_sha256(study.host_config(tiny_config))
+            # who the run is, as its run.json says, for the stages that read its files
+            identity = run_identity.recorded(engine.parent)["identity"]
+            assert json.loads(traj.attrs["physics"]) == json.loads(json.dumps(identity["physics"]))
+            assert traj.attrs["identity_digest"] == run_identity.digest(identity)
             kept = run.cycles - tiny_config["sampling"]["transient_cycles"] + 1
             assert traj.sizes["frame"] == kept
         for name in ("contacts.nc", "cycle_contacts.nc"):  # outputs.md: how forces were read
@@ -270,7 +275,7 @@ def test_every_figure_of_the_tiny_scene_is_legible(tiny_run, tiny_config):
         files = {kind: [tiny_run / layout.run_file(f"{kind}.nc", scene, r.mu_label, r.seed)
                         for r in runs] for kind in entry.reads if kind != SUMMARY}
         files = {k: v for k, v in files.items() if all(p.exists() for p in v)}
-        with FigureInputs(summary, files, [r.mu for r in runs]) as inputs:
+        with FigureInputs(summary, files) as inputs:
             found = legibility.collisions(entry.draw(inputs))
         assert found == [], (name, found)
 

@@ -450,7 +450,6 @@ def measured_table_digest(wildcards):
 
 # The figures' inputs (figures.smk): Snakemake's linter wants no functions beside rules.
 SUMMARY = scene_path("summary.csv")
-RUN_MUS = [float(mu) for mu, _ in scene_runs()]  # aligned with run_paths()
 
 
 def figure_inputs(figure):

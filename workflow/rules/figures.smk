@@ -33,7 +33,6 @@ for _figure in registry.FIGURES.values():
             scene_benchmark_path(f"figure_{_figure.name}")
         params:
             figure=_figure.name,
-            mus=RUN_MUS,
         script:
             "../scripts/figures_draw.py"
 

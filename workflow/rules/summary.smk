@@ -7,12 +7,11 @@ rule summary_run:
     input:
         parts=expand(run_path("scalars/{part}.json"), part=SCALAR_PARTS, allow_missing=True),
         jobs=shear_manifests,
+        traj=run_path("traj.nc"),
     output:
         run_path("summary.json"),
     log:
         run_log("summary_run"),
-    params:
-        run=run_for_script,
     script:
         "../scripts/summary_run.py"
 

@@ -17,7 +17,7 @@ with script_log(snakemake.log[0], snakemake.input) as log:
     inp, figure = snakemake.input, FIGURES[snakemake.params.figure]
     summary = pd.read_csv(inp.summary) if SUMMARY in inp.keys() else None
     files = {kind: list(getattr(inp, kind)) for kind in inp.keys() if kind != SUMMARY}
-    with FigureInputs(summary, files, snakemake.params.mus) as data:
+    with FigureInputs(summary, files) as data:
         fig = figure.draw(data)
     written = save(fig, Path(snakemake.output.png).with_suffix(""))
     log.info("%s written: %s", figure.name, ", ".join(map(str, written)))

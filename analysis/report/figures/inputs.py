@@ -1,6 +1,7 @@
 """What a figure is drawn from (``FigureInputs``): the scene's summary and the runs'
 files by kind, each file opened lazily on first use, so that a map figure reads only
-the runs it shows."""
+the runs it shows. Which mu a run is comes from its files, which carry their run's
+identity (``analysis.store.identity``), not from the config."""
 
 import contextlib
 from collections.abc import Mapping, Sequence
@@ -9,22 +10,41 @@ import pandas as pd
 import xarray as xr
 
 from analysis.report.figures.snapshot import map_snapshot
+from analysis.store.identity import read_identity
 from analysis.store.netcdf import open_run_file
+
+
+def run_mu(item) -> float:
+    """The friction coefficient of the run a file (path or opened Dataset) belongs to:
+    its ``mu`` coordinate or attribute. A path's header alone is read."""
+    if isinstance(item, xr.Dataset):
+        return float(item["mu"] if "mu" in item.coords else item.attrs["mu"])
+    return float(read_identity(item)["mu"])
 
 
 class FigureInputs(contextlib.AbstractContextManager):
     """``summary``: summary.csv (or None where the figure does not read it);
-    ``files``: kind (``traj``, ``dynamics``, ...) -> one entry per run, aligned with
-    ``mus``: an opened Dataset or a path to open lazily. Files opened here are closed
-    on leaving the ``with`` block."""
+    ``files``: kind (``traj``, ``dynamics``, ...) -> one entry per run, in the same run
+    order for every kind: an opened Dataset or a path to open lazily. Files opened here
+    are closed on leaving the ``with`` block."""
 
     def __init__(self, summary: pd.DataFrame | None = None,
-                 files: Mapping[str, Sequence] | None = None, mus: Sequence[float] = ()):
+                 files: Mapping[str, Sequence] | None = None):
         self.summary = summary
-        self.mus = [float(mu) for mu in mus]
         self._files = dict(files or {})
+        if len({len(runs) for runs in self._files.values()}) > 1:
+            raise ValueError("every kind of file needs one entry per run: got "
+                             + ", ".join(f"{len(v)} {k}" for k, v in self._files.items()))
+        self._mus = None
         self._opened = {}
         self._stack = contextlib.ExitStack()
+
+    @property
+    def mus(self) -> list[float]:
+        """Each run's mu, from its first file (of whichever kind is given first)."""
+        if self._mus is None:
+            self._mus = [run_mu(item) for item in next(iter(self._files.values()), [])]
+        return self._mus
 
     def __exit__(self, *exc):
         self._stack.close()

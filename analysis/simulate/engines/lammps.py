@@ -238,10 +238,7 @@ def _check_embedded_python(path) -> None:
 def engine_version(log_text: str) -> str:
     """The version banner on the first line of a LAMMPS log, e.g.
     'LAMMPS (29 Sep 2021 - Update 2)'."""
-    for line in log_text.splitlines():
-        if line.startswith("LAMMPS ("):
-            return line.strip()
-    raise ValueError("no 'LAMMPS (...)' version line in the log")
+    return shared.version_banner(log_text, "LAMMPS")
 
 
 def probe_params(mode: str, mu: float, files: dict, *, d1=1.0, d2=1.0, density=1.0,

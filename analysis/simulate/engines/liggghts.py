@@ -341,7 +341,4 @@ def reading_report(stats: dict, mu: float) -> str:
 def engine_version(log_text: str) -> str:
     """The version banner on the first line of a LIGGGHTS log, e.g.
     'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
-    for line in log_text.splitlines():
-        if line.startswith("LIGGGHTS ("):
-            return line.strip()
-    raise ValueError("no 'LIGGGHTS (...)' version line in the log")
+    return shared.version_banner(log_text, "LIGGGHTS")

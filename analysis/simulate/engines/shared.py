@@ -30,6 +30,15 @@ def last_step(log_path) -> int | None:
     return int(steps[-1]) if steps else None
 
 
+def version_banner(log_text: str, engine: str) -> str:
+    """The log's version line, which begins with the engine's name and "(", e.g.
+    'LAMMPS (29 Sep 2021 - Update 2)'; ValueError if the log has none."""
+    for line in log_text.splitlines():
+        if line.startswith(f"{engine} ("):
+            return line.strip()
+    raise ValueError(f"no '{engine} (...)' version line in the log")
+
+
 def mpi_launcher(ranks: int) -> list[str]:
     """The command prefix that starts ``ranks`` MPI ranks: none for one rank; inside a
     SLURM allocation ``srun`` (PMIx, which Debian's Open MPI speaks), since the SLURM

@@ -3,6 +3,7 @@ so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
 import functools
+import json
 import logging
 import os
 import signal
@@ -21,6 +22,7 @@ from analysis.simulate.protocol import RunSpec
 from analysis.common import data_file, digests
 from analysis.store import netcdf
 from analysis.common.atomic import write_json
+from shear_workflow import run_identity
 
 ROOT = Path(__file__).resolve().parents[3]
 TEMPLATE_ROOT = ROOT / "templates"
@@ -106,15 +108,21 @@ def git_commit() -> str:
 
 
 def store_attrs(smk) -> dict:
-    """Provenance of a run's netCDF files: the config (hash) and workflow commit that
-    made them, the protocol, and the engine's version from its own log.
+    """Identity and provenance of a run's netCDF files: the run (scene, engine, mu,
+    seed), the keys that fix its trajectory (``physics``, as JSON) and the digest of
+    that identity (``identity_digest``, the one its run.json and chunk records carry),
+    the config (hash) and workflow commit that made them, the protocol, and the
+    engine's version from its own log.
 
     The commit is read here and the hash comes in the job's ``run`` param, which
     is no rerun trigger: a new commit or a config that only adds runs does not
     re-run the store of the existing ones."""
     run = smk.params.run
     spec, engine = job_run(smk)
+    identity = run["identity"]  # as the run's run.json records it
     return dict(mu=spec.mu, seed=spec.seed, scene=run["scene"], engine=run["engine"],
+                physics=json.dumps(identity["physics"], sort_keys=True),
+                identity_digest=run_identity.digest(identity),
                 config_sha256=run["config_sha256"], git_commit=git_commit(),
                 pressure=spec.pressure, strain_amplitude=spec.strain_amplitude,
                 strain_rate=spec.strain_rate, timestep=spec.timestep,
