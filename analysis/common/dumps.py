@@ -18,10 +18,10 @@ LIGGGHTS writes the same format, so the reader knows no engine: the caller passe
 columns it wants as ``{common name: dump column}`` (analysis.simulate.engines.lammps has the
 maps for LAMMPS) and gets the values back under the common names.
 
-Contact record files. Where a text dump cannot carry what was measured (the LAMMPS
-contact forces are taken at force time by a callback, not by a dump: see
-templates/lammps/contact_sampler.py.j2), contacts come in a binary file of the same
-frames: ``RECORD_MAGIC``, then per frame an int64 step and an int64 count followed by
+Contact record files. Where a text dump cannot carry what was measured (the contact
+forces at force time: LAMMPS takes them by a callback, templates/lammps/
+contact_sampler.py.j2, LIGGGHTS's adapter rebuilds them, ``liggghts.exact_samples``),
+contacts come in a binary file of the same frames, which both write: ``RECORD_MAGIC``, then per frame an int64 step and an int64 count followed by
 that many ``RECORD_DTYPE`` rows (atom ids, normal and tangential force, exact
 float64). A reader asked for a ``local`` dump takes either form, by the file's first
 bytes, and returns the same ``Frames`` (its ``lines`` then count frames, not lines).
