@@ -15,11 +15,10 @@ from analysis.store.netcdf import open_run_file
 
 
 def run_mu(item) -> float:
-    """The friction coefficient of the run a file (path or opened Dataset) belongs to:
-    its ``mu`` coordinate or attribute. A path's header alone is read."""
-    if isinstance(item, xr.Dataset):
-        return float(item["mu"] if "mu" in item.coords else item.attrs["mu"])
-    return float(read_identity(item)["mu"])
+    """The friction coefficient of the run a file (path or opened Dataset) belongs to,
+    from its identity attributes; of a path, its header alone is read."""
+    identity = item.attrs if isinstance(item, xr.Dataset) else read_identity(item)
+    return float(identity["mu"])
 
 
 class FigureInputs(contextlib.AbstractContextManager):
