@@ -6,7 +6,8 @@ stage of the workflow (``workflow/rules/<stage>.smk``), data flowing one way:
   the progress record of a running chunk.
 - ``store``: the engines' dumps and contact records read, and written into the
   netCDF store (side effects: files, each written atomically with its digest).
-- ``dynamics``: MSD, self-overlap, persistence, Voronoi neighbours, D2min.
+- ``dynamics``: the observables (MSD, self-overlap, persistence), one class each, and
+  the passes over a run's frames that make them; Voronoi neighbours, D2min.
 - ``constraints``: the streaming constraint reduction, percolation, rattlers.
 - ``report``: the summary table, the claims, the speed-against-error table, the
   figures and the report's pages.

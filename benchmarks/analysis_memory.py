@@ -36,7 +36,7 @@ and 4e-3 a sample (lifetime 5 cycles, eta_break ~ 0.2), a touching contact slidi
 
 Each analysis runs in its own subprocess, as its workflow script does:
 - dynamics: ``workflow/scripts/dynamics.py`` (traj.nc and cycle_contacts.nc opened and
-  loaded whole, ``correlations.dynamics_dataset``, ``dynamics_scalars``, written);
+  loaded whole, ``exact.dynamics_dataset``, ``dynamics_scalars``, written);
 - reduction: ``workflow/scripts/constraint_reduction.py``'s contacts.nc branch
   (``reduction.reduce_contacts`` over the lazily opened contacts.nc);
 - constraints: ``workflow/scripts/constraints.py`` (``constraints_dataset`` of the
@@ -271,7 +271,7 @@ def _rss_kb(field="VmRSS"):
 
 def child_dynamics(d: Path):
     import xarray as xr
-    from analysis.dynamics import correlations
+    from analysis.dynamics import exact, scalars
     from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
     from analysis.store.netcdf import open_traj
@@ -279,10 +279,10 @@ def child_dynamics(d: Path):
     t = time.perf_counter()
     with open_traj(d / "traj.nc") as traj, \
             xr.open_dataset(d / "cycle_contacts.nc") as cycle_contacts:
-        dataset = correlations.dynamics_dataset(traj.load(), cycle_contacts.load(), OVERLAP_A)
+        dataset = exact.dynamics_dataset(traj.load(), cycle_contacts.load(), OVERLAP_A)
         run = traj.attrs
     write_netcdf(stamped(dataset, run), d / "dynamics.nc")
-    write_json(d / "dynamics.json", correlations.dynamics_scalars(dataset))
+    write_json(d / "dynamics.json", scalars.dynamics_scalars(dataset))
     return dict(baseline_kb=base, seconds=time.perf_counter() - t)
 
 
@@ -378,7 +378,7 @@ def child_breakdown(d: Path):
 
 def child_banded(d: Path):
     """The streamed analysis, as the dynamics script runs it for lag_grid banded."""
-    from analysis.dynamics import correlations, streaming
+    from analysis.dynamics import scalars, streaming
     from analysis.common.atomic import write_json, write_netcdf
     from analysis.store.identity import stamped
     from analysis.store.netcdf import open_traj
@@ -389,7 +389,7 @@ def child_banded(d: Path):
     with open_traj(d / "traj.nc") as traj:
         run = dict(traj.attrs)
     write_netcdf(stamped(dataset, run), d / "dynamics_banded.nc")
-    write_json(d / "dynamics_banded.json", correlations.dynamics_scalars(dataset))
+    write_json(d / "dynamics_banded.json", scalars.dynamics_scalars(dataset))
     return dict(baseline_kb=base, seconds=time.perf_counter() - t)
 
 

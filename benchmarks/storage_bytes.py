@@ -20,7 +20,7 @@ runs are printed, then scaled to the paper's scene by its atom count and each ru
 cycles (from --config, with its keep_contact_samples, keep_cycle_dumps and
 cycle_forces; a run that keeps no cycle dumps keeps two restarts; with
 sampling.traj_period P > 1, traj.nc keeps the frames of its period grid only, as the
-store would for each run (shear_workflow.scripting.frames_kept), and beside them its
+store would for each run (analysis.store.run_files.frames_kept), and beside them its
 per-cycle series, the pairs' sums and held frames, measured by writing them for each
 run from its frames, every cycle, at P = 256): what
 each kind would take if it scaled as the disks and cycles do (contacts do: about 2 a
@@ -45,10 +45,10 @@ sys.path.insert(0, str(ROOT))
 from analysis.store import netcdf  # noqa: E402
 from shear_workflow import configuration  # noqa: E402
 from shear_workflow import job_resources as jr  # noqa: E402
-from shear_workflow import stored  # noqa: E402
 from analysis.dynamics.grid_store import frames_held  # noqa: E402
 from analysis.store.netcdf import open_traj
-from shear_workflow.scripting import frames_kept  # noqa: E402
+from analysis.store import one_copy  # noqa: E402
+from analysis.store.run_files import frames_kept  # noqa: E402
 
 # engine files by kind, from their names (engine/chunkNNNN.<kind>...), and what
 # each is counted per: disk and cycle, disk and window cycle, disk and chunk, cycle
@@ -210,7 +210,7 @@ def main():
                   "held frame": atoms * (frames_held(frames, period) if period > 1 else 0),
                   "window": atoms * spec.window_cycles, "cycle": atoms * spec.cycles,
                   "chunk": atoms * min(-(-spec.cycles // spec.chunk_cycles),
-                                       10**9 if keep_cycle_dumps else stored.KEPT_RESTARTS),
+                                       10**9 if keep_cycle_dumps else one_copy.KEPT_RESTARTS),
                   "cycle, not per disk": spec.cycles}
         return {k: v * counts[UNIT[k]] for k, v in median.items()
                 if (keep_samples or k != "contacts.nc")

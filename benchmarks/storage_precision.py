@@ -34,7 +34,7 @@ bit for bit but for the coordinates, and their largest error.
 For each rounded variant the run's analyses are re-run as the workflow runs them, on
 the variant and on the original files in the same process:
 ``streaming.dynamics_of_run`` with the run's overlap_a and lag grid (from its
-dynamics.nc) and ``correlations.dynamics_scalars`` with its default n_boot and seed,
+dynamics.nc) and ``scalars.dynamics_scalars`` with its default n_boot and seed,
 on the unchanged cycle_contacts.nc; ``d2min.d2min_dataset`` with the run's reference
 frame and cutoff (from its d2min.nc); ``reduction.constraints_dataset`` on the run's
 constraints_reduced.nc and ``constraints_scalars``. A dynamics scalar's difference is
@@ -76,7 +76,7 @@ sys.path.insert(0, str(ROOT))
 
 from analysis.common import statistics  # noqa: E402
 from analysis.constraints import reduction  # noqa: E402
-from analysis.dynamics import correlations, d2min, streaming  # noqa: E402
+from analysis.dynamics import d2min, scalars, streaming  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
 from analysis.store.netcdf import open_traj
 
@@ -186,7 +186,7 @@ def analyse(traj, quarter, run: Path, lag_grid: str) -> Analysis:
             xr.open_dataset(run / "constraints_reduced.nc") as reduced:
         d2 = d2min.d2min_dataset(tr, q, reference, cutoff).load()
         cons = reduction.constraints_scalars(reduction.constraints_dataset(reduced.load(), tr))
-    return Analysis(dyn, correlations.dynamics_scalars(dyn), d2, cons)
+    return Analysis(dyn, scalars.dynamics_scalars(dyn), d2, cons)
 
 
 def max_relative(a, b) -> float:

@@ -1,6 +1,6 @@
 """What storing a run's frames on a period grid (config sampling.traj_period) costs the
 store, saves on disk and changes in the dynamics analysis, measured on a finished
-scene's runs through the workflow's own store (shear_workflow.scripting.store_traj,
+scene's runs through the workflow's own store (analysis.store.run_files.store_traj,
 from the runs' chunk dumps) and its own pass (streaming.streamed_dynamics_dataset).
 
 Feeds: job_resources.GRID_STORE_SERIAL, GRID_STORE_MAIN, GRID_STORE_TESSELLATION and
@@ -44,10 +44,11 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 
 from analysis.simulate.engines import adapter  # noqa: E402
-from analysis.dynamics import correlations, streaming  # noqa: E402
+from analysis.dynamics import scalars, streaming  # noqa: E402
 from analysis.store import netcdf  # noqa: E402
 from shear_workflow import configuration, layout  # noqa: E402
-from shear_workflow.scripting import frames_kept, store_traj  # noqa: E402
+from analysis.dynamics.grid_store import sparse_traj  # noqa: E402
+from analysis.store.run_files import frames_kept, store_traj  # noqa: E402
 from shear_workflow.shear_job import chunk_sources, run_cycles  # noqa: E402
 
 
@@ -66,8 +67,10 @@ def store(out, spec, engine_dir, manifests, engine, encoding, period, workers=0,
     with netCDF4.Dataset(engine_dir.parent / "traj.nc") as ds:
         attrs = {k: ds.getncattr(k) for k in netcdf.REQUIRED_ATTRS}
     start = time.perf_counter()
+    cycles = run_cycles(manifests)
     store_traj(out, engine_dir / "initial_atoms.dump", chunk_sources(manifests, "strobe"),
-               spec, engine, run_cycles(manifests), attrs, encoding, period, workers, overlap_a)
+               spec, engine, cycles, attrs, encoding,
+               sparse_traj(spec, cycles, period, workers, overlap_a))
     return time.perf_counter() - start
 
 
@@ -103,7 +106,7 @@ def agreement(grid, every, boot: int) -> tuple[int, int, float, int, int, float]
     for the scalars)."""
     names = [n for n in every.data_vars]
     diffs = [relative_difference(grid[n].values, every[n].values) for n in names]
-    got, want = (correlations.dynamics_scalars(d, n_boot=boot) for d in (grid, every))
+    got, want = (scalars.dynamics_scalars(d, n_boot=boot) for d in (grid, every))
     numeric = [k for k, v in want.items() if isinstance(v, (int, float, np.number))
                and not isinstance(v, bool)]
     scalar_diffs = [relative_difference(got[k], want[k]) for k in numeric]

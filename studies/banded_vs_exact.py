@@ -15,7 +15,7 @@ exact one, in units of the exact one's statistical error, and what it costs.
         [--dense 16 4] [--boot 1000]
 
 For every run under ``--results`` (its traj.nc and cycle_contacts.nc), side by side
-in one process: the exact analysis (``correlations.dynamics_dataset``, every lag and
+in one process: the exact analysis (``exact.dynamics_dataset``, every lag and
 origin) and the streamed one at each m of ``--dense`` (m = 16 is what
 ``analysis.lag_grid: banded`` runs; a smaller m keeps fewer origins, a harder test).
 (A trajectory stored on a period grid gives what the pass gives from every frame:
@@ -49,7 +49,7 @@ import xarray as xr  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from analysis.dynamics import correlations, streaming  # noqa: E402
+from analysis.dynamics import exact, scalars, streaming  # noqa: E402
 
 CURVES = ("tmsd", "rmsd", "overlap")
 EXACT = ("p_contact", "p_voronoi", "p_contact_block", "p_voronoi_block", "z_cycle",
@@ -120,25 +120,25 @@ def main():
             overlap_a = float(stored.attrs["overlap_a"])
         t = time.perf_counter()
         with xr.open_dataset(traj) as tr, xr.open_dataset(contacts) as cc:
-            exact = correlations.dynamics_dataset(tr.load(), cc.load(), overlap_a)
+            whole = exact.dynamics_dataset(tr.load(), cc.load(), overlap_a)
         times["exact"].append(time.perf_counter() - t)
-        exact_scalars = correlations.dynamics_scalars(exact, n_boot=opts.boot)
-        T = exact.sizes["t"]
+        exact_scalars = scalars.dynamics_scalars(whole, n_boot=opts.boot)
+        T = whole.sizes["t"]
         print(f"\n{run.relative_to(opts.results)}: {T} lags")
         for m in chosen:
             t = time.perf_counter()
             banded = streaming.streamed_dynamics_dataset(traj, contacts, overlap_a, dense=m)
             times[m].append(time.perf_counter() - t)
-            scalars = correlations.dynamics_scalars(banded, n_boot=opts.boot)
+            banded_scalars = scalars.dynamics_scalars(banded, n_boot=opts.boot)
             first = 2 * m
-            curves = compare_curves(exact, banded, first)
+            curves = compare_curves(whole, banded, first)
             print(f"  m = {m:2d}: {banded.sizes['t']} "
                   f"lags; largest |banded - exact| from lag {first}, in standard errors: "
                   + ", ".join(f"{n} {curves[n]:.2f}" for n in CURVES)
                   + "; exact where claimed: " + ("yes" if all(curves[n] for n in EXACT)
                                                  else "NO: " + ", ".join(n for n in EXACT
                                                                           if not curves[n])))
-            compare_scalars(exact_scalars, scalars, inside[m])
+            compare_scalars(exact_scalars, banded_scalars, inside[m])
     print("\nmedian wall time per run: exact {:.2f} s; ".format(np.median(times["exact"]))
           + "; ".join(f"m = {m}: {np.median(times[m]):.2f} s" for m in chosen))
     for m in chosen:

@@ -25,7 +25,7 @@ import xarray as xr
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "lib"))
 
 from shear_workflow import layout  # noqa: E402
-from analysis.dynamics import correlations as dy  # noqa: E402
+from analysis.dynamics import exact  # noqa: E402
 from analysis.common.statistics import crossing_time  # noqa: E402
 from analysis.store.netcdf import open_traj
 
@@ -36,7 +36,7 @@ def taus(run_dir: Path) -> dict:
     """{(tau, reading): (tau, censored)} of one run."""
     with open_traj(run_dir / "traj.nc") as traj, \
             xr.open_dataset(run_dir / "cycle_contacts.nc") as contacts:
-        dyn = dy.dynamics_dataset(traj.load(), contacts.load())
+        dyn = exact.dynamics_dataset(traj.load(), contacts.load())
     t = dyn["t"].values
     out = {}
     for tau, curve in (("tau_cont", "p_contact"), ("tau_vor", "p_voronoi")):

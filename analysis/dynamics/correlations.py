@@ -1,5 +1,7 @@
-"""Long-time dynamics of the stroboscopic trajectory: mean squared displacements,
-self-overlap and chi4, Voronoi and contact persistence, and their scalars.
+"""The exact kernels of the long-time dynamics of the stroboscopic trajectory, on
+every lag and origin: mean squared displacements, self-overlap and chi4, Voronoi and
+contact persistence, and the spatial blocks of their bootstrap. The observables of
+``analysis.dynamics.observables`` call them in the exact pass (``exact``).
 
 Conventions shared by every function here:
 
@@ -19,12 +21,7 @@ Conventions shared by every function here:
 import numba
 import numpy as np
 import scipy.fft
-import xarray as xr
 
-from analysis.common import statistics
-from analysis.dynamics import aging
-from analysis.common.declarations import variables
-from analysis.dynamics import outputs
 from analysis.dynamics.voronoi import neighbour_set_hashes
 
 OVERLAP_A = 0.3    # cm, 0.3 d_s: self-overlap threshold (paper)
@@ -430,169 +427,3 @@ def contact_persistence(i: np.ndarray, j: np.ndarray, frame: np.ndarray, n_frame
     with np.errstate(divide="ignore", invalid="ignore"):
         persistence = np.where(origins > 0, kept / origins, np.nan)
     return _out(persistence, atom_blocks), _out(origins, atom_blocks)
-
-
-def _mean_over_blocks(block_curves: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    return statistics.block_means(np.ones((1, len(block_curves))), block_curves, weights)[0]
-
-
-def dynamics_dataset(traj: xr.Dataset, cycle_contacts: xr.Dataset,
-                     overlap_a: float = OVERLAP_A, *, block_grid: int = BLOCK_GRID) -> xr.Dataset:
-    """All time-correlation functions of one run: the content of ``dynamics.nc``.
-
-    ``traj`` is a ``traj.nc`` Dataset (stroboscopic frames at consecutive integer
-    cycles), ``cycle_contacts`` the ``cycle_contacts.nc`` one. Dimension ``t``: integer
-    lags in cycles. Variables (outputs.md): ``tmsd`` (msd of the unwrapped x, y of the
-    mobile particles), ``rmsd`` (msd of their integrated rotation), ``overlap`` and
-    ``chi4`` (``self_overlap`` with threshold ``overlap_a`` cm), ``p_voronoi``
-    (``voronoi_persistence``, walls as generators), ``p_contact``
-    (``contact_persistence`` of the contacts between two mobile particles: the walls
-    are a boundary driven by the protocol, not part of the pack's contact network,
-    the convention of the coordination number Z too); both are survival functions,
-    and ``p_voronoi_again``, ``p_contact_again`` their "present again" readings. Beside them, on dimension
-    ``block``, the per-block curves ``<name>_block`` and their weights
-    ``n_mobile_block`` (particles) and ``p_contact_origins_block`` (contacts times
-    origins), from which ``dynamics_scalars`` bootstraps confidence intervals; blocks
-    are ``spatial_blocks`` of the first frame on a ``block_grid`` square grid.
-    ``tmsd`` and ``rmsd`` (and their block curves) carry a ``zero_floor`` attribute
-    (``zero_floor``). Dims, units and long names: ``outputs.DYNAMICS_NC``.
-    """
-    time = np.asarray(traj["time"].values, dtype=np.float64)
-    check_one_cycle_apart(time)
-    mobile = np.asarray(traj["wall"].values) == 0
-    xy = traj["coordinates"].values[:, :, :2]      # 2D: z = 0; a view, all atoms
-    x = xy[:, mobile]                              # a copy, in the stored precision
-    rotation = traj["rotation"].values[:, mobile]
-    T, n_mobile = x.shape[:2]
-    blocks = spatial_blocks(x[0], block_grid)
-    n_blocks = int(blocks.max()) + 1
-    atom_blocks = np.zeros(mobile.size, dtype=np.int64)
-    atom_blocks[mobile] = blocks
-
-    curves = {"tmsd": msd(x, blocks), "rmsd": msd(rotation, blocks)}
-    curves["overlap"], chi4 = self_overlap(x, overlap_a, blocks)
-    hashes = voronoi_hashes(xy, traj["radius"].values, mobile)
-    curves["p_voronoi"] = label_persistence(hashes, blocks)
-    ci, cj = (cycle_contacts[v].values.astype(np.int64) for v in ("i", "j"))
-    between_mobile = mobile[ci] & mobile[cj]
-    contacts = (ci[between_mobile], cj[between_mobile],
-                cycle_contacts["frame"].values[between_mobile], T)
-    curves["p_contact"], contact_origins = contact_persistence(*contacts, atom_blocks)
-    members = np.bincount(blocks, minlength=n_blocks)
-    # The "present again" readings, secondary curves beside the survival functions.
-    again = {"p_voronoi_again": label_persistence(hashes, returns=True),
-             "p_contact_again": contact_persistence(*contacts, returns=True)[0]}
-
-    values, floors = {}, {"tmsd": zero_floor(x), "rmsd": zero_floor(rotation)}
-    for name, block_curves in curves.items():
-        weights = contact_origins if name == "p_contact" else members
-        values[name] = _mean_over_blocks(block_curves, weights)
-        values[f"{name}_block"] = block_curves
-    values.update(again, chi4=chi4, n_mobile_block=members,
-                  p_contact_origins_block=contact_origins)
-    walls = aging.wall_rows(traj["type"].values, traj["type"].attrs["flag_values"],
-                            traj["type"].attrs["flag_meanings"])
-    values.update(aging.cycle_series(xy, traj["radius"].values, ~mobile, walls,
-                                     *contacts[:3]))
-    extra = {key: {"zero_floor": floor} for name, floor in floors.items()
-             for key in (name, f"{name}_block")}
-    attrs = {k: traj.attrs[k] for k in ("mu", "seed", "scene") if k in traj.attrs}
-    attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
-                 first_cycle=float(time[0]) if time.size else float("nan"))
-    coords = {"t": np.arange(T), "block": np.arange(n_blocks), "cycle": time}
-    return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
-                      coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)
-
-
-def dynamics_scalars(dyn: xr.Dataset, *, tmsd_level: float = TMSD_LEVEL,
-                     decades: float = SLOPE_DECADES, cage: float = CAGE,
-                     n_boot: int = statistics.N_BOOT, seed: int = 0) -> dict:
-    """The run's dynamics scalars from a ``dynamics_dataset``: those declared in
-    ``outputs.SCALARS`` (outputs.md) and ``outputs.EXTRA_SCALARS``.
-
-    - ``tmsd_slope``, ``rmsd_slope`` (+ ``_lo``, ``_hi``, 95% CI): long-time slope of
-      log MSD vs log t over the last ``decades`` decades of lag (config
-      ``analysis.slope_decades``; ``statistics.slope_with_ci``), as the paper fits
-      its last decades; extras ``<name>_slope_decades`` (decades the fit spans, fewer
-      than ``decades`` for a short run), ``<name>_slope_lag_min``, ``_lag_max`` (its
-      lags) and ``<name>_zero`` (True for an identically zero curve, whose slope is
-      NaN).
-    - ``tmsd_late``: the TMSD at the longest lag; ``tmsd_late_decompacted``: less the
-      part the pack's affine compaction gives (``aging.compaction_msd`` of the wall
-      height); ``tmsd_cage``: ``cage`` (cm^2), the level a caged run stays below.
-    - ``quiet_fraction``: the share of quiet cycles (``aging.quiet_fraction``).
-    On a period grid (attribute ``origin_period`` > 1) the series read off frames
-    alone (``outputs.FRAME_READ_SERIES``) are not there at every cycle: their drifts
-    and quiet_fraction are NaN and the steady test goes without them.
-    - ``tmsd_1``, ``rmsd_1``: the MSDs at t = 1 (NaN for a run of one frame).
-    - ``tau_cont``, ``tau_vor``, ``tau_qs``: first fall of p_contact, p_voronoi, overlap
-      to 1/e; ``tau_tmsd``: first rise of the TMSD to ``tmsd_level`` cm^2
-      (``statistics.crossing_time_with_ci``), each with ``_lo``, ``_hi`` and
-      ``_censored``.
-    - ``steady``, ``drift_<series>``, ``drift_<series>_se``: the aging test of
-      ``aging.steady_state`` on the per-cycle series.
-    Confidence intervals: cluster bootstrap over the spatial blocks, ``n_boot``
-    replicates from ``seed``. Values are plain Python floats and bools (None for a
-    verdict that cannot be made).
-    """
-    t = dyn["t"].values
-    members = dyn["n_mobile_block"].values
-    out = {}
-    for name in ("tmsd", "rmsd"):
-        fit = statistics.slope_with_ci(t, dyn[name].values, dyn[f"{name}_block"].values,
-                                       members, decades=decades,
-                                       zero_floor=dyn[name].attrs["zero_floor"],
-                                       n_boot=n_boot, seed=seed)
-        out.update({f"{name}_slope": fit["slope"], f"{name}_slope_lo": fit["lo"],
-                    f"{name}_slope_hi": fit["hi"], f"{name}_slope_decades": fit["decades"],
-                    f"{name}_slope_lag_min": fit["lag_min"],
-                    f"{name}_slope_lag_max": fit["lag_max"], f"{name}_zero": fit["zero"]})
-    out.update(_aged_scalars(dyn, members, decades, n_boot, seed))
-    for name in ("tmsd", "rmsd"):
-        out[f"{name}_1"] = float(dyn[name].values[1]) if t.size > 1 else float("nan")
-    late = float(dyn["tmsd"].values[-1]) if t.size > 1 else float("nan")
-    compaction = aging.compaction_msd(dyn["wall_height_cycle"].values, int(t[-1]))
-    on_grid = int(dyn.attrs.get("origin_period", 1)) > 1   # frames of some cycles only
-    out.update(tmsd_late=late, tmsd_late_decompacted=late - compaction, tmsd_cage=cage,
-               quiet_fraction=float("nan") if on_grid else
-               aging.quiet_fraction(dyn["moving_cycle"].values))
-    crossings = {"tau_cont": ("p_contact", np.exp(-1.0), False),
-                 "tau_vor": ("p_voronoi", np.exp(-1.0), False),
-                 "tau_qs": ("overlap", np.exp(-1.0), False),
-                 "tau_tmsd": ("tmsd", tmsd_level, True)}
-    for tau in outputs.TAUS:
-        name, level, rising = crossings[tau]
-        weights = dyn["p_contact_origins_block"].values if name == "p_contact" else members
-        res = statistics.crossing_time_with_ci(t, dyn[name].values, dyn[f"{name}_block"].values,
-                                               weights, level, rising=rising,
-                                               n_boot=n_boot, seed=seed)
-        out.update({tau: res["tau"], f"{tau}_lo": res["lo"], f"{tau}_hi": res["hi"],
-                    f"{tau}_censored": res["censored"]})
-    out.update(aging.steady_state(dyn["cycle"].values,
-                                  {name: dyn[name].values for name in outputs.AGING_SERIES},
-                                  outputs.FRAME_READ_SERIES if on_grid else ()))
-    return {k: _plain(v) for k, v in out.items()}
-
-
-def _aged_scalars(dyn: xr.Dataset, members, decades: float, n_boot: int, seed: int) -> dict:
-    """tmsd_aged_slope (+ _lo, _hi), tmsd_aged_late and aged_from; NaN for a
-    dynamics.nc from before the aged TMSD was measured, or a run too short for it."""
-    nan = float("nan")
-    out = dict(tmsd_aged_slope=nan, tmsd_aged_slope_lo=nan, tmsd_aged_slope_hi=nan,
-               tmsd_aged_late=nan, aged_from=float(dyn.attrs.get("aged_from", nan)))
-    if "tmsd_aged" not in dyn or dyn.sizes["aged_t"] < 3:
-        return out
-    fit = statistics.slope_with_ci(dyn["aged_t"].values, dyn["tmsd_aged"].values,
-                                   dyn["tmsd_aged_block"].values, members, decades=decades,
-                                   zero_floor=dyn["tmsd_aged"].attrs["zero_floor"],
-                                   n_boot=n_boot, seed=seed)
-    out.update(tmsd_aged_slope=fit["slope"], tmsd_aged_slope_lo=fit["lo"],
-               tmsd_aged_slope_hi=fit["hi"], tmsd_aged_late=float(dyn["tmsd_aged"].values[-1]))
-    return out
-
-
-def _plain(value):
-    """A JSON-ready scalar: bool, None or float."""
-    if value is None or isinstance(value, (bool, np.bool_)):
-        return value if value is None else bool(value)
-    return float(value)

@@ -15,15 +15,38 @@ frame. What it makes is written into traj.nc beside the frames
 (``variables``) and read back by ``streaming.stored_pairs`` and ``resume``.
 """
 
+import functools
+
 import numpy as np
 
 from analysis.dynamics.aging import CycleSeries
 from analysis.dynamics.correlations import BLOCK_GRID, spatial_blocks
+from analysis.dynamics.observables import PAIR_SUMS
 from analysis.dynamics.streaming import (DENSE_LAGS, OriginSchedule, PositionPairs,
                                          largest_magnitudes, stored_pairs, unlike_setting)
 from analysis.dynamics.voronoi import hashed_ahead
+from analysis.store.netcdf import SparseTraj
+from analysis.store.run_files import frames_kept
 
-PER_LAG = ("origins", "q2", "same_set")      # the other sums are per block and lag
+# the sums over every disk, per lag; the others are per block and lag
+PER_LAG = tuple(name for name, spec in PAIR_SUMS.items() if spec.per == "lag")
+
+
+def sparse_traj(spec, cycles: int, traj_period: int, workers: int = 0,
+                overlap_a: float | None = None) -> SparseTraj | None:
+    """How traj.nc keeps the frames of a run's first ``cycles`` cycles at
+    ``traj_period`` > 1 (``analysis.store.run_files.frames_kept``; None at 1): every
+    frame read by a ``GridReader``, with ``workers`` tessellating processes, for the
+    series and the sums of the pairs of frames not kept (at the self-overlap
+    distance ``overlap_a``, cm)."""
+    if traj_period == 1:
+        return None
+    if overlap_a is None:
+        raise ValueError("a store on a period grid sums the self-overlap: give overlap_a")
+    keep = frames_kept(cycles, spec.transient_cycles, spec.window, traj_period)
+    reader = functools.partial(GridReader, period=traj_period, overlap_a=overlap_a,
+                               workers=workers)
+    return SparseTraj(keep, reader, traj_period)
 
 
 def frames_held(n_frames: int, period: int, dense: int = DENSE_LAGS) -> int:

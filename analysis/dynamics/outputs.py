@@ -1,38 +1,20 @@
 """What the dynamics stage writes: the variables of dynamics.nc and d2min.nc and the
 scalars it adds to summary.json (outputs.md), each declared once."""
 
-from analysis.common.declarations import Quantity
+from analysis.common.declarations import Quantity, by_name
 from analysis.common.statistics import CONFIDENCE
+from analysis.dynamics.observables import OBSERVABLES, RELAXATION_RULES
 
 # ---------------------------------------------------------------- dynamics.nc
 
-TMSD = Quantity("tmsd", "centimeter^2", "translational mean squared displacement", ("t",))
-RMSD = Quantity("rmsd", "radian^2", "rotational mean squared displacement", ("t",))
-OVERLAP = Quantity("overlap", "1", "self-overlap Q_s, threshold {overlap_a} cm", ("t",))
-# Persistence as survival (docs/physics.md): still intact at every frame since the origin.
-P_VORONOI = Quantity("p_voronoi", "1", "radical Voronoi neighbour-set persistence: "
-                     "fraction of sets unchanged since the origin", ("t",))
-P_CONTACT = Quantity("p_contact", "1", "mobile-mobile contact persistence: fraction of "
-                     "the origin's contacts intact since the origin", ("t",))
-# The time-correlation functions, each stored also per spatial block (``<name>_block``).
-CURVES = (TMSD, RMSD, OVERLAP, P_VORONOI, P_CONTACT)
-
-
-def _per_block(curve: Quantity) -> Quantity:
-    return Quantity(f"{curve.name}_block", curve.units, curve.long_name, ("block", *curve.dims))
-
+# The time-correlation functions, each stored also per spatial block (``<name>_block``),
+# and what else each makes: declared by its class (analysis.dynamics.observables).
+CURVES = tuple(observable.curve for observable in OBSERVABLES)
+TMSD, RMSD = (by_name(CURVES)[name] for name in ("tmsd", "rmsd"))
 
 DYNAMICS_NC = (
-    *(q for curve in CURVES for q in (curve, _per_block(curve))),
-    Quantity("chi4", "1", "dynamic susceptibility N_mobile Var_t0 Q(t0, t)", ("t",)),
-    # The "present again" readings (equal at the two ends; what came back counts).
-    Quantity("p_voronoi_again", "1", "fraction of neighbour sets equal at the origin and "
-             "at lag t", ("t",)),
-    Quantity("p_contact_again", "1", "fraction of the origin's contacts present at lag t",
-             ("t",)),
+    *(q for observable in OBSERVABLES for q in observable.declarations()),
     Quantity("n_mobile_block", "1", "mobile particles in the block", ("block",)),
-    Quantity("p_contact_origins_block", "1",
-             "sum over origins of the contacts present at the origin", ("block", "t")),
     # The aging test's per-cycle series (analysis.dynamics.aging), at each kept cycle.
     Quantity("z_cycle", "1", "coordination number Z of the mobile particles at the "
              "cycle's start", ("cycle",)),
@@ -101,12 +83,7 @@ def _at_one_cycle(curve: Quantity) -> Quantity:
 
 
 # The relaxation times, each the first crossing of a curve's level (interpolated).
-RELAXATION_TIMES = (
-    Quantity("tau_cont", "cycle", "time at which p_contact first falls to 1/e"),
-    Quantity("tau_vor", "cycle", "time at which p_voronoi first falls to 1/e"),
-    Quantity("tau_qs", "cycle", "time at which overlap (Q_s) first falls to 1/e"),
-    Quantity("tau_tmsd", "cycle", "time at which tmsd first rises to the level tmsd_level"),
-)
+RELAXATION_TIMES = tuple(rule.quantity for rule in RELAXATION_RULES)
 TAUS = tuple(tau.name for tau in RELAXATION_TIMES)
 
 # outputs.md, "Scalars", in its order.

@@ -1,7 +1,7 @@
 """The dynamics analysis of a run too long to hold in memory: one pass over the frames
 of traj.nc and cycle_contacts.nc, in bounded memory, on a banded lag grid.
 
-``correlations.dynamics_dataset`` averages every lag 0 .. T-1 over every time origin
+``exact.dynamics_dataset`` averages every lag 0 .. T-1 over every time origin
 and holds the whole trajectory (about 450 bytes an atom a frame, plus two (T, T) int32
 arrays for the self-overlap): 4 GB is reached near 800 frames of 10^4 disks, and the
 paper's 9e5-cycle runs would need terabytes. Here the frames are read in blocks and
@@ -72,14 +72,16 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from analysis.common import statistics
 from analysis.common.declarations import variables
-from analysis.dynamics import aging, correlations, outputs
+from analysis.dynamics import aging, correlations, exact, outputs
+from analysis.dynamics.observables import (OBSERVABLES, PAIR_SUMS, FramePairs, StreamedRun,
+                                           with_curves)
 from analysis.dynamics.correlations import BLOCK_GRID, OVERLAP_A, spatial_blocks
 from analysis.dynamics.voronoi import hashed_ahead
 from analysis.common import digests
 from analysis.common.atomic import atomic_path
 from analysis.store.netcdf import open_traj
+from analysis.store.run_files import check_period, frames_on_period_grid
 
 DENSE_LAGS = 16            # m: lags per octave of the banded grid
 FRAMES_PER_READ = 64       # traj.nc frames read at once
@@ -123,11 +125,6 @@ def banded_lags(n_frames: int, dense: int = DENSE_LAGS) -> tuple[np.ndarray, np.
     return np.array(lags, dtype=np.int64), np.array(strides, dtype=np.int64)
 
 
-def check_period(period: int) -> None:
-    if period < 1 or period & (period - 1):
-        raise ValueError(f"the origin period must be a power of 2, got {period}")
-
-
 def short_lags(dense: int, period: int) -> tuple[np.ndarray, np.ndarray]:
     """(lags, strides) of the banded grid's lags of stride below ``period``, whatever
     the run's length: those a store on the grid of ``period`` pairs over every frame
@@ -138,16 +135,6 @@ def short_lags(dense: int, period: int) -> tuple[np.ndarray, np.ndarray]:
     return lags[short], strides[short]
 
 
-def frames_on_period_grid(n_frames: int, period: int = 1) -> np.ndarray:
-    """(n_frames,) bool: the frames a pass over a trajectory stored on the grid of
-    ``period`` pairs, the multiples of ``period``. The lags of stride ``period`` or
-    more (part "long" of ``OriginSchedule``) take origins that their stride divides and
-    reach frames that it divides; every other pair the store has summed while it read
-    every frame."""
-    check_period(period)
-    return np.arange(n_frames) % period == 0
-
-
 LAG_GRIDS = ("auto", "all", "banded")
 
 
@@ -155,7 +142,7 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                     lag_grid: str = "auto", memory_gb: float = 4.0,
                     workers: int = 0, checkpoint=None) -> xr.Dataset:
     """dynamics.nc's content for a run's traj.nc and cycle_contacts.nc: on every lag
-    (``correlations.dynamics_dataset``, the whole run in memory) or on the banded grid
+    (``exact.dynamics_dataset``, the whole run in memory) or on the banded grid
     (``streamed_dynamics_dataset``). ``lag_grid`` "auto" takes every lag when the exact
     analysis fits ``memory_gb`` (``exact_analysis_bytes``), the banded grid otherwise;
     on the banded grid ``workers`` processes tessellate ahead and the pass saves its
@@ -177,7 +164,7 @@ def dynamics_of_run(traj_path, contacts_path, overlap_a: float = OVERLAP_A, *,
                                             workers=workers, checkpoint=checkpoint)
     else:
         with open_traj(traj_path) as traj, xr.open_dataset(contacts_path) as contacts:
-            dataset = correlations.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
+            dataset = exact.dynamics_dataset(traj.load(), contacts.load(), overlap_a)
         dataset.attrs["lag_grid"] = "all"
     return with_aged_tmsd(dataset, traj_path)
 
@@ -484,30 +471,26 @@ class OriginSchedule:
         return frame + reach if reach >= 0 else -1
 
 
-SUMS = ("origins", "tmsd", "rmsd", "hits", "q2", "same_set")
+SUMS = tuple(PAIR_SUMS)  # what a pass sums over frame pairs: traj.nc's names on a grid
 
 
 class PositionPairs:
-    """The sums over the pairs of a schedule that positions, rotations and
-    neighbour-set hashes give, per lag (and spatial block): the pairs counted, the
-    squared displacements and rotations, the disks within the self-overlap distance
-    and the square of their count (chi4's), the disks whose neighbour set is the same.
-    Each (origin, frame) pair is evaluated exactly, and each (block, lag)'s sum runs
-    over the disks in their order whichever other lags a frame ends, so that the
-    parts of a schedule add up to its whole bit for bit. The frames are held until
-    their last pair."""
+    """The sums over the pairs of a schedule that the observables' ``pair_sums`` name
+    (``observables.PAIR_SUMS``, from positions, rotations and neighbour-set hashes),
+    per lag (and spatial block), and the pairs each lag counted (``origins``). Each
+    (origin, frame) pair is evaluated exactly, and each (block, lag)'s sum runs over
+    the disks in their order whichever other lags a frame ends, so that the parts of
+    a schedule add up to its whole bit for bit. The frames are held until their last
+    pair."""
 
     def __init__(self, schedule: OriginSchedule, blocks: np.ndarray, overlap_a: float):
         self.schedule, self.blocks = schedule, blocks
         self.n_blocks = int(blocks.max()) + 1
-        self.a2 = overlap_a * overlap_a
+        self.overlap_a = overlap_a
         n_lags = schedule.lags.size
-        self.origins = np.zeros(n_lags, dtype=np.int64)
-        self.tmsd = np.zeros((self.n_blocks, n_lags))
-        self.rmsd = np.zeros((self.n_blocks, n_lags))
-        self.hits = np.zeros((self.n_blocks, n_lags), dtype=np.int64)
-        self.q2 = np.zeros(n_lags, dtype=np.int64)          # sum over origins of (N Q)^2
-        self.same_set = np.zeros(n_lags, dtype=np.int64)
+        self.totals = {name: np.zeros((self.n_blocks, n_lags) if spec.per == "block"
+                                      else n_lags, dtype=spec.dtype)
+                       for name, spec in PAIR_SUMS.items()}
         self.held = {}                                # frame -> (xy, rot, hashes)
 
     def add(self, k: int, xy, rot, labels) -> None:
@@ -519,19 +502,21 @@ class PositionPairs:
             if missing:
                 raise ValueError(f"frame {k} pairs with frame {missing[0]}, which was not "
                                  "given (a stored trajectory lacks it)")
-            xy0 = np.stack([self.held[f][0] for f in frames])          # (p, n, 2)
-            d2 = ((xy[None] - xy0) ** 2).sum(axis=2)                    # (p, n)
-            dr2 = (rot[None] - np.stack([self.held[f][1] for f in frames])) ** 2
-            near = d2 < self.a2
-            self.origins[due] += 1
-            self.tmsd[:, due] += self._block_sums(d2)
-            self.rmsd[:, due] += self._block_sums(dr2)
-            self.hits[:, due] += self._block_counts(near)
-            q = near.sum(axis=1)
-            self.q2[due] += q * q
-            labels0 = np.stack([self.held[f][2] for f in frames])
-            self.same_set[due] += (labels0 == labels[None]).sum(axis=1)
+            pairs = FramePairs([self.held[int(f)] for f in frames], xy, rot, labels,
+                               self.overlap_a)
+            self.totals["origins"][due] += 1
+            for observable in OBSERVABLES:
+                for name, terms in observable.pair_values(pairs).items():
+                    self._add(name, due, terms)
         self.schedule.release(self.held, k)
+
+    def _add(self, name: str, due: np.ndarray, terms: np.ndarray) -> None:
+        if PAIR_SUMS[name].per == "lag":
+            self.totals[name][due] += terms
+        elif terms.dtype == bool:
+            self.totals[name][:, due] += self._block_counts(terms)
+        else:
+            self.totals[name][:, due] += self._block_sums(terms)
 
     def _bins(self, rows: int) -> np.ndarray:
         return (np.arange(rows)[:, None] * self.n_blocks + self.blocks[None, :]).ravel()
@@ -548,12 +533,12 @@ class PositionPairs:
                            minlength=rows * self.n_blocks).reshape(rows, -1).T
 
     def sums(self) -> dict:
-        return {name: getattr(self, name) for name in SUMS}
+        return self.totals
 
     def take(self, sums: dict) -> None:
         """Go on from ``sums`` (another PositionPairs' ``sums``, of the same lags)."""
         for name in SUMS:
-            np.copyto(getattr(self, name), sums[name], casting="same_kind")
+            np.copyto(self.totals[name], sums[name], casting="same_kind")
 
 
 class ContactPairs:
@@ -672,9 +657,10 @@ def _file_identity(path) -> str:
 
 
 def checkpoint_key(traj_path, contacts_path, **settings) -> dict:
-    """What a checkpoint was made from: the two files and the pass's settings."""
+    """What a checkpoint was made from: the two files, the pass's settings and the sums
+    its accumulators make (a checkpoint of another list of observables is not taken)."""
     return {"traj": _file_identity(traj_path), "contacts": _file_identity(contacts_path),
-            **settings}
+            "sums": SUMS, **settings}
 
 
 def checkpoint_key_file() -> Path:
@@ -728,7 +714,7 @@ def streamed_dynamics_dataset(traj_path, contacts_path, overlap_a: float = OVERL
                               workers: int = 0, checkpoint=None,
                               checkpoint_seconds: float = CHECKPOINT_SECONDS) -> xr.Dataset:
     """The content of ``dynamics.nc`` from the files, in one pass: the variables of
-    ``correlations.dynamics_dataset`` with ``t`` the banded lags (module docstring;
+    ``exact.dynamics_dataset`` with ``t`` the banded lags (module docstring;
     attribute ``lag_grid`` "banded", ``dense_lags`` m). Exact at every lag where the
     exact analysis is: the survival functions, their block curves and origins, and the
     aging series; the two-time correlations are exact below 2 m lags and within 2 m
@@ -883,34 +869,19 @@ def all_pairs(state: OnePass, stored: StoredPairs | None) -> tuple[dict, np.ndar
 
 
 def _dataset(run: RunStatics, state: OnePass, stored: StoredPairs | None = None) -> xr.Dataset:
-    voronoi, contact_runs, blocks = state.voronoi, state.contact_runs, state.blocks
+    contact_runs, blocks = state.contact_runs, state.blocks
     overlap_a, block_grid, dense = state.overlap_a, state.block_grid, state.dense
     pairs, largest = all_pairs(state, stored)
-    T, lags = run.n_frames, state.pairs.schedule.lags
     n_blocks, n_mobile = state.pairs.n_blocks, blocks.size
     members = np.bincount(blocks, minlength=n_blocks)
-    per_block = members[:, None] * pairs["origins"][None, :]
-    curves = {"tmsd": pairs["tmsd"] / per_block, "rmsd": pairs["rmsd"] / per_block,
-              "overlap": pairs["hits"] / per_block,
-              "p_voronoi": (voronoi.counts() / (members[:, None] * (T - np.arange(T))))[:, lags]}
-    cum = np.concatenate([np.zeros((n_blocks, 1), np.int64),
-                          np.cumsum(contact_runs.present, axis=1)], axis=1)
-    contact_origins = cum[:, T - lags]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        curves["p_contact"] = np.where(contact_origins > 0,
-                                       contact_runs.counts()[:, lags] / contact_origins, np.nan)
-        at_origin = state.contact_pairs.at_origin
-        again = state.contact_pairs.again / np.where(at_origin > 0, at_origin, np.nan)
-    q1 = pairs["hits"].sum(axis=0)
-    n_origins = pairs["origins"].astype(np.float64)
-    values = {"chi4": (n_origins * pairs["q2"] - q1 * q1) / (n_origins ** 2 * n_mobile),
-              "p_voronoi_again": pairs["same_set"] / (n_mobile * n_origins),
-              "p_contact_again": again, "n_mobile_block": members,
-              "p_contact_origins_block": contact_origins}
-    for name, block_curves in curves.items():
-        weights = contact_origins if name == "p_contact" else members
-        values[name] = statistics.block_means(np.ones((1, n_blocks)), block_curves, weights)[0]
-        values[f"{name}_block"] = block_curves
+    streamed = StreamedRun(run.n_frames, state.pairs.schedule.lags, members, pairs, largest,
+                           state.voronoi, contact_runs, state.contact_pairs)
+    made = {"n_mobile_block": members}
+    attributes = {}
+    for observable in OBSERVABLES:
+        made.update(observable.streamed(streamed))
+        attributes.update(observable.streamed_attributes(streamed))
+    values = with_curves(made)
     present = contact_runs.present.sum(axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         survival = np.where(present > 0, contact_runs.kept_next / present, np.nan)
@@ -918,14 +889,10 @@ def _dataset(run: RunStatics, state: OnePass, stored: StoredPairs | None = None)
     values.update(z_cycle=2.0 * present / n_mobile, phi_cycle=state.phi,
                   tmsd_cycle=state.tmsd_cycle, contact_survival_cycle=survival,
                   moving_cycle=state.moving, wall_height_cycle=state.wall_height)
-    floors = {"tmsd": correlations.precision_floor(largest[0], 2),
-              "rmsd": correlations.precision_floor(largest[1], 1)}
-    extra = {key: {"zero_floor": floor} for name, floor in floors.items()
-             for key in (name, f"{name}_block")}
     attrs = {k: run.attrs[k] for k in ("mu", "seed", "scene") if k in run.attrs}
     attrs.update(n_mobile=n_mobile, overlap_a=overlap_a, block_grid=block_grid,
                  first_cycle=float(run.time[0]), lag_grid="banded", dense_lags=dense,
                  origin_period=state.period)
-    coords = {"t": lags, "block": np.arange(n_blocks), "cycle": run.time}
-    return xr.Dataset(variables(outputs.DYNAMICS_NC, values, extra, overlap_a=overlap_a),
+    coords = {"t": streamed.lags, "block": np.arange(n_blocks), "cycle": run.time}
+    return xr.Dataset(variables(outputs.DYNAMICS_NC, values, attributes, overlap_a=overlap_a),
                       coords=variables(outputs.DYNAMICS_NC, coords), attrs=attrs)

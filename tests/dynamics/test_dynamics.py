@@ -12,6 +12,8 @@ from scipy.spatial import cKDTree
 
 from analysis.common.declarations import differences
 from analysis.dynamics import aging, correlations as dy, outputs, streaming
+from analysis.dynamics.exact import dynamics_dataset
+from analysis.dynamics.scalars import dynamics_scalars
 from analysis.common import statistics as st
 
 RNG = np.random.default_rng
@@ -96,8 +98,8 @@ def brownian_run():
     x = brownian(T, side * side, D_BROWN, seed=11, start=_grid(side, 1.3, 2.6))
     rotation = np.broadcast_to(RNG(3).uniform(-3, 3, side * side), (T, side * side)).copy()
     traj, contacts = make_run(x, rotation, size=30.0)
-    dyn = dy.dynamics_dataset(traj, contacts)
-    return traj, contacts, dyn, dy.dynamics_scalars(dyn)
+    dyn = dynamics_dataset(traj, contacts)
+    return traj, contacts, dyn, dynamics_scalars(dyn)
 
 
 # ---------------------------------------------------------------- MSD
@@ -462,7 +464,7 @@ def test_dynamics_dataset_writes_what_it_declares(brownian_run, tmp_path):
     dyn = aging.with_age_series(streaming.with_aged_tmsd(dyn, tmp_path / "traj.nc"))
     assert dyn.attrs["aged_from"] == traj["time"].values[0] + 99
     # Brownian: diffusive at every age (400 disks, a lag's mean within ~5 %)
-    assert dy.dynamics_scalars(dyn)["tmsd_aged_slope"] == pytest.approx(1.0, abs=0.15)
+    assert dynamics_scalars(dyn)["tmsd_aged_slope"] == pytest.approx(1.0, abs=0.15)
     assert differences(dyn, outputs.DYNAMICS_NC, overlap_a=dy.OVERLAP_A) == []
     assert dyn["overlap"].attrs["long_name"] == f"self-overlap Q_s, threshold {dy.OVERLAP_A} cm"
     for name in ("tmsd", "rmsd", "tmsd_block", "rmsd_block", "tmsd_aged", "tmsd_aged_block"):
@@ -504,7 +506,7 @@ def test_scalars_survive_a_netcdf_round_trip(brownian_run, tmp_path):
     *_, dyn, scalars = brownian_run
     dyn.to_netcdf(tmp_path / "dynamics.nc")
     with xr.open_dataset(tmp_path / "dynamics.nc") as back:
-        again = dy.dynamics_scalars(back)
+        again = dynamics_scalars(back)
     assert json.dumps(again) == json.dumps(scalars)
 
 
@@ -513,8 +515,8 @@ def test_censored_persistence_in_a_frozen_run():
     # the longest lag, flagged, with hi NaN; slopes of the zero curves undefined
     T, side = 12, 5
     x = np.broadcast_to(_grid(side, 1.0, 1.0), (T, side * side, 2)).copy()
-    dyn = dy.dynamics_dataset(*make_run(x, np.zeros((T, side * side)), size=6.0))
-    s = dy.dynamics_scalars(dyn, n_boot=50)
+    dyn = dynamics_dataset(*make_run(x, np.zeros((T, side * side)), size=6.0))
+    s = dynamics_scalars(dyn, n_boot=50)
     for tau in outputs.TAUS:
         assert s[tau] == s[f"{tau}_lo"] == T - 1 and s[f"{tau}_censored"]
         assert math.isnan(s[f"{tau}_hi"])
@@ -540,8 +542,8 @@ def test_a_caged_run_that_never_relaxes_is_censored_with_finite_slopes():
     x = _ornstein_uhlenbeck(T, n, 0.3, 0.01, seed=8)
     x += _triangular(side, 0.9, 1.5) - x.mean(axis=0)
     rot = _ornstein_uhlenbeck(T, n, 0.3, 0.05, seed=9)[..., 0]
-    dyn = dy.dynamics_dataset(*make_run(x, rot - rot.mean(axis=0), size=10.0))
-    s = dy.dynamics_scalars(dyn, n_boot=50)
+    dyn = dynamics_dataset(*make_run(x, rot - rot.mean(axis=0), size=10.0))
+    s = dynamics_scalars(dyn, n_boot=50)
     for tau in outputs.TAUS:
         assert s[f"{tau}_censored"] and s[tau] == T - 1, tau
     for slope in ("tmsd_slope", "rmsd_slope"):
@@ -554,8 +556,8 @@ def test_a_caged_run_that_never_relaxes_is_censored_with_finite_slopes():
 def test_runs_with_very_few_frames(T):
     x = brownian(T, 36, 0.05, seed=T, start=_grid(6, 1.2, 1.0))
     rot = np.cumsum(RNG(T).normal(0, 0.1, (T, 36)), axis=0)
-    dyn = dy.dynamics_dataset(*make_run(x, rot, size=8.0))
-    s = dy.dynamics_scalars(dyn, n_boot=50)
+    dyn = dynamics_dataset(*make_run(x, rot, size=8.0))
+    s = dynamics_scalars(dyn, n_boot=50)
     assert set(s) == SCALARS | EXTRAS and dyn.sizes["t"] == T
     if T == 3:        # lags 1 and 2: a two-point fit over log10(2) decades
         assert s["tmsd_slope_decades"] == pytest.approx(math.log10(2))
@@ -570,7 +572,7 @@ def test_dynamics_dataset_rejects_gaps_in_time():
     traj, contacts = make_run(x, np.zeros((4, 9)), size=4.0)
     traj = traj.assign_coords(time=("frame", [0.0, 1.0, 3.0, 4.0]))
     with pytest.raises(ValueError, match="one cycle apart"):
-        dy.dynamics_dataset(traj, contacts)
+        dynamics_dataset(traj, contacts)
 
 
 def test_spatial_blocks_are_compact_grid_cells():

@@ -11,6 +11,9 @@ import pytest
 import xarray as xr
 
 from analysis.dynamics import correlations as dy, grid_store, streaming
+from analysis.dynamics.exact import dynamics_dataset
+from analysis.dynamics.scalars import dynamics_scalars
+from analysis.store import run_files
 from test_dynamics import RNG, _grid, brownian, make_run
 
 # Variables the streamed analysis computes exactly at every lag of its grid.
@@ -48,7 +51,7 @@ def walkers(tmp_path_factory):
     rotation = np.arange(T)[:, None] * omega[None, :]
     traj, contacts = make_run(x, rotation, size=30.0)
     paths = write_files(tmp_path_factory.mktemp("walkers"), traj, contacts)
-    return (dy.dynamics_dataset(traj, contacts),
+    return (dynamics_dataset(traj, contacts),
             streaming.streamed_dynamics_dataset(*paths, dense=4), omega)
 
 
@@ -113,9 +116,9 @@ def test_short_lags_and_the_period_grid_by_hand():
     assert strides.tolist() == [1, 1, 1, 1, 2, 2, 4, 4, 8, 8]
     assert streaming.short_lags(16, 1)[0].size == 0            # every frame: none
     assert streaming.short_lags(16, 256)[0].size == 32 + 7 * 16   # strides 1 .. 128
-    assert np.flatnonzero(streaming.frames_on_period_grid(40, period=16)).tolist() == \
+    assert np.flatnonzero(run_files.frames_on_period_grid(40, period=16)).tolist() == \
         [0, 16, 32]
-    assert streaming.frames_on_period_grid(40, period=1).all()
+    assert run_files.frames_on_period_grid(40, period=1).all()
     for bad in (0, 3, 48):
         with pytest.raises(ValueError, match="power of 2"):
             streaming.short_lags(16, bad)
@@ -177,7 +180,7 @@ def on_grid(tmp_path_factory):
     x = brownian(T, side * side, 0.005, seed=11, start=_grid(side, 1.3, 2.6))
     rotation = np.cumsum(RNG(8).normal(0, 0.1, (T, side * side)), axis=0)
     traj, contacts = make_run(x, rotation, size=30.0)
-    keep = streaming.frames_on_period_grid(T, period=16)
+    keep = run_files.frames_on_period_grid(T, period=16)
     keep[[25, 75]] = True
     d = tmp_path_factory.mktemp("on_grid")
     sparse = write_files(d, stored_on_grid(traj, keep, 16), contacts)
@@ -211,7 +214,7 @@ def test_a_short_run_on_a_period_grid_agrees_where_its_parts_meet(tmp_path):
     x = brownian(T, side * side, 0.005, seed=3, start=_grid(side, 1.3, 2.6))
     traj, contacts = make_run(x, np.cumsum(RNG(3).normal(0, 0.1, (T, side * side)), axis=0),
                               size=16.0)
-    keep = streaming.frames_on_period_grid(T, period=16)
+    keep = run_files.frames_on_period_grid(T, period=16)
     grid = streaming.streamed_dynamics_dataset(*write_files(
         tmp_path, stored_on_grid(traj, keep, 16), contacts), dense=4)
     (tmp_path / "whole").mkdir()
@@ -229,7 +232,7 @@ def test_a_run_on_a_period_grid_takes_the_banded_grid_or_names_the_setting(on_gr
     self-overlap distance than the store's are refused by name."""
     sparse, _, traj, contacts, _ = on_grid
     paths = write_files(tmp_path, stored_on_grid(
-        traj, streaming.frames_on_period_grid(150, period=64), 64, dense=16), contacts)
+        traj, run_files.frames_on_period_grid(150, period=64), 64, dense=16), contacts)
     auto = streaming.dynamics_of_run(*paths, memory_gb=4.0)
     assert auto.attrs["lag_grid"] == "banded" and auto.attrs["origin_period"] == 64
     assert auto.attrs["dense_lags"] == streaming.DENSE_LAGS
@@ -244,7 +247,7 @@ def test_a_run_on_a_period_grid_takes_the_banded_grid_or_names_the_setting(on_gr
 
 def test_a_run_on_a_period_grid_lacking_a_frame_or_its_sums_is_named(on_grid, tmp_path):
     _, _, traj, contacts, _ = on_grid
-    keep = streaming.frames_on_period_grid(150, period=16)
+    keep = run_files.frames_on_period_grid(150, period=16)
     keep[48] = False
     paths = write_files(tmp_path, stored_on_grid(traj, keep, 16), contacts)
     with pytest.raises(ValueError, match=r"traj.nc lacks 1 frames of its period-16 grid, "
@@ -317,11 +320,11 @@ def test_streamed_scalars_equal_the_exact_ones_when_the_grid_is_complete(tmp_pat
     T, side = 30, 12
     x = brownian(T, side * side, 0.01, seed=5, start=_grid(side, 1.3, 2.6))
     traj, contacts = make_run(x, np.zeros((T, side * side)), size=17.0)
-    exact = dy.dynamics_scalars(dy.dynamics_dataset(traj, contacts), n_boot=50)
-    banded = dy.dynamics_scalars(streaming.streamed_dynamics_dataset(
+    every = dynamics_scalars(dynamics_dataset(traj, contacts), n_boot=50)
+    banded = dynamics_scalars(streaming.streamed_dynamics_dataset(
         *write_files(tmp_path, traj, contacts)), n_boot=50)
-    assert banded.keys() == exact.keys()
-    for name, value in exact.items():
+    assert banded.keys() == every.keys()
+    for name, value in every.items():
         if isinstance(value, float):
             assert banded[name] == pytest.approx(value, rel=1e-9, nan_ok=True), name
         else:
@@ -379,11 +382,11 @@ def test_runs_with_very_few_frames_equal_the_exact_analysis(T, tmp_path):
     x = brownian(T, 36, 0.05, seed=T, start=_grid(6, 1.2, 1.0))
     rot = np.cumsum(RNG(T).normal(0, 0.1, (T, 36)), axis=0)
     traj, contacts = make_run(x, rot, size=8.0)
-    exact = dy.dynamics_dataset(traj, contacts)
+    every = dynamics_dataset(traj, contacts)
     banded = streaming.streamed_dynamics_dataset(*write_files(tmp_path, traj, contacts))
     assert banded["t"].values.tolist() == list(range(T))
     for name in EXACT_AT_EVERY_LAG + AGING + TWO_TIME:
-        np.testing.assert_allclose(banded[name].values, exact[name].values, rtol=1e-10,
+        np.testing.assert_allclose(banded[name].values, every[name].values, rtol=1e-10,
                                    atol=1e-15, err_msg=name)
 
 
@@ -395,15 +398,15 @@ def test_a_run_without_contacts(tmp_path):
     traj, contacts = make_run(x, np.zeros((T, side * side)), size=16.0)
     keep = np.zeros(contacts.sizes["record"], bool)       # walls' contacts only: none kept
     contacts = contacts.isel(record=keep)
-    exact = dy.dynamics_dataset(traj, contacts)
+    every = dynamics_dataset(traj, contacts)
     banded = streaming.streamed_dynamics_dataset(*write_files(tmp_path, traj, contacts))
     assert np.isnan(banded["p_contact"].values).all()
     np.testing.assert_array_equal(banded["p_contact"].values,
-                                  exact["p_contact"].sel(t=banded["t"]).values)
+                                  every["p_contact"].sel(t=banded["t"]).values)
     assert np.isnan(banded["contact_survival_cycle"].values).all()
     assert (banded["p_contact_origins_block"].values == 0).all()
     assert (banded["z_cycle"].values == 0).all()
-    np.testing.assert_array_equal(banded["tmsd"].values, exact["tmsd"].sel(t=banded["t"]).values)
+    np.testing.assert_array_equal(banded["tmsd"].values, every["tmsd"].sel(t=banded["t"]).values)
     np.testing.assert_array_equal(banded["overlap"].values, 1.0)
 
 
@@ -584,4 +587,4 @@ def test_the_dynamics_script_resumes_and_removes_its_checkpoint(long_run, tmp_pa
             np.testing.assert_array_equal(written[name].values, whole[name].values,
                                           err_msg=name)
     assert json.loads((out / "dynamics.json").read_text()).keys() == \
-        dy.dynamics_scalars(whole).keys()
+        dynamics_scalars(whole).keys()

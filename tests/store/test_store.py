@@ -22,7 +22,7 @@ import xarray as xr
 from analysis.dynamics import aging, grid_store, streaming
 from analysis.dynamics.voronoi import neighbour_set_hashes
 from analysis.common import data_file
-from analysis.store import netcdf
+from analysis.store import netcdf, run_files
 from analysis.common.dumps import RECORD_COLUMNS, DumpError, is_record_file, iter_record_frames
 from analysis.simulate.engines import lammps
 
@@ -1040,10 +1040,10 @@ BITS = netcdf.TrajEncoding(compressed=True, significant_bits=20)
 
 def grid_keep(n_kept):
     """The multiples of 8, the window's frames and the last (the workflow's rule,
-    shear_workflow.scripting.frames_kept): the frame 18 of a store through cycle 20
+    analysis.store.run_files.frames_kept): the frame 18 of a store through cycle 20
     is no longer kept once the run goes on to 30."""
     k = np.arange(n_kept)
-    return streaming.frames_on_period_grid(n_kept, 8) | (k < 3) | (k == n_kept - 1)
+    return run_files.frames_on_period_grid(n_kept, 8) | (k < 3) | (k == n_kept - 1)
 
 
 def test_a_store_on_a_period_grid_tessellates_in_processes_as_in_one(tmp_path):

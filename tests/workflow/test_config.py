@@ -522,7 +522,7 @@ def test_the_frames_a_store_on_a_period_grid_keeps():
     .., 320), and off them the window's (k <= 40: constraints, D2min and snapshots
     read them) and the last (where an extension goes on from); the reader sums its
     pairs at the self-overlap distance given."""
-    from shear_workflow.scripting import sparse_traj
+    from analysis.dynamics.grid_store import sparse_traj
     spec = SimpleNamespace(transient_cycles=41, window=(41, 81), chunk_cycles=100)
     sparse = sparse_traj(spec, 400, 64, overlap_a=0.03)
     assert sparse.period == 64 and sparse.keep.size == 360

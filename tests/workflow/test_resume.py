@@ -236,7 +236,7 @@ def test_an_extended_run_on_a_period_grid_stores_and_gives_what_every_frame_does
     from analysis.dynamics import aging
     from analysis.dynamics.outputs import FRAME_READ_SERIES
     from analysis.dynamics.voronoi import neighbour_set_hashes
-    from shear_workflow.scripting import frames_kept
+    from analysis.store.run_files import frames_kept
     workdir = one_copy_run_extended(tmp_path / "on-grid", ON_GRID)
     reference = extended[0]
     run = lambda name: layout.run_file(name, CONFIG["scene"], "0.1", 1)

@@ -14,9 +14,9 @@ import pytest
 from analysis.simulate.protocol import RunSpec, chunk_bounds, engine_jobs
 from analysis.common import digests
 from analysis.common.atomic import atomic_path
+from analysis.store import one_copy as stored
 from analysis.store.netcdf import Head
-from shear_workflow import (configuration, job_resources, layout, run_identity, shear_job,
-                            status, stored)
+from shear_workflow import configuration, job_resources, layout, run_identity, shear_job, status
 from shear_workflow.shear_job import ShearJob
 from conftest import TINY
 

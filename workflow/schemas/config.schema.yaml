@@ -374,11 +374,14 @@ properties:
         type: array
         uniqueItems: true
         items:
-          enum: [steady, tau_tmsd, tau_cont, tau_vor, tau_qs]
+          # steady, then every relaxation time of analysis.dynamics.observables: filled in
+          # by shear_workflow.configuration when it loads this schema
+          enum: [steady]
+          x-and-relaxation-times: true
         default: [steady, tau_tmsd, tau_cont]
         description: >-
-          what a self-extending run goes on for: `steady` (the aging test passes), `tau_tmsd`,
-          `tau_cont`, `tau_vor`, `tau_qs` (that relaxation time is measured, not censored)
+          what a self-extending run goes on for: `steady` (the aging test passes), or a
+          relaxation time (`tau_cont`, `tau_tmsd`, ...: that time is measured, not censored)
   analysis:
     type: object
     additionalProperties: false

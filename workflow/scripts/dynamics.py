@@ -6,7 +6,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from analysis.dynamics import aging, correlations, streaming
+from analysis.dynamics import aging, scalars, streaming
 from shear_workflow.scripting import script_log
 from analysis.common.atomic import write_json, write_netcdf
 from analysis.store.identity import stamped
@@ -22,6 +22,6 @@ with script_log(snakemake.log[0], snakemake.input):
         run = dict(traj.attrs)
     dataset = aging.with_age_series(dataset, params.age_block)
     write_netcdf(stamped(dataset, run), snakemake.output.dataset)
-    write_json(snakemake.output.scalars, correlations.dynamics_scalars(
+    write_json(snakemake.output.scalars, scalars.dynamics_scalars(
         dataset, decades=params.slope_decades, cage=params.cage_size ** 2))
     checkpoint.unlink(missing_ok=True)

@@ -5,7 +5,7 @@ holds the logic, analysis/ the engines and the assessment's analysis)."""
 import json
 from pathlib import Path
 
-from shear_workflow.extension import assessor
+from analysis.dynamics.extension import assessor
 from shear_workflow.scripting import (engine_templates, job_run, script_log,
                                       stop_on_sigterm, store_attrs)
 from shear_workflow.shear_job import ShearJob, StopRule, write_manifest

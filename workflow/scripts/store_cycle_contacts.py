@@ -1,7 +1,8 @@
-"""Engine dumps -> cycle_contacts.nc (thin: analysis.store.netcdf does the work)."""
+"""Engine dumps -> cycle_contacts.nc (thin: analysis.store.run_files does the work)."""
 
+from analysis.store.run_files import store_cycle_contacts
 from shear_workflow.shear_job import chunk_sources, keep_one_copy, run_cycles
-from shear_workflow.scripting import job_run, script_log, store_attrs, store_cycle_contacts
+from shear_workflow.scripting import job_run, script_log, store_attrs
 
 with script_log(snakemake.log[0], snakemake.input):
     spec, engine = job_run(snakemake)

@@ -25,6 +25,7 @@ from matplotlib import colors
 from matplotlib.figure import Figure
 
 from analysis.common.atomic import atomic_path
+from analysis.dynamics.observables import RELAXATION_RULES
 
 SINGLE_MM, DOUBLE_MM = 89.0, 183.0
 MM = 1.0 / 25.4
@@ -48,12 +49,10 @@ RC = {
     "axes.prop_cycle": mpl.cycler(color=list(OKABE_ITO.values())),
     "pdf.fonttype": 42, "savefig.dpi": 300,
 }
-# How each relaxation time of ``analysis.dynamics.outputs.TAUS`` is drawn wherever it appears:
-# (colour, marker, label).
-TAU_STYLES = {"tau_cont": (OKABE_ITO["green"], "o", r"$\tau_{\rm cont}$"),
-              "tau_vor": (OKABE_ITO["purple"], "s", r"$\tau_{\rm vor}$"),
-              "tau_qs": (OKABE_ITO["blue"], "^", r"$\tau_{\rm qs}$"),
-              "tau_tmsd": ("black", "D", r"$\tau_{\rm TMSD}$")}
+# How each relaxation time is drawn wherever it appears, (colour, marker, label): as
+# its observable's class says (analysis.dynamics.observables).
+TAU_STYLES = {rule.name: (OKABE_ITO.get(rule.colour, rule.colour), rule.marker, rule.label)
+              for rule in RELAXATION_RULES}
 
 
 def styled(draw):

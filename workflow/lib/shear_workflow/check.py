@@ -21,7 +21,7 @@ import argparse
 import shutil
 import sys
 
-from analysis.simulate.engines import ENGINES, EngineError, adapter
+from analysis.simulate import ENGINES, EngineError, adapter
 from shear_workflow import configuration
 
 REQUIRED_ENGINE = "lammps"  # the default scene's

@@ -19,10 +19,10 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-from analysis.simulate.protocol import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec,
-                                        cycle_period, hertz_contact_time, place_window,
-                                        protocol_steps)
-from analysis.simulate.scene import build_scene
+from analysis import dynamics
+from analysis.simulate import (DT_REFUSE_FRACTION, DT_WARN_FRACTION, RunSpec, build_scene,
+                               cycle_period, hertz_contact_time, place_window,
+                               protocol_steps)
 
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 
@@ -51,8 +51,23 @@ def load_schema() -> dict:
 @functools.lru_cache(maxsize=1)
 def _schema() -> dict:
     """The schema, read once (validate runs for every scene and every job); never
-    modified."""
-    return yaml.safe_load(SCHEMA_PATH.read_text())
+    modified after. An enum marked ``x-and-relaxation-times`` gets the relaxation times
+    of the dynamics' observables (``analysis.dynamics.TAUS``) appended, so that a new
+    observable's time is a choice of the config without an edit here."""
+    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    _with_relaxation_times(schema)
+    return schema
+
+
+def _with_relaxation_times(node) -> None:
+    if isinstance(node, dict):
+        if node.pop("x-and-relaxation-times", False):
+            node["enum"] = [*node["enum"], *dynamics.TAUS]
+        for value in node.values():
+            _with_relaxation_times(value)
+    elif isinstance(node, list):
+        for value in node:
+            _with_relaxation_times(value)
 
 
 def _where(path) -> str:

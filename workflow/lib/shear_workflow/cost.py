@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analysis.dynamics.grid_store import frames_held
-from analysis.simulate.protocol import chunk_bounds
+from analysis.dynamics import frames_held
+from analysis.simulate import chunk_bounds
+from analysis.store import frames_kept
 from shear_workflow import configuration
 from shear_workflow import job_resources as jr
 
@@ -34,7 +35,7 @@ TRAJ_AMBER, TRAJ_COMPRESSED = 36, {16: 9, 23: 11, 30: 12, 52: 16}
 PAIRS_NC, FORCES_NC, CONTACTS_NC = 0.6, 11, 15
 TRAJ_SERIES, TRAJ_HELD = 0.19, 17
 SAMPLE_RECORDS = 24  # contact-sample records, temporary: per contact and sample
-KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (stored.py)
+KEPT_RESTARTS = 2  # a run that keeps one copy of its per-cycle data (analysis.store.one_copy)
 # Wall seconds of one analysis job beyond its own work (the interpreter, xarray and
 # netCDF imports, Snakemake's bookkeeping), and the analysis jobs of a run and of a
 # scene: calibrated so that the default scene's 119 jobs take what they took.
@@ -54,7 +55,6 @@ def traj_frame_bytes(sampling: dict) -> float:
 
 def run_disk(spec, atoms: int, sampling: dict) -> dict:
     """Bytes a run leaves on disk, by kind, and the temporary sample dumps."""
-    from shear_workflow.scripting import frames_kept  # the store's modules: on demand
     contacts = CONTACTS_PER_MOBILE * spec.n_mobile
     kept = spec.cycles - spec.transient_cycles
     window = min(spec.window_cycles, max(kept, 0))

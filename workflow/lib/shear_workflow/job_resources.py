@@ -12,8 +12,8 @@ one-chunk job loses all of it, asking too much only waits a little longer in the
 import functools
 import math
 
-from analysis.simulate.protocol import RunSpec, chunk_span, engine_jobs
-from analysis.simulate.scene import build_scene
+from analysis.simulate import RunSpec, build_scene, chunk_span, engine_jobs
+from analysis.store import frames_kept
 
 # One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
 # --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4.
@@ -187,7 +187,6 @@ def stored_frames(spec: RunSpec, traj_period: int) -> int:
 @functools.lru_cache(maxsize=None)
 def _grid_frames(cycles: int, transient: int, window: tuple[int, int], period: int) -> int:
     # here, not at the top: only a sweep on a period grid needs the store's modules
-    from shear_workflow.scripting import frames_kept
     return int(frames_kept(cycles, transient, window, period).sum())
 
 

@@ -2,7 +2,6 @@
 so the scripts themselves stay a few lines that call analysis/."""
 
 import contextlib
-import functools
 import json
 import logging
 import os
@@ -14,13 +13,9 @@ import time
 import traceback
 from pathlib import Path
 
-import numpy as np
-
-from analysis.simulate.engines import adapter
-from analysis.simulate.progress import progress_record
-from analysis.simulate.protocol import RunSpec
-from analysis.common import data_file, digests
-from analysis.store import netcdf
+from analysis.simulate import RunSpec, adapter, progress_record
+from analysis.store import TrajEncoding
+from analysis.common import digests
 from analysis.common.atomic import write_json
 from shear_workflow import run_identity
 
@@ -130,73 +125,8 @@ def store_attrs(smk) -> dict:
                 engine_version=engine.engine_version(Path(smk.input.log).read_text()))
 
 
-def traj_encoding(smk) -> netcdf.TrajEncoding:
+def traj_encoding(smk) -> TrajEncoding:
     """The encoding of the job's traj files (config sampling.traj_format, traj_bits)."""
     run = smk.params.run
-    return netcdf.TrajEncoding(compressed=run["traj_format"] == "compressed",
+    return TrajEncoding(compressed=run["traj_format"] == "compressed",
                                significant_bits=run["traj_bits"])
-
-
-def store_traj(out, initial, strobe, spec, engine, cycles: int, attrs: dict,
-               encoding: netcdf.TrajEncoding = netcdf.AMBER, traj_period: int = 1,
-               workers: int = 0, overlap_a: float | None = None) -> None:
-    """traj.nc of a run's first ``cycles`` cycles from its chunks' stroboscopic dumps
-    (``strobe``: a shear_workflow.stored.Sources): what the store rule writes and a
-    self-extending run's assessment stores alike; on the grid of ``traj_period``
-    (config sampling.traj_period) when it is above 1, its pairs summed at the
-    self-overlap distance ``overlap_a`` (cm), ``workers`` processes tessellating its
-    frames."""
-    netcdf.write_traj(out, initial, strobe.dumps, static_columns=engine.STATIC_COLUMNS,
-                      strobe_columns=engine.STROBE_COLUMNS,
-                      steps_per_cycle=spec.steps.per_cycle, transient=spec.transient_cycles,
-                      cycles=cycles, period=spec.period, attrs=attrs, head=strobe.head,
-                      encoding=encoding,
-                      sparse=sparse_traj(spec, cycles, traj_period, workers, overlap_a))
-
-
-def sparse_traj(spec, cycles: int, traj_period: int, workers: int = 0,
-                overlap_a: float | None = None) -> netcdf.SparseTraj | None:
-    """How traj.nc keeps its frames at ``traj_period`` > 1 (``frames_kept``), every
-    frame read with ``workers`` tessellating processes for the series and the sums of
-    the pairs of frames not kept (at ``overlap_a``, cm)."""
-    if traj_period == 1:
-        return None
-    if overlap_a is None:
-        raise ValueError("a store on a period grid sums the self-overlap: give overlap_a")
-    from analysis.dynamics import grid_store  # here: see frames_kept
-    keep = frames_kept(cycles, spec.transient_cycles, spec.window, traj_period)
-    reader = functools.partial(grid_store.GridReader, period=traj_period, overlap_a=overlap_a,
-                               workers=workers)
-    return netcdf.SparseTraj(keep, reader, traj_period)
-
-
-def frames_kept(cycles: int, transient: int, window: tuple[int, int],
-                period: int) -> np.ndarray:
-    """(kept cycles,) bool: the frames a store on the grid of ``period`` keeps of a run's
-    first ``cycles`` cycles: the multiples of ``period``, which the dynamics pass pairs
-    (analysis.dynamics.streaming.frames_on_period_grid), the measurement window's and
-    its end (``window`` [w0, w1) in cycles: constraints, D2min and the snapshots read
-    them), and the last (where an extension of the run goes on from)."""
-    # here, not at the top: every script imports this module, few need numba's start-up
-    from analysis.dynamics import streaming
-    kept = np.arange(transient, cycles + 1)
-    w0, w1 = window
-    keep = streaming.frames_on_period_grid(kept.size, period) | ((kept >= w0) & (kept <= w1))
-    keep[-1:] = True
-    return keep
-
-
-def store_cycle_contacts(out, records, spec, engine, cycles: int, data, attrs: dict,
-                         forces: str = "all") -> None:
-    """cycle_contacts.nc of a run's first ``cycles`` cycles from its chunks' contact
-    records (a Sources; ``data``: the run's scene data file, for the atom count); as
-    store_traj. ``forces`` (config sampling.cycle_forces): the frames that keep them,
-    all or the measurement window's."""
-    w0, w1 = spec.window  # its frames at both ends of its cycles, as frame indices
-    window_frames = range(w0 - spec.transient_cycles, w1 - spec.transient_cycles + 1)
-    netcdf.write_cycle_contacts(out, records.dumps, columns=engine.CYCLE_CONTACT_COLUMNS,
-                                steps_per_cycle=spec.steps.per_cycle,
-                                transient=spec.transient_cycles, cycles=cycles,
-                                n_atoms=data_file.atom_count(data), attrs=attrs,
-                                head=records.head,
-                                force_frames=window_frames if forces == "window" else None)

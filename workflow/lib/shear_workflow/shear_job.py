@@ -33,10 +33,11 @@ import json
 import shutil
 from pathlib import Path
 
-from analysis.simulate.protocol import chunk_bounds, writes_window
+from analysis.simulate import chunk_bounds, writes_window
+from analysis.store import one_copy as stored
 from analysis.common import digests
 from analysis.common.atomic import write_json
-from shear_workflow import layout, run_identity, stored
+from shear_workflow import layout, run_identity
 from shear_workflow.scripting import ChunkProgress, JobStopped
 
 # The files a chunk keeps, by the engine adapter's output key. The per-cycle frames

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from shear_workflow import configuration
 from shear_workflow import layout
-from analysis.simulate.progress import progress_table, run_state
+from analysis.simulate import progress_table, run_state
 from shear_workflow import job_resources
 from shear_workflow.shear_job import run_cycles
 

@@ -7,9 +7,9 @@ its summary will show."""
 import tempfile
 from pathlib import Path
 
-from analysis.dynamics import aging, correlations, streaming
+from analysis.dynamics import aging, scalars, streaming
 from analysis.dynamics.outputs import TAUS
-from shear_workflow.scripting import store_cycle_contacts, store_traj
+from analysis.store.run_files import store_cycle_contacts, store_traj
 
 # The verdict needs the taus' censoring and the aging test, not their intervals: a few
 # bootstrap replicates keep an assessment a few seconds on the default scene.
@@ -34,9 +34,9 @@ def assessor(spec, engine, *, initial, data, attrs: dict, overlap_a: float, unti
             dynamics = streaming.dynamics_of_run(traj_path, contacts_path, overlap_a,
                                                  lag_grid="banded" if traj_period > 1
                                                  else lag_grid, memory_gb=memory_gb)
-        scalars = correlations.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)
-        verdict = aging.extension_verdict(scalars, until)
-        verdict["scalars"] = {name: scalars[name] for name in
+        found = scalars.dynamics_scalars(dynamics, n_boot=ASSESS_BOOT)
+        verdict = aging.extension_verdict(found, until)
+        verdict["scalars"] = {name: found[name] for name in
                               ("steady", *TAUS, *(f"{tau}_censored" for tau in TAUS))}
         return verdict
 

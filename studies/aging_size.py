@@ -1,8 +1,10 @@
-"""The aging-and-size study (docs/studies/aging-size/): run its arms, then summarise
-them into the committed table, verdicts and figures.
-
-    .venv/bin/python -m shear_workflow.aging_study run [--cores 2]
-    .venv/bin/python -m shear_workflow.aging_study summarise [--results results]
+"""Question: Is N = 1000 the paper's pack? Does a frictionless pack at 5 % strain age
+    towards a reversible state, does size or drive rate change that, and does a
+    creeping seed at mu = 0.05 cage once aged?
+Command:  .venv/bin/python studies/aging_size.py run [--cores 2]; then
+    .venv/bin/python studies/aging_size.py summarise [--results results]
+Answer:   docs/studies/aging-size/README.md (its verdicts.csv and figures are what
+    ``summarise`` writes).
 
 ``run`` runs each arm's scene (configs/studies/aging-size/<arm>.yaml) with Snakemake in
 turn; a killed run resumes with the same command. ``summarise`` reads the arms' results
@@ -19,13 +21,16 @@ from pathlib import Path
 import pandas as pd
 import xarray as xr
 
-from analysis.report import aging_study
-from analysis.report.figures import aging as figures
-from analysis.report.figures.style import save
-from analysis.common.atomic import write_csv
-from shear_workflow import configuration, layout
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 
-ROOT = Path(__file__).resolve().parents[3]
+from analysis.report import aging_study  # noqa: E402
+from analysis.report.figures import aging as figures  # noqa: E402
+from analysis.report.figures.style import save  # noqa: E402
+from analysis.common.atomic import write_csv  # noqa: E402
+from shear_workflow import configuration, layout  # noqa: E402
+
 CONFIGS = ROOT / "configs" / "studies" / "aging-size"
 OUT = ROOT / "docs" / "studies" / "aging-size"
 # arm label -> config; the order is the figures'
@@ -76,7 +81,8 @@ def summarise(results: Path) -> None:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description="The aging-and-size study: run its arms, "
+                                     "or summarise them into docs/studies/aging-size/.")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("run").add_argument("--cores", type=int, default=2)
     sub.add_parser("summarise").add_argument("--results", type=Path,
