@@ -9,8 +9,9 @@ Answer:   docs/studies/aging-size/README.md (its verdicts.csv and figures are wh
 ``run`` runs each arm's scene (configs/studies/aging-size/<arm>.yaml) with Snakemake in
 turn; a killed run resumes with the same command. ``summarise`` reads the arms' results
 and writes docs/studies/aging-size/: runs.csv (``aging_study.run_row`` per run),
-verdicts.csv (``aging_study.verdicts``), aging.png (the block series of every arm) and
-cbar_pdf.png (C-bar^i early against late).
+verdicts.csv (``aging_study.verdicts``), aging.png (the block series of every arm),
+cbar_pdf.png (C-bar^i early against late), and cbar_definitions.csv and .png (C-bar^i
+with C-bar^ij read four ways: which reading gives the paper's peaks at 4 and 5).
 """
 
 import argparse
@@ -18,6 +19,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import xarray as xr
 
@@ -50,7 +52,11 @@ def arm_files(arm: str, kind: str, results: Path) -> list:
     """The ``kind`` file (dynamics.nc, constraints.nc) of each run of the arm that has
     it, opened, and the arm's summary.csv rows in the same order."""
     cfg, _ = configuration.load(CONFIGS / ARMS[arm])
-    table = pd.read_csv(layout.scene_file("summary.csv", cfg["scene"], results=results))
+    summary = Path(layout.scene_file("summary.csv", cfg["scene"], results=results))
+    if not summary.exists():  # an arm still running: its verdicts say "not enough data"
+        print(f"arm {arm}: no {summary} yet", file=sys.stderr)
+        return []
+    table = pd.read_csv(summary)
     found = []
     for run in configuration.expand_runs(cfg):
         path = Path(layout.run_file(kind, cfg["scene"], run.mu_label, run.seed,
@@ -59,6 +65,26 @@ def arm_files(arm: str, kind: str, results: Path) -> list:
         if path.exists() and len(row):
             found.append((xr.load_dataset(path), row.iloc[0]))
     return found
+
+
+def cbar_readings(constraints: dict) -> pd.DataFrame:
+    """Per arm and reading of C-bar^ij (``aging_study.CBAR_DEFINITIONS``): the mean of
+    C-bar^i over the window's disk-cycles and, for the whole-contact counts, its two
+    most frequent values with their shares (the paper: peaks at 4 and 5 at mu = 0)."""
+    rows = []
+    for arm, runs in constraints.items():
+        for definition, threshold in aging_study.CBAR_DEFINITIONS.items():
+            if not runs:
+                continue
+            values = np.concatenate([aging_study.cbar_particle_as(ds, definition)
+                                     for ds in runs])
+            peaks = ([] if threshold is None else aging_study.integer_peaks(values))
+            row = {"arm": arm, "definition": definition, "runs": len(runs),
+                   "mean": float(values.mean())}
+            for rank, (value, share) in enumerate(peaks, start=1):
+                row[f"peak{rank}"], row[f"share{rank}"] = value, share
+            rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def summarise(results: Path) -> None:
@@ -77,6 +103,9 @@ def summarise(results: Path) -> None:
     save(figures.cbar_early_late({r"$\mu$ = 0, N = 1000 (S1)":
                                   (constraints["S1-early"], constraints["S1"])}),
          OUT / "cbar_pdf", formats=("png",))
+    write_csv(cbar_readings(constraints), OUT / "cbar_definitions.csv")
+    save(figures.cbar_definitions(constraints["S1"], list(aging_study.CBAR_DEFINITIONS)),
+         OUT / "cbar_definitions", formats=("png",))
     print(pd.read_csv(OUT / "verdicts.csv").to_string(index=False))
 
 

@@ -73,6 +73,43 @@ def settled(cycle: np.ndarray, tmsd_cycle: np.ndarray, moving: np.ndarray,
     return out
 
 
+# How a contact's constraints over a cycle become C-bar^ij: the cycle average (the
+# project's reading, physics.md), or counted whole when the contact is present at
+# every sample, at half of them or more, or at any (at mu = 0 a contact is one normal
+# constraint, so C-bar^ij is the fraction of the cycle's samples it is present at).
+CBAR_DEFINITIONS = {"average": None, "throughout": 1.0, "majority": 0.5, "any": 0.0}
+
+
+def cbar_particle_as(constraints, definition: str) -> np.ndarray:
+    """C-bar^i = sum_j C-bar^ij of every mobile disk that touches another in a window
+    cycle, per (cycle, disk), flattened, with C-bar^ij read as ``definition``
+    (``CBAR_DEFINITIONS``): from a constraints.nc's per-contact ``cbar`` (dims
+    contact; ``i``, ``j``, ``cycle``). A contact counts for both its disks."""
+    threshold = CBAR_DEFINITIONS[definition]
+    cbar = np.asarray(constraints["cbar"].values, dtype=np.float64)
+    if threshold is not None:
+        # a full cycle's fraction is 1 up to the reduction's round-off
+        cbar = (cbar >= threshold - 1e-9 if threshold > 0 else cbar > 0).astype(np.float64)
+    cycles, k = np.unique(constraints["cycle"].values, return_inverse=True)
+    n_atoms = constraints.sizes["atom"]
+    per = np.zeros(cycles.size * n_atoms)
+    for disk in ("i", "j"):
+        per += np.bincount(k * n_atoms + constraints[disk].values.astype(np.int64),
+                           weights=cbar, minlength=per.size)
+    touched = np.zeros(cycles.size * n_atoms, dtype=bool)
+    for disk in ("i", "j"):
+        touched[k * n_atoms + constraints[disk].values.astype(np.int64)] = True
+    return per[touched]
+
+
+def integer_peaks(values: np.ndarray, count: int = 2) -> list[tuple[int, float]]:
+    """The ``count`` most frequent integers of ``values`` (rounded) with their shares,
+    most frequent first: where a PDF of C-bar^i peaks when it is integer-valued."""
+    found, counts = np.unique(np.rint(values).astype(np.int64), return_counts=True)
+    order = np.argsort(-counts, kind="stable")[:count]
+    return [(int(found[o]), float(counts[o] / counts.sum())) for o in order]
+
+
 def run_row(arm: str, summary_row: pd.Series, dyn) -> dict:
     """The study's row of one run: its arm, mu, seed, N, the summary's slope and taus
     with their intervals, and what ``dyn`` (its dynamics.nc) says of its age."""

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 import xarray as xr
 
 from analysis.report import aging_study as study
@@ -92,3 +93,32 @@ def test_the_study_figures_draw_a_line_per_run():
     fig = aging.cbar_early_late({"mu = 0": ([pdf(11)], [pdf(11), pdf(12)])})
     styles = [line.get_linestyle() for line in fig.axes[0].get_lines()]
     assert styles == ["--", "-", "-"]
+
+
+def hand_drawn_window():
+    """Four disks (0-3) and a wall atom (4) over two window cycles. Cycle 10: 0-1
+    present at every sample (C-bar^ij 1), 1-2 at 60 % of them, 2-3 at 20 %; cycle 11:
+    0-1 at 40 %, 0-2 at every sample."""
+    return xr.Dataset({"i": ("contact", [0, 1, 2, 0, 0]), "j": ("contact", [1, 2, 3, 1, 2]),
+                       "cycle": ("contact", [10, 10, 10, 11, 11]),
+                       "cbar": ("contact", [1.0, 0.6, 0.2, 0.4, 1.0 - 1e-12])},
+                      coords={"atom": np.arange(5)})
+
+
+def test_cbar_particle_under_each_definition_of_a_contacts_constraint():
+    window = hand_drawn_window()
+    # per (cycle, disk), the disks that touch another: cycle 10 disks 0-3, cycle 11 0-2
+    assert study.cbar_particle_as(window, "average").tolist() == pytest.approx(
+        [1.0, 1.6, 0.8, 0.2, 1.4, 0.4, 1.0])
+    assert study.cbar_particle_as(window, "throughout").tolist() == [1, 1, 0, 0, 1, 0, 1]
+    assert study.cbar_particle_as(window, "majority").tolist() == [1, 2, 1, 0, 1, 0, 1]
+    assert study.cbar_particle_as(window, "any").tolist() == [1, 2, 2, 1, 2, 1, 1]
+    assert study.integer_peaks(np.array([4, 5, 4, 4.2, 5, 3, 6.4])) == [
+        (4, pytest.approx(3 / 7)), (5, pytest.approx(2 / 7))]
+
+
+def test_the_definitions_figure_draws_each_reading():
+    from analysis.report.figures import aging as figures
+    fig = figures.cbar_definitions([hand_drawn_window()], ["average", "majority", "any"])
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert labels == ["average (the project's)", "present majority", "present at any sample"]

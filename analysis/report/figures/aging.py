@@ -6,16 +6,18 @@ Whether a run has settled is read here: a mobility that falls block after block,
 pack that goes quiet in whole blocks (at N = 1000 it flares up and goes quiet
 together), a wall still coming down."""
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from analysis.dynamics.aging import QUIET_MOVING
+from analysis.report.aging_study import CBAR_DEFINITIONS, cbar_particle_as
 from analysis.report.figures.axes import format_mu, log_scale
 from analysis.report.figures.curves import curve_mus
-from analysis.report.figures.style import DOUBLE_MM, OKABE_ITO, empty, has_data, new_figure, styled
+from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, SINGLE_MM, empty, has_data,
+                                           new_figure, styled)
 
 # (variable, y label, log axis) of each row; the wall height is drawn as its change
 # from the run's first block, in d_s = 1 cm.
@@ -144,4 +146,35 @@ def cbar_early_late(pairs: Mapping) -> Figure:
         else:
             empty(ax, "no runs")
     axes[0].set_ylabel("PDF")
+    return fig
+
+
+@styled
+def cbar_definitions(constraints: Sequence, definitions: Sequence[str]) -> Figure:
+    """The C-bar^i PDF of the runs ``constraints`` (constraints.nc datasets, pooled)
+    with C-bar^ij read each way of ``definitions``
+    (``aging_study.CBAR_DEFINITIONS``): the cycle average a histogram of 0.1 bins,
+    the whole-contact counts on the integers."""
+    fig = new_figure(SINGLE_MM, 62)
+    ax = fig.subplots()
+    for index, definition in enumerate(definitions):
+        values = np.concatenate([cbar_particle_as(ds, definition) for ds in constraints]) \
+            if constraints else np.empty(0)
+        if not values.size:
+            continue
+        colour = SEED_COLOURS[index % len(SEED_COLOURS)]
+        if CBAR_DEFINITIONS[definition] is None:
+            ax.hist(values, bins=np.arange(0, 12.05, 0.1), density=True, color=colour,
+                    alpha=0.5, label=f"{definition} (the project's)")
+        else:
+            found, counts = np.unique(np.rint(values).astype(int), return_counts=True)
+            ax.plot(found, counts / counts.sum(), "o-", color=colour, ms=3, lw=0.8,
+                    label=f"present {definition}" if definition != "any" else
+                    "present at any sample")
+    ax.set_xlabel(r"$\bar C^i$")
+    ax.set_ylabel("PDF (average) or share (counts)")
+    if has_data(ax):
+        ax.legend()
+    else:
+        empty(ax, "no runs")
     return fig
