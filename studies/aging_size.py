@@ -10,8 +10,9 @@ Answer:   docs/studies/aging-size/README.md (its verdicts.csv and figures are wh
 turn; a killed run resumes with the same command. ``summarise`` reads the arms' results
 and writes docs/studies/aging-size/: runs.csv (``aging_study.run_row`` per run),
 verdicts.csv (``aging_study.verdicts``), aging.png (the block series of every arm),
-cbar_pdf.png (C-bar^i early against late), and cbar_definitions.csv and .png (C-bar^i
-with C-bar^ij read four ways: which reading gives the paper's peaks at 4 and 5).
+cbar_pdf.png (C-bar^i early against late), cbar_definitions.csv and .png (C-bar^i
+with C-bar^ij read four ways: which reading gives the paper's peaks at 4 and 5), and
+tau_by_age.csv (tau_cont re-measured in 400-cycle windows of increasing age).
 """
 
 import argparse
@@ -67,6 +68,28 @@ def arm_files(arm: str, kind: str, results: Path) -> list:
     return found
 
 
+def tau_by_age(results: Path) -> pd.DataFrame:
+    """tau_cont re-measured in windows of 400 kept cycles at increasing age
+    (``aging_study.tau_cont_by_age``), every run of every arm that has its files."""
+    rows = []
+    for arm, name in ARMS.items():
+        cfg, _ = configuration.load(CONFIGS / name)
+        for run in configuration.expand_runs(cfg):
+            paths = [Path(layout.run_file(kind, cfg["scene"], run.mu_label, run.seed,
+                                          results=results))
+                     for kind in ("traj.nc", "cycle_contacts.nc")]
+            if not all(p.exists() for p in paths):
+                continue
+            with xr.open_dataset(paths[0]) as traj, xr.open_dataset(paths[1]) as contacts:
+                mobile = traj["wall"].values == 0
+                found = aging_study.tau_cont_by_age(contacts.load(), mobile,
+                                                    traj.sizes["frame"])
+                first = float(traj["time"].values[0])
+            rows += [{"arm": arm, "mu": run.mu, "seed": run.seed,
+                      "first_cycle": first + r["first_frame"], **r} for r in found]
+    return pd.DataFrame(rows)
+
+
 def cbar_readings(constraints: dict) -> pd.DataFrame:
     """Per arm and reading of C-bar^ij (``aging_study.CBAR_DEFINITIONS``): the mean of
     C-bar^i over the window's disk-cycles and, for the whole-contact counts, its two
@@ -104,6 +127,7 @@ def summarise(results: Path) -> None:
                                   (constraints["S1-early"], constraints["S1"])}),
          OUT / "cbar_pdf", formats=("png",))
     write_csv(cbar_readings(constraints), OUT / "cbar_definitions.csv")
+    write_csv(tau_by_age(results), OUT / "tau_by_age.csv")
     save(figures.cbar_definitions(constraints["S1"], list(aging_study.CBAR_DEFINITIONS)),
          OUT / "cbar_definitions", formats=("png",))
     print(pd.read_csv(OUT / "verdicts.csv").to_string(index=False))

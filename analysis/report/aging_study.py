@@ -25,7 +25,9 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from analysis.common.statistics import crossing_time
 from analysis.dynamics import aging
+from analysis.dynamics.correlations import contact_persistence
 from analysis.report.tables import caged
 
 AGE_BINS = ((10, 100), (100, 300), (300, 800), (800, 1500), (1500, 3000))
@@ -108,6 +110,36 @@ def integer_peaks(values: np.ndarray, count: int = 2) -> list[tuple[int, float]]
     found, counts = np.unique(np.rint(values).astype(np.int64), return_counts=True)
     order = np.argsort(-counts, kind="stable")[:count]
     return [(int(found[o]), float(counts[o] / counts.sum())) for o in order]
+
+
+# Windows of kept cycles (frame indices) over which tau_cont is measured anew: does a
+# run's relaxation time depend on the age of the pack it is measured in?
+AGE_WINDOW = 400
+AGE_WINDOW_STARTS = (0, 400, 1000, 1800, 2590)
+
+
+def tau_cont_by_age(contacts, mobile: np.ndarray, n_frames: int, starts=AGE_WINDOW_STARTS,
+                    width: int = AGE_WINDOW) -> list[dict]:
+    """tau_cont measured within each window of ``width`` kept cycles starting at frame
+    ``starts`` that the run's ``n_frames`` hold: contact persistence (``correlations.
+    contact_persistence``, survival, origins inside the window only) of the
+    mobile-mobile contacts of ``contacts`` (a cycle_contacts.nc: ``i``, ``j``,
+    ``frame``), its 1/e crossing, censored at width - 1, and P_cont at lag 100 (NaN in
+    a window of 100 or fewer)."""
+    i, j, frame = (np.asarray(contacts[v].values, dtype=np.int64) for v in ("i", "j", "frame"))
+    between = mobile[i] & mobile[j]
+    i, j, frame = i[between], j[between], frame[between]
+    rows = []
+    for start in starts:
+        if start + width > n_frames:
+            continue
+        inside = (frame >= start) & (frame < start + width)
+        survival, _ = contact_persistence(i[inside], j[inside], frame[inside] - start, width)
+        tau, censored = crossing_time(np.arange(width), survival, np.exp(-1.0))
+        rows.append({"first_frame": start, "tau_cont": float(tau),
+                     "censored": bool(censored),
+                     "p_contact_100": float(survival[100]) if width > 100 else np.nan})
+    return rows
 
 
 def run_row(arm: str, summary_row: pd.Series, dyn) -> dict:

@@ -122,3 +122,23 @@ def test_the_definitions_figure_draws_each_reading():
     fig = figures.cbar_definitions([hand_drawn_window()], ["average", "majority", "any"])
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels == ["average (the project's)", "present majority", "present at any sample"]
+
+
+def test_tau_cont_by_age_measures_each_window_on_its_own():
+    """Window 0 (frames 0-9): one contact present throughout, never relaxes (censored
+    at 9). Window 1 (frames 10-19): a new contact every frame, each gone at the next:
+    P(0) = 1, P(1) = 0, tau = 1 - 1/e. A contact with a wall atom (3) never counts, and
+    a window the run does not hold (frames 20-29) is left out."""
+    frames = np.arange(20)
+    i = np.r_[np.zeros(10), np.ones(10), [0]].astype(int)
+    j = np.r_[np.ones(10), np.full(10, 2), [3]].astype(int)
+    # window 1: disk 1 meets disk 2 only at even frames, so no contact lasts two frames
+    present = np.r_[np.ones(10, bool), frames[10:] % 2 == 0, [True]]
+    contacts = xr.Dataset({"i": ("record", i[present]), "j": ("record", j[present]),
+                           "frame": ("record", np.r_[frames, [5]][present])})
+    mobile = np.array([True, True, True, False])
+    rows = study.tau_cont_by_age(contacts, mobile, 20, starts=(0, 10, 20), width=10)
+    assert [r["first_frame"] for r in rows] == [0, 10]
+    assert rows[0]["tau_cont"] == 9 and rows[0]["censored"]
+    assert rows[1]["tau_cont"] == pytest.approx(1 - np.exp(-1)) and not rows[1]["censored"]
+    assert np.isnan(rows[0]["p_contact_100"])
