@@ -126,7 +126,9 @@ def summarise(results: Path) -> None:
     save(figures.cbar_early_late({r"$\mu$ = 0, N = 1000 (S1)":
                                   (constraints["S1-early"], constraints["S1"])}),
          OUT / "cbar_pdf", formats=("png",))
-    write_csv(cbar_readings(constraints), OUT / "cbar_definitions.csv")
+    # at mu = 0 only: there a contact is one constraint, so a whole-contact count is C-bar^i
+    write_csv(cbar_readings({arm: constraints[arm] for arm in ("S1-early", "S1")}),
+              OUT / "cbar_definitions.csv")
     write_csv(tau_by_age(results), OUT / "tau_by_age.csv")
     save(figures.cbar_definitions(constraints["S1"], list(aging_study.CBAR_DEFINITIONS)),
          OUT / "cbar_definitions", formats=("png",))

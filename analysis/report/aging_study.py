@@ -252,7 +252,8 @@ def _zone(runs: pd.DataFrame) -> tuple:
         return question, "not enough data", "no run"
     verdict = "cages" if runs.caged.all() else "some seeds creep" if runs.caged.any() \
         else "does not cage"
-    numbers = (f"late slope upper bound {_seeds(runs, 'tmsd_slope_hi')}; late TMSD (cm^2) "
-               f"{_seeds(runs, 'tmsd_late')} against the cage "
-               f"{_fmt(runs.tmsd_cage.max())}")
+    numbers = (f"aged pack's late slope upper bound {_seeds(runs, 'tmsd_aged_slope_hi')}; "
+               f"its late TMSD (cm^2) {_seeds(runs, 'tmsd_aged_late')} against the cage "
+               f"{_fmt(runs.tmsd_cage.max())} (all origins: slope upper bound "
+               f"{_seeds(runs, 'tmsd_slope_hi')})")
     return question, verdict, numbers

@@ -72,8 +72,11 @@ def test_the_rate_verdict_uses_the_seeds_prediction_interval():
 
 def test_the_zone_verdict_needs_every_seed_caged():
     runs = pd.DataFrame({"seed": [1, 2], "caged": [True, False], "tmsd_slope_hi": [0.1, 0.8],
+                         "tmsd_aged_slope_hi": [0.05, 0.3], "tmsd_aged_late": [1e-4, 0.02],
                          "tmsd_late": [1e-3, 0.5], "tmsd_cage": [0.01, 0.01]})
-    assert study._zone(runs)[1] == "some seeds creep"
+    question, verdict, numbers = study._zone(runs)
+    assert verdict == "some seeds creep"
+    assert "upper bound seed 1: 0.05, seed 2: 0.3" in numbers   # the aged pack's, read first
     assert study._zone(runs.assign(caged=True))[1] == "cages"
 
 

@@ -29,6 +29,7 @@ ROWS = (("age_tmsd", "one-cycle\nTMSD (cm$^2$)", True),
 SEED_COLOURS = tuple(OKABE_ITO[c] for c in ("blue", "vermillion", "green", "purple",
                                             "orange", "sky", "black"))
 MAX_COLUMNS = 6        # mu a row of panels holds; more wrap to a second group
+CBAR_MAX = 9.0         # C-bar^i axis of the readings at mu = 0 (Z stays below 8)
 ROW_MM = 17.0
 
 
@@ -164,13 +165,14 @@ def cbar_definitions(constraints: Sequence, definitions: Sequence[str]) -> Figur
             continue
         colour = SEED_COLOURS[index % len(SEED_COLOURS)]
         if CBAR_DEFINITIONS[definition] is None:
-            ax.hist(values, bins=np.arange(0, 12.05, 0.1), density=True, color=colour,
+            ax.hist(values, bins=np.arange(0, CBAR_MAX + 0.05, 0.1), density=True, color=colour,
                     alpha=0.5, label=f"{definition} (the project's)")
         else:
             found, counts = np.unique(np.rint(values).astype(int), return_counts=True)
             ax.plot(found, counts / counts.sum(), "o-", color=colour, ms=3, lw=0.8,
                     label=f"present {definition}" if definition != "any" else
                     "present at any sample")
+    ax.set_xlim(-0.5, CBAR_MAX)
     ax.set_xlabel(r"$\bar C^i$")
     ax.set_ylabel("PDF (average) or share (counts)")
     if has_data(ax):
