@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 from analysis.report import aging_study  # noqa: E402
 from analysis.report.figures import aging as figures  # noqa: E402
 from analysis.report.figures.style import save  # noqa: E402
-from analysis.common.atomic import write_csv  # noqa: E402
+from analysis.common.atomic import atomic_path  # noqa: E402
 from shear_workflow import configuration, layout  # noqa: E402
 
 CONFIGS = ROOT / "configs" / "studies" / "aging-size"
@@ -40,6 +40,12 @@ OUT = ROOT / "docs" / "studies" / "aging-size"
 ARMS = {"S1": "s1.yaml", "S1-early": "s1-early.yaml", "S2": "s2.yaml", "S3": "s3.yaml",
         "S4": "s4.yaml"}
 ROLES = dict(long_arm="S1", small="S1", large="S2", rate="S3", zone="S4")
+
+
+def write_csv(table: pd.DataFrame, path: Path) -> None:
+    """A committed table: written atomically, without the digest sidecar of results/."""
+    with atomic_path(path, digest=False) as tmp:
+        table.to_csv(tmp, index=False)
 
 
 def run(cores: int) -> None:
