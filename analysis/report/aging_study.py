@@ -94,13 +94,11 @@ def cbar_particle_as(constraints, definition: str) -> np.ndarray:
         cbar = (cbar >= threshold - 1e-9 if threshold > 0 else cbar > 0).astype(np.float64)
     cycles, k = np.unique(constraints["cycle"].values, return_inverse=True)
     n_atoms = constraints.sizes["atom"]
-    per = np.zeros(cycles.size * n_atoms)
-    for disk in ("i", "j"):
-        per += np.bincount(k * n_atoms + constraints[disk].values.astype(np.int64),
-                           weights=cbar, minlength=per.size)
-    touched = np.zeros(cycles.size * n_atoms, dtype=bool)
-    for disk in ("i", "j"):
-        touched[k * n_atoms + constraints[disk].values.astype(np.int64)] = True
+    # each contact's two (cycle, disk) slots, i's then j's
+    slots = np.concatenate([k * n_atoms + constraints[disk].values.astype(np.int64)
+                            for disk in ("i", "j")])
+    per = np.bincount(slots, weights=np.tile(cbar, 2), minlength=cycles.size * n_atoms)
+    touched = np.bincount(slots, minlength=per.size) > 0
     return per[touched]
 
 
