@@ -3,6 +3,7 @@ stand-in engine that writes each chunk's files as text naming the chunk and its 
 which chunks a job runs, which it keeps, and what a killed, extended, re-configured or
 damaged run does. The real engine's resume is tests/workflow/test_resume.py."""
 
+import dataclasses
 import gzip
 import json
 import logging
@@ -144,7 +145,6 @@ def test_a_window_at_the_end_moves_with_an_extension_and_runs_only_its_new_chunk
     window 27-30 (chunk 5). Chunk 3 wrote the old window's outputs and stays finished,
     its record now saying it writes none, so that the window's readers take chunk 5
     alone."""
-    import dataclasses
     at_end = lambda cycles, base: dataclasses.replace(spec(cycles), window_start=base - 3)
     run_all(engine_dir, at_end(20, 20), StandInEngine())
     longer = StandInEngine()
@@ -249,7 +249,6 @@ def test_another_runs_restart_within_a_job_is_rerun_there(engine_dir):
 
 
 def test_a_chunk_record_of_another_run_is_not_finished(engine_dir):
-    import dataclasses
     run_all(engine_dir, spec(), StandInEngine())
     engine = StandInEngine()  # the same settings and files, another seed's identity
     run_job(engine_dir, dataclasses.replace(spec(), seed=2), (0, 0), engine)
@@ -268,6 +267,24 @@ def test_a_preparation_restart_that_is_not_the_runs_own_is_refused(tmp_path):
     digests.record(engine_dir / "prepared.restart")
     with pytest.raises(run_identity.IdentityError, match="not the restart this run's prep"):
         run_job(engine_dir, spec(), (0, 0), StandInEngine())
+
+
+def test_runs_recorded_before_the_wall_drive_go_on_as_fix_move_runs(tmp_path):
+    """A record without wall_drive is a fix move run: the same identity and digest as
+    wall_drive: move (its chunks stay valid), refused under the oscillator with the
+    config that goes on with it."""
+    legacy = identity_of(dataclasses.replace(spec(), wall_drive="move"))
+    assert "wall_drive" not in legacy["physics"]
+    oscillator = identity_of(spec())
+    assert oscillator["physics"]["wall_drive"] == "oscillator"
+    assert run_identity.digest(oscillator) != run_identity.digest(legacy)
+    run_dir = tmp_path / "scene" / "runs" / "mu0.1" / "seed1"
+    run_dir.mkdir(parents=True)
+    run_identity.record(run_dir, legacy)
+    run_identity.check_runs({run_dir: legacy})
+    with pytest.raises(run_identity.IdentityError,
+                       match=r"(?s)wall_drive: None -> oscillator.*wall_drive: move"):
+        run_identity.check_runs({run_dir: oscillator})
 
 
 def test_a_manifest_missing_a_chunk_record_is_refused(engine_dir):

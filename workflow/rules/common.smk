@@ -401,7 +401,9 @@ def shear_trigger(wildcards):
     that write its outputs, so that a window at the end of a run that is extended
     re-runs only those."""
     spec = spec_of(wildcards)
-    settings = {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks", "window_start")}
+    settings = run_identity.explicit(
+        {k: v for k, v in vars(spec).items() if k not in ("cycles", "ranks", "window_start")}
+    )
     chunks = range(int(wildcards.first), int(wildcards.last) + 1)
     return dict(
         settings=settings,

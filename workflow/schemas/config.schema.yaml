@@ -207,6 +207,15 @@ properties:
           (RMSD slope 2, as in the paper); 0 leaves them at rest
         x-units: rad s^-1
         x-doc-default: half the strain rate
+      wall_drive:
+        enum: [oscillator, move]
+        default: oscillator
+        description: >-
+          how the engine moves the bottom and side walls along the drive: `oscillator`,
+          each wall disk an undamped spring oscillator whose discrete orbit is the drive
+          (no formula evaluated per step), or `move`, `fix move` with formulas of t, the
+          drive of runs made before December 2026: set it to extend or re-analyse those
+          ([model-choices.md](model-choices.md), "The walls' drive")
       allow_unstable_timestep:
         type: boolean
         default: false

@@ -18,7 +18,7 @@ import numpy as np
 from analysis.common.data_file import write_data
 from analysis.common.dumps import RECORD_COLUMNS, RECORD_DTYPE, RECORD_HEADER, RECORD_MAGIC
 from analysis.simulate.engines import EngineError, shared  # noqa: F401 (EngineError: adapter API)
-from analysis.simulate.protocol import RunSpec, chunk_bounds, window_outputs
+from analysis.simulate.protocol import RunSpec, chunk_bounds, disk_mass, window_outputs
 from analysis.simulate.scene import box_width
 
 # The executable: Debian's `lmp` unless SHEAR_LAMMPS names another (a cluster's module).
@@ -35,6 +35,8 @@ def _common(spec: RunSpec, scene_width: float) -> dict:
         thermo_every=spec.steps.per_cycle // 4, ke_limit=f"{spec.ke_limit:.6g}",
         halt_every=100,
         bottom_y=0.0,
+        # Between the two disk masses: the drive's springs go by size.
+        split_mass=f"{disk_mass(0.5 * (spec.d_small + spec.d_big), spec.density):.12g}",
     )
     return p
 

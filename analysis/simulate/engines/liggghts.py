@@ -199,21 +199,23 @@ _PAIR_COLUMNS = {"id1": "c_pairs[1]", "id2": "c_pairs[2]", "fn": "c_pairs[4]",
                  "sx": "c_pairs[10]", "sy": "c_pairs[11]"}
 _ATOM_COLUMNS = {k: k for k in ("id", "type", "radius", "mass", "x", "y", "vx", "vy",
                                 "omegaz", "fx", "fy", "tqz")}
-MOBILE_TYPES, TOP_TYPE = (1, 2), 4
+MOBILE_TYPES, TOP_TYPE, DRIVEN_TYPES = (1, 2), 4, (3, 5)
 
 
-def half_step_state(a: dict, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def half_step_state(a: dict, dt: float, wall_drive: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(vx, vy, omegaz) at force time and the effective masses, per atom (index =
     id - 1), from the end-of-step state: fix nve/sphere's final half kick undone on
     the mobile disks (I = m r^2 / 2 in 2D), fix rigid's on the top wall (its body
     force is the sum of its atoms' forces, its mass their sum; the contact damping
-    sees the body mass); the walls driven by fix move keep their velocities."""
+    sees the body mass), fix nve's on the driven walls when they are oscillators
+    (their force is their spring's); walls driven by fix move keep their velocities."""
     mobile = np.isin(a["type"], MOBILE_TYPES)
     top = a["type"] == TOP_TYPE
+    kicked = mobile | np.isin(a["type"], DRIVEN_TYPES) if wall_drive == "oscillator" else mobile
     v = np.column_stack([a["vx"], a["vy"]])
     w = a["omegaz"].copy()
     m = a["mass"]
-    v[mobile] -= 0.5 * dt * np.column_stack([a["fx"], a["fy"]])[mobile] / m[mobile, None]
+    v[kicked] -= 0.5 * dt * np.column_stack([a["fx"], a["fy"]])[kicked] / m[kicked, None]
     w[mobile] -= dt * a["tqz"][mobile] / (a["radius"][mobile] ** 2 * m[mobile])
     m_eff = m.copy()
     if top.any():
@@ -229,7 +231,7 @@ def force_time_forces(pairs: dict, atoms: dict, spec, dt: float) -> dict:
     the dump reports (the end-of-step re-evaluation leaves the history alone)."""
     order = np.argsort(atoms["id"])
     a = {k: v[order] for k, v in atoms.items()}
-    v, w, m_eff = half_step_state(a, dt)
+    v, w, m_eff = half_step_state(a, dt, spec.wall_drive)
     i = pairs["id1"].astype(np.int64) - 1
     j = pairs["id2"].astype(np.int64) - 1
     x = np.column_stack([a["x"], a["y"]])

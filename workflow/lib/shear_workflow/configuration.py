@@ -539,6 +539,7 @@ def run_spec(cfg: dict, run: Run) -> RunSpec:
         strain_rate=mean_strain_rate(protocol), timestep=protocol["timestep"],
         compaction_time=protocol["compaction_time"], settle_time=protocol["settle_time"],
         compaction_mu=protocol["compaction_mu"], spin=preparation_spin(protocol),
+        wall_drive=protocol["wall_drive"],
         transient_cycles=sampling["transient_cycles"],
         window_cycles=sampling["window_cycles"],
         window_start=place_window(sampling["window_at"], sampling["transient_cycles"],

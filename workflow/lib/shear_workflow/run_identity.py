@@ -28,6 +28,11 @@ FILE = "run.json"
 # is cut into chunks and ranks, and the run's (extensible) length.
 NOT_PHYSICS = ("cycles", "transient_cycles", "window_cycles", "window_start",
                "samples_per_cycle", "chunk_cycles", "ranks")
+# RunSpec fields added after runs were recorded, with the value those runs had: an
+# identity or trigger leaves such a field out at that value, so the older records, their
+# digests and their chunks stay valid (a run of the old drive goes on with
+# protocol.wall_drive: move, not from the start).
+IMPLIED = {"wall_drive": "move"}
 SHOWN = 5  # mismatching runs named in a refusal; the rest are counted
 
 
@@ -37,7 +42,12 @@ class IdentityError(RuntimeError):
 
 def physics(spec) -> dict:
     """The RunSpec fields that fix the run's trajectory (the preparation's trigger)."""
-    return {k: v for k, v in vars(spec).items() if k not in NOT_PHYSICS}
+    return explicit({k: v for k, v in vars(spec).items() if k not in NOT_PHYSICS})
+
+
+def explicit(fields: dict) -> dict:
+    """``fields`` without those at their IMPLIED value."""
+    return {k: v for k, v in fields.items() if k not in IMPLIED or IMPLIED[k] != v}
 
 
 def of(scene: str, engine: str, spec) -> dict:
@@ -105,6 +115,9 @@ def _refusal(wrong: list) -> str:
     lines += [f"  {run_dir}: {'; '.join(diff)}" for run_dir, diff in wrong[:SHOWN]]
     if len(wrong) > SHOWN:
         lines.append(f"  and {len(wrong) - SHOWN} more")
+    if any(d.startswith("wall_drive: None") for _, diff in wrong for d in diff):
+        lines.append("Runs recorded without wall_drive were driven by fix move: "
+                     "`protocol: {wall_drive: move}` goes on with them.")
     scene = wrong[0][0].parents[2]
     lines.append(f"A run is never re-run in place with other physics. Name a new scene for "
                  f"these settings (`scene:` in the config, or --config scene=<new name>), "
