@@ -4,6 +4,7 @@ side by side with copies that each leave one part out, from the same restart.
 Feeds: docs/cost.md (the cost of each fix and monitor of the shear chunk).
 
 Run:  .venv/bin/python benchmarks/bench_fixes.py [--n 1000 10000] [--repeats 3]
+      [--only "move drive" ...]
       .venv/bin/python benchmarks/bench_fixes.py --callgrind 1000 [--n 1000]
 
 ``--callgrind STEPS`` counts instructions instead of timing (valgrind's callgrind,
@@ -16,7 +17,7 @@ protocol: 5000 steps a cycle, 100 samples a cycle, two cycles. Each variant remo
 one part from the rendered input (a variant that leaves out the drive or the top wall
 is not the physics; it only measures what that part costs the loop):
 
-- drive: the two `fix move variable` drives (bottom wall, side walls);
+- drive: the walls' drive (the oscillators' springs, force reset and integrator);
 - spin average: `fix ave/atom` of omega at every step (the strobe dump takes omega);
 - wall and drive logs: the two `fix ave/time` of the wall height and pressure and the
   drive's position (group reductions);
@@ -24,9 +25,9 @@ is not the physics; it only measures what that part costs the loop):
 - top wall: its push and `fix rigid` (the wall is left in place);
 - sampler: the Python contact sampler and its computes;
 - bare: the benchmark input with the same physics and no output at all;
-- bottom as wiggle (not left out: the same motion another way): the bottom wall by
-  `fix move wiggle` (LAMMPS's own sinusoid, no variable evaluated) instead of `fix
-  move variable`; the chunk starts at a whole cycle, so the phase is the same.
+- move drive (not left out: the same motion another way): the drive of earlier
+  versions, `fix move variable` with formulas of t (protocol.wall_drive: move), from
+  the same restart (at a whole cycle the walls are at rest positions either way).
 
 `fix enforce2d` cannot be left out: without it the Debian LAMMPS (29 Sep 2021)
 segfaults in the neighbour-list build within the chunk.
@@ -43,6 +44,7 @@ import shutil
 import statistics
 import subprocess
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 from analysis.simulate.engines import lammps, shared
@@ -65,7 +67,7 @@ def spec(n_mobile: int) -> RunSpec:
 
 def drop(text: str, *patterns: str) -> str:
     """``text`` without the lines that start with any of ``patterns`` (a command and its
-    id, e.g. "fix drive_bottom")."""
+    id, e.g. "fix drive_hold")."""
     lines = text.splitlines()
     kept = [line for line in lines if not any(line.startswith(p) for p in patterns)]
     if len(kept) == len(lines):
@@ -73,11 +75,12 @@ def drop(text: str, *patterns: str) -> str:
     return "\n".join(kept) + "\n"
 
 
-def variants(full: str, bare: str) -> dict[str, str]:
+def variants(full: str, bare: str, move: str) -> dict[str, str]:
     no_spin = drop(full, "fix             omega_cycle").replace("f_omega_cycle", "c_omega_z")
     return {
         "full": full,
-        "drive": drop(full, "fix             drive_bottom", "fix             drive_side"),
+        "drive": drop(full, "fix             drive_hold", "if              \"$(count(driven_",
+                      "fix             drive_integrate"),
         "spin average": no_spin,
         "wall and drive logs": drop(full, "fix             wall_log", "fix             drive_log"),
         "thermo and halt": drop(full, "thermo ", "fix             blowup"),
@@ -85,15 +88,8 @@ def variants(full: str, bare: str) -> dict[str, str]:
         "sampler": drop(full, "python          sample_contacts", "fix             sample_contacts",
                         "compute         sampled_ids", "compute         sampled_forces"),
         "bare": bare,
-        "bottom as wiggle": _bottom_wiggle(full),
+        "move drive": move,
     }
-
-
-def _bottom_wiggle(full: str) -> str:
-    period = re.search(r"^variable\s+omega equal 2\.0\*PI/(\S+)$", full, re.M)[1]
-    old = re.search(r"^fix\s+drive_bottom bottom move variable .*$", full, re.M)[0]
-    return full.replace(old, f"fix             drive_bottom bottom move wiggle ${{amplitude}} "
-                             f"0.0 NULL {period} units box")
 
 
 def names(tag: str) -> dict:
@@ -109,15 +105,17 @@ def inputs(workdir: Path, s: RunSpec) -> dict[str, str]:
     first = names("chunk0")
     lammps.run_chunk(workdir, s, TEMPLATES, 0, geometry, first)
     rendered = {}
-    for bare in (False, True):
+    for name, bare, drive in (("full", False, s.wall_drive), ("bare", True, s.wall_drive),
+                              ("move", False, "move")):
         files = dict(names("chunk1"), previous_restart=first["restart"])
-        params = lammps.chunk_params(s, lammps.box_width(s.n_mobile), 1, geometry,
-                                     dict(files, sampler="chunk1.sampler.py"), bare=bare)
-        rendered[bare] = lammps.render(TEMPLATES, "chunk.in.j2", params)
-        if not bare:
+        params = lammps.chunk_params(replace(s, wall_drive=drive), lammps.box_width(s.n_mobile),
+                                     1, geometry, dict(files, sampler="chunk1.sampler.py"),
+                                     bare=bare)
+        rendered[name] = lammps.render(TEMPLATES, "chunk.in.j2", params)
+        if name == "full":
             (workdir / "chunk1.sampler.py").write_text(
                 lammps.render(TEMPLATES, "contact_sampler.py.j2", lammps.sampler_params(params)))
-    return variants(rendered[False], rendered[True])
+    return variants(**rendered)
 
 
 def run_variant(workdir: Path, name: str, text: str) -> tuple[float, float]:
@@ -131,10 +129,15 @@ def run_variant(workdir: Path, name: str, text: str) -> tuple[float, float]:
     return loop, float(modify[-1]) if modify else float("nan")
 
 
-def measure(n_mobile: int, repeats: int) -> None:
+def measure(n_mobile: int, repeats: int, only: list[str] | None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
         texts = inputs(workdir, spec(n_mobile))
+        if only:
+            unknown = sorted(set(only) - set(texts))
+            if unknown:
+                raise SystemExit(f"--only: no variant {unknown}; the variants: {list(texts)}")
+            texts = {name: texts[name] for name in dict.fromkeys(["full", *only])}
         order = list(texts)
         loops = {name: [] for name in order}
         modify = {name: [] for name in order}
@@ -156,7 +159,8 @@ def measure(n_mobile: int, repeats: int) -> None:
 
 
 # The engine's functions whose inclusive instruction counts --callgrind prints.
-COUNTED = {"loop": "Verlet::run", "fix move": "FixMove::", "nve/sphere": "FixNVESphere::",
+COUNTED = {"loop": "Verlet::run", "fix move": "FixMove::", "springs": "FixSpringSelf::",
+           "setforce": "FixSetForce::", "nve (walls)": "FixNVE::", "nve/sphere": "FixNVESphere::",
            "rigid top wall": "FixRigid::", "enforce2d": "FixEnforce2D::",
            "spin average": "FixAveAtom::", "pair": "PairGranHertzHistory::compute"}
 
@@ -217,11 +221,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, nargs="+", default=[1000])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--only", nargs="+", metavar="VARIANT",
+                        help="time only these variants beside the full input")
     parser.add_argument("--callgrind", type=int, metavar="STEPS",
                         help="count instructions of STEPS steps instead of timing")
     args = parser.parse_args()
     for n in args.n:
-        count(n, args.callgrind) if args.callgrind else measure(n, args.repeats)
+        count(n, args.callgrind) if args.callgrind else measure(n, args.repeats, args.only)
 
 
 if __name__ == "__main__":
