@@ -66,11 +66,11 @@ sampling:
                             # what the analysis needs of the others: lossless, bit for bit
                             # (docs/long-runs.md), a 9e5-cycle run 0.47 % of its frames
 execution:
-  chunk_cycles: 100         # the most a killed job loses: 2.1 h of engine time on one rank
+  chunk_cycles: 100         # the most a killed job loses: 1.9 h of engine time on one rank
   # Eight ranks a run (about 1300 atoms each): at one rank the 9e5-cycle runs would take
   # two years of wall time, one engine job after another, and the sweep 21,347 engine
-  # jobs; at eight, 115 days and 3,613 jobs of up to 62 chunks (docs/cluster.md).
+  # jobs; at eight, 107 days and 3,424 jobs of up to 66 chunks (docs/cluster.md).
   ranks: 8
-  # The sweep is 4.6e5 core-hours: asked for explicitly (the workflow refuses a scene
+  # The sweep is 4.3e5 core-hours: asked for explicitly (the workflow refuses a scene
   # estimated above max_hours of wall time on the cores it is given).
   max_hours: 1.0e+6

@@ -11,9 +11,10 @@ from shear_workflow import configuration
 from shear_workflow import job_resources as jr
 from conftest import ROOT
 
-# Measured (docs/cost.md; benchmarks/bench_engine.py --big): one rank,
-# atom-steps per second of the bare loop and the rendered chunk's extra cost.
-BARE_RATE = {1208: 1.0e7, 10604: 8.1e6}  # N = 1000 and N = 10^4 mobile disks, with walls
+# Measured (docs/cost.md; benchmarks/bench_engine.py --big, scaled by the oscillator
+# drive's gain, benchmarks/bench_fixes.py): one rank, atom-steps per second of the bare
+# loop and the rendered chunk's extra cost.
+BARE_RATE = {1208: 1.1e7, 10604: 8.7e6}  # N = 1000 and N = 10^4 mobile disks, with walls
 OUTPUT_COST = {1208: 0.107, 10604: 0.074}  # +10.7 % and +7.4 % on a quiet machine
 SLOWEST_TWO_RANK_SPEEDUP = 2 * 0.87  # 0.87-0.98 per rank measured at two ranks
 # The default scene (config.yaml: 1000 disks, 180 cycles of 5000 steps): its engine loops
@@ -52,17 +53,17 @@ def test_rate_between_and_beyond_the_measured_sizes():
 
 
 def test_the_default_scenes_loop_time_is_predicted_within_the_measured_range():
-    # 1208 x 9e5 atom-steps at 1.0e7 / 1.15 a second: 125 s
+    # 1208 x 9e5 atom-steps at 1.1e7 / 1.15 a second: 113.7 s
     seconds = 3600 * jr.engine_hours(DEFAULT_ATOMS, DEFAULT_STEPS, 1)
-    assert seconds == pytest.approx(125.0, abs=0.5)
+    assert seconds == pytest.approx(113.7, abs=0.5)
     low, high = DEFAULT_LOOP_SECONDS
     assert low <= seconds <= high
 
 
 def test_the_default_scenes_request_covers_its_slowest_measured_loop():
-    # 5 min start-up + 2 x 125 s = 9.2 min, asked in whole minutes
+    # 5 min start-up + 2 x 113.7 s = 8.8 min, asked in whole minutes
     minutes = jr.runtime_minutes(DEFAULT_ATOMS, DEFAULT_STEPS, 1)
-    assert minutes == 10
+    assert minutes == 9
     assert 60 * minutes > 2 * DEFAULT_LOOP_SECONDS[1]
 
 
@@ -73,23 +74,23 @@ def test_ranks_speed_up_less_than_measured_and_never_past_linear():
     assert two < four < 4 * one and four < eight < 8 * one
 
 
-def test_paper_chunk_is_the_readmes_2_1_hours_asked_as_4_3(paper_spec):
-    # 100 cycles of 50,000 steps of 10604 atoms: 5.30e10 atom-steps at 8.1e6 a second is
-    # 1.82 h bare, 2.09 h with the outputs (x 1.15); 5 min + 2 x 125.5 min = 256 min.
+def test_paper_chunk_is_the_readmes_1_9_hours_asked_as_4_0(paper_spec):
+    # 100 cycles of 50,000 steps of 10604 atoms: 5.30e10 atom-steps at 8.7e6 a second is
+    # 1.69 h bare, 1.95 h with the outputs (x 1.15); 5 min + 2 x 116.8 min = 239 min.
     assert jr.chunk_steps(paper_spec, 0) == 100 * 50_000
-    assert jr.engine_hours(10604, 5_000_000, 1) == pytest.approx(2.1, abs=0.05)
+    assert jr.engine_hours(10604, 5_000_000, 1) == pytest.approx(1.95, abs=0.01)
     one = jr.job_minutes(paper_spec, 0, 0, attempt=1, limit_minutes=1440)
-    assert one == 256
-    assert one / 60 == pytest.approx(4.3, abs=0.05)
+    assert one == 239
+    assert one / 60 == pytest.approx(4.0, abs=0.05)
 
 
 def test_a_paper_job_fills_24_hours_with_as_many_chunks_as_fit(paper_spec):
-    # 1435 minutes after start-up over 1.25 x 125.5 min a chunk: 9.1, so 9 chunks,
-    # asked as 5 + 1.25 x 9 x 125.5 = 1417 min; the lone chunk asks for 2 x its time.
+    # 1435 minutes after start-up over 1.25 x 116.8 min a chunk: 9.8, so 9 chunks,
+    # asked as 5 + 1.25 x 9 x 116.8 = 1320 min; the lone chunk asks for 2 x its time.
     assert jr.chunks_per_job(paper_spec, 1440) == 9
-    assert jr.job_minutes(paper_spec, 1, 9, attempt=1, limit_minutes=1440) == 1417
-    # at two ranks (0.85 x 2 faster): 1435 / (1.25 x 73.8) = 15.5
-    assert jr.chunks_per_job(dataclasses.replace(paper_spec, ranks=2), 1440) == 15
+    assert jr.job_minutes(paper_spec, 1, 9, attempt=1, limit_minutes=1440) == 1320
+    # at two ranks (0.85 x 2 faster): 1435 / (1.25 x 68.7) = 16.7
+    assert jr.chunks_per_job(dataclasses.replace(paper_spec, ranks=2), 1440) == 16
     # a limit below one chunk's expected time still runs one chunk a job
     assert jr.chunks_per_job(paper_spec, 60) == 1
 
@@ -126,7 +127,7 @@ def test_request_grows_with_steps_and_atoms_and_starts_at_the_start_up():
     assert bigger == pytest.approx(10 * big, rel=0.01)
 
 
-@pytest.mark.parametrize("ranks, fits", [(1, 571), (2, 972), (4, 1944), (8, 3888)])
+@pytest.mark.parametrize("ranks, fits", [(1, 614), (2, 1044), (4, 2088), (8, 4176)])
 def test_the_largest_chunk_under_24_hours_is_the_readmes(paper_spec, ranks, fits):
     spec = dataclasses.replace(paper_spec, ranks=ranks)
     with pytest.raises(ValueError, match=f"execution.chunk_cycles to {fits} or less"):

@@ -16,8 +16,11 @@ from analysis.simulate import RunSpec, build_scene, chunk_span, engine_jobs
 from analysis.store import frames_kept
 
 # One rank, atom-steps per second of the bare engine loop (benchmarks/bench_engine.py
-# --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4.
-MEASURED_RATE = ((1208, 1.0e7), (10604, 8.1e6))
+# --big), by atom count (mobile disks and walls): N = 1000 and N = 10^4. Measured with
+# the fix move drive (1.0e7 and 8.1e6) and scaled by the oscillator drive's paired
+# gain (benchmarks/bench_fixes.py: 1.105x fewer instructions at N = 1000, the loop
+# 1.076x faster at N = 10^4; docs/cost.md, "The walls' drive").
+MEASURED_RATE = ((1208, 1.1e7), (10604, 8.7e6))
 # The rendered chunk's outputs and controls over the bare loop: +7 % and +14 % at
 # N = 10^4 (+11 % to +35 % at N = 1000, with the machine's load); the benchmark's
 # outputs are 10x denser than a scene's.
