@@ -20,6 +20,7 @@ sweep:
 model:
   n_mobile: 1000
 protocol:
+  wall_drive: move        # the drive its committed results (docs/relaxation/) were made with
   strain_rate: 0.5        # T = 0.4 s
   timestep: 8.0e-5        # 5000 steps a cycle
   compaction_time: 0.6

@@ -9,6 +9,7 @@ sweep:
 model:
   n_mobile: 1000
 protocol:
+  wall_drive: move        # the drive its committed results were made with (docs/model-choices.md)
   strain_rate: 0.5        # the default scene's drive: T = 0.4 s
   timestep: 8.0e-5        # 5000 steps a cycle
   compaction_time: 0.6

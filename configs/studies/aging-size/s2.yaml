@@ -9,6 +9,7 @@ sweep:
 model:
   n_mobile: 4000
 protocol:
+  wall_drive: move        # the drive its committed results were made with (docs/model-choices.md)
   strain_rate: 0.5
   timestep: 8.0e-5
   compaction_time: 1.0

@@ -11,6 +11,7 @@ sweep:
 model:
   n_mobile: 1000
 protocol:
+  wall_drive: move        # the drive its committed results were made with (docs/model-choices.md)
   strain_rate: 0.1
   timestep: 8.0e-5
   compaction_time: 0.6
