@@ -80,16 +80,16 @@ def test_dry_run_plans_one_paper_run_with_sane_resources(tmp_path):
     planned = jobs(proc.stdout + proc.stderr)
     counts = {rule: sum(j["rule"] == rule for j in planned) for rule in
               {j["rule"] for j in planned}}
-    # 600 chunks at eight ranks: 99 before the window in jobs of 62 (2), the 8 window
-    # chunks alone, 493 after in jobs of 62 (8); test_resources.py works the 62 out
-    assert counts["simulate_prepare"] == 1 and counts["simulate_shear"] == 2 + 8 + 8
+    # 600 chunks at eight ranks: the 592 before the window (the run's last 700 cycles)
+    # in jobs of 66 (9), the 8 window chunks alone; docs/cluster.md works the 66 out
+    assert counts["simulate_prepare"] == 1 and counts["simulate_shear"] == 9 + 8
     assert (proc.stdout + proc.stderr).count("Group job run_analysis") == 1
     cfg, _ = configuration.load(PAPER)
     spec = configuration.run_spec(cfg, configuration.expand_runs(cfg)[0])
     asked = sorted(int(j["runtime"]) for j in planned if j["rule"] == "simulate_shear")
-    # a job of 62 chunks fills the day; a window chunk alone asks for twice its time
-    assert asked[-1] == job_resources.job_minutes(spec, 0, 61, 1, 1440) == 1435
-    assert asked[0] == job_resources.job_minutes(spec, 99, 99, 1, 1440) == 42
+    # a job of 66 chunks fills the day; a window chunk alone asks for twice its time
+    assert asked[-1] == job_resources.job_minutes(spec, 0, 65, 1, 1440) == 1423
+    assert asked[0] == job_resources.job_minutes(spec, 99, 99, 1, 1440) == 40
     chunk = next(j for j in planned if j["rule"] == "simulate_shear")
     assert chunk["mem_mb"] == str(job_resources.spec_mem_mb(spec))
     assert chunk["mpi"] == "mpirun" and chunk["tasks"] == "8"
@@ -159,10 +159,10 @@ def test_the_executor_refuses_mpi_with_one_task_and_places_one_core_per_rank():
 
 
 def paper_jobs_by_hand(cycles: int) -> int:
-    """Engine jobs of one paper run at eight ranks under 24 h: 100-cycle chunks, 62 to a
-    job (test_resources.py); the window, the run's last 700 cycles, is written by its
-    last 8 chunks, each alone (8 jobs), and the chunks before them go 62 at a time."""
-    return -(-(cycles // 100 - 8) // 62) + 8
+    """Engine jobs of one paper run at eight ranks under 24 h: 100-cycle chunks, 66 to a
+    job (docs/cluster.md); the window, the run's last 700 cycles, is written by its
+    last 8 chunks, each alone (8 jobs), and the chunks before them go 66 at a time."""
+    return -(-(cycles // 100 - 8) // 66) + 8
 
 
 @pytest.mark.workflow
@@ -171,13 +171,13 @@ def test_the_shipped_paper_config_plans_its_table(tmp_path):
     cfg, _ = configuration.load(PAPER)
     table = [c for cycles in cfg["sweep"]["runs"].values() for c in cycles]
     assert len(table) == 71 and sum(table) == 18_730_000  # Extended Data Table I x 10^4
-    assert paper_jobs_by_hand(60_000) == 18 and paper_jobs_by_hand(900_000) == 154
+    assert paper_jobs_by_hand(60_000) == 17 and paper_jobs_by_hand(900_000) == 145
     cmd = [sys.executable, "-m", "snakemake", "-n", "--quiet", "rules", "-s",
            str(ROOT / "Snakefile"), "--directory", str(tmp_path), "--configfile", str(PAPER)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-4000:]
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", proc.stdout + proc.stderr, re.M))
     assert int(counts["simulate_prepare"]) == 71
-    assert int(counts["simulate_shear"]) == sum(map(paper_jobs_by_hand, table)) == 3613
+    assert int(counts["simulate_shear"]) == sum(map(paper_jobs_by_hand, table)) == 3424
     for rule in ("store_traj", "dynamics", "constraints", "summary_run"):
         assert int(counts[rule]) == 71, rule
