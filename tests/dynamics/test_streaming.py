@@ -347,9 +347,10 @@ def test_records_out_of_frame_order_are_named(tmp_path):
 @pytest.mark.workflow
 def test_streamed_agrees_with_the_workflow_on_the_tiny_scene(tiny_run, tiny_config):
     """The real tiny runs (9 frames) on a banded grid of m = 1, so that lags 2 and 4
-    average fewer origins (4 of 7, 2 of 5): exact at every lag where the grid claims
-    it, the rest within 3 standard errors of the block curves of the workflow's
-    dynamics.nc."""
+    average fewer origins (the multiples of the lag: 4 of 7, 2 of 5): exact at every lag
+    where the grid claims it, and at lags 2 and 4 the workflow's all-origin value times
+    the ratio of the grid's origins' mean to all origins', both worked out by hand from
+    traj.nc."""
     from shear_workflow import configuration, layout
     for run in configuration.expand_runs(tiny_config):
         run_dir = tiny_run / layout.run_dir(tiny_config["scene"], run.mu_label, run.seed)
@@ -370,11 +371,38 @@ def test_streamed_agrees_with_the_workflow_on_the_tiny_scene(tiny_run, tiny_conf
                                            exact[name].sel(t=lags[exact_lags]).values,
                                            rtol=1e-10, atol=1e-15,
                                            err_msg=f"mu {run.mu}: {name}")
-            for name in ("tmsd", "rmsd", "overlap"):
-                blocks = exact[f"{name}_block"].sel(t=[2, 4]).values
-                se = blocks.std(axis=0, ddof=1) / math.sqrt(len(blocks))
-                diff = np.abs(banded[name].sel(t=[2, 4]).values - exact[name].sel(t=[2, 4]).values)
-                assert np.all(diff <= 3 * se + 1e-12), f"mu {run.mu}: {name}"
+            with xr.open_dataset(run_dir / "traj.nc") as traj:
+                by_hand = OriginMeans(traj, tiny_config["analysis"]["overlap_a"]
+                                      * tiny_config["model"]["d_small"])
+            for lag in (2, 4):
+                grid_origins = range(0, by_hand.frames - lag, lag)
+                every_origin = range(by_hand.frames - lag)
+                for name in ("tmsd", "rmsd", "overlap"):
+                    ratio = (by_hand.mean(name, lag, grid_origins)
+                             / by_hand.mean(name, lag, every_origin))
+                    np.testing.assert_allclose(
+                        banded[name].sel(t=lag).values, ratio * exact[name].sel(t=lag).values,
+                        rtol=1e-10, err_msg=f"mu {run.mu}: {name} at lag {lag}")
+
+
+class OriginMeans:
+    """TMSD, RMSD and self-overlap of the mobile disks of a traj.nc (angstrom, radian)
+    at one lag, averaged over chosen origins: the definitions, by hand."""
+
+    def __init__(self, traj, overlap_cm: float):
+        mobile = traj["wall"].values == 0
+        assert traj["coordinates"].attrs["units"] == "angstrom"
+        self.x = traj["coordinates"].values[:, mobile, :2]
+        self.theta = traj["rotation"].values[:, mobile]
+        self.a = overlap_cm * 1e8
+        self.frames = len(self.x)
+
+    def mean(self, name: str, lag: int, origins) -> float:
+        def at(o):
+            dr2 = ((self.x[o + lag] - self.x[o]) ** 2).sum(-1)
+            return {"tmsd": dr2.mean(), "rmsd": ((self.theta[o + lag] - self.theta[o]) ** 2).mean(),
+                    "overlap": (dr2 < self.a ** 2).mean()}[name]
+        return float(np.mean([at(o) for o in origins]))
 
 
 @pytest.mark.parametrize("T", [1, 2, 3])

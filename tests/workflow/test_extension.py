@@ -17,7 +17,11 @@ from conftest import SMALL_CHUNKED_SCENE, snakemake
 pytestmark = [pytest.mark.workflow, pytest.mark.engine]
 
 CAP = 25
+# The fix move drive's realisation: the one whose numbers the tests below read (mu = 0
+# steady after 20 cycles, mu = 1 at the cap); the oscillators' stops at once at mu = 0.
+# What is tested, when a run goes on and stops, does not depend on the drive.
 CONFIG = dict(SMALL_CHUNKED_SCENE, scene="extension",
+              protocol=dict(SMALL_CHUNKED_SCENE["protocol"], wall_drive="move"),
               sweep={"mu": [0, 1.0], "seeds": [1], "cycles": 10},
               extension={"max_cycles": CAP, "until": ["steady"]})
 SUMMARY = layout.scene_file("summary.csv", CONFIG["scene"])
