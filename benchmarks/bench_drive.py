@@ -38,7 +38,7 @@ import numpy as np
 
 from analysis.common import dumps
 from analysis.simulate.engines import lammps, liggghts
-from analysis.simulate.protocol import RunSpec
+from analysis.simulate.protocol import RunSpec, window_outputs
 from shear_workflow.scripting import TEMPLATE_ROOT
 
 ENGINES = {"lammps": lammps, "liggghts": liggghts}
@@ -66,18 +66,34 @@ def names(tag: str) -> dict:
     return files
 
 
-def frames(path) -> list[dict]:
-    """The frames of a dump with columns id, xu, yu (and c_ncontact when there),
-    each sorted by id."""
-    header = Path(path).read_text().split("ITEM: ATOMS ", 2)[1].split("\n", 1)[0].split()
-    columns = {k: k for k in header}
+POSITIONS = {k: k for k in ("id", "xu", "yu")}
+
+
+def frame(path, columns=POSITIONS) -> dict:
+    """The one frame of a dump, {column: values in atom-id order}."""
+    return dumps.read_frame(path, columns).columns
+
+
+def frames(path, steps, n_atoms: int, columns=POSITIONS) -> list[dict]:
+    """The dump's frames, one at each of ``steps`` (read_sequence checks it), each
+    {column: values in atom-id order}."""
     out = []
-    for block in dumps.read_blocks(path, columns):
-        bounds = block.offsets
-        for a, b in zip(bounds[:-1], bounds[1:]):
-            order = np.argsort(block.columns["id"][a:b])
-            out.append({k: v[a:b][order] for k, v in block.columns.items()})
+    for block in dumps.read_sequence([path], columns, "atom", steps, rows=n_atoms):
+        out += [{c: v[k * n_atoms:(k + 1) * n_atoms] for c, v in block.columns.items()}
+                for k in range(len(block))]
     return out
+
+
+def chunk_frames(workdir: Path, tag: str, s: RunSpec, n_atoms: int) -> tuple[list, list]:
+    """The stroboscopic frames (every cycle, with contact counts) and the window's frames
+    at maximal strain of a one-chunk run."""
+    per_cycle = s.steps.per_cycle
+    quarter = window_outputs((0, s.cycles), s.window, s.steps)[1]
+    strobe = frames(workdir / f"{tag}.strobe", range(per_cycle, s.cycles * per_cycle + 1,
+                                                     per_cycle), n_atoms,
+                    dict(POSITIONS, c_ncontact="c_ncontact"))
+    return strobe, frames(workdir / f"{tag}.quarter",
+                          range(quarter.first, quarter.last + 1, per_cycle), n_atoms)
 
 
 def orbit_error(frame: dict, rest: dict, types, amplitude) -> float:
@@ -90,14 +106,13 @@ def orbit_error(frame: dict, rest: dict, types, amplitude) -> float:
 
 def rest_state(workdir: Path, s: RunSpec, geometry: dict) -> tuple[dict, np.ndarray]:
     """The prepared positions, each wall disk's drive amplitude, and the atom types."""
-    atoms = frames(workdir / "prepare.atoms")[0]
+    atoms = frame(workdir / "prepare.atoms", dict(POSITIONS, type="type"))
     gamma0, pivot = s.strain_amplitude, geometry["pivot"]
     return {"xu": atoms["xu"], "shift_bottom": gamma0 * (pivot - 0.0),
             "shift_side": gamma0 * (pivot - atoms["yu"])}, atoms["type"].astype(int)
 
 
-def observables(workdir: Path, tag: str, types, s: RunSpec) -> dict:
-    strobe = frames(workdir / f"{tag}.strobe")
+def observables(workdir: Path, tag: str, types, s: RunSpec, strobe: list) -> dict:
     mobile = np.isin(types, MOBILE)
     kept = strobe[len(strobe) // 3:]
     xy = np.stack([np.column_stack([f["xu"], f["yu"]])[mobile] for f in kept])
@@ -138,8 +153,8 @@ def first_steps(engine, workdir: Path, s: RunSpec, geometry: dict) -> dict[str, 
             for k in STEPS_SEEN))
         (workdir / f"{tag}.in").write_text(text)
         adapter.run(f"{tag}.in", f"{tag}.log", ranks=ranks, cwd=workdir)
-        positions[label] = [frames(workdir / f"{tag}.{k}.dump")[0] for k in STEPS_SEEN]
-    types = frames(workdir / "prepare.atoms")[0]["type"].astype(int)
+        positions[label] = [frame(workdir / f"{tag}.{k}.dump") for k in STEPS_SEEN]
+    types = frame(workdir / "prepare.atoms", dict(POSITIONS, type="type"))["type"].astype(int)
     mobile = np.isin(types, MOBILE)
 
     def distance(a, b):
@@ -172,9 +187,8 @@ def main() -> None:
                 steps = first_steps(args.engine, workdir, s, geometry)
             for drive in DRIVES if seed % 2 else DRIVES[::-1]:
                 tag = run_drive(args.engine, workdir, s, geometry, drive)
-                found[drive].append(observables(workdir, tag, types, s))
-                strobe = frames(workdir / f"{tag}.strobe")
-                quarter = frames(workdir / f"{tag}.quarter")
+                strobe, quarter = chunk_frames(workdir, tag, s, len(types))
+                found[drive].append(observables(workdir, tag, types, s, strobe))
                 orbit[drive][0] = max(orbit[drive][0], *(orbit_error(f, rest, types, 0.0)
                                                           for f in strobe))
                 orbit[drive][1] = max(orbit[drive][1], *(orbit_error(f, rest, types, 1.0)

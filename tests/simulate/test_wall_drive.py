@@ -10,7 +10,7 @@ import pytest
 
 from analysis.common import dumps
 from analysis.simulate.engines import lammps, liggghts
-from analysis.simulate.protocol import RunSpec
+from analysis.simulate.protocol import RunSpec, chunk_bounds, window_outputs
 from shear_workflow.scripting import TEMPLATE_ROOT
 
 ENGINES = {"lammps": lammps, "liggghts": liggghts}
@@ -32,15 +32,16 @@ def spec(wall_drive: str) -> RunSpec:
                    chunk_cycles=1, wall_drive=wall_drive)
 
 
-def frames(path) -> list[dict]:
-    """The frames of an atom dump, each {column: values sorted by id}."""
-    header = path.read_text().split("ITEM: ATOMS ", 2)[1].split("\n", 1)[0].split()
+POSITIONS = {k: k for k in ("id", "xu", "yu")}
+
+
+def frames(path, steps, n_atoms: int) -> list[dict]:
+    """The dump's frames, one at each of ``steps`` (read_sequence checks it), each
+    {column: values in atom-id order}."""
     out = []
-    for block in dumps.read_blocks(path, {k: k for k in header}):
-        bounds = block.offsets
-        for a, b in zip(bounds[:-1], bounds[1:]):
-            order = np.argsort(block.columns["id"][a:b])
-            out.append({k: v[a:b][order] for k, v in block.columns.items()})
+    for block in dumps.read_sequence([path], POSITIONS, "atom", steps, rows=n_atoms):
+        out += [{c: v[k * n_atoms:(k + 1) * n_atoms] for c, v in block.columns.items()}
+                for k in range(len(block))]
     return out
 
 
@@ -60,7 +61,8 @@ def test_driven_walls_follow_the_drive_across_chunks(tmp_path, engine, wall_driv
     geometry = adapter.run_preparation(tmp_path, s, TEMPLATE_ROOT / engine, names("prepare"))
     previous = "prepare.restart"
     errors = []
-    rest = frames(tmp_path / "prepare.atoms")[0]
+    rest = dumps.read_frame(tmp_path / "prepare.atoms", dict(POSITIONS, type="type")).columns
+    n_atoms, per_cycle = len(rest["id"]), s.steps.per_cycle
     driven = np.isin(rest["type"], (BOTTOM, SIDE))
     amplitude = s.strain_amplitude * np.where(rest["type"] == BOTTOM, geometry["pivot"] - geometry["bottom"],
                                               geometry["pivot"] - rest["yu"])
@@ -68,8 +70,12 @@ def test_driven_walls_follow_the_drive_across_chunks(tmp_path, engine, wall_driv
         files = dict(names(f"chunk{chunk}"), previous_restart=previous)
         adapter.run_chunk(tmp_path, s, TEMPLATE_ROOT / engine, chunk, geometry, files)
         previous = files["restart"]
-        for kind, phase in (("strobe", 0.0), ("quarter", 1.0)):
-            for f in frames(tmp_path / files[kind]):
+        c0, c1 = chunk_bounds(s.cycles, s.chunk_cycles)[chunk]
+        quarter = window_outputs((c0, c1), s.window, s.steps)[1]
+        for kind, phase, steps in (
+                ("strobe", 0.0, range((c0 + 1) * per_cycle, c1 * per_cycle + 1, per_cycle)),
+                ("quarter", 1.0, range(quarter.first, quarter.last + 1, per_cycle))):
+            for f in frames(tmp_path / files[kind], steps, n_atoms):
                 moved = f["xu"] - rest["xu"] - phase * amplitude
                 errors.append(np.abs(moved[driven]).max())
                 # the walls never move in y
