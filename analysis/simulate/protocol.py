@@ -17,13 +17,6 @@ from dataclasses import dataclass
 DT_REFUSE_FRACTION = 1 / 4
 DT_WARN_FRACTION = 1 / 6
 
-# How the engine moves the bottom and side walls along the drive (templates' chunk.in.j2,
-# docs/model-choices.md "The walls' drive"): "oscillator", each wall atom an undamped
-# oscillator on the drive's orbit (no formula evaluated per step); "move", fix move
-# variable, formulas of t at every step: the drive of runs made before the oscillator,
-# kept so that they can be extended and compared.
-WALL_DRIVES = ("oscillator", "move")
-
 
 def disk_mass(diameter: float, density: float) -> float:
     """Mass of a disk of areal density ``density`` (g cm^-2): rho * pi * r^2."""
@@ -217,7 +210,11 @@ class RunSpec:
     chunk_cycles: int
     ranks: int = 1
     window_start: int | None = None  # first window cycle; None: right after the transient
-    wall_drive: str = "oscillator"  # how the engine moves the walls (WALL_DRIVES)
+    # How the engine moves the bottom and side walls along the drive (chunk.in.j2,
+    # docs/model-choices.md "The walls' drive"): "oscillator", each wall disk an undamped
+    # oscillator on the drive's orbit; "move", fix move with formulas of t, the drive of
+    # runs made before it, kept so that they can be extended and compared.
+    wall_drive: str = "oscillator"
 
     @property
     def period(self) -> float:

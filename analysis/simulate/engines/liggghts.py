@@ -202,7 +202,8 @@ _ATOM_COLUMNS = {k: k for k in ("id", "type", "radius", "mass", "x", "y", "vx", 
 MOBILE_TYPES, TOP_TYPE, DRIVEN_TYPES = (1, 2), 4, (3, 5)
 
 
-def half_step_state(a: dict, dt: float, wall_drive: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def half_step_state(a: dict, dt: float,
+                    wall_drive: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(vx, vy, omegaz) at force time and the effective masses, per atom (index =
     id - 1), from the end-of-step state: fix nve/sphere's final half kick undone on
     the mobile disks (I = m r^2 / 2 in 2D), fix rigid's on the top wall (its body
