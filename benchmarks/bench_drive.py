@@ -77,11 +77,9 @@ def frame(path, columns=POSITIONS) -> dict:
 def frames(path, steps, n_atoms: int, columns=POSITIONS) -> list[dict]:
     """The dump's frames, one at each of ``steps`` (read_sequence checks it), each
     {column: values in atom-id order}."""
-    out = []
-    for block in dumps.read_sequence([path], columns, "atom", steps, rows=n_atoms):
-        out += [{c: v[k * n_atoms:(k + 1) * n_atoms] for c, v in block.columns.items()}
-                for k in range(len(block))]
-    return out
+    return [block.frame(k)
+            for block in dumps.read_sequence([path], columns, "atom", steps, rows=n_atoms)
+            for k in range(len(block))]
 
 
 def chunk_frames(workdir: Path, tag: str, s: RunSpec, n_atoms: int) -> tuple[list, list]:

@@ -125,6 +125,11 @@ class Frames:
     def offsets(self) -> np.ndarray:
         return np.concatenate([[0], np.cumsum(self.counts)])
 
+    def frame(self, k: int) -> dict[str, np.ndarray]:
+        """Frame ``k``'s rows, {common name: values}."""
+        a, b = self.offsets[k], self.offsets[k + 1]
+        return {name: values[a:b] for name, values in self.columns.items()}
+
     def line_of(self, row: int) -> int:
         """The file line that holds data row ``row`` (an index into ``columns``); in a
         record file, the number of the frame that holds it."""

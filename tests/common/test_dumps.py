@@ -59,6 +59,7 @@ def test_atom_frames_values_box_and_lines(write):
                                                     [-0.5, 0.5]])
     assert [f"{v:.12g}" for v in frames.columns["x"][:4]] == [f"{r[1]:.12g}" for r in rows]
     assert frames.line_of(5) == 14 + 9 + 1
+    np.testing.assert_array_equal(frames.frame(1)["x"], frames.columns["x"][4:])
 
 
 def test_local_frames_with_trailing_spaces_and_empty_frames(write):

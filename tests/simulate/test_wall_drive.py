@@ -38,11 +38,9 @@ POSITIONS = {k: k for k in ("id", "xu", "yu")}
 def frames(path, steps, n_atoms: int) -> list[dict]:
     """The dump's frames, one at each of ``steps`` (read_sequence checks it), each
     {column: values in atom-id order}."""
-    out = []
-    for block in dumps.read_sequence([path], POSITIONS, "atom", steps, rows=n_atoms):
-        out += [{c: v[k * n_atoms:(k + 1) * n_atoms] for c, v in block.columns.items()}
-                for k in range(len(block))]
-    return out
+    return [block.frame(k)
+            for block in dumps.read_sequence([path], POSITIONS, "atom", steps, rows=n_atoms)
+            for k in range(len(block))]
 
 
 def names(tag: str) -> dict:
