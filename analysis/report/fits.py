@@ -10,7 +10,9 @@
   log-lin slope of its Fig. 1c inset); fitted as a line of ln tau against mu over the
   runs with mu < mu_min.
 - **Above mu_max** a power law, tau = A (mu - mu_max)^(-a), a = 3.0; a line of ln tau
-  against ln(mu - mu_max) over the runs with mu > mu_max, mu_max fixed at its
+  against ln(mu - mu_max) over the runs with 0 < mu - mu_max <= DECAY_SPAN (0.5: the
+  paper's law describes the approach to the zone, and its Fig. 1c flattens far above
+  it, where tau_cont barely changes from mu = 1 to 10), mu_max fixed at its
   estimate (the fit cannot also place the edge with so few points; how much the
   exponent moves across the edge's interval is the ``edge_spread`` column).
 - Every run is a point (seeds are independent samples), its own error the width of
@@ -28,6 +30,7 @@ from analysis.common.statistics import CONFIDENCE, censored_line_fit
 
 PAPER_GROWTH_RATE = 200.0    # d ln tau / d mu below mu_min
 PAPER_DECAY_EXPONENT = 3.0   # -d ln tau / d ln(mu - mu_max) above mu_max
+DECAY_SPAN = 0.5             # the power law is fitted over mu_max < mu <= mu_max + this
 COLUMNS = ("quantity", "tau", "value", "lo", "hi", "paper", "prefactor", "edge",
            "edge_spread", "n_runs", "n_censored", "scatter", "mu")
 
@@ -71,8 +74,8 @@ def growth_below(table: pd.DataFrame, tau: str, mu_min: float) -> dict | None:
 def decay_above(table: pd.DataFrame, tau: str, mu_max: float, mu_next: float) -> dict | None:
     """The power-law branch of ``tau`` above ``mu_max``: exponent a, its interval, A.
     ``mu_next`` (the first mu above the zone) bounds the edge's interval."""
-    mu_all = column(table, "mu")
-    mu, y, censored, error = branch_points(table, tau, mu_all > mu_max)
+    above = column(table, "mu") - mu_max
+    mu, y, censored, error = branch_points(table, tau, (above > 0) & (above <= DECAY_SPAN))
     fit = censored_line_fit(np.log(mu - mu_max), y, censored, error)
     if fit is None:
         return None

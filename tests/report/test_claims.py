@@ -13,7 +13,7 @@ from analysis.common.statistics import aggregate_by_mu
 from analysis.dynamics.outputs import TAUS
 from analysis.report.summary import SCALARS
 
-MU = np.array([0, 1e-4, 1e-3, 5e-3, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 10.0])
+MU = np.array([0, 1e-4, 1e-3, 5e-3, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 10.0])
 
 
 def paper_like_summary(mu=MU, seeds=(1, 2), noise=0.002, seed=0) -> pd.DataFrame:

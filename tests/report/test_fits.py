@@ -4,16 +4,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis.report import fits
 from analysis.report.fits import fits_table, zone_edges
 
 BELOW = [0.0, 0.001, 0.003, 0.01]
 ZONE = [0.03, 0.1]
-ABOVE = [0.5, 1.0, 2.0, 5.0, 10.0]
+ABOVE = [0.15, 0.2, 0.3, 0.45, 0.6, 1.0, 10.0]  # the fit takes those up to 0.6
 
 
-def sweep(rate=150.0, exponent=1.5, noise=0.02, censor_above=None, seed=0):
+def sweep(rate=150.0, exponent=1.5, noise=0.02, censor_above=None, seed=0, far=None):
     """Two runs per mu: tau = 30 exp(rate mu) below the zone, censored at 500 inside
-    (TMSD slope 0), 5 (mu - 0.1)^-exponent above; ln tau scattered by ``noise``."""
+    (TMSD slope 0), 5 (mu - 0.1)^-exponent above, or ``far`` cycles where mu > 0.6 if
+    given (a plateau far from the zone); ln tau scattered by ``noise``."""
     rng = np.random.default_rng(seed)
     rows = []
     for mu in BELOW + ZONE + ABOVE:
@@ -21,6 +23,7 @@ def sweep(rate=150.0, exponent=1.5, noise=0.02, censor_above=None, seed=0):
             inside = mu in ZONE
             tau = 500.0 if inside else (30 * np.exp(rate * mu) if mu < 0.03
                                         else 5 * (mu - 0.1) ** -exponent)
+            tau = far if far is not None and mu > 0.6 else tau
             tau *= 1.0 if inside else np.exp(rng.normal(0, noise))
             censored = inside or (censor_above is not None and tau > censor_above)
             tau = min(tau, censor_above) if censor_above and not inside else tau
@@ -41,7 +44,7 @@ def row(table, quantity, tau=None):
 def test_zone_edges_lie_between_the_grid_points_around_the_zone():
     edges = zone_edges(sweep())
     assert edges["mu_min"] == (0.03, 0.01, 0.03)
-    assert edges["mu_max"] == (0.1, 0.1, 0.5)
+    assert edges["mu_max"] == (0.1, 0.1, 0.15)
 
 
 def test_no_zone_no_fits():
@@ -50,7 +53,8 @@ def test_no_zone_no_fits():
 
 
 def test_both_laws_are_recovered_within_their_intervals():
-    # 8 and 10 points with 2% scatter in ln tau: the slopes are known to a few %.
+    # 8 and 10 points (mu - mu_max <= 0.5) with 2% scatter in ln tau: the slopes are
+    # known to a few %.
     fits = fits_table(sweep())
     growth, decay = row(fits, "growth_rate", "tau_cont"), row(fits, "decay_exponent", "tau_cont")
     assert growth["lo"] < 150 < growth["hi"] and growth["value"] == pytest.approx(150, rel=0.05)
@@ -64,12 +68,22 @@ def test_both_laws_are_recovered_within_their_intervals():
 
 
 def test_censored_times_are_bounds_not_values():
-    # tau above 15 cycles is censored at 15: both runs at mu = 0.5 (about 20). Taken
-    # as values they would flatten the law; as bounds the fit still finds an exponent near 1.5 with a wider interval.
-    fits = fits_table(sweep(censor_above=15.0))
+    # tau above 100 cycles is censored at 100: both runs at mu = 0.15 and 0.2 (about 450
+    # and 160). Taken as values they would flatten the law; as bounds the fit still
+    # finds an exponent near 1.5 with a wider interval.
+    fits = fits_table(sweep(censor_above=100.0))
     decay = row(fits, "decay_exponent", "tau_cont")
     assert decay["n_censored"] >= 2
     assert decay["lo"] < 1.5 < decay["hi"]
-    values_only = sweep(censor_above=15.0).assign(tau_cont_censored=lambda t: t["mu"].isin(ZONE))
+    values_only = sweep(censor_above=100.0).assign(tau_cont_censored=lambda t: t["mu"].isin(ZONE))
     naive = row(fits_table(values_only), "decay_exponent", "tau_cont")
     assert naive["value"] < decay["value"]
+
+
+def test_the_power_law_is_fitted_only_near_the_zone(monkeypatch):
+    # Far above the zone tau stops falling (a plateau at mu = 1 and 10, as tau_cont on
+    # the relaxation scene); the fit over 0 < mu - mu_max <= 0.5 does not see it.
+    near = row(fits_table(sweep(far=40.0)), "decay_exponent", "tau_cont")
+    assert near["lo"] < 1.5 < near["hi"] and near["mu"] == "0.15 0.2 0.3 0.45 0.6"
+    monkeypatch.setattr(fits, "DECAY_SPAN", np.inf)  # every mu above the zone
+    assert row(fits_table(sweep(far=40.0)), "decay_exponent", "tau_cont")["value"] < 1.2
