@@ -3,8 +3,9 @@
 # (docs/relaxation/), so that the glass zone's edges and both branches' fits are
 # decidable. Budget: at most 4 h on 2 cores, resumable (a killed run goes on with the
 # same command): 38 runs of 600 cycles, 22,800 cycles; the planner's estimate is
-# 4.8 CPU-hours (2.4 h on 2 cores), the relaxation scene's measured rate (7,600
-# cycles an hour on 2 cores) gives 3 h.
+# 4.4 CPU-hours (2.2 h on 2 cores; the walls' oscillator drive), the relaxation
+# scene's measured rate (7,600 cycles an hour on 2 cores, with the slower fix move
+# drive) gives 3 h.
 #
 # - N = 1000: at mu = 0 no N = 1000 seed got stuck in 3000 cycles (S1: the one-cycle
 #   TMSD stays at 2e-3 to 1e-2 cm^2, never below 1e-4), so this size carries the
