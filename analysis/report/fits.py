@@ -18,6 +18,14 @@
 - Every run is a point (seeds are independent samples), its own error the width of
   its 95% interval in ln tau; a censored time enters as a lower bound
   (``statistics.censored_line_fit``), never as a value.
+- **TMSD(t = 1) on its way into the zone**, the cage shrinking: the paper finds it
+  constant up to mu = 1e-3, then falling "compatible with a power law of exponent
+  -2.0" to its minimum near mu = 0.15. Fitted as a line of ln TMSD(t = 1) against
+  ln mu over the falling flank, which the data place themselves: from the first mu
+  where the mean TMSD(t = 1) has fallen below PLATEAU_FRACTION of the plateau (its
+  value at the sweep's smallest mu) to the mu of its minimum. The plateau's knee
+  stays out (it would flatten the law); the flank needs three mu. Independent of the
+  zone: the cage shrinks whether or not a sweep resolves the zone's edges.
 """
 
 import numpy as np
@@ -31,6 +39,8 @@ from analysis.common.statistics import CONFIDENCE, censored_line_fit
 PAPER_GROWTH_RATE = 200.0    # d ln tau / d mu below mu_min
 PAPER_DECAY_EXPONENT = 3.0   # -d ln tau / d ln(mu - mu_max) above mu_max
 DECAY_SPAN = 0.5             # the power law is fitted over mu_max < mu <= mu_max + this
+PAPER_CAGE_EXPONENT = -2.0   # d ln TMSD(t=1) / d ln mu approaching the zone
+PLATEAU_FRACTION = 0.5       # the flank starts below this share of the small-mu plateau
 COLUMNS = ("quantity", "tau", "value", "lo", "hi", "paper", "prefactor", "edge",
            "edge_spread", "n_runs", "n_censored", "scatter", "mu")
 
@@ -89,6 +99,28 @@ def decay_above(table: pd.DataFrame, tau: str, mu_max: float, mu_next: float) ->
     return row
 
 
+def cage_shrink(table: pd.DataFrame) -> dict | None:
+    """The power law of TMSD(t = 1) against mu on its falling flank (module
+    docstring): exponent, its interval, prefactor; ``edge`` is the flank's last mu
+    (the minimum's). None with fewer than three mu on the flank."""
+    agg = per_mu(table)
+    mu, mean = column(agg, "mu"), column(agg, "tmsd_1")
+    ok = np.isfinite(mean) & (mean > 0)
+    if ok.sum() < 3:
+        return None
+    mu, mean = mu[ok], mean[ok]
+    end = mu[np.argmin(mean)]
+    flank = mu[(mu > 0) & (mu <= end) & (mean < PLATEAU_FRACTION * mean[0])]
+    if flank.size < 3:
+        return None
+    runs_mu, runs_y = column(table, "mu"), column(table, "tmsd_1")
+    keep = (runs_mu >= flank.min()) & (runs_mu <= end) & np.isfinite(runs_y) & (runs_y > 0)
+    fit = censored_line_fit(np.log(runs_mu[keep]), np.log(runs_y[keep]),
+                            np.zeros(keep.sum(), dtype=bool))
+    return _row("tmsd1_exponent", "tmsd_1", fit.slope, fit.slope_lo, fit.slope_hi,
+                PAPER_CAGE_EXPONENT, fit, end, runs_mu[keep])
+
+
 def _row(quantity, tau, value, lo, hi, paper, fit, edge, mu) -> dict:
     return dict(quantity=quantity, tau=tau, value=value, lo=lo, hi=hi, paper=paper,
                 prefactor=float(np.exp(fit.intercept)), edge=edge, edge_spread=np.nan,
@@ -99,7 +131,8 @@ def _row(quantity, tau, value, lo, hi, paper, fit, edge, mu) -> dict:
 def fits_table(table: pd.DataFrame) -> pd.DataFrame:
     """The scene's fits (module docstring): the zone edges, then per time of ``TAUS``
     the growth rate below mu_min and the decay exponent above mu_max, where the data
-    hold three exact points; ``table`` is summary.csv (one row per run)."""
+    hold three exact points, then TMSD(t = 1)'s power law on its falling flank;
+    ``table`` is summary.csv (one row per run)."""
     edges = zone_edges(table)
     rows = []
     if edges is not None:
@@ -109,4 +142,5 @@ def fits_table(table: pd.DataFrame) -> pd.DataFrame:
         for tau in TAUS:
             rows.append(growth_below(table, tau, edges["mu_min"][0]))
             rows.append(decay_above(table, tau, edges["mu_max"][0], edges["mu_max"][2]))
+    rows.append(cage_shrink(table))
     return pd.DataFrame([r for r in rows if r is not None], columns=list(COLUMNS))

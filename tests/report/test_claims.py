@@ -35,8 +35,11 @@ def paper_like_summary(mu=MU, seeds=(1, 2), noise=0.002, seed=0) -> pd.DataFrame
         slide = jitter(0.9 / (1 + mu / 0.05))
         brk = jitter(np.where(mu == mu.max(), 0.06, 0.03), noise / 4)
         slope = np.where(glass, 0.05, 1.0) + jitter(np.zeros(mu.size), 0.01)
-        tmsd_1 = np.exp(jitter(np.log(np.where(glass, 1e-4 * (1 + 10 * np.abs(mu - 0.1)),
-                                               np.where(mu < 0.02, 0.1, 0.05))), 0.05))
+        with np.errstate(divide="ignore"):  # the plateau to 1e-3, mu^-2 to the minimum at 0.1
+            cage = 0.1 * np.minimum(1.0, (mu / 1e-3) ** -2.0)
+        tmsd_1 = np.exp(jitter(np.log(np.where(mu <= 0.1, cage,
+                                               np.minimum(1e-5 * (mu / 0.1) ** 4, 0.05))),
+                               0.05))
         with np.errstate(divide="ignore", over="ignore"):  # the paper's laws: exp(200 mu), (mu - 0.2)^-3
             flanks = np.where(mu < 0.02, 5.0 * np.exp(200 * mu), 0.3 * np.abs(mu - 0.2) ** -3.0)
         tau = np.where(glass, 500.0, flanks) * (1 + jitter(0 * mu, 0.02))
@@ -122,7 +125,9 @@ VIOLATIONS = {
     "eta_slide falls": dict(eta_slide=lambda mu, s: s + np.where(mu == 0.1, 0.3, 0.0)),
     "eta_lock rises": dict(eta_lock=lambda mu, s: s[::-1].copy()),
     "C^pp ~": dict(cpp=lambda mu, c: c * np.where(mu == 1.0, 1.2, 1.0)),
-    "TMSD(t=1)": dict(tmsd_1=lambda mu, y: 0.1 / (1 + 100 * mu)),
+    "TMSD(t=1) is non": dict(tmsd_1=lambda mu, y: 0.1 / (1 + 100 * mu)),
+    # the cage shrinking half as fast: exponent -1 on the flank, the minimum kept
+    "TMSD(t=1) falls": dict(tmsd_1=lambda mu, y: np.sqrt(0.1 * y)),
     "A glass zone": dict(tmsd_slope=lambda mu, s: 1.0 + 0 * s,
                          tmsd_slope_lo=lambda mu, s: 0.9 + 0 * s,
                          tmsd_slope_hi=lambda mu, s: 1.1 + 0 * s),
@@ -150,7 +155,8 @@ def test_a_violated_claim_does_not_hold_and_only_it(start):
     # the other claims are untouched by the edit, except those built on the same data
     related = {"Z-bar falls": ["Z-bar decreases", "C^pp ~"], "Z-bar decreases": ["C^pp ~"],
                "C-bar rises": ["C^pp ~"],
-               "A glass zone": ["TMSD(t=1)", "Below mu_min", "Above mu_max", "C^pp is non"],
+               "TMSD(t=1) is non": ["TMSD(t=1) falls"],
+               "A glass zone": ["TMSD(t=1) is non", "Below mu_min", "Above mu_max", "C^pp is non"],
                "Relaxation times": ["Below mu_min", "Above mu_max", "C^pp predicts"],
                "C^pp is non": ["C^pp ~", "C^pp predicts"],
                "C^pp predicts": ["C^pp ~", "C^pp is non"]}
@@ -161,7 +167,7 @@ def test_a_violated_claim_does_not_hold_and_only_it(start):
 
 def test_a_minimum_outside_the_glass_zone_does_not_hold():
     table = _edit(tmsd_1=lambda mu, y: np.where(mu == 0.5, 1e-6, y))
-    assert verdicts(table)[claim_text("TMSD(t=1)")] == FAILS
+    assert verdicts(table)[claim_text("TMSD(t=1) is non")] == FAILS
 
 
 def test_a_single_mu_decides_nothing_about_the_mu_dependence():

@@ -87,3 +87,39 @@ def test_the_power_law_is_fitted_only_near_the_zone(monkeypatch):
     assert near["lo"] < 1.5 < near["hi"] and near["mu"] == "0.15 0.2 0.3 0.45 0.6"
     monkeypatch.setattr(fits, "DECAY_SPAN", np.inf)  # every mu above the zone
     assert row(fits_table(sweep(far=40.0)), "decay_exponent", "tau_cont")["value"] < 1.2
+
+
+def cage_sweep(exponent=-2.0, noise=0.05, seed=0):
+    """Two runs per mu of TMSD(t = 1): a plateau of 8e-3 up to mu = 1e-3, 8e-3 (mu /
+    1e-3)^exponent beyond (the paper's shrinking cage) to its minimum at mu = 0.03,
+    rising again above (2.5x and more the minimum of either law); ln TMSD scattered by
+    ``noise``."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for mu in (0.0, 0.0005, 0.001, 0.002, 0.004, 0.01, 0.03, 0.1, 0.5, 2.0):
+        value = 8e-3 * min(1.0, (max(mu, 1e-9) / 1e-3) ** exponent) if mu <= 0.03 \
+            else 1e-4 * (mu / 0.1)
+        for run in (1, 2):
+            rows.append(dict(mu=mu, seed=run, tmsd_1=value * np.exp(rng.normal(0, noise))))
+    return pd.DataFrame(rows)
+
+
+def test_the_cage_law_is_fitted_on_the_flank_only():
+    # The flank: below half the plateau (from mu = 0.002, where 8e-3 2^-1.5 = 2.8e-3)
+    # to the minimum at 0.03; the plateau's knee (mu = 1e-3) stays out. 8 points with
+    # 5% scatter over 1.2 decades: the slope is known to about 0.05.
+    table = cage_sweep(exponent=-1.5)
+    cage = row(fits_table(table), "tmsd1_exponent", "tmsd_1")
+    assert cage["mu"] == "0.002 0.004 0.01 0.03"
+    assert cage["edge"] == 0.03 and cage["paper"] == -2.0 and cage["n_runs"] == 8
+    assert cage["lo"] < -1.5 < cage["hi"]
+    assert cage["value"] == pytest.approx(-1.5, abs=0.1)
+
+
+def test_the_cage_law_needs_no_zone_and_three_mu_on_its_flank():
+    table = cage_sweep()
+    assert zone_edges(table) is None  # no TMSD slopes: no zone, the cage law still fitted
+    cage = row(fits_table(table), "tmsd1_exponent")
+    assert cage["lo"] < -2.0 < cage["hi"]
+    flat = table.assign(tmsd_1=lambda t: np.where(t["mu"] < 0.005, 8e-3, 5e-3))
+    assert (fits_table(flat)["quantity"] != "tmsd1_exponent").all()

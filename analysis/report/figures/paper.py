@@ -39,7 +39,7 @@ from analysis.report.figures.series import (SEED_ALPHA, SEED_MARKER, centred_cen
                                             missing_note, seed_points, series, unsteady_note)
 from analysis.report.figures.style import (DOUBLE_MM, OKABE_ITO, TAU_STYLES, empty, has_data,
                                            legend_under, new_figure, note, panel, styled)
-from analysis.report.fits import fits_table
+from analysis.report.fits import DECAY_SPAN, fits_table
 from analysis.report.tables import column, flag, glass_zone, per_mu
 
 PDF_MU = 6            # Fig. 2c: at most this many mu, spread over the sweep
@@ -58,14 +58,15 @@ def fig1(summary: pd.DataFrame) -> Figure:
     fig = new_figure(DOUBLE_MM, 68)
     axd = fig.subplot_mosaic([["a", "b", "c", "l"], ["a", "b", "c", "r"]],
                              width_ratios=[1, 1, 1.1, 0.75])
+    fitted = fits_table(summary)
     _slopes_panel(axd["a"], agg, summary)
-    _msd_at_one_panel(axd["b"], agg, summary)
+    _msd_at_one_panel(axd["b"], agg, summary, fitted)
     _taus_panel(axd["c"], agg, summary)
     for key in "abc":
         glass_band(axd[key], zone)
         mu_axis(axd[key], mu)
         paper_zone(axd[key], PAPER_MU_MIN, PAPER_MU_MAX)
-    _tau_insets(axd["l"], axd["r"], agg, zone, fits_table(summary))
+    _tau_insets(axd["l"], axd["r"], agg, zone, fitted)
     return fig
 
 
@@ -98,8 +99,9 @@ def _slopes_panel(ax, agg, runs) -> None:
     legend(ax, notes)
 
 
-def _msd_at_one_panel(ax, agg, runs) -> None:
-    """Fig. 1b: TMSD and RMSD at t = 1 cycle, with a mu^-2 guide."""
+def _msd_at_one_panel(ax, agg, runs, fitted) -> None:
+    """Fig. 1b: TMSD and RMSD at t = 1 cycle, with the paper's mu^-2 guide and the
+    scene's fitted power law on TMSD's falling flank (``fitted``: fits.csv)."""
     mu, notes = column(agg, "mu"), []
     for name, c, m, label in (("tmsd", OKABE_ITO["blue"], "o", r"TMSD (cm$^2$)"),
                               ("rmsd", OKABE_ITO["orange"], "s", r"RMSD (rad$^2$)")):
@@ -108,6 +110,7 @@ def _msd_at_one_panel(ax, agg, runs) -> None:
                       log=True, color=c, marker=m, label=label)
         notes += missing_note(label.split()[0], miss)
     _power_guide(ax, mu, column(agg, "tmsd_1"))
+    _fitted_cage(ax, fitted)
     log_y(ax)
     ax.set_ylabel("MSD($t$ = 1)")
     panel(ax, "b")
@@ -151,6 +154,19 @@ def _power_guide(ax, mu, y, exponent=-2.0):
     ax.annotate(rf"$\propto\mu^{{{exponent:g}}}$", (x[10], guide[10]), xytext=(3, 3),
                 textcoords="offset points", color="0.4", ha="left", va="bottom",
                 bbox=dict(fc="white", ec="none", pad=0.5, alpha=0.85))
+
+
+def _fitted_cage(ax, fitted) -> None:
+    """The fitted TMSD(t = 1) power law over its flank, dashed, its exponent (95%
+    interval) in the legend."""
+    rows = fitted[fitted["quantity"] == "tmsd1_exponent"]
+    if rows.empty:
+        return
+    row = rows.iloc[0]
+    x = np.geomspace(float(row["mu"].split()[0]), row["edge"], 20)
+    ax.plot(x, row["prefactor"] * x ** row["value"], color=OKABE_ITO["blue"], lw=0.8,
+            ls="--", label=rf"fit $\mu^{{{row['value']:.2g}}}$ "
+                           rf"[{row['lo']:.2g}, {row['hi']:.2g}]")
 
 
 def _tau_insets(left, right, agg, zone, fitted):
@@ -231,11 +247,17 @@ def _fitted_branches(ax, fitted, quantity: str) -> None:
             ax.plot(x, row.prefactor * x ** -row.value, color=c, lw=0.7, ls="--")
         lines.append(f"{label}: {symbol} = {_short(row.value)} "
                      f"[{_short(row.lo)}, {_short(row.hi)}]")
-    if lines:  # under the axis label: no corner of an inset is free of data
-        paper = rows["paper"].iloc[0]
-        ax.annotate(f"{lines[0]}\npaper: {symbol} = {paper:g}", (0.5, 0.0),
-                    xycoords=ax.xaxis.label, xytext=(0, -1), textcoords="offset points",
-                    ha="center", va="top", fontsize=4.5, color="0.2", linespacing=1.1)
+    if lines:
+        text = f"{lines[0]}\npaper: {symbol} = {rows['paper'].iloc[0]:g}"
+    elif quantity == "growth_rate":
+        text = "no fit: fewer than 3\nuncensored runs below " + r"$\mu_{\min}$"
+    else:
+        text = f"no fit: fewer than 3 uncensored\nruns within {DECAY_SPAN:g} of " + \
+            r"$\mu_{\max}$"
+    # under the axis label: no corner of an inset is free of data
+    ax.annotate(text, (0.5, 0.0), xycoords=ax.xaxis.label, xytext=(0, -1),
+                textcoords="offset points", ha="center", va="top", fontsize=4.5,
+                color="0.2", linespacing=1.1)
 
 
 # ------------------------------------------------------------------ figure 2
