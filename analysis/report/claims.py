@@ -302,23 +302,23 @@ def _steady(agg):
     return (UNDECIDED if undecided else HOLDS), evidence
 
 
-def _branch(quantity, label, needs_zone=True):
+def _branch(quantity, missing, needs_zone=True):
     """Claim evaluator: the fitted parameter ``quantity`` of ``fits.fits_table`` (the
     growth rate below mu_min, the decay exponent above mu_max, TMSD(t = 1)'s exponent
-    on its flank) against the paper's."""
+    on its flank) against the paper's; ``missing`` says why a fit is absent."""
 
     def evaluate(agg, table):
         if needs_zone and not (table["quantity"] == "mu_min").any():
             return UNDECIDED, "no glass zone: mu_min and mu_max undefined"
         rows = table[table["quantity"] == quantity]
         if rows.empty:
-            return UNDECIDED, f"fewer than 3 uncensored mu {label}" + \
-                (" for any time" if needs_zone else "")
+            return UNDECIDED, missing
         spread = rows["edge_spread"].fillna(0.0)
         lo, hi = rows["lo"] - spread, rows["hi"] + spread
         ok = (lo <= rows["paper"]) & (rows["paper"] <= hi)
-        results = [f"{r.tau}: {_fmt(r.value)} [{_fmt(a)}, {_fmt(b)}] from {r.n_runs} runs "
-                   f"({r.n_censored} censored) at mu {r.mu} [{HOLDS if good else FAILS}]"
+        results = [f"{r.tau}: {_fmt(r.value)} [{_fmt(a)}, {_fmt(b)}] from {r.n_runs:.0f} "
+                   f"runs ({r.n_censored:.0f} censored) at mu {r.mu} "
+                   f"[{HOLDS if good else FAILS}]"
                    for r, a, b, good in zip(rows.itertuples(), lo, hi, ok)]
         verdict = HOLDS if ok.all() else FAILS
         return verdict, f"paper {_fmt(rows['paper'].iloc[0])}; " + "; ".join(results)
@@ -435,17 +435,20 @@ CLAIMS = (
           f"{fits.PAPER_GROWTH_RATE:g} per unit mu",
           "the paper's rate inside the 95% profile-likelihood interval of the fitted rate "
           "(censored times as lower bounds), for every time with a fit",
-          _branch("growth_rate", "below mu_min"), uses_fits=True),
+          _branch("growth_rate", "fewer than 3 uncensored runs below mu_min for any time"),
+          uses_fits=True),
     Claim(f"Above mu_max tau falls as (mu - mu_max)^-{fits.PAPER_DECAY_EXPONENT:g}",
           "the paper's exponent inside the 95% profile-likelihood interval of the fitted "
           "one, widened by its shift when mu_max moves to the middle of its grid interval",
-          _branch("decay_exponent", "above mu_max"), uses_fits=True),
+          _branch("decay_exponent", f"fewer than 3 uncensored runs within "
+                  f"{fits.DECAY_SPAN:g} above mu_max for any time"), uses_fits=True),
     Claim(f"TMSD(t=1) falls towards the zone as a power law of exponent "
           f"{fits.PAPER_CAGE_EXPONENT:g}",
           f"the paper's exponent inside the 95% interval of the line of ln TMSD(t=1) "
           f"against ln mu, each run a point, over the flank from the first mu below "
           f"{fits.PLATEAU_FRACTION:g} x the small-mu plateau to the minimum",
-          _branch("tmsd1_exponent", "on TMSD(t=1)'s falling flank", needs_zone=False),
+          _branch("tmsd1_exponent", "fewer than 3 mu on TMSD(t=1)'s falling flank",
+                  needs_zone=False),
           uses_fits=True),
     Claim("C^pp is non-monotonic with its maximum inside the glass zone",
           "largest C^pp at a mu between the grid points bounding mu_min and mu_max; both "

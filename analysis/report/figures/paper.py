@@ -157,16 +157,15 @@ def _power_guide(ax, mu, y, exponent=-2.0):
 
 
 def _fitted_cage(ax, fitted) -> None:
-    """The fitted TMSD(t = 1) power law over its flank, dashed, its exponent (95%
-    interval) in the legend."""
+    """The fitted TMSD(t = 1) power law over its flank, dashed, its exponent in the
+    legend (its interval in fits.csv: a second legend line squeezes every panel)."""
     rows = fitted[fitted["quantity"] == "tmsd1_exponent"]
     if rows.empty:
         return
     row = rows.iloc[0]
     x = np.geomspace(float(row["mu"].split()[0]), row["edge"], 20)
     ax.plot(x, row["prefactor"] * x ** row["value"], color=OKABE_ITO["blue"], lw=0.8,
-            ls="--", label=rf"fit $\mu^{{{row['value']:.2g}}}$ "
-                           rf"[{row['lo']:.2g}, {row['hi']:.2g}]")
+            ls="--", label=rf"fit $\propto\mu^{{{row['value']:.2g}}}$")
 
 
 def _tau_insets(left, right, agg, zone, fitted):
@@ -250,10 +249,9 @@ def _fitted_branches(ax, fitted, quantity: str) -> None:
     if lines:
         text = f"{lines[0]}\npaper: {symbol} = {rows['paper'].iloc[0]:g}"
     elif quantity == "growth_rate":
-        text = "no fit: fewer than 3\nuncensored runs below " + r"$\mu_{\min}$"
-    else:
-        text = f"no fit: fewer than 3 uncensored\nruns within {DECAY_SPAN:g} of " + \
-            r"$\mu_{\max}$"
+        text = "no fit: < 3 exact\ntimes below " + r"$\mu_{\min}$"
+    else:  # as narrow as the inset: a wider note shifts the whole figure's layout
+        text = f"no fit: < 3 exact\ntimes to {DECAY_SPAN:g} above " + r"$\mu_{\max}$"
     # under the axis label: no corner of an inset is free of data
     ax.annotate(text, (0.5, 0.0), xycoords=ax.xaxis.label, xytext=(0, -1),
                 textcoords="offset points", ha="center", va="top", fontsize=4.5,
