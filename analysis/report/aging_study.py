@@ -119,18 +119,21 @@ AGE_WINDOW_STARTS = (0, 400, 1000, 1800, 2590)
 def tau_cont_by_age(contacts, mobile: np.ndarray, n_frames: int, starts=AGE_WINDOW_STARTS,
                     width: int = AGE_WINDOW) -> list[dict]:
     """tau_cont measured within each window of ``width`` kept cycles starting at frame
-    ``starts`` that the run's ``n_frames`` hold: contact persistence (``correlations.
-    contact_persistence``, survival, origins inside the window only) of the
-    mobile-mobile contacts of ``contacts`` (a cycle_contacts.nc: ``i``, ``j``,
-    ``frame``), its 1/e crossing, censored at width - 1, and P_cont at lag 100 (NaN in
-    a window of 100 or fewer)."""
+    ``starts`` that the run's ``n_frames`` hold, and in its last ``width`` cycles where
+    those start more than half a window after the last of them (so that a run ending
+    between two starts, as N = 4000's 800 cycles do, shows its oldest pack too):
+    contact persistence (``correlations.contact_persistence``, survival, origins inside
+    the window only) of the mobile-mobile contacts of ``contacts`` (a
+    cycle_contacts.nc: ``i``, ``j``, ``frame``), its 1/e crossing, censored at
+    width - 1, and P_cont at lag 100 (NaN in a window of 100 or fewer)."""
     i, j, frame = (np.asarray(contacts[v].values, dtype=np.int64) for v in ("i", "j", "frame"))
     between = mobile[i] & mobile[j]
     i, j, frame = i[between], j[between], frame[between]
+    windows = [start for start in starts if start + width <= n_frames]
+    if n_frames >= width and (not windows or n_frames - width - windows[-1] > width / 2):
+        windows.append(n_frames - width)
     rows = []
-    for start in starts:
-        if start + width > n_frames:
-            continue
+    for start in windows:
         inside = (frame >= start) & (frame < start + width)
         survival, _ = contact_persistence(i[inside], j[inside], frame[inside] - start, width)
         tau, censored = crossing_time(np.arange(width), survival, np.exp(-1.0))

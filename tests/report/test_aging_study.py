@@ -145,3 +145,17 @@ def test_tau_cont_by_age_measures_each_window_on_its_own():
     assert rows[0]["tau_cont"] == 9 and rows[0]["censored"]
     assert rows[1]["tau_cont"] == pytest.approx(1 - np.exp(-1)) and not rows[1]["censored"]
     assert np.isnan(rows[0]["p_contact_100"])
+
+
+def test_tau_cont_by_age_adds_the_runs_last_window_when_it_ends_between_starts():
+    """Windows of 10 at starts 0 and 40: a run of 25 frames holds only the first, and
+    its last window (frames 15-24) starts 15 frames, more than half a window, later;
+    a run of 14 frames ends too close to the first window to add one."""
+    contacts = xr.Dataset({"i": ("record", np.zeros(25, int)), "j": ("record", np.ones(25, int)),
+                           "frame": ("record", np.arange(25))})
+    mobile = np.array([True, True])
+    rows = study.tau_cont_by_age(contacts, mobile, 25, starts=(0, 40), width=10)
+    assert [r["first_frame"] for r in rows] == [0, 15]
+    assert all(r["censored"] and r["tau_cont"] == 9 for r in rows)
+    assert [r["first_frame"] for r in study.tau_cont_by_age(contacts, mobile, 14,
+                                                            starts=(0, 40), width=10)] == [0]
