@@ -1,0 +1,38 @@
+"""An independent check of the glass-zone test: plain displacements from single origins.
+
+The zone test (``tables.caged``) reads the aged pack's TMSD curve (averaged over every
+origin of the second half of the kept cycles on the lag grid of
+``analysis.dynamics``) through a slope fitted over its last decade and its value
+at the longest lag. Both could mislead: a slope over a short, noisy decade, an
+average that one flaring stretch dominates. This check shares nothing with that
+path but the stroboscopic positions: for origins spread over the aged half, the mean
+squared displacement of the mobile disks over ``lag`` cycles from that one origin,
+the pack's centre-of-mass displacement removed (the walls move the pack as a whole
+by less than a disk's cage, but a drift would read as mobility). A caged run's
+values all stay below the cage size squared; a diffusing one's lie near its lag
+times the one-cycle TMSD.
+"""
+
+import numpy as np
+
+
+def single_origin_msd(xy: np.ndarray, origins: np.ndarray, lag: int) -> np.ndarray:
+    """(len(origins),) mean over disks of |r(t0 + lag) - r(t0) - R|^2, R the mean
+    displacement of all disks (the centre of mass of equal weights); ``xy`` is
+    (frames, disks, 2) stroboscopic positions, ``origins`` frame indices with
+    t0 + lag inside the run."""
+    origins = np.asarray(origins, dtype=int)
+    if origins.size and origins.max() + lag >= xy.shape[0]:
+        raise ValueError(f"an origin + lag {lag} passes the run's {xy.shape[0]} frames")
+    step = xy[origins + lag] - xy[origins]
+    step -= step.mean(axis=1, keepdims=True)
+    return (step ** 2).sum(axis=2).mean(axis=1)
+
+
+def aged_origins(n_frames: int, lag: int, count: int = 8) -> np.ndarray:
+    """Up to ``count`` evenly spread origins in the second half of ``n_frames`` whose
+    lag ends inside the run (the aged pack the zone test reads); empty if none."""
+    first, last = n_frames // 2, n_frames - 1 - lag
+    if last < first:
+        return np.zeros(0, dtype=int)
+    return np.unique(np.linspace(first, last, count).round().astype(int))
