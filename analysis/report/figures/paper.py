@@ -87,6 +87,7 @@ def _slopes_panel(ax, agg, runs) -> None:
     if has_data(ax):  # caged, diffusive, ballistic
         for level in (0, 1, 2):
             ax.axhline(level, color="0.75", lw=0.5, ls=":", zorder=0)
+        _slope_range(ax, agg, runs, [name for name, *_ in styles])
         if "n_runs" not in runs.columns:
             ax.plot([], [], ls="none", marker="o", ms=SEED_MARKER, color="0.3",
                     alpha=SEED_ALPHA, label="one run")
@@ -97,6 +98,15 @@ def _slopes_panel(ax, agg, runs) -> None:
     ax.set_ylabel("long-time slope of log MSD")
     panel(ax, "a")
     legend(ax, notes)
+
+
+def _slope_range(ax, agg, runs, names, margin=0.3) -> None:
+    """The slopes' axis spans the levels 0 to 2 and every mean and run value, not the
+    intervals: two seeds that disagree give a t interval of +-10 and more, which would
+    squeeze every slope into a band (their bars run to the frame instead)."""
+    values = [column(table, f"{name}_slope") for table in (agg, runs) for name in names]
+    values = np.concatenate([v[np.isfinite(v)] for v in values] + [np.array([0.0, 2.0])])
+    ax.set_ylim(values.min() - margin, values.max() + margin)
 
 
 def _msd_at_one_panel(ax, agg, runs, fitted) -> None:
