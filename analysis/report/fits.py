@@ -115,10 +115,9 @@ def cage_shrink(table: pd.DataFrame) -> dict | None:
         return None
     runs_mu, runs_y = column(table, "mu"), column(table, "tmsd_1")
     keep = (runs_mu >= flank.min()) & (runs_mu <= end) & np.isfinite(runs_y) & (runs_y > 0)
+    # each flank mu has a positive mean, so a positive run: three x values, a fit
     fit = censored_line_fit(np.log(runs_mu[keep]), np.log(runs_y[keep]),
                             np.zeros(keep.sum(), dtype=bool))
-    if fit is None:  # an aggregate's rows: one point per mu, and fewer than three
-        return None
     return _row("tmsd1_exponent", "tmsd_1", fit.slope, fit.slope_lo, fit.slope_hi,
                 PAPER_CAGE_EXPONENT, fit, end, runs_mu[keep])
 
