@@ -51,7 +51,7 @@ def run_check(traj_path: Path, lag: int) -> dict:
 
 def check(config: Path, results: Path, lag: int) -> pd.DataFrame:
     cfg, _ = configuration.load(config)
-    summary = pd.read_csv(layout.scene_dir(cfg["scene"], results=results) + "/summary.csv")
+    summary = pd.read_csv(layout.scene_file("summary.csv", cfg["scene"], results=results))
     rows = []
     for run in configuration.expand_runs(cfg):
         traj = Path(layout.run_file("traj.nc", cfg["scene"], run.mu_label, run.seed,
