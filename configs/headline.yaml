@@ -5,7 +5,9 @@
 # same command): 38 runs of 600 cycles, 22,800 cycles; the planner's estimate is
 # 4.4 CPU-hours (2.2 h on 2 cores; the walls' oscillator drive), the relaxation
 # scene's measured rate (7,600 cycles an hour on 2 cores, with the slower fix move
-# drive) gives 3 h.
+# drive) gives 3 h. Measured on the shared machine in December 2026, when it ran
+# slower than on the day the planner's rate was taken: 158-186 s of engine loop per
+# 100 cycles alone, about 10.5 CPU-hours, 5.5 h on its 2 cores.
 #
 # - N = 1000: at mu = 0 no N = 1000 seed got stuck in 3000 cycles (S1: the one-cycle
 #   TMSD stays at 2e-3 to 1e-2 cm^2, never below 1e-4), so this size carries the
