@@ -23,30 +23,18 @@ sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 
 from analysis.common.atomic import atomic_path  # noqa: E402
 from analysis.report.tables import GLASS_SLOPE, caged  # noqa: E402
-from analysis.report.zone_check import aged_origins, single_origin_msd  # noqa: E402
+from analysis.report.zone_check import caged_by_single_origins, run_check  # noqa: E402
 from shear_workflow import configuration, layout  # noqa: E402
 
 ZONE_COLUMNS = ["mu", "seed", "tmsd_aged_slope", "tmsd_aged_slope_hi", "tmsd_aged_late",
                 "tmsd_cage"]
 
 
-def run_check(traj_path: Path, lag: int) -> dict:
-    """One run's single-origin MSDs (cm^2) of the mobile disks over ``lag`` cycles,
-    and their growth from a quarter of the lag: the slope of log MSD between the two
-    from the medians over the same origins."""
+def mobile_positions(traj_path: Path) -> np.ndarray:
+    """(frames, mobile disks, 2) stroboscopic positions of one run's traj.nc."""
     with xr.open_dataset(traj_path) as traj:
         mobile = traj["wall"].values == 0
-        xy = traj["coordinates"].values[:, mobile, :2]
-    origins = aged_origins(xy.shape[0], lag)
-    if not origins.size:
-        return dict(origins=0)
-    values = single_origin_msd(xy, origins, lag)
-    quarter = single_origin_msd(xy, origins, lag // 4)
-    return dict(single_origin_median=float(np.median(values)),
-                single_origin_min=float(values.min()), single_origin_max=float(values.max()),
-                single_origin_slope=float(np.log(np.median(values) / np.median(quarter))
-                                          / np.log(lag / (lag // 4))),
-                origins=int(origins.size))
+        return traj["coordinates"].values[:, mobile, :2]
 
 
 def check(config: Path, results: Path, lag: int) -> pd.DataFrame:
@@ -57,11 +45,11 @@ def check(config: Path, results: Path, lag: int) -> pd.DataFrame:
         traj = Path(layout.run_file("traj.nc", cfg["scene"], run.mu_label, run.seed,
                                     results=results))
         if traj.exists():
-            rows.append(dict(mu=run.mu, seed=run.seed, **run_check(traj, lag)))
+            rows.append(dict(mu=run.mu, seed=run.seed,
+                             **run_check(mobile_positions(traj), lag)))
     table = summary[ZONE_COLUMNS].merge(pd.DataFrame(rows), on=["mu", "seed"])
     table["caged_by_test"] = caged(table)
-    table["caged_by_single_origins"] = ((table["single_origin_max"] < table["tmsd_cage"])
-                                        & (table["single_origin_slope"] < GLASS_SLOPE))
+    table["caged_by_single_origins"] = caged_by_single_origins(table, GLASS_SLOPE)
     table["lag"] = lag
     return table
 

@@ -36,3 +36,28 @@ def aged_origins(n_frames: int, lag: int, count: int = 8) -> np.ndarray:
     if last < first:
         return np.zeros(0, dtype=int)
     return np.unique(np.linspace(first, last, count).round().astype(int))
+
+
+def run_check(xy: np.ndarray, lag: int) -> dict:
+    """One run's figures (cm^2): the single-origin MSDs over ``lag`` cycles from the
+    ``aged_origins``, their median, smallest and largest, and their growth from a
+    quarter of the lag (the slope of log MSD between the medians over the same
+    origins); NaN where the run is too short for one origin."""
+    origins = aged_origins(xy.shape[0], lag)
+    if not origins.size:
+        return dict(single_origin_median=np.nan, single_origin_min=np.nan,
+                    single_origin_max=np.nan, single_origin_slope=np.nan, origins=0)
+    values = single_origin_msd(xy, origins, lag)
+    quarter = single_origin_msd(xy, origins, lag // 4)
+    return dict(single_origin_median=float(np.median(values)),
+                single_origin_min=float(values.min()), single_origin_max=float(values.max()),
+                single_origin_slope=float(np.log(np.median(values) / np.median(quarter))
+                                          / np.log(lag / (lag // 4))),
+                origins=int(origins.size))
+
+
+def caged_by_single_origins(table, slope_limit: float) -> np.ndarray:
+    """The zone test's two thresholds on ``run_check``'s figures: every origin's MSD
+    below the cage size squared (``tmsd_cage``) and their growth below ``slope_limit``."""
+    return ((table["single_origin_max"] < table["tmsd_cage"])
+            & (table["single_origin_slope"] < slope_limit)).to_numpy()

@@ -1,9 +1,11 @@
 """The single-origin MSD check on hand-built trajectories with known displacements."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from analysis.report.zone_check import aged_origins, single_origin_msd
+from analysis.report.zone_check import (aged_origins, caged_by_single_origins, run_check,
+                                        single_origin_msd)
 
 
 def test_a_uniform_drift_is_removed_and_a_rattling_disk_is_not():
@@ -32,3 +34,17 @@ def test_origins_lie_in_the_aged_half_and_end_inside_the_run():
     assert aged_origins(150, 100).size == 0
     with pytest.raises(ValueError, match="passes the run's 500 frames"):
         single_origin_msd(np.zeros((500, 2, 2)), np.array([400]), 100)
+
+
+def test_a_frozen_pack_is_caged_and_a_walker_is_not():
+    # A random walk of unit steps: MSD(100) = 200 cm^2, growth slope 1; disks that only
+    # rattle (independent offsets of 1e-3 cm about fixed sites): MSD 2e-6, slope ~0.
+    rng = np.random.default_rng(2)
+    walk = np.cumsum(rng.normal(size=(400, 500, 2)), axis=0)
+    frozen = rng.normal(scale=1e-3, size=(400, 500, 2))
+    rows = pd.DataFrame([run_check(walk, 100), run_check(frozen, 100)]).assign(tmsd_cage=0.01)
+    assert rows["single_origin_slope"].tolist() == pytest.approx([1.0, 0.0], abs=0.1)
+    assert rows["single_origin_median"][0] == pytest.approx(200, rel=0.1)
+    assert caged_by_single_origins(rows, 0.2).tolist() == [False, True]
+    short = run_check(walk[:150], 100)
+    assert short["origins"] == 0 and np.isnan(short["single_origin_slope"])
