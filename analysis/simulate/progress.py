@@ -98,14 +98,21 @@ def progress_table(rows: list[dict]) -> str:
 def scene_total(rows: list[dict]) -> dict:
     """The scene's cycles done and planned, and its ETA: the cycles left over the
     summed rate of the runs running now (so it assumes as many run side by side until
-    the end; None while none runs)."""
+    the end; None while none has a rate yet).
+
+    A run whose chunk has just started has no rate yet (no cycle since its start): it
+    counts at the mean rate of the others, not at zero, which halved the rate of a
+    2-core scene for the first seconds of every chunk (the headline scene, December
+    2026: 4,668 cycles/h read against 9,700 made)."""
     done = sum(r.get("cycles_done", 0.0) for r in rows)
     planned = sum(r["cycles_planned"] for r in rows)
-    rate = sum(r.get("cycles_per_hour") or 0.0 for r in rows if r["state"] == "running")
+    running = [r.get("cycles_per_hour") or 0.0 for r in rows if r["state"] == "running"]
+    measured = [rate for rate in running if rate > 0]
+    rate = sum(measured) / len(measured) * len(running) if measured else 0.0
     left = planned - done
     eta = 0.0 if left <= 0 else (left / rate * 3600.0 if rate > 0 else None)
     return {"cycles_done": done, "cycles_planned": planned, "cycles_per_hour": rate,
-            "running": sum(r["state"] == "running" for r in rows), "eta_seconds": eta}
+            "running": len(running), "eta_seconds": eta}
 
 
 def total_line(total: dict) -> str:

@@ -56,6 +56,16 @@ def test_table_lists_every_run_and_counts_states():
     assert lines[-1] == "scene: 130 of 300 cycles (43.3%), 1 running at 100 cycles/h in all: ETA 1:42:00"
 
 
+def test_a_run_whose_chunk_just_started_counts_at_the_others_rate():
+    rows = [dict(record(), mu="0.1", seed=1, state="running"),
+            dict(record(cycles_done=20.0), mu="0.2", seed=2, state="running"),
+            dict(mu="1.0", seed=1, state="waiting", cycles_planned=100)]
+    assert rows[1]["cycles_per_hour"] == 0.0
+    # 250 cycles left at two runs of 100 cycles/h: 1.25 h, not the 2.5 h of one
+    assert progress_table(rows).splitlines()[-1] == (
+        "scene: 50 of 300 cycles (16.7%), 2 running at 200 cycles/h in all: ETA 1:15:00")
+
+
 def test_a_run_between_jobs_is_counted_and_the_total_has_no_eta_while_none_runs():
     rows = [dict(mu="0.1", seed=1, state="between", cycles_done=40.0, cycles_planned=100),
             dict(mu="1.0", seed=1, state="waiting", cycles_planned=100)]
