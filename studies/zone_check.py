@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -23,18 +22,12 @@ sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 
 from analysis.common.atomic import atomic_path  # noqa: E402
 from analysis.report.tables import GLASS_SLOPE, caged  # noqa: E402
-from analysis.report.zone_check import caged_by_single_origins, run_check  # noqa: E402
+from analysis.report.zone_check import (caged_by_single_origins, mobile_positions,  # noqa: E402
+                                        run_check)
 from shear_workflow import configuration, layout  # noqa: E402
 
 ZONE_COLUMNS = ["mu", "seed", "tmsd_aged_slope", "tmsd_aged_slope_hi", "tmsd_aged_late",
                 "tmsd_cage"]
-
-
-def mobile_positions(traj_path: Path) -> np.ndarray:
-    """(frames, mobile disks, 2) stroboscopic positions of one run's traj.nc."""
-    with xr.open_dataset(traj_path) as traj:
-        mobile = traj["wall"].values == 0
-        return traj["coordinates"].values[:, mobile, :2]
 
 
 def check(config: Path, results: Path, lag: int) -> pd.DataFrame:

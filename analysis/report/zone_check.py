@@ -15,6 +15,18 @@ times the one-cycle TMSD.
 
 import numpy as np
 
+from analysis.store.netcdf import open_traj
+
+
+def mobile_positions(traj_path) -> np.ndarray:
+    """(frames, mobile disks, 2) stroboscopic positions of one run's traj.nc, in cm:
+    read as stored (``open_traj``), not through the AMBER convention's scale factor
+    to angstrom that plain xarray applies (1e16 on every MSD: the headline scene's
+    first check read every run as mobile)."""
+    with open_traj(traj_path) as traj:
+        mobile = traj["wall"].values == 0
+        return traj["coordinates"].values[:, mobile, :2]
+
 
 def single_origin_msd(xy: np.ndarray, origins: np.ndarray, lag: int) -> np.ndarray:
     """(len(origins),) mean over disks of |r(t0 + lag) - r(t0) - R|^2, R the mean

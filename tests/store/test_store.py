@@ -1115,3 +1115,16 @@ def test_a_store_on_a_period_grid_needs_the_compressed_encoding(tmp_path):
         sparse_store(d, tmp_path / "amber.nc", range(3), 30, keep_of(29),
                      encoding=netcdf.AMBER)
     assert not (tmp_path / "amber.nc").exists()
+
+
+def test_the_zone_checks_positions_are_in_cm(run):
+    # The synthetic dumps place every disk at x in [-5, 30] cm, y in [0, 40] cm; read
+    # through the AMBER scale factor they would be 1e8 times that (the zone check's
+    # first reader did so: every MSD 1e16 too large, every run mobile).
+    from analysis.report.zone_check import mobile_positions
+    d, out, r = run
+    convert_traj(d, out, r)
+    xy = mobile_positions(out / "traj.nc")
+    assert xy.shape[1:] == (8, 2)
+    assert xy[..., 0].min() >= -5 and xy[..., 0].max() <= 30
+    assert xy[..., 1].min() >= 0 and xy[..., 1].max() <= 40
