@@ -29,3 +29,9 @@ paper_sweep:              # configs/paper.yaml; benchmarks/paper_cost.py and pla
   disk_tb: 0.42
   disk_gb_6e4_cycles: 1.7
   disk_gb_9e5_cycles: 19.3
+
+headline_scene:           # .venv/bin/shear-run --cores 2 --configfile configs/headline.yaml
+  wall_s: 8101            # 2 h 15 min from scratch to the report, 24 Dec 2026 at 6eb6ce4, one
+                          # restart (a minute lost), the machine otherwise free
+  cpu_s: 10411            # the sum of cpu_time over its jobs' benchmark files
+  disk_gb: 2.8            # du -sh results/headline

@@ -10,11 +10,11 @@ import yaml
 
 from conftest import ROOT
 
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 
 
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_relative_link_resolves(page):
     for target in LINK.findall(page.read_text()):
         if re.match(r"[a-z]+://", target) or target.startswith("#"):
@@ -57,6 +57,7 @@ def _min_s(seconds):
 
 
 DEFAULT, RELAXATION = MEASURED["default_scene"], MEASURED["relaxation_scene"]
+HEADLINE = MEASURED["headline_scene"]
 TESTS, PAPER = MEASURED["tests"], MEASURED["paper_sweep"]
 QUOTES = [
     ("README.md", r"about (\d+) minutes on 2 cores and ([0-9.]+) GB in `results/default/`",
@@ -73,6 +74,10 @@ QUOTES = [
      r"(\d+) min", (_minutes(DEFAULT["wall_s"]),)),
     ("README.md", r"\(([0-9,]+) CPU-s, ([0-9.]+) GB\):\n\n!\[Fig. 1 on the relaxation",
      (f"{RELAXATION['cpu_s']:,}", str(RELAXATION["disk_gb"]))),
+    ("docs/headline/README.md", r"Cost: ([0-9,]+) CPU-s over every job, ([0-9.]+) GB",
+     (f"{HEADLINE['cpu_s']:,}", str(HEADLINE["disk_gb"]))),
+    ("README.md", r"\| headline \| [^|]+ \| 1000 \| [^|]+ \| (\d+) h (\d+) min \|",
+     _hours_minutes(HEADLINE["wall_s"])),
     ("docs/relaxation/README.md", r"Cost: ([0-9,]+) CPU-s over every job, ([0-9.]+) GB",
      (f"{RELAXATION['cpu_s']:,}", str(RELAXATION["disk_gb"]))),
     ("README.md", r"\| relaxation \| [^|]+ \| 1000 \| [^|]+ \| (\d+) h (\d+) min \|",
