@@ -23,13 +23,15 @@ Choices where the paper is qualitative:
   goes the wrong way by more than max(2 sqrt(s_k^2 + s_k+1^2), floor), and the net
   change from the smallest to the largest mu goes the claimed way by more than the
   floor. Floors: 0.02 for probabilities (eta), 0.005 for phi, 0.05 for Z-bar.
-- **Glass zone** (``glass_zone``): the mu whose pack is caged (``tables.caged``):
-  the late TMSD slope is near 0, the upper end of its 95% interval below
-  ``GLASS_SLOPE`` = 0.2 (the slope itself where the run gives no interval), and the
-  late TMSD below the cage size squared (config ``analysis.cage_size``, 0.1 d_s).
-  mu_min and mu_max are the smallest and largest such mu. Per mu, the interval
-  combines each run's own with the spread between seeds
-  (``statistics.seed_interval``).
+- **Glass zone** (``glass_zone``): the mu where every run is caged on its own
+  (``tables.caged``, ``tables.in_zone``): its aged pack's late TMSD slope is near 0,
+  the upper end of the run's 95% interval below ``GLASS_SLOPE`` = 0.2 (the slope
+  itself where the run gives no interval), and its late TMSD below the cage size
+  squared (config ``analysis.cage_size``, 0.1 d_s). mu_min and mu_max are the
+  smallest and largest such mu. A mu where only some seeds are caged is outside the
+  zone: a pack that arrests by chance at N = 1000 does not make a glass. The per-mu
+  interval of the slope (the runs' own and their spread, ``statistics.seed_interval``)
+  is shown, not used: over two seeds whose slopes differ by 0.2 it reaches past 1.
 - **Relaxation times**: a censored time is a lower bound. A time is re-entrant when
   its largest value over the interior mu exceeds, by a factor ``REENTRANT_FACTOR`` =
   2, an uncensored value on each side (a censored side value cannot be shown
@@ -198,25 +200,33 @@ def _glass_zone_exists(agg, runs):
     hi = column(agg, "tmsd_slope_hi")[keep]
     bound = np.where(np.isfinite(hi), hi, slope)
     zone = glass_zone(agg)
-    evidence = f"TMSD slope (upper 95% bound) at mu {_pairs(mu, bound)}"
+    evidence = ""
+    if "n_caged" in agg.columns:
+        counts = [f"{_fmt(m)}: {c:.0f} of {n:.0f}" for m, c, n in
+                  zip(mu, column(agg, "n_caged")[keep], column(agg, "n_runs")[keep])]
+        evidence = f"runs caged (each by its own aged pack) at mu {', '.join(counts)}; "
+    evidence += f"per-mu TMSD slope (upper 95% bound) at mu {_pairs(mu, bound)}"
     late = column(agg, "tmsd_late")[keep]
     if np.isfinite(late).any():
         evidence += f"; late TMSD (cm^2) {_pairs(mu, late)}"
     aged = column(agg, "tmsd_aged_slope")[keep]
     if np.isfinite(aged).any():
         aged_hi = column(agg, "tmsd_aged_slope_hi")[keep]
-        evidence += f"; aged pack (origins in the second half of the kept cycles), " \
-                    f"which decides: slope bound " \
+        evidence += f"; aged pack (origins in the second half of the kept cycles), per mu: " \
+                    f"slope bound " \
                     f"{_pairs(mu, np.where(np.isfinite(aged_hi), aged_hi, aged))}, TMSD " \
                     f"at its longest lag {_pairs(mu, column(agg, 'tmsd_aged_late')[keep])}"
     if np.isfinite(late).any():
         evidence += f"; cage {_fmt(np.nanmax(column(agg, 'tmsd_cage')))}"
+    split = _seeds_disagree(runs)
     if zone is not None:
-        return HOLDS, evidence + f"; glass zone mu = {_fmt(zone[0])}..{_fmt(zone[1])}"
+        outside = f"; outside it, seeds split at mu {split}" if split else ""
+        rule = "every run caged" if "n_caged" in agg.columns else "the per-mu bound"
+        return HOLDS, evidence + f"; glass zone ({rule}) mu = " \
+                                 f"{_fmt(zone[0])}..{_fmt(zone[1])}{outside}"
     if not np.any((mu >= PAPER_MU_MIN) & (mu <= PAPER_MU_MAX)):
         return UNDECIDED, evidence + f"; no mu in the paper's zone " \
                                      f"{PAPER_MU_MIN}..{PAPER_MU_MAX}"
-    split = _seeds_disagree(runs)
     if split:
         return UNDECIDED, evidence + f"; its runs disagree at mu {split} (each run by the "\
                                      "same two tests): more seeds or longer runs there decide"
@@ -226,9 +236,9 @@ def _glass_zone_exists(agg, runs):
 def _seeds_disagree(runs: pd.DataFrame) -> str:
     """The mu at which some runs are caged and others not (``tables.caged`` of each run
     alone), with the caged seeds: '0.03 (caged: seed 1 of 2)'; '' if none or if
-    ``runs`` is an aggregate. With two seeds a per-mu bound over seeds that split so
-    cannot fall below the threshold, and no mu reads as caged: that is not a verdict
-    that the zone is absent."""
+    ``runs`` is an aggregate. Such a mu is outside the zone (not every run is caged);
+    where no mu has every run caged but some split, the runs have not shown that the
+    zone is absent: longer runs may cage the others."""
     if runs.empty or "n_runs" in runs.columns or "seed" not in runs.columns:
         return ""
     runs = runs.assign(caged=caged(runs))
@@ -418,10 +428,11 @@ CLAIMS = (
           f"both sides; glass zone: upper 95% bound of the late TMSD slope < "
           f"{GLASS_SLOPE} and the late TMSD in the cage", _tmsd1_minimum),
     Claim("A glass zone exists where the long-time TMSD slope is near 0",
-          f"upper 95% bound of the late slope < {GLASS_SLOPE} and late TMSD below the "
-          f"cage size squared at some mu, both of the aged pack where measured (origins "
-          f"in the second half of the kept cycles); undecided where a mu's runs split, "
-          f"some caged and some not", _glass_zone_exists, uses_runs=True),
+          f"at some mu every run is caged: its upper 95% bound of the late slope < "
+          f"{GLASS_SLOPE} and its late TMSD below the cage size squared, both of the aged "
+          f"pack where measured (origins in the second half of the kept cycles); "
+          f"undecided where no mu has every run caged but some mu's runs split",
+          _glass_zone_exists, uses_runs=True),
     Claim("eta_break is low except for a rise at the largest mu",
           f"eta_break < {ETA_BREAK_LOW} at every mu but the largest, where it exceeds the "
           f"median of the others by more than 2 sigma", _eta_break_low),

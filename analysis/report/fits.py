@@ -1,8 +1,8 @@
 """The two branches of the relaxation times around the glass zone, fitted (issue 15).
 
 - **Zone edges.** mu_min and mu_max are the smallest and largest mu of the glass zone
-  by the TMSD-slope criterion (``tables.glass_zone``: upper 95% bound of the slope
-  below 0.2). A sweep resolves an edge only to its grid: the edge lies between the
+  (``tables.glass_zone``: the mu where every run is caged, its TMSD slope's upper
+  95% bound below 0.2 and its late TMSD inside the cage). A sweep resolves an edge only to its grid: the edge lies between the
   last mu outside the zone and the first inside, and that interval is the
   uncertainty given (``lo``, ``hi``); a zone that reaches the end of the sweep has an
   open side (NaN).
@@ -45,10 +45,10 @@ COLUMNS = ("quantity", "tau", "value", "lo", "hi", "paper", "prefactor", "edge",
            "edge_spread", "n_runs", "n_censored", "scatter", "mu")
 
 
-def zone_edges(table: pd.DataFrame) -> dict | None:
+def zone_edges(table: pd.DataFrame, caged_runs: np.ndarray | None = None) -> dict | None:
     """{"mu_min": (value, lo, hi), "mu_max": (value, lo, hi)} of the glass zone
-    (module docstring), or None without one."""
-    agg = per_mu(table)
+    (module docstring), or None without one; ``caged_runs`` as for ``tables.per_mu``."""
+    agg = per_mu(table, caged_runs)
     zone = glass_zone(agg)
     if zone is None:
         return None
@@ -129,12 +129,13 @@ def _row(quantity, tau, value, lo, hi, paper, fit, edge, mu) -> dict:
                 mu=" ".join(f"{m:g}" for m in np.unique(mu)))
 
 
-def fits_table(table: pd.DataFrame) -> pd.DataFrame:
+def fits_table(table: pd.DataFrame, caged_runs: np.ndarray | None = None) -> pd.DataFrame:
     """The scene's fits (module docstring): the zone edges, then per time of ``TAUS``
     the growth rate below mu_min and the decay exponent above mu_max, where the data
     hold three exact points, then TMSD(t = 1)'s power law on its falling flank;
-    ``table`` is summary.csv (one row per run)."""
-    edges = zone_edges(table)
+    ``table`` is summary.csv (one row per run), ``caged_runs`` another reading of
+    its runs' cages (``tables.per_mu``)."""
+    edges = zone_edges(table, caged_runs)
     rows = []
     if edges is not None:
         for name, (value, lo, hi) in edges.items():

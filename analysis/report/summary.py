@@ -4,12 +4,12 @@
 
 import pandas as pd
 
-from analysis.common.statistics import EVERY_RUN_FLAGS, aggregate_by_mu
-
+from analysis.common.statistics import EVERY_RUN_FLAGS
 from analysis.constraints import outputs as constraints
 from analysis.common import engine_cost
 from analysis.common.declarations import Quantity, by_name
 from analysis.dynamics import outputs as dynamics
+from analysis.report.tables import per_mu
 from analysis.store import outputs as store
 
 # The declarations in the order outputs.md lists their scalars.
@@ -81,7 +81,8 @@ BY_MU_HEADER = """
 # summary_by_mu.csv: the columns
 
 One row per mu: the runs of summary.csv averaged (`analysis.common.statistics.aggregate_by_mu`),
-each column's units those of the column it is made from.
+each column's units those of the column it is made from, and the count of its caged
+runs (`analysis.report.tables.per_mu`).
 
 """
 
@@ -90,6 +91,9 @@ def _by_mu_meaning(column: str, quantities: dict, with_ci: set) -> tuple[str, st
     """(units, meaning) of a summary_by_mu.csv column."""
     if column == "n_runs":
         return "1", "runs of this mu averaged"
+    if column == "n_caged":
+        return "1", ("runs of this mu caged on their own (analysis.report.tables.caged); "
+                     "the mu is in the glass zone when every run is")
     if column == "mu":
         return "1", "friction coefficient: one row each"
     for suffix, words in (("_lo_seeds", "lower end of the bare Student t interval over "
@@ -132,7 +136,7 @@ def by_mu_dictionary() -> str:
     runs["mu"], runs["seed"] = 0.1, [1, 2]
     with_ci = {n for n in names if f"{n}_lo" in names and f"{n}_hi" in names}
     lines = ["| column | units | meaning |", "|---|---|---|"]
-    for column in aggregate_by_mu(runs).columns:
+    for column in per_mu(runs).columns:
         units, meaning = _by_mu_meaning(column, quantities, with_ci)
         lines.append(f"| `{column}` | {units} | {meaning} |")
     return "\n".join(lines) + "\n"

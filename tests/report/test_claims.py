@@ -10,6 +10,7 @@ import pytest
 from analysis.report import claims
 from analysis.report.claims import FAILS, HOLDS, UNDECIDED, evaluate_claims
 from analysis.common.statistics import aggregate_by_mu
+from analysis.report.tables import GLASS_SLOPE, per_mu
 from analysis.dynamics.outputs import TAUS
 from analysis.report.summary import SCALARS
 
@@ -100,11 +101,11 @@ def test_every_claim_holds_on_a_paper_like_sweep():
 
 def test_summary_and_its_aggregate_give_the_same_table():
     # but for the fitted branches: from the rows each run is a point, from the
-    # aggregate each mu's mean
+    # aggregate (summary_by_mu.csv, which counts each mu's caged runs) each mu's mean
     summary = paper_like_summary()
     fitted = [c.claim for c in claims.CLAIMS if c.uses_fits]
     by_run, by_mu = (evaluate_claims(t).set_index("claim")
-                     for t in (summary, aggregate_by_mu(summary)))
+                     for t in (summary, per_mu(summary)))
     pd.testing.assert_frame_equal(by_run.drop(fitted), by_mu.drop(fitted))
     assert (by_run.loc[fitted, "verdict"] == by_mu.loc[fitted, "verdict"]).all()
 
@@ -214,15 +215,17 @@ def test_no_mu_in_the_papers_glass_zone_cannot_show_its_absence():
 
 
 def test_seeds_that_split_in_the_zone_leave_the_zone_undecided_and_say_where():
-    # The relaxation scene's case: at each mu of the zone one seed is caged and the
-    # other diffuses; the bound over two seeds cannot fall below 0.2, but that is not
-    # the zone's absence. Every seed diffusing is.
+    # At each mu of the zone one seed is caged and the other diffuses: no mu has every
+    # run caged, but that is not the zone's absence (longer runs may cage the others).
+    # Every seed diffusing is.
     table = paper_like_summary()
     zone = (table["mu"] >= 0.02) & (table["mu"] <= 0.2)
     split = table.copy()
     diffusing = zone & (split["seed"] == 2)
     split.loc[diffusing, ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi"]] = (0.9, 0.8, 1.0)
-    # the per-mu bound over a caged and a diffusing seed is wide: no mu reads as caged
+    assert per_mu(split)["n_caged"].max() == 1
+    assert claims.glass_zone(per_mu(split)) is None
+    # nor does the per-mu bound of an old aggregate (no n_caged) read a mu as caged
     assert claims.glass_zone(aggregate_by_mu(split)) is None
     got = evaluate_claims(split).set_index("claim")
     row = got.loc[claim_text("A glass zone")]
@@ -234,6 +237,29 @@ def test_seeds_that_split_in_the_zone_leave_the_zone_undecided_and_say_where():
     assert verdicts(everywhere)[claim_text("A glass zone")] == FAILS
     # an aggregate has no runs to tell: the bound decides, as before
     assert verdicts(aggregate_by_mu(split))[claim_text("A glass zone")] == FAILS
+
+
+def test_a_mu_is_in_the_zone_when_every_seed_is_caged_on_its_own():
+    # The headline scene's case at mu = 0.05: both seeds caged, aged slopes -0.05 +- 0.1
+    # and 0.15 +- 0.04 (bounds 0.05 and 0.19), yet the per-mu interval over the two
+    # (their own errors and their spread, t with one degree of freedom) reaches past
+    # 0.2. Every seed caged puts the mu in the zone; a mu where one seed of two
+    # diffuses (0.2 here) is outside it, and the evidence says so.
+    table = paper_like_summary()
+    table.loc[table["mu"] == 0.05, ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi"]] = \
+        np.array([[-0.05, -0.15, 0.05], [0.15, 0.11, 0.19]])
+    table.loc[(table["mu"] == 0.2) & (table["seed"] == 2),
+              ["tmsd_slope", "tmsd_slope_lo", "tmsd_slope_hi"]] = (0.9, 0.8, 1.0)
+    agg = per_mu(table)
+    at = agg.set_index("mu")
+    assert at.loc[0.05, "tmsd_slope_hi"] > GLASS_SLOPE  # the per-mu bound cannot decide
+    assert (at.loc[0.05, "n_caged"], at.loc[0.2, "n_caged"], at.loc[0.0, "n_caged"]) == (2, 1, 0)
+    assert claims.glass_zone(agg) == (0.02, 0.1)
+    row = evaluate_claims(table).set_index("claim").loc[claim_text("A glass zone")]
+    assert row["verdict"] == HOLDS
+    assert "glass zone (every run caged) mu = 0.02..0.1" in row["evidence"]
+    assert "outside it, seeds split at mu 0.2 (caged: seed 1 of 2)" in row["evidence"]
+    assert "0.05: 2 of 2" in row["evidence"]
 
 
 def test_censored_times_are_lower_bounds():

@@ -7,8 +7,8 @@ mu) is one decade wide, so mu = 0 sits one decade left of mu_1, is labelled "0",
 a // mark on the axis says that this stretch is not logarithmic. Without mu = 0 the
 axis is plainly logarithmic.
 
-The glass zone mu_min..mu_max (``tables.glass_zone``: upper 95% bound of the TMSD
-slope < 0.2) is a light grey band in every panel against mu; where a figure sets the
+The glass zone mu_min..mu_max (``tables.glass_zone``: the mu where every run is
+caged) is a light grey band in every panel against mu; where a figure sets the
 paper's beside it, the paper's edges are thin dashed dark-grey lines (``paper_zone``).
 """
 
