@@ -72,8 +72,8 @@ QUOTES = [
     # the estimate, rounded, is the measured time (the resource model's test says how near)
     ("docs/cost.md", r"`scene default: 8 of 8 runs to simulate, about [0-9.]+\s+CPU-hours, "
      r"(\d+) min", (_minutes(DEFAULT["wall_s"]),)),
-    ("README.md", r"\(([0-9,]+) CPU-s, ([0-9.]+) GB\):\n\n!\[Fig. 1 on the relaxation",
-     (f"{RELAXATION['cpu_s']:,}", str(RELAXATION["disk_gb"]))),
+    ("README.md", r"\(([0-9,]+) CPU-s, ([0-9.]+) GB\):\n\n!\[Fig. 1 on the headline",
+     (f"{HEADLINE['cpu_s']:,}", str(HEADLINE["disk_gb"]))),
     ("docs/headline/README.md", r"Cost: ([0-9,]+) CPU-s over every job, ([0-9.]+) GB",
      (f"{HEADLINE['cpu_s']:,}", str(HEADLINE["disk_gb"]))),
     ("README.md", r"\| headline \| [^|]+ \| 1000 \| [^|]+ \| (\d+) h (\d+) min \|",
