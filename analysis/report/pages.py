@@ -68,9 +68,10 @@ HEADLINE_CSS = (".prose:has(#headline) { max-width: 60rem; } "
 
 
 def verdict_counts(claims: pd.DataFrame) -> str:
-    """'3 holds, 1 does not hold, 2 not enough data'."""
+    """'holds: 3, does not hold: 1, not enough data: 2': the verdicts as labels, so
+    that a count of one or of many reads alike."""
     counts = claims["verdict"].value_counts()
-    return ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICT_CLASS)
+    return ", ".join(f"{v}: {counts.get(v, 0)}" for v in VERDICT_CLASS)
 
 
 def headline_rst(scene: str, claims: pd.DataFrame, fig1_png: bytes) -> str:

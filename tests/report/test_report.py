@@ -162,6 +162,11 @@ def test_the_headline_renders_as_the_report_renders_its_front_text():
     assert verdict_counts(claims) in body
 
 
+def test_the_verdict_counts_read_alike_for_one_and_for_many():
+    claims = pd.DataFrame({"verdict": ["holds", "holds", "does not hold"]})
+    assert verdict_counts(claims) == "holds: 2, does not hold: 1, not enough data: 0"
+
+
 def test_error_page_without_a_table_says_how_to_measure_it():
     text = error_page("tiny", None, "")
     assert "No speed-against-error table yet" in text
