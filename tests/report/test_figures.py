@@ -677,6 +677,46 @@ def test_ed_aging_draws_a_column_per_mu_and_a_line_per_run(paper_figures, paper_
     assert wall and all(line.get_ydata()[0] == 0 for line in wall[0].get_lines()[:-1])
 
 
+def _aging_run(mu: float, seed: int) -> xr.Dataset:
+    cycles = 10.0 + 10 * np.arange(4)
+    return xr.Dataset({"age_cycle": ("age", cycles), "age_tmsd": ("age", np.full(4, 1e-3)),
+                       "age_quiet": ("age", np.zeros(4)), "age_broken": ("age", np.ones(4)),
+                       "age_z": ("age", np.full(4, 4.0)),
+                       "age_wall_height": ("age", np.full(4, 30.0))},
+                      attrs={"mu": mu, "seed": seed})
+
+
+def test_ed_aging_keeps_a_seed_one_colour_where_the_seeds_are_few():
+    from analysis.report.figures import aging
+    fig = aging.ed_aging({m: [_aging_run(m, 1), _aging_run(m, 2)] for m in (0.0, 0.1)})
+    colours = [[line.get_color() for line in ax.get_lines()]
+               for ax in fig.axes if ax.get_title()]
+    assert colours[0] == colours[1] and len(set(colours[0])) == 2
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert [label for label in labels if label.startswith("seed")] == ["seed 1", "seed 2"]
+
+
+def test_ed_aging_of_a_design_with_its_own_seeds_per_mu_is_legible():
+    # the headline scene: 16 mu, 38 seeds, two or three a mu; 38 seeds cannot each
+    # have a colour, nor fit a legend, so the titles name them
+    from analysis.report.figures import aging, legibility
+    mus = (0, 0.001, 0.002, 0.003, 0.006, 0.01, 0.015, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4,
+           0.5, 0.7, 1.0)
+    counts = [3 if m in (0, 0.006, 0.01, 0.02, 0.2, 0.3) else 2 for m in mus]
+    first = np.cumsum([0] + counts[:-1])
+    runs = {m: [_aging_run(m, int(s)) for s in range(f, f + c)]
+            for m, f, c in zip(mus, first, counts)}
+    fig = aging.ed_aging(runs)
+    tops = [ax for ax in fig.axes if ax.get_title()]
+    assert len(tops) == len(mus)
+    for ax, m in zip(tops, mus):
+        colours = [line.get_color() for line in ax.get_lines()]
+        assert len(set(colours)) == len(runs[m])
+        seeds = ", ".join(str(int(ds.attrs["seed"])) for ds in runs[m])
+        assert ax.get_title().endswith(f"\n{seeds}")
+    assert legibility.collisions(fig) == []
+
+
 # ------------------------------------------------------------ legibility
 def test_the_legibility_check_finds_overlapping_and_cut_text():
     from analysis.report.figures import legibility

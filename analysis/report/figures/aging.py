@@ -36,35 +36,76 @@ ROW_MM = 17.0
 @styled
 def ed_aging(dynamics: Mapping) -> Figure:
     """Extended Data: the aging series of every run, a column per mu (wrapped after
-    ``MAX_COLUMNS``), rows ``ROWS``, each seed its colour."""
+    ``MAX_COLUMNS``), rows ``ROWS``, the seeds coloured by ``_seed_colours``."""
     mus = curve_mus(dynamics)
     groups = max(1, -(-len(mus) // MAX_COLUMNS))
     columns = max(1, -(-len(mus) // groups))
     fig = new_figure(DOUBLE_MM, 14 + groups * len(ROWS) * ROW_MM)
     axes = fig.subplots(groups * len(ROWS), columns, squeeze=False, sharex="col")
-    seeds = sorted({_seed(ds) for m in mus for ds in dynamics[m]})
-    colour = {s: SEED_COLOURS[k % len(SEED_COLOURS)] for k, s in enumerate(seeds)}
+    colour, handles, seeds_in_title = _seed_colours({m: dynamics[m] for m in mus})
     for k in range(groups * columns):
         block = axes[(k // columns) * len(ROWS):(k // columns + 1) * len(ROWS), k % columns]
         if k >= len(mus):
             for ax in block:
                 ax.set_visible(False)
             continue
-        _column(block, dynamics[mus[k]], colour)
-        block[0].set_title(rf"$\mu$ = {format_mu(mus[k])}")
+        _column(block, mus[k], dynamics[mus[k]], colour)
+        seeds = ", ".join(str(seed) for seed in _seeds(dynamics[mus[k]]))
+        block[0].set_title(rf"$\mu$ = {format_mu(mus[k])}"
+                           + (f"\n{seeds}" if seeds_in_title else ""))
         block[-1].set_xlabel("cycle")
     for row in range(groups * len(ROWS)):
         axes[row, 0].set_ylabel(ROWS[row % len(ROWS)][1])
-    if seeds:
-        handles = [Line2D([], [], color=colour[s], lw=1.0, label=f"seed {s}") for s in seeds]
-        handles.append(Line2D([], [], lw=0, label=f"quiet cycle: fewer than "
-                              f"{QUIET_MOVING:.0%} of the disks move more than "
-                              r"0.05 $d_s$"))
-        fig.legend(handles=handles, loc="outside lower center", ncols=len(handles))
+    if handles:
+        notes = [_note("seeds: as each title lists them")] if seeds_in_title else []
+        notes.append(_note(f"quiet cycle: fewer than {QUIET_MOVING:.0%} of the disks move "
+                           r"more than 0.05 $d_s$"))
+        _legend_in_two_rows(fig, handles, notes)
     return fig
 
 
-def _column(block, runs, colour) -> None:
+def _note(text: str) -> Line2D:
+    return Line2D([], [], lw=0, label=text)
+
+
+def _legend_in_two_rows(fig, top: list, bottom: list) -> None:
+    """A legend under the panels, ``top`` its first row and ``bottom`` its second:
+    one row of lines and notes together is wider than the figure. (A legend fills
+    column by column, so the two rows are interleaved, blanks padding the shorter.)"""
+    columns = max(len(top), len(bottom))
+    pad = lambda row: row + [_note(" ") for _ in range(columns - len(row))]
+    handles = [h for pair in zip(pad(top), pad(bottom)) for h in pair]
+    fig.legend(handles=handles, loc="outside lower center", ncols=columns)
+
+
+def _seeds(runs) -> list[int]:
+    return sorted({_seed(ds) for ds in runs})
+
+
+def _seed_colours(runs_by_mu: Mapping):
+    """(colour of each (mu, seed), the legend's handles, whether the titles name the
+    seeds). Where every mu runs from few seeds in all (the usual ``seeds: [1, 2]``),
+    a seed is one colour across the figure and the legend names it; where the seeds
+    are many (a design with its own seeds per mu: the headline scene has 38), the
+    colour is the seed's place within its mu, so that the lines of one panel never
+    share one, and each column's title names its seeds in that order."""
+    seeds = sorted({s for runs in runs_by_mu.values() for s in _seeds(runs)})
+    if len(seeds) <= len(SEED_COLOURS):
+        colour = {(m, s): SEED_COLOURS[seeds.index(s)]
+                  for m, runs in runs_by_mu.items() for s in _seeds(runs)}
+        return colour, [Line2D([], [], color=SEED_COLOURS[k], lw=1.0, label=f"seed {s}")
+                        for k, s in enumerate(seeds)], False
+    colour = {(m, s): SEED_COLOURS[k % len(SEED_COLOURS)]
+              for m, runs in runs_by_mu.items() for k, s in enumerate(_seeds(runs))}
+    most = max(len(_seeds(runs)) for runs in runs_by_mu.values())
+    places = ("1st", "2nd", "3rd")
+    handles = [Line2D([], [], color=SEED_COLOURS[k % len(SEED_COLOURS)], lw=1.0,
+                      label=f"{places[k] if k < len(places) else f'{k + 1}th'} seed")
+               for k in range(most)]
+    return colour, handles, True
+
+
+def _column(block, mu, runs, colour) -> None:
     """The rows of one mu: each run's series as a line of its seed's colour."""
     for ax, (var, _, log) in zip(block, ROWS):
         for ds in runs:
@@ -74,7 +115,7 @@ def _column(block, runs, colour) -> None:
             if var == "age_wall_height":
                 y = y - y[np.isfinite(y)][0] if np.isfinite(y).any() else y
             keep = np.isfinite(y) & (y > 0 if log else True)
-            ax.plot(x[keep], y[keep], color=colour[_seed(ds)], lw=0.8)
+            ax.plot(x[keep], y[keep], color=colour[(mu, _seed(ds))], lw=0.8)
         if not has_data(ax):
             empty(ax, "no series")
             continue
