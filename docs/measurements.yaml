@@ -18,9 +18,9 @@ relaxation_scene:         # .venv/bin/shear-run --cores 2 --configfile configs/r
                           # the aging series; 4.4 GB in November)
 
 tests:                    # bash workflow/setup.sh --tests && .venv/bin/python -m pytest
-  default_count: 1303     # .venv/bin/python -m pytest --collect-only -q | tail -1
-  default_minutes: [23, 49]  # 23 min 29 s idle (1124 tests), 49 min loaded (1286, load 5-7), 24 Dec 2026
-  fast_count: 1219        # .venv/bin/python -m pytest -m fast --collect-only -q
+  default_count: 1310     # .venv/bin/python -m pytest --collect-only -q | tail -1
+  default_minutes: [23, 49]  # 23 min 29 s idle (1124 tests), 49 min loaded (1286, load 5-7), 27 min (1310), 24 Dec 2026
+  fast_count: 1226        # .venv/bin/python -m pytest -m fast --collect-only -q
   fast_minutes: 5         # typical; 5 to 13 min on the loaded machine
   user_setup_s: 90        # workflow/setup.sh --user into an empty venv from PyPI (93 s, 23 Dec 2026)
 
