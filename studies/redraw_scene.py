@@ -19,7 +19,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from analysis.common.atomic import atomic_path  # noqa: E402
+from analysis.common.atomic import write_csv  # noqa: E402
 from analysis.report.claims import evaluate_claims  # noqa: E402
 from analysis.report.figures import paper  # noqa: E402
 from analysis.report.figures.style import save  # noqa: E402
@@ -40,12 +40,6 @@ def single_origin_reading(summary: pd.DataFrame, zone_check: Path):
     return merged["caged_by_single_origins"].astype(bool).to_numpy()
 
 
-def write_csv(table: pd.DataFrame, path: Path) -> None:
-    """Atomically and without the workflow's digest beside it: these land in docs/."""
-    with atomic_path(path, digest=False) as tmp:
-        table.to_csv(tmp, index=False)
-
-
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("summary", type=Path)
@@ -55,15 +49,16 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     summary = pd.read_csv(args.summary)
     args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(per_mu(summary), args.out / "summary_by_mu.csv")
-    write_csv(evaluate_claims(summary), args.out / "claims.csv")
+    # no digest files beside them: these land in docs/
+    write_csv(per_mu(summary), args.out / "summary_by_mu.csv", digest=False)
+    write_csv(evaluate_claims(summary), args.out / "claims.csv", digest=False)
     fits = fits_table(summary)
-    write_csv(fits, args.out / "fits.csv")
+    write_csv(fits, args.out / "fits.csv", digest=False)
     save(paper.fig1(summary), args.out / "fig1", formats=("png",))
     print(fits.to_string(index=False))
     if args.zone_check:
         other = fits_table(summary, single_origin_reading(summary, args.zone_check))
-        write_csv(other, args.out / "fits_single_origins.csv")
+        write_csv(other, args.out / "fits_single_origins.csv", digest=False)
         print("\nthe zone read by single origins:\n" + other.to_string(index=False))
 
 

@@ -90,9 +90,10 @@ def write_netcdf(dataset, path) -> None:
         dataset.to_netcdf(tmp, format="NETCDF4", encoding=encoding)
 
 
-def write_csv(table, path) -> None:
-    """A pandas DataFrame without its index, atomically."""
-    with atomic_path(path) as tmp:
+def write_csv(table, path, digest: bool = True) -> None:
+    """A pandas DataFrame without its index, atomically (``digest`` as for
+    ``atomic_path``: False for a table no job reads, such as one written into docs/)."""
+    with atomic_path(path, digest=digest) as tmp:
         table.to_csv(tmp, index=False)
 
 

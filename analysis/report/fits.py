@@ -2,10 +2,10 @@
 
 - **Zone edges.** mu_min and mu_max are the smallest and largest mu of the glass zone
   (``tables.glass_zone``: the mu where every run is caged, its TMSD slope's upper
-  95% bound below 0.2 and its late TMSD inside the cage). A sweep resolves an edge only to its grid: the edge lies between the
-  last mu outside the zone and the first inside, and that interval is the
-  uncertainty given (``lo``, ``hi``); a zone that reaches the end of the sweep has an
-  open side (NaN).
+  95% bound below 0.2 and its late TMSD inside the cage). A sweep resolves an edge
+  only to its grid: the edge lies between the last mu outside the zone and the first
+  inside, and that interval is the uncertainty given (``lo``, ``hi``); a zone that
+  reaches the end of the sweep has an open side (NaN).
 - **Below mu_min** the paper has exponential growth, tau = A exp(b mu), b = 200 (the
   log-lin slope of its Fig. 1c inset); fitted as a line of ln tau against mu over the
   runs with mu < mu_min.
