@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 from analysis.report import aging_study  # noqa: E402
 from analysis.report.figures import aging as figures  # noqa: E402
 from analysis.report.figures.style import save  # noqa: E402
-from analysis.common.atomic import atomic_path  # noqa: E402
+from analysis.common.atomic import write_csv  # noqa: E402
 from shear_workflow import configuration, layout  # noqa: E402
 
 CONFIGS = ROOT / "configs" / "studies" / "aging-size"
@@ -40,12 +40,6 @@ OUT = ROOT / "docs" / "studies" / "aging-size"
 ARMS = {"S1": "s1.yaml", "S1-early": "s1-early.yaml", "S2": "s2.yaml", "S3": "s3.yaml",
         "S4": "s4.yaml"}
 ROLES = dict(long_arm="S1", small="S1", large="S2", rate="S3", zone="S4")
-
-
-def write_csv(table: pd.DataFrame, path: Path) -> None:
-    """A committed table: written atomically, without the digest sidecar of results/."""
-    with atomic_path(path, digest=False) as tmp:
-        table.to_csv(tmp, index=False)
 
 
 def run(cores: int) -> None:
@@ -122,8 +116,8 @@ def summarise(results: Path) -> None:
     rows = [aging_study.run_row(arm, summary, dyn)
             for arm, runs in dynamics.items() for dyn, summary in runs]
     table = pd.DataFrame(rows)
-    write_csv(table, OUT / "runs.csv")
-    write_csv(aging_study.verdicts(table, **ROLES), OUT / "verdicts.csv")
+    write_csv(table, OUT / "runs.csv", digest=False)  # committed: no digest sidecars
+    write_csv(aging_study.verdicts(table, **ROLES), OUT / "verdicts.csv", digest=False)
     save(figures.study_aging({arm: [d for d, _ in runs] for arm, runs in dynamics.items()
                               if runs and arm != "S1-early"}), OUT / "aging",
          formats=("png",))
@@ -134,8 +128,8 @@ def summarise(results: Path) -> None:
          OUT / "cbar_pdf", formats=("png",))
     # at mu = 0 only: there a contact is one constraint, so a whole-contact count is C-bar^i
     write_csv(cbar_readings({arm: constraints[arm] for arm in ("S1-early", "S1")}),
-              OUT / "cbar_definitions.csv")
-    write_csv(tau_by_age(results), OUT / "tau_by_age.csv")
+              OUT / "cbar_definitions.csv", digest=False)
+    write_csv(tau_by_age(results), OUT / "tau_by_age.csv", digest=False)
     save(figures.cbar_definitions(constraints["S1"], list(aging_study.CBAR_DEFINITIONS)),
          OUT / "cbar_definitions", formats=("png",))
     print(pd.read_csv(OUT / "verdicts.csv").to_string(index=False))

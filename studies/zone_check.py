@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "workflow" / "lib"))
 
-from analysis.common.atomic import atomic_path  # noqa: E402
+from analysis.common.atomic import write_csv  # noqa: E402
 from analysis.report.tables import GLASS_SLOPE, caged  # noqa: E402
 from analysis.report.zone_check import (caged_by_single_origins, mobile_positions,  # noqa: E402
                                         run_check)
@@ -55,8 +55,7 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     table = check(args.config, args.results.resolve(), args.lag)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(args.out, digest=False) as tmp:
-        table.to_csv(tmp, index=False)
+    write_csv(table, args.out, digest=False)  # committed: no digest sidecar
     print(table.to_string(index=False))
 
 
